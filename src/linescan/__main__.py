@@ -1,0 +1,5 @@
+import sys
+
+from linescan.cli import main
+
+sys.exit(main())

@@ -1,0 +1,65 @@
+"""The ``linescan`` command line.
+
+Each sub-command lives in a module of this package exposing ``add_parser(subparsers)``, which
+registers the command and sets ``func`` to the function that runs it. A user error
+(:class:`~linescan.errors.LinescanError`) is printed on one line to stderr and exits with 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+from collections.abc import Sequence
+
+from linescan.errors import LinescanError
+
+__all__ = ["main"]
+
+#: Sub-command modules, in the order ``linescan --help`` lists them.
+COMMANDS = ("benchmark", "evaluate", "predict", "generate", "render")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser with every available sub-command."""
+    from linescan import __version__
+
+    parser = argparse.ArgumentParser(
+        prog="linescan",
+        description="Recognise walls, ball and goal in one-dimensional camera images.",
+    )
+    parser.add_argument("--version", action="version", version=f"linescan {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    for name in COMMANDS:
+        try:
+            module = importlib.import_module(f"linescan.cli.{name}")
+        except ModuleNotFoundError as exc:
+            if exc.name == f"linescan.cli.{name}":
+                continue
+            raise
+        module.add_parser(sub)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line; returns the exit status."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if not getattr(args, "func", None):
+        parser.print_help()
+        return 2
+    try:
+        status = args.func(args)
+    except LinescanError as exc:
+        print(f"linescan {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+    except OSError as exc:
+        print(f"linescan {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        return 130
+    return 0 if status is None else int(status)
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,1 @@
+"""linescan.evaluation."""

@@ -1,0 +1,169 @@
+"""The contract every recogniser keeps (scikit-learn's estimator shape).
+
+Hyper-parameters are constructor keywords, stored as given; ``fit`` stores what it learns in
+attributes ending with ``_``; ``predict`` returns a :class:`~linescan.perception.percept.Percept`.
+A recogniser saves to and loads from JSON, never pickle.
+"""
+
+from __future__ import annotations
+
+import inspect
+import json
+from pathlib import Path
+from typing import Any, ClassVar
+
+import numpy as np
+
+from linescan.errors import DataFileError, InputError, NotFittedError
+from linescan.perception.percept import Percept
+from linescan.validation import as_labels, as_scanlines
+
+__all__ = ["FORMAT", "Recogniser"]
+
+#: The ``format`` tag written into every saved recogniser.
+FORMAT = "linescan-recogniser/1"
+
+
+def _to_json_value(value: Any) -> Any:
+    if isinstance(value, np.ndarray):
+        return {"ndarray": value.tolist(), "dtype": str(value.dtype)}
+    if isinstance(value, np.generic):
+        return value.item()
+    return value
+
+
+def _from_json_value(value: Any) -> Any:
+    if isinstance(value, dict) and set(value) == {"ndarray", "dtype"}:
+        return np.asarray(value["ndarray"], dtype=np.dtype(value["dtype"]))
+    return value
+
+
+class Recogniser:
+    """Base class of the recognisers.
+
+    Subclasses set ``name`` (the name used on the command line and in results), implement
+    :meth:`_predict` on validated float scanlines of shape (N, 64), and, if they learn,
+    :meth:`_fit`.
+    """
+
+    name: ClassVar[str] = ""
+    #: Whether ``fit`` learns anything (and ``predict`` needs it first).
+    learns: ClassVar[bool] = False
+
+    # -- hyper-parameters -------------------------------------------------------------------
+    @classmethod
+    def _param_names(cls) -> list[str]:
+        signature = inspect.signature(cls.__init__)
+        return [
+            p.name
+            for p in signature.parameters.values()
+            if p.name != "self" and p.kind in (p.KEYWORD_ONLY, p.POSITIONAL_OR_KEYWORD)
+        ]
+
+    def get_params(self, deep: bool = True) -> dict[str, Any]:
+        """Hyper-parameters as given to the constructor."""
+        return {name: getattr(self, name) for name in self._param_names()}
+
+    def set_params(self, **params: Any) -> Recogniser:
+        """Set hyper-parameters; unknown names raise :class:`~linescan.errors.InputError`."""
+        valid = set(self._param_names())
+        for key, value in params.items():
+            if key not in valid:
+                raise InputError(f"{type(self).__name__} has no parameter {key!r}")
+            setattr(self, key, value)
+        return self
+
+    def __repr__(self) -> str:
+        args = ", ".join(f"{k}={v!r}" for k, v in self.get_params().items())
+        return f"{type(self).__name__}({args})"
+
+    # -- learned state ----------------------------------------------------------------------
+    def learned_state(self) -> dict[str, Any]:
+        """Attributes ending with ``_`` (what ``fit`` learned)."""
+        return {
+            k: v for k, v in vars(self).items() if k.endswith("_") and not k.startswith("_")
+        }
+
+    def is_fitted(self) -> bool:
+        """Whether the recogniser can predict (always true for those that learn nothing)."""
+        return not self.learns or bool(self.learned_state())
+
+    # -- the contract -----------------------------------------------------------------------
+    def fit(self, scanlines: object, labels: object = None) -> Recogniser:
+        """Learn from labelled frames (a no-op but for validation where nothing is learned).
+
+        Parameters
+        ----------
+        scanlines : array_like, shape (N, 64)
+            uint8 grey levels 0..255 or floats on [0, 1].
+        labels : array_like of int, shape (N, 64), optional
+            Per-pixel label codes; required by recognisers that learn.
+
+        Returns
+        -------
+        Recogniser
+            ``self``.
+        """
+        x = as_scanlines(scanlines)
+        y = None if labels is None else as_labels(labels, n_frames=x.shape[0])
+        if self.learns:
+            if y is None:
+                raise InputError(f"{self.name} learns from labels; fit needs labels")
+            self._fit(x, y)
+        return self
+
+    def predict(self, scanlines: object) -> Percept:
+        """Recognise the objects in a batch of frames.
+
+        Parameters
+        ----------
+        scanlines : array_like, shape (64,) or (N, 64)
+            uint8 grey levels 0..255 or floats on [0, 1]; one frame is a batch of one.
+
+        Returns
+        -------
+        Percept
+            The answer for each of the N frames.
+        """
+        if not self.is_fitted():
+            raise NotFittedError(f"{self.name} must be fitted before predict")
+        return self._predict(as_scanlines(scanlines))
+
+    def _fit(self, scanlines: np.ndarray, labels: np.ndarray) -> None:
+        raise NotImplementedError
+
+    def _predict(self, scanlines: np.ndarray) -> Percept:
+        raise NotImplementedError
+
+    # -- files ------------------------------------------------------------------------------
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready description: method name, hyper-parameters and learned state."""
+        return {
+            "format": FORMAT,
+            "method": self.name,
+            "params": {k: _to_json_value(v) for k, v in self.get_params().items()},
+            "state": {k: _to_json_value(v) for k, v in self.learned_state().items()},
+        }
+
+    def save(self, path: str | Path) -> None:
+        """Write the recogniser to a JSON file (written whole, or not at all)."""
+        path = Path(path)
+        text = json.dumps(self.to_dict(), indent=1)
+        tmp = path.with_name(path.name + ".tmp")
+        tmp.write_text(text)
+        tmp.replace(path)
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any], source: str = "<dict>") -> Recogniser:
+        """Rebuild a recogniser of this class from :meth:`to_dict` output."""
+        if data.get("method") != cls.name:
+            raise DataFileError(source, f"holds method {data.get('method')!r}, not {cls.name!r}")
+        try:
+            obj = cls(**{k: _from_json_value(v) for k, v in data.get("params", {}).items()})
+        except TypeError as exc:
+            raise DataFileError(source, f"bad parameters: {exc}") from None
+        for key, value in data.get("state", {}).items():
+            if not key.endswith("_"):
+                raise DataFileError(source, f"state key {key!r} is not a learned attribute")
+            setattr(obj, key, _from_json_value(value))
+        return obj
