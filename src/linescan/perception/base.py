@@ -41,7 +41,8 @@ def _from_json_value(value: Any) -> Any:
 class Recogniser:
     """Base class of the recognisers.
 
-    Subclasses set ``name`` (the name used on the command line and in results), implement
+    Subclasses set ``name`` (the name used on the command line and in results; a property where
+    it depends on the hyper-parameters, as for the fuzzy versions), implement
     :meth:`_predict` on validated float scanlines of shape (N, 64), and, if they learn,
     :meth:`_fit`.
     """
@@ -156,12 +157,12 @@ class Recogniser:
     @classmethod
     def from_dict(cls, data: dict[str, Any], source: str = "<dict>") -> Recogniser:
         """Rebuild a recogniser of this class from :meth:`to_dict` output."""
-        if data.get("method") != cls.name:
-            raise DataFileError(source, f"holds method {data.get('method')!r}, not {cls.name!r}")
         try:
             obj = cls(**{k: _from_json_value(v) for k, v in data.get("params", {}).items()})
-        except TypeError as exc:
+        except (TypeError, ValueError) as exc:
             raise DataFileError(source, f"bad parameters: {exc}") from None
+        if data.get("method") != obj.name:
+            raise DataFileError(source, f"holds method {data.get('method')!r}, not {obj.name!r}")
         for key, value in data.get("state", {}).items():
             if not key.endswith("_"):
                 raise DataFileError(source, f"state key {key!r} is not a learned attribute")

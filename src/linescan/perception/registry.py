@@ -1,0 +1,96 @@
+"""Recognisers by name: the names used on the command line and in results."""
+
+from __future__ import annotations
+
+import importlib
+import json
+from pathlib import Path
+from typing import Any
+
+from linescan.errors import DataFileError, InputError
+from linescan.perception.base import FORMAT, Recogniser
+
+__all__ = ["PAPER_METHODS", "RECOGNISERS", "load_recogniser", "make_recogniser"]
+
+#: name -> (module, class, constructor keywords). Imported lazily so that one broken or slow
+#: module does not weigh on the others.
+RECOGNISERS: dict[str, tuple[str, str, dict[str, Any]]] = {
+    "threshold": ("linescan.perception.threshold", "ThresholdRecogniser", {}),
+    "threshold-std": ("linescan.perception.threshold", "ThresholdStdRecogniser", {}),
+    "neural": ("linescan.perception.neural", "NeuralRecogniser", {}),
+    "fuzzy-v1": ("linescan.perception.fuzzy", "FuzzyRecogniser", {"version": 1}),
+    "fuzzy-v2": ("linescan.perception.fuzzy", "FuzzyRecogniser", {"version": 2}),
+    "fuzzy-v3": ("linescan.perception.fuzzy", "FuzzyRecogniser", {"version": 3}),
+    "fuzzy-v1-argmax": (
+        "linescan.perception.fuzzy",
+        "FuzzyRecogniser",
+        {"version": 1, "defuzzify": "argmax"},
+    ),
+    "fuzzy-v2-argmax": (
+        "linescan.perception.fuzzy",
+        "FuzzyRecogniser",
+        {"version": 2, "defuzzify": "argmax"},
+    ),
+    "fuzzy-v3-argmax": (
+        "linescan.perception.fuzzy",
+        "FuzzyRecogniser",
+        {"version": 3, "defuzzify": "argmax"},
+    ),
+}
+
+#: The paper's six columns of Table 2, in its order.
+PAPER_METHODS = ("threshold", "threshold-std", "neural", "fuzzy-v1", "fuzzy-v2", "fuzzy-v3")
+
+
+def _class_of(name: str) -> tuple[type[Recogniser], dict[str, Any]]:
+    if name not in RECOGNISERS:
+        known = ", ".join(RECOGNISERS)
+        raise InputError(f"unknown method {name!r}; known methods: {known}")
+    module, cls_name, defaults = RECOGNISERS[name]
+    return getattr(importlib.import_module(module), cls_name), dict(defaults)
+
+
+def make_recogniser(name: str, **params: Any) -> Recogniser:
+    """A new recogniser by its name, with the paper's defaults unless ``params`` override.
+
+    Parameters
+    ----------
+    name : str
+        One of :data:`RECOGNISERS`.
+    **params
+        Hyper-parameters to override.
+
+    Raises
+    ------
+    InputError
+        On an unknown name or parameter.
+    """
+    cls, defaults = _class_of(name)
+    defaults.update(params)
+    try:
+        return cls(**defaults)
+    except TypeError as exc:
+        raise InputError(f"{name}: {exc}") from None
+
+
+def load_recogniser(path: str | Path) -> Recogniser:
+    """Load a recogniser saved with :meth:`Recogniser.save` (JSON; no code is run).
+
+    Raises
+    ------
+    DataFileError
+        When the file cannot be read, is not JSON, or does not describe a known recogniser.
+    """
+    try:
+        data = json.loads(Path(path).read_text())
+    except OSError as exc:
+        raise DataFileError(path, f"cannot be read ({exc.strerror or exc})") from None
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise DataFileError(path, f"is not JSON ({exc})") from None
+    if not isinstance(data, dict) or data.get("format") != FORMAT:
+        raise DataFileError(path, f"is not a linescan recogniser (no format {FORMAT!r})")
+    method = data.get("method")
+    if method not in RECOGNISERS:
+        raise DataFileError(path, f"names unknown method {method!r}")
+    cls, _ = _class_of(method)
+    return cls.from_dict(data, source=str(path))
