@@ -32,12 +32,17 @@ class DataFileError(LinescanError):
     problem : str
         What is wrong, in a few words.
     row : int, optional
-        The 0-based frame (row) at which the problem is, where it applies.
+        Where in the file the problem is, where it applies: the 0-based frame of an array, or
+        the 1-based line of a text file (then ``unit="line"``).
+    unit : str
+        The word for ``row`` in the message: ``"row"`` (frames of an array) or ``"line"``.
     """
 
-    def __init__(self, path: object, problem: str, row: int | None = None) -> None:
+    def __init__(
+        self, path: object, problem: str, row: int | None = None, unit: str = "row"
+    ) -> None:
         self.path = str(path)
         self.problem = problem
         self.row = row
-        where = f"{self.path}" if row is None else f"{self.path}, row {row}"
+        where = f"{self.path}" if row is None else f"{self.path}, {unit} {row}"
         super().__init__(f"{where}: {problem}")

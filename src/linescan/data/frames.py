@@ -1,0 +1,194 @@
+"""A labelled set of frames, as the data sets and files hold them (benchmark.md, "File format")."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field, fields, replace
+from typing import Any
+
+import numpy as np
+
+from linescan.errors import InputError
+from linescan.labels import N_PIXELS, Label
+
+__all__ = ["OPTIONAL_ARRAYS", "FrameSet", "FrameSetProblem"]
+
+#: Per-frame arrays a frame set may carry beside ``scanlines``, with their trailing shape.
+OPTIONAL_ARRAYS: dict[str, tuple[int, ...]] = {
+    "labels": (N_PIXELS,),
+    "ball_distance": (),
+    "ball_extent": (2,),
+    "goal_extent": (2,),
+    "robot_pose": (3,),
+    "ball_xy": (2,),
+    "turn_rate": (),
+}
+
+_INT_ARRAYS = {"labels", "ball_extent", "goal_extent"}
+_NAN_ALLOWED = {"ball_distance", "ball_xy"}
+
+
+class FrameSetProblem(Exception):
+    """Internal: what is wrong with one array, and at which frame (converted by the callers)."""
+
+    def __init__(self, problem: str, row: int | None = None) -> None:
+        super().__init__(problem)
+        self.problem = problem
+        self.row = row
+
+
+def _first_row(bad: np.ndarray) -> int:
+    return int(np.argwhere(bad.reshape(bad.shape[0], -1).any(axis=1))[0, 0])
+
+
+def _check_scanlines(arr: np.ndarray) -> np.ndarray:
+    if arr.ndim != 2 or arr.shape[1] != N_PIXELS:
+        raise FrameSetProblem(f"scanlines must have shape (N, {N_PIXELS}); got {arr.shape}")
+    if arr.dtype == bool or not np.issubdtype(arr.dtype, np.integer):
+        raise FrameSetProblem(f"scanlines must be uint8 grey levels; got dtype {arr.dtype}")
+    bad = (arr < 0) | (arr > 255)
+    if bad.any():
+        row = _first_row(bad)
+        raise FrameSetProblem(
+            f"scanlines hold values outside 0..255 ({arr[row][bad[row]][0]})", row
+        )
+    return arr.astype(np.uint8, copy=False)
+
+
+def _check_optional(name: str, arr: np.ndarray, n_frames: int) -> np.ndarray:
+    trailing = OPTIONAL_ARRAYS[name]
+    expected = (n_frames, *trailing)
+    if arr.shape != expected:
+        if arr.ndim >= 1 and arr.shape[0] != n_frames and arr.shape[1:] == trailing:
+            raise FrameSetProblem(f"{name} has {arr.shape[0]} frames but scanlines have {n_frames}")
+        raise FrameSetProblem(f"{name} must have shape {expected}; got {arr.shape}")
+    if name in _INT_ARRAYS:
+        if arr.dtype == bool or not np.issubdtype(arr.dtype, np.integer):
+            raise FrameSetProblem(f"{name} must be integers; got dtype {arr.dtype}")
+    elif arr.dtype == bool or not (
+        np.issubdtype(arr.dtype, np.floating) or np.issubdtype(arr.dtype, np.integer)
+    ):
+        raise FrameSetProblem(f"{name} must be numbers; got dtype {arr.dtype}")
+    if name == "labels":
+        bad = (arr < 0) | (arr >= len(Label))
+        if bad.any():
+            row = _first_row(bad)
+            raise FrameSetProblem(
+                f"labels hold unknown label code {arr[row][bad[row]][0]}"
+                " (codes: WALL 0, BALL 1, GOAL 2, ROBOT 3)",
+                row,
+            )
+        return arr.astype(np.int8)
+    if name in ("ball_extent", "goal_extent"):
+        unseen = (arr[:, 0] == -1) & (arr[:, 1] == -1)
+        valid = (arr[:, 0] >= 0) & (arr[:, 0] <= arr[:, 1]) & (arr[:, 1] < N_PIXELS)
+        bad = ~(unseen | valid)
+        if bad.any():
+            row = int(np.argmax(bad))
+            raise FrameSetProblem(
+                f"{name} {arr[row].tolist()} is neither (-1, -1) nor 0 <= first <= last <= 63",
+                row,
+            )
+        return arr.astype(np.int16)
+    arr = arr.astype(np.float64)
+    bad = np.isinf(arr) if name in _NAN_ALLOWED else ~np.isfinite(arr)
+    if bad.any():
+        what = "infinity" if name in _NAN_ALLOWED else "NaN or infinity"
+        raise FrameSetProblem(f"{name} holds {what}", _first_row(bad))
+    if name == "ball_distance":
+        bad = arr < 0
+        if bad.any():
+            raise FrameSetProblem("ball_distance holds a negative distance", _first_row(bad))
+    return arr
+
+
+@dataclass(frozen=True, eq=False)
+class FrameSet:
+    """A set of N frames: scanlines and whatever truth is known about them.
+
+    Attributes
+    ----------
+    scanlines : numpy.ndarray of uint8, shape (N, 64)
+        Grey levels 0..255; pixel 0 is the left end of the image.
+    labels : numpy.ndarray of int8, shape (N, 64), optional
+        Per-pixel classes (:class:`~linescan.labels.Label`).
+    ball_distance : numpy.ndarray of float, shape (N,), optional
+        Camera to ball centre in metres; NaN when the ball is not seen.
+    ball_extent, goal_extent : numpy.ndarray of int16, shape (N, 2), optional
+        First and last pixel of the ball / goal; ``(-1, -1)`` when not seen.
+    robot_pose : numpy.ndarray of float, shape (N, 3), optional
+        Observer pose ``(x, y, theta)`` in the field frame.
+    ball_xy : numpy.ndarray of float, shape (N, 2), optional
+        Ball position; NaN when there is no ball on the field.
+    turn_rate : numpy.ndarray of float, shape (N,), optional
+        The robot's rate of turn ω (rad/s) during the exposure.
+    meta : dict
+        Provenance (camera, generator, seed, version); stored as a JSON string in files.
+
+    Raises
+    ------
+    InputError
+        When an array has the wrong shape, dtype or values, naming the array and the frame.
+    """
+
+    scanlines: np.ndarray
+    labels: np.ndarray | None = None
+    ball_distance: np.ndarray | None = None
+    ball_extent: np.ndarray | None = None
+    goal_extent: np.ndarray | None = None
+    robot_pose: np.ndarray | None = None
+    ball_xy: np.ndarray | None = None
+    turn_rate: np.ndarray | None = None
+    meta: dict[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        try:
+            checked = self.checked_arrays(self.arrays())
+        except FrameSetProblem as exc:
+            where = "" if exc.row is None else f" (frame {exc.row})"
+            raise InputError(f"{exc.problem}{where}") from None
+        for name, value in checked.items():
+            object.__setattr__(self, name, value)
+        if not isinstance(self.meta, dict):
+            raise InputError(f"meta must be a dict; got {type(self.meta).__name__}")
+        try:
+            json.dumps(self.meta)
+        except TypeError as exc:
+            raise InputError(f"meta must be JSON-serialisable: {exc}") from None
+
+    @staticmethod
+    def checked_arrays(arrays: dict[str, Any]) -> dict[str, np.ndarray]:
+        """Validate raw arrays by name; raises :class:`FrameSetProblem` naming the frame."""
+        if "scanlines" not in arrays or arrays["scanlines"] is None:
+            raise FrameSetProblem("has no 'scanlines' array")
+        scanlines = _check_scanlines(np.asarray(arrays["scanlines"]))
+        out = {"scanlines": scanlines}
+        for name in OPTIONAL_ARRAYS:
+            if arrays.get(name) is not None:
+                out[name] = _check_optional(name, np.asarray(arrays[name]), scanlines.shape[0])
+        return out
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        """The arrays that are present, by name (``scanlines`` first)."""
+        names = ["scanlines", *OPTIONAL_ARRAYS]
+        return {n: getattr(self, n) for n in names if getattr(self, n) is not None}
+
+    def __len__(self) -> int:
+        return int(self.scanlines.shape[0])
+
+    def subset(self, index: np.ndarray | slice) -> FrameSet:
+        """The frames selected by ``index`` (a slice, integer or boolean array)."""
+        picked = {n: a[index] for n, a in self.arrays().items()}
+        return replace(self, **picked)
+
+    @classmethod
+    def concat(cls, parts: list[FrameSet], meta: dict[str, Any] | None = None) -> FrameSet:
+        """Frames of several sets one after another; arrays missing from any part are dropped."""
+        if not parts:
+            raise InputError("concat needs at least one frame set")
+        names = [f.name for f in fields(cls) if f.name != "meta"]
+        common = [n for n in names if all(getattr(p, n) is not None for p in parts)]
+        return cls(
+            **{n: np.concatenate([getattr(p, n) for p in parts]) for n in common},
+            meta=dict(parts[0].meta if meta is None else meta),
+        )

@@ -1,0 +1,250 @@
+"""Reading and writing frame sets: ``.npz`` archives and CSV files of raw scanlines.
+
+Loading validates everything and answers bad input with one
+:class:`~linescan.errors.DataFileError` naming the file, the row and the problem; nothing is
+half-loaded. Writing goes to a temporary file that replaces the target only when complete.
+No pickle: ``numpy.load`` is called with ``allow_pickle=False``.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+import zipfile
+from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
+
+import numpy as np
+
+from linescan.data.frames import OPTIONAL_ARRAYS, FrameSet, FrameSetProblem
+from linescan.errors import DataFileError
+from linescan.labels import N_PIXELS
+
+__all__ = [
+    "load_frames",
+    "load_labels_csv",
+    "load_npz",
+    "load_scanlines_csv",
+    "save_csv",
+    "save_npz",
+]
+
+_KNOWN = {"scanlines", "meta", *OPTIONAL_ARRAYS}
+
+
+@contextmanager
+def _atomic(path: Path, mode: str = "wb") -> Iterator[object]:
+    """Open a temporary file beside ``path``; move it over ``path`` only on success."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, mode) as handle:
+            yield handle
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def save_npz(frames: FrameSet, path: str | Path) -> None:
+    """Write a frame set to a compressed ``.npz`` archive (benchmark.md's file format).
+
+    Parameters
+    ----------
+    frames : FrameSet
+        What to write; absent optional arrays are left out of the file.
+    path : str or pathlib.Path
+        The target file; written whole or not at all.
+    """
+    arrays = dict(frames.arrays())
+    arrays["meta"] = np.asarray(json.dumps(frames.meta, sort_keys=True))
+    with _atomic(Path(path)) as handle:
+        np.savez_compressed(handle, **arrays)
+
+
+def load_npz(path: str | Path) -> FrameSet:
+    """Read and validate a frame set from a ``.npz`` archive.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        An archive with ``scanlines`` (N × 64, uint8) and optionally ``labels``,
+        ``ball_distance``, ``ball_extent``, ``goal_extent``, ``robot_pose``, ``ball_xy``,
+        ``turn_rate`` and ``meta`` (a JSON string).
+
+    Returns
+    -------
+    FrameSet
+
+    Raises
+    ------
+    DataFileError
+        When the file cannot be read, is not an ``.npz`` archive, holds an unknown or
+        object array, or any array has a wrong shape, dtype or value.
+    """
+    raw: dict[str, np.ndarray] = {}
+    try:
+        loaded = np.load(path, allow_pickle=False)
+        if not isinstance(loaded, np.lib.npyio.NpzFile):
+            raise DataFileError(path, "is a single .npy array, not an .npz archive")
+        with loaded as archive:
+            unknown = sorted(set(archive.files) - _KNOWN)
+            if unknown:
+                raise DataFileError(
+                    path, f"holds unknown arrays {unknown}; known: {sorted(_KNOWN)}"
+                )
+            for name in archive.files:
+                raw[name] = archive[name]
+    except DataFileError:
+        raise
+    except FileNotFoundError:
+        raise DataFileError(path, "does not exist") from None
+    except OSError as exc:
+        raise DataFileError(path, f"cannot be read ({exc.strerror or exc})") from None
+    except ValueError as exc:
+        if "pickle" in str(exc):
+            raise DataFileError(path, "holds object arrays (pickles), which are refused") from None
+        raise DataFileError(path, f"is not a valid .npz archive ({exc})") from None
+    except (zipfile.BadZipFile, EOFError, KeyError) as exc:
+        raise DataFileError(path, f"is truncated or not an .npz archive ({exc})") from None
+    meta: dict[str, object] = {}
+    if "meta" in raw:
+        try:
+            meta = json.loads(str(raw.pop("meta")))
+        except json.JSONDecodeError as exc:
+            raise DataFileError(path, f"meta is not a JSON string ({exc})") from None
+        if not isinstance(meta, dict):
+            raise DataFileError(path, "meta must be a JSON object")
+    try:
+        arrays = FrameSet.checked_arrays(raw)
+    except FrameSetProblem as exc:
+        raise DataFileError(path, exc.problem, exc.row) from None
+    return FrameSet(**arrays, meta=meta)
+
+
+def _read_csv_rows(path: str | Path, what: str, low: int, high: int) -> np.ndarray:
+    try:
+        text = Path(path).read_text()
+    except FileNotFoundError:
+        raise DataFileError(path, "does not exist") from None
+    except UnicodeDecodeError:
+        raise DataFileError(path, "is not a text file") from None
+    except OSError as exc:
+        raise DataFileError(path, f"cannot be read ({exc.strerror or exc})") from None
+    rows: list[list[int]] = []
+    for number, line in enumerate(text.splitlines(), start=1):
+        line = line.strip()
+        if not line or line.startswith("#"):
+            continue
+        fields = [f.strip() for f in line.replace(";", ",").split(",")]
+        if len(fields) != N_PIXELS:
+            raise DataFileError(
+                path, f"has {len(fields)} values, expected {N_PIXELS} {what}", number, "line"
+            )
+        try:
+            values = [int(f) for f in fields]
+        except ValueError:
+            bad = next(f for f in fields if not f.lstrip("+-").isdigit())
+            raise DataFileError(
+                path, f"value {bad!r} is not an integer {what[:-1]}", number, "line"
+            ) from None
+        out_of_range = [v for v in values if not low <= v <= high]
+        if out_of_range:
+            raise DataFileError(
+                path,
+                f"value {out_of_range[0]} is outside {low}..{high} ({what})",
+                number,
+                "line",
+            )
+        rows.append(values)
+    if not rows:
+        raise DataFileError(path, f"holds no frames (expected lines of {N_PIXELS} {what})")
+    return np.asarray(rows)
+
+
+def load_scanlines_csv(path: str | Path) -> np.ndarray:
+    """Read raw scanlines from a CSV file, one frame a line of 64 integers 0..255.
+
+    This is the K213's ``T,2,N`` answer less its prefix. Blank lines and lines starting with
+    ``#`` are skipped.
+
+    Returns
+    -------
+    numpy.ndarray of uint8, shape (N, 64)
+
+    Raises
+    ------
+    DataFileError
+        Naming the line (1-based) of a row with the wrong count of values, a value that is not
+        an integer or one outside 0..255.
+    """
+    return _read_csv_rows(path, "grey levels", 0, 255).astype(np.uint8)
+
+
+def load_labels_csv(path: str | Path) -> np.ndarray:
+    """Read per-pixel labels from a CSV file, one frame a line of 64 codes 0..3.
+
+    Returns
+    -------
+    numpy.ndarray of int8, shape (N, 64)
+    """
+    return _read_csv_rows(path, "label codes", 0, 3).astype(np.int8)
+
+
+def load_frames(path: str | Path, labels_path: str | Path | None = None) -> FrameSet:
+    """Read a frame set from an ``.npz`` archive or a CSV file of scanlines.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        ``*.npz`` (see :func:`load_npz`) or ``*.csv`` (see :func:`load_scanlines_csv`).
+    labels_path : str or pathlib.Path, optional
+        For a CSV of scanlines: a CSV of labels, one line per frame.
+
+    Raises
+    ------
+    DataFileError
+        On any problem with either file, or frame counts that disagree.
+    """
+    suffix = Path(path).suffix.lower()
+    if suffix == ".csv":
+        scanlines = load_scanlines_csv(path)
+        labels = None
+        if labels_path is not None:
+            labels = load_labels_csv(labels_path)
+            if labels.shape[0] != scanlines.shape[0]:
+                raise DataFileError(
+                    labels_path,
+                    f"has {labels.shape[0]} frames of labels but {path} has "
+                    f"{scanlines.shape[0]} scanlines",
+                )
+        return FrameSet(scanlines, labels=labels, meta={"source": str(path)})
+    if labels_path is not None:
+        raise DataFileError(labels_path, "a labels file goes only with a CSV of scanlines")
+    if suffix != ".npz":
+        raise DataFileError(path, f"has unknown extension {suffix!r}; expected .npz or .csv")
+    return load_npz(path)
+
+
+def save_csv(frames: FrameSet, path: str | Path, labels_path: str | Path | None = None) -> None:
+    """Write scanlines (and optionally labels) as CSV, one frame a line.
+
+    Parameters
+    ----------
+    frames : FrameSet
+        The frames to write.
+    path : str or pathlib.Path
+        The scanlines file.
+    labels_path : str or pathlib.Path, optional
+        Where to write the labels; the frame set must have them.
+    """
+    if labels_path is not None and frames.labels is None:
+        raise DataFileError(labels_path, "cannot be written: the frames carry no labels")
+    targets = [(Path(path), frames.scanlines)]
+    if labels_path is not None:
+        targets.append((Path(labels_path), frames.labels))
+    for target, array in targets:
+        with _atomic(target, "w") as handle:
+            np.savetxt(handle, array, fmt="%d", delimiter=",")

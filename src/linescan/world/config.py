@@ -1,0 +1,262 @@
+"""Every number of the simulated world, one frozen dataclass per concern.
+
+The values are those of ``shared/spec/world.md`` (FIRA KheperaSot Law 1, the K213 manual, the
+Webots ``khepera_k213`` world). Functions in :mod:`linescan.world` take a :class:`WorldSpec` and
+read their numbers from it; none carries a literal of its own. To simulate another world, build a
+spec with :func:`dataclasses.replace`, e.g.
+``replace(DEFAULT_WORLD, camera=replace(DEFAULT_WORLD.camera, fov=math.radians(40)))``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from linescan.labels import N_PIXELS, Label
+
+__all__ = [
+    "DEFAULT_WORLD",
+    "BallSpec",
+    "CameraSpec",
+    "FieldSpec",
+    "RobotSpec",
+    "SensorSpec",
+    "ShadingSpec",
+    "WorldSpec",
+]
+
+
+@dataclass(frozen=True)
+class FieldSpec:
+    """The KheperaSot field: playing area, cut corners, walls and the two goals.
+
+    Attributes
+    ----------
+    length, width : float
+        Playing area in metres; x ∈ [-length/2, length/2], y ∈ [-width/2, width/2].
+    corner_cut : float
+        Legs of the triangle each 45° corner wall cuts off.
+    wall_height : float
+        Height of the walls (taller than the camera: rays never pass over them).
+    wall_reflectance : float
+        Grey reflectance ρ of the light grey walls.
+    goal_width, goal_height, goal_depth : float
+        The goal mouth (centred on each end wall) and the depth of the box behind it.
+    goal_reflectance : float
+        Grey reflectance ρ of the black inside walls (back and sides) of a goal box.
+    """
+
+    length: float = 1.050
+    width: float = 0.680
+    corner_cut: float = 0.050
+    wall_height: float = 0.20
+    wall_reflectance: float = 0.90
+    goal_width: float = 0.30
+    goal_height: float = 0.15
+    goal_depth: float = 0.07
+    goal_reflectance: float = 0.10
+
+    @property
+    def half_length(self) -> float:
+        """x of the end walls."""
+        return self.length / 2.0
+
+    @property
+    def half_width(self) -> float:
+        """|y| of the side walls."""
+        return self.width / 2.0
+
+    @property
+    def diagonal_offset(self) -> float:
+        """The corner walls are the lines ``|x| + |y| = diagonal_offset``."""
+        return self.half_length + self.half_width - self.corner_cut
+
+    @property
+    def goal_half_width(self) -> float:
+        """|y| of the goal posts."""
+        return self.goal_width / 2.0
+
+    @property
+    def diagonal_length(self) -> float:
+        """Length of the playing area's diagonal (an upper bound of sight lines on the field)."""
+        return math.hypot(self.length, self.width)
+
+
+@dataclass(frozen=True)
+class BallSpec:
+    """The tennis ball.
+
+    Attributes
+    ----------
+    diameter : float
+        Ball diameter in metres.
+    centre_height : float
+        Height of its centre above the floor (it rests on the floor).
+    reflectance : float
+        Grey reflectance ρ of the yellow felt.
+    texture_std : float
+        Standard deviation of the per-pixel, per-frame multiplicative texture ``1 + std·n``.
+    """
+
+    diameter: float = 0.066
+    centre_height: float = 0.033
+    reflectance: float = 0.75
+    texture_std: float = 0.10
+
+    @property
+    def radius(self) -> float:
+        """Radius of the sphere."""
+        return self.diameter / 2.0
+
+
+@dataclass(frozen=True)
+class RobotSpec:
+    """The Khepera I robots (the camera carrier and the opponent).
+
+    Attributes
+    ----------
+    diameter : float
+        Body diameter (a cylinder).
+    height : float
+        Body height of an opponent (taller than the camera).
+    reflectance : float
+        Grey reflectance ρ of an opponent's body.
+    wheel_base, wheel_radius, max_wheel_speed : float
+        Differential drive: distance between the wheels, wheel radius, top wheel speed (m/s).
+    wall_clearance : float
+        Smallest gap between a sampled robot's body and any wall (``benchmark.md``).
+    """
+
+    diameter: float = 0.055
+    height: float = 0.06
+    reflectance: float = 0.35
+    wheel_base: float = 0.052
+    wheel_radius: float = 0.0075
+    max_wheel_speed: float = 0.30
+    wall_clearance: float = 0.03
+
+    @property
+    def radius(self) -> float:
+        """Body radius."""
+        return self.diameter / 2.0
+
+    @property
+    def max_turn_rate(self) -> float:
+        """Fastest turn on the spot, rad/s (wheels at ± top speed)."""
+        return 2.0 * self.max_wheel_speed / self.wheel_base
+
+
+@dataclass(frozen=True)
+class CameraSpec:
+    """The K213 linear camera as mounted on the robot.
+
+    Attributes
+    ----------
+    n_pixels : int
+        Pixels of the scanline.
+    grey_levels : int
+        Grey levels of a pixel (values 0 .. grey_levels - 1).
+    fov : float
+        Horizontal field of view in radians (36°).
+    height : float
+        Height of the optical axis above the floor.
+    forward_offset : float
+        Distance of the camera ahead of the robot's centre, along the heading.
+    exposure_time : float
+        Exposure in seconds; a robot turning at ω smears the image over ``|ω|·exposure_time`` rad.
+    """
+
+    n_pixels: int = N_PIXELS
+    grey_levels: int = 256
+    fov: float = math.radians(36.0)
+    height: float = 0.040
+    forward_offset: float = 0.013
+    exposure_time: float = 0.020
+
+    @property
+    def max_level(self) -> int:
+        """Highest grey level."""
+        return self.grey_levels - 1
+
+
+@dataclass(frozen=True)
+class ShadingSpec:
+    """How bright a surface looks: illumination by distance and the surface term.
+
+    ``E(d) = illumination_floor + illumination_amplitude · exp(-d / illumination_decay)``;
+    ``S = matte_base + matte_slope · cos α`` for walls, goal and robots and
+    ``S = ball_base + ball_slope · cos α`` for the ball.
+    """
+
+    illumination_floor: float = 0.45
+    illumination_amplitude: float = 0.55
+    illumination_decay: float = 0.35
+    matte_base: float = 0.85
+    matte_slope: float = 0.15
+    ball_base: float = 0.55
+    ball_slope: float = 0.45
+
+
+@dataclass(frozen=True)
+class SensorSpec:
+    """From radiance to grey levels: exposure gain, fixed-pattern noise and read noise.
+
+    Attributes
+    ----------
+    target_mean : float
+        Mean radiance the exposure control aims at.
+    gain_exponent : float
+        ``g = (target_mean / mean(I)) ** gain_exponent`` (0.5: the iris adapts half-way).
+    gain_min, gain_max : float
+        Clip of the gain.
+    fixed_pattern_std : float
+        Each pixel's fixed gain is ``1 + fixed_pattern_std · m_i``, m_i ~ N(0, 1) per camera.
+    read_noise_std : float
+        Additive Gaussian read noise, in units of full scale (4 grey levels of 255).
+    """
+
+    target_mean: float = 0.80
+    gain_exponent: float = 0.5
+    gain_min: float = 0.8
+    gain_max: float = 1.25
+    fixed_pattern_std: float = 0.02
+    read_noise_std: float = 4.0 / 255.0
+
+
+@dataclass(frozen=True)
+class WorldSpec:
+    """The whole scene and camera: one spec per concern."""
+
+    field: FieldSpec = field(default_factory=FieldSpec)
+    ball: BallSpec = field(default_factory=BallSpec)
+    robot: RobotSpec = field(default_factory=RobotSpec)
+    camera: CameraSpec = field(default_factory=CameraSpec)
+    shading: ShadingSpec = field(default_factory=ShadingSpec)
+    sensor: SensorSpec = field(default_factory=SensorSpec)
+
+    @property
+    def ball_slice_radius(self) -> float:
+        """Radius of the ball's horizontal slice at the camera's height (≈ 0.0322 m)."""
+        dz = self.camera.height - self.ball.centre_height
+        return math.sqrt(max(self.ball.radius**2 - dz**2, 0.0))
+
+    @property
+    def reflectance(self) -> np.ndarray:
+        """Grey reflectance ρ indexed by :class:`~linescan.labels.Label` code, shape (4,)."""
+        table = np.empty(len(Label))
+        table[Label.WALL] = self.field.wall_reflectance
+        table[Label.BALL] = self.ball.reflectance
+        table[Label.GOAL] = self.field.goal_reflectance
+        table[Label.ROBOT] = self.robot.reflectance
+        return table
+
+    @property
+    def max_sight_distance(self) -> float:
+        """No ray travels further than this: the field's diagonal plus a goal box's depth."""
+        return self.field.diagonal_length + self.field.goal_depth
+
+
+#: The world of ``shared/spec/world.md``.
+DEFAULT_WORLD = WorldSpec()
