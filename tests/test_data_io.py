@@ -131,16 +131,16 @@ def test_truncated_npz(tmp_path: Path) -> None:
     save_npz(_frames(), tmp_path / "f.npz")
     data = (tmp_path / "f.npz").read_bytes()
     (tmp_path / "cut.npz").write_bytes(data[: len(data) // 2])
-    with pytest.raises(DataFileError, match="truncated|not a valid"):
+    with pytest.raises(DataFileError, match=r"truncated|not a valid"):
         load_npz(tmp_path / "cut.npz")
 
 
 def test_not_an_npz(tmp_path: Path) -> None:
     (tmp_path / "text.npz").write_text("hello, world\n")
-    with pytest.raises(DataFileError, match="text.npz"):
+    with pytest.raises(DataFileError, match=r"text\.npz"):
         load_npz(tmp_path / "text.npz")
     np.save(tmp_path / "single.npy", np.zeros((2, 64), np.uint8))
-    with pytest.raises(DataFileError, match="single .npy"):
+    with pytest.raises(DataFileError, match=r"single \.npy"):
         load_npz(tmp_path / "single.npy")
 
 

@@ -1,0 +1,72 @@
+"""``linescan generate PROTOCOL --seed S --out FILE.npz``: write a labelled data set."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import numpy as np
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    from linescan.data.protocols import PROTOCOLS
+
+    parser = sub.add_parser(
+        "generate",
+        help="generate a labelled data set (paper-train, paper-test, large-test)",
+        description="Render a data set of the paper's protocol in the simulated world and write "
+        "it as .npz (scanlines, labels and per-frame truth) or as CSV (scanlines, and labels "
+        "beside them in FILE.labels.csv).",
+    )
+    parser.add_argument(
+        "protocol",
+        choices=list(PROTOCOLS),
+        metavar="PROTOCOL",
+        help=f"one of: {', '.join(PROTOCOLS)}",
+    )
+    parser.add_argument("--seed", type=int, default=0, help="seed of every draw (default 0)")
+    parser.add_argument("--out", required=True, type=Path, help="output file, .npz or .csv")
+    parser.add_argument(
+        "--frames",
+        "-n",
+        type=int,
+        default=None,
+        help="number of frames (paper-test and large-test only)",
+    )
+    parser.add_argument(
+        "--camera-seed",
+        type=int,
+        default=0,
+        help="seed of the camera's fixed-pattern noise (default 0)",
+    )
+    parser.add_argument("--quiet", "-q", action="store_true", help="print nothing")
+    parser.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from linescan.data import save_csv, save_npz
+    from linescan.data.protocols import generate
+    from linescan.errors import InputError
+    from linescan.labels import Label
+
+    suffix = args.out.suffix.lower()
+    if suffix not in (".npz", ".csv"):
+        raise InputError(f"--out must end in .npz or .csv; got {args.out}")
+    kwargs: dict[str, object] = {"camera_seed": args.camera_seed}
+    if args.frames is not None:
+        if args.protocol == "paper-train":
+            raise InputError("--frames does not apply to paper-train (always 110 frames)")
+        kwargs["n"] = args.frames
+    frames = generate(args.protocol, args.seed, **kwargs)
+    if suffix == ".npz":
+        save_npz(frames, args.out)
+    else:
+        save_csv(frames, args.out, labels_path=args.out.with_suffix(".labels.csv"))
+    if not args.quiet:
+        balls = int((frames.labels == Label.BALL).any(axis=1).sum())
+        turning = int(np.count_nonzero(frames.turn_rate))
+        print(
+            f"wrote {args.out}: {len(frames)} frames of {args.protocol} (seed {args.seed}), "
+            f"{balls} with the ball in view, {turning} while turning"
+        )
+    return 0

@@ -1,0 +1,492 @@
+"""The paper's data sets, generated from a seed (benchmark.md, "Data sets").
+
+* ``paper-train`` — 110 stationary frames: 10 wall–ball, 10 wall–goal, and 10 ball–goal frames
+  in each of the 9 cells {near, middle, far} × {left, centre, right}.
+* ``paper-test`` — 100 frames of the robot and ball moving or stationary: about 40 % while the
+  robot turns (motion blur), 25 % with no ball in view, some with the ball cut by the image
+  border or in front of the goal mouth.
+* ``large-test`` — the ``paper-test`` mix with 10,000 frames.
+
+Scenes are drawn by rejection: candidate poses and ball positions are proposed in vectorised
+batches, traced (geometry only, which is cheap), and kept when what the camera sees is what the
+scene's cell asks for. Every draw comes from one :class:`numpy.random.Generator` seeded by
+``seed``, so the same seed gives the same bytes.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from linescan.data.frames import FrameSet
+from linescan.errors import InputError
+from linescan.labels import DistanceClass, Label, Third, distance_class, image_third
+from linescan.perception.percept import label_runs_extent
+from linescan.world import (
+    DEFAULT_WORLD,
+    WorldSpec,
+    camera_position,
+    field_contains,
+    render,
+    sample_ball_positions,
+    sample_robot_poses,
+    trace,
+)
+
+__all__ = [
+    "PAPER_TEST_MIX",
+    "PAPER_TRAIN_SPEC",
+    "PROTOCOLS",
+    "PaperTestMix",
+    "PaperTrainSpec",
+    "generate",
+    "large_test",
+    "paper_test",
+    "paper_train",
+]
+
+
+@dataclass(frozen=True)
+class PaperTrainSpec:
+    """The make-up of ``paper-train`` (the paper's section IV.1).
+
+    Attributes
+    ----------
+    n_wall_ball, n_wall_goal : int
+        Frames with the ball but no goal in view, and with the goal but no ball.
+    n_per_cell : int
+        Ball–goal frames in each of the 9 distance × third cells.
+    min_ball_distance, max_ball_distance : float
+        Camera-to-ball-centre distances proposed (metres); the far class runs up to the max.
+    """
+
+    n_wall_ball: int = 10
+    n_wall_goal: int = 10
+    n_per_cell: int = 10
+    min_ball_distance: float = 0.05
+    max_ball_distance: float = 0.80
+
+
+@dataclass(frozen=True)
+class PaperTestMix:
+    """The make-up of ``paper-test`` and ``large-test`` (the paper's section V).
+
+    Fractions are of the set's frames, rounded to whole frames by largest remainder.
+
+    Attributes
+    ----------
+    no_ball : float
+        Frames with no ball in view (the ball elsewhere on the field).
+    border : float
+        Frames with the ball cut by the image border.
+    goal_mouth : float
+        Frames with the ball in front of the goal mouth, the goal seen on both sides of it.
+    turning : float
+        Frames taken while the robot turns (drawn independently of the scene kind).
+    turn_rate : tuple of float
+        Range of |ω| (rad/s) of a turning frame; the sign is drawn at random. At 4 rad/s the
+        20 ms exposure smears the image over about 8 pixels.
+    min_ball_distance, max_ball_distance : float
+        Camera-to-ball-centre distances proposed for a ball in view (metres).
+    """
+
+    no_ball: float = 0.25
+    border: float = 0.10
+    goal_mouth: float = 0.15
+    turning: float = 0.40
+    turn_rate: tuple[float, float] = (0.5, 4.0)
+    min_ball_distance: float = 0.05
+    max_ball_distance: float = 0.90
+
+
+PAPER_TRAIN_SPEC = PaperTrainSpec()
+PAPER_TEST_MIX = PaperTestMix()
+
+#: Bound on rejection rounds, far above what any cell needs (a few rounds).
+_MAX_ROUNDS = 200
+
+
+@dataclass(frozen=True)
+class _Candidates:
+    """A batch of proposed scenes and what their camera sees (geometry only)."""
+
+    pose: np.ndarray  # (M, 3)
+    ball_xy: np.ndarray  # (M, 2)
+    labels: np.ndarray  # (M, 64)
+    ball_extent: np.ndarray  # (M, 2)
+    ball_distance: np.ndarray  # (M,), NaN where unseen
+
+    @property
+    def ball_seen(self) -> np.ndarray:
+        return self.ball_extent[:, 0] >= 0
+
+    @property
+    def goal_seen(self) -> np.ndarray:
+        return (self.labels == Label.GOAL).any(axis=1)
+
+    @property
+    def third(self) -> np.ndarray:
+        centre = np.where(self.ball_seen, self.ball_extent.sum(axis=1) / 2.0, np.nan)
+        return image_third(centre)
+
+
+Proposer = Callable[[np.random.Generator, int, WorldSpec], tuple[np.ndarray, np.ndarray]]
+Acceptor = Callable[[_Candidates], np.ndarray]
+
+
+def _legal_ball(pose: np.ndarray, ball_xy: np.ndarray, world: WorldSpec) -> np.ndarray:
+    """Ball wholly on the playing area and clear of the robot."""
+    on_field = field_contains(ball_xy, clearance=world.ball.radius, world=world)
+    gap = np.hypot(*(ball_xy - pose[:, :2]).T)
+    return on_field & (gap > world.ball.radius + world.robot.radius)
+
+
+def _trace_candidates(pose: np.ndarray, ball_xy: np.ndarray, world: WorldSpec) -> _Candidates:
+    labels = trace(pose, ball_xy, world=world).labels
+    extent = label_runs_extent(labels, Label.BALL, mode="span")
+    distance = np.hypot(*(ball_xy - camera_position(pose, world)).T)
+    distance = np.where(extent[:, 0] >= 0, distance, np.nan)
+    return _Candidates(pose, ball_xy, labels, extent, distance)
+
+
+def _draw(
+    rng: np.random.Generator,
+    n: int,
+    propose: Proposer,
+    accept: Acceptor,
+    world: WorldSpec,
+    what: str,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Draw ``n`` scenes that ``accept`` keeps, proposing in batches."""
+    poses, balls, have = [], [], 0
+    batch = max(64, 8 * n)
+    for _ in range(_MAX_ROUNDS):
+        if have >= n:
+            break
+        pose, ball_xy = propose(rng, batch, world)
+        legal = _legal_ball(pose, ball_xy, world) | np.isnan(ball_xy[:, 0])
+        keep = legal & accept(_trace_candidates(pose, ball_xy, world))
+        poses.append(pose[keep])
+        balls.append(ball_xy[keep])
+        have += int(keep.sum())
+    else:
+        raise RuntimeError(f"could not draw {n} scenes of kind {what!r}")  # pragma: no cover
+    return np.concatenate(poses)[:n], np.concatenate(balls)[:n]
+
+
+def _ball_ahead(
+    rng: np.random.Generator,
+    pose: np.ndarray,
+    distance: tuple[float, float],
+    half_angle: float,
+    world: WorldSpec,
+) -> np.ndarray:
+    """Balls at a camera distance in ``distance`` and a bearing within ±``half_angle``."""
+    m = pose.shape[0]
+    d = rng.uniform(*distance, size=m)
+    bearing = pose[:, 2] + rng.uniform(-half_angle, half_angle, size=m)
+    cam = camera_position(pose, world)
+    return cam + d[:, None] * np.stack([np.cos(bearing), np.sin(bearing)], axis=1)
+
+
+def _face_a_goal(rng: np.random.Generator, pose: np.ndarray, world: WorldSpec) -> np.ndarray:
+    """Turn each pose to look at a random point of a random goal mouth (± a third of the FOV)."""
+    m = pose.shape[0]
+    side = rng.choice([-1.0, 1.0], size=m)
+    target = np.stack(
+        [
+            side * world.field.half_length,
+            rng.uniform(-world.field.goal_half_width, world.field.goal_half_width, size=m),
+        ],
+        axis=1,
+    )
+    cam = camera_position(pose, world)
+    heading = np.arctan2(target[:, 1] - cam[:, 1], target[:, 0] - cam[:, 0])
+    out = pose.copy()
+    out[:, 2] = heading + rng.uniform(-1, 1, size=m) * world.camera.fov / 6.0
+    return out
+
+
+def _elsewhere(rng: np.random.Generator, pose: np.ndarray, world: WorldSpec) -> np.ndarray:
+    """Ball positions uniform over the playing area, clear of the walls and of the robot."""
+    return sample_ball_positions(pose.shape[0], rng, world=world, avoid=pose)
+
+
+def _no_ball_in_view(c: _Candidates) -> np.ndarray:
+    return ~c.ball_seen
+
+
+def _counts(n: int, fractions: dict[str, float]) -> dict[str, int]:
+    """Split ``n`` frames by ``fractions`` (summing to 1) with largest-remainder rounding."""
+    exact = {k: n * f for k, f in fractions.items()}
+    counts = {k: int(np.floor(v)) for k, v in exact.items()}
+    rest = n - sum(counts.values())
+    for k in sorted(exact, key=lambda k: exact[k] - counts[k], reverse=True)[:rest]:
+        counts[k] += 1
+    return counts
+
+
+def _check_seed(seed: object) -> int:
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise InputError(f"seed must be a non-negative integer; got {seed!r}")
+    return int(seed)
+
+
+def _frames(
+    pose: np.ndarray,
+    ball_xy: np.ndarray,
+    turn_rate: np.ndarray,
+    rng: np.random.Generator,
+    camera_seed: int,
+    world: WorldSpec,
+    meta: dict,
+) -> FrameSet:
+    shot = render(pose, ball_xy, turn_rate=turn_rate, rng=rng, camera_seed=camera_seed, world=world)
+    return FrameSet(
+        scanlines=shot.scanlines,
+        labels=shot.labels,
+        ball_distance=shot.ball_distance,
+        ball_extent=shot.ball_extent,
+        goal_extent=shot.goal_extent,
+        robot_pose=shot.robot_pose,
+        ball_xy=shot.ball_xy,
+        turn_rate=shot.turn_rate,
+        meta=meta,
+    )
+
+
+def _meta(name: str, seed: int, camera_seed: int, categories: list[str], spec: object) -> dict:
+    from linescan import __version__
+
+    return {
+        "generator": name,
+        "seed": seed,
+        "camera_seed": camera_seed,
+        "camera": "K213 (64 px, 36 deg, 256 grey levels), linescan.world",
+        "version": __version__,
+        "protocol": asdict(spec),
+        "categories": categories,
+    }
+
+
+def paper_train(
+    seed: int = 0,
+    *,
+    camera_seed: int = 0,
+    spec: PaperTrainSpec = PAPER_TRAIN_SPEC,
+    world: WorldSpec = DEFAULT_WORLD,
+) -> FrameSet:
+    """The paper's training set: 110 stationary frames.
+
+    Parameters
+    ----------
+    seed : int
+        Seeds every draw (scenes, ball texture, read noise); the same seed gives the same bytes.
+    camera_seed : int
+        The camera's fixed-pattern noise (the same camera for training and testing by default).
+    spec : PaperTrainSpec
+        How many frames of each kind.
+    world : WorldSpec
+        The field and camera.
+
+    Returns
+    -------
+    FrameSet
+        Frames in the order wall–ball, wall–goal, then the 9 cells (near-left, near-centre, …,
+        far-right); ``meta["categories"]`` names each frame's cell.
+    """
+    seed = _check_seed(seed)
+    rng = np.random.default_rng(seed)
+    half_fov = world.camera.fov / 2.0
+    d_range = (spec.min_ball_distance, spec.max_ball_distance)
+    poses, balls, categories = [], [], []
+
+    def ball_in_view(r: np.random.Generator, m: int, w: WorldSpec) -> tuple[np.ndarray, ...]:
+        pose = sample_robot_poses(m, r, world=w)
+        return pose, _ball_ahead(r, pose, d_range, half_fov, w)
+
+    def goal_no_ball(r: np.random.Generator, m: int, w: WorldSpec) -> tuple[np.ndarray, ...]:
+        pose = _face_a_goal(r, sample_robot_poses(m, r, world=w), w)
+        return pose, _elsewhere(r, pose, w)
+
+    kinds: list[tuple[str, int, Proposer, Acceptor]] = [
+        ("wall-ball", spec.n_wall_ball, ball_in_view, lambda c: c.ball_seen & ~c.goal_seen),
+        ("wall-goal", spec.n_wall_goal, goal_no_ball, lambda c: c.goal_seen & ~c.ball_seen),
+    ]
+    bounds = {
+        DistanceClass.NEAR: (spec.min_ball_distance, 0.15),
+        DistanceClass.MIDDLE: (0.15, 0.40),
+        DistanceClass.FAR: (0.40, spec.max_ball_distance),
+    }
+    for dist in (DistanceClass.NEAR, DistanceClass.MIDDLE, DistanceClass.FAR):
+        for third in (Third.LEFT, Third.CENTRE, Third.RIGHT):
+
+            def ball_before_goal(
+                r: np.random.Generator, m: int, w: WorldSpec, _d: DistanceClass = dist
+            ) -> tuple[np.ndarray, ...]:
+                pose = _face_a_goal(r, sample_robot_poses(m, r, world=w), w)
+                return pose, _ball_ahead(r, pose, bounds[_d], half_fov, w)
+
+            def in_cell(c: _Candidates, _d: DistanceClass = dist, _t: Third = third) -> np.ndarray:
+                return (
+                    c.ball_seen
+                    & c.goal_seen
+                    & (distance_class(c.ball_distance) == _d)
+                    & (c.third == _t)
+                )
+
+            name = f"{dist.name.lower()}-{third.name.lower()}"
+            kinds.append((name, spec.n_per_cell, ball_before_goal, in_cell))
+
+    for name, count, propose, accept in kinds:
+        pose, ball_xy = _draw(rng, count, propose, accept, world, name)
+        poses.append(pose)
+        balls.append(ball_xy)
+        categories += [name] * count
+    pose, ball_xy = np.concatenate(poses), np.concatenate(balls)
+    meta = _meta("paper-train", seed, camera_seed, categories, spec)
+    return _frames(pose, ball_xy, np.zeros(len(pose)), rng, camera_seed, world, meta)
+
+
+def _test_set(
+    name: str, n: int, seed: int, camera_seed: int, mix: PaperTestMix, world: WorldSpec
+) -> FrameSet:
+    seed = _check_seed(seed)
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
+        raise InputError(f"the number of frames must be a positive integer; got {n!r}")
+    rng = np.random.default_rng(seed)
+    half_fov = world.camera.fov / 2.0
+    d_range = (mix.min_ball_distance, mix.max_ball_distance)
+
+    def in_view(r: np.random.Generator, m: int, w: WorldSpec) -> tuple[np.ndarray, ...]:
+        pose = sample_robot_poses(m, r, world=w)
+        return pose, _ball_ahead(r, pose, d_range, half_fov, w)
+
+    def at_border(r: np.random.Generator, m: int, w: WorldSpec) -> tuple[np.ndarray, ...]:
+        pose = sample_robot_poses(m, r, world=w)
+        return pose, _ball_ahead(r, pose, d_range, half_fov * 1.3, w)
+
+    def nothing(r: np.random.Generator, m: int, w: WorldSpec) -> tuple[np.ndarray, ...]:
+        pose = sample_robot_poses(m, r, world=w)
+        return pose, _elsewhere(r, pose, w)
+
+    def before_goal(r: np.random.Generator, m: int, w: WorldSpec) -> tuple[np.ndarray, ...]:
+        pose = _face_a_goal(r, sample_robot_poses(m, r, world=w), w)
+        side = np.sign(np.cos(pose[:, 2]))
+        gx = side * (w.field.half_length - r.uniform(w.ball.radius, 0.12, size=m))
+        gy = r.uniform(-1, 1, size=m) * w.field.goal_half_width
+        return pose, np.stack([gx, gy], axis=1)
+
+    def cut(c: _Candidates) -> np.ndarray:
+        return c.ball_seen & ((c.ball_extent[:, 0] == 0) | (c.ball_extent[:, 1] == 63))
+
+    def goal_both_sides(c: _Candidates) -> np.ndarray:
+        goal = c.labels == Label.GOAL
+        first, last = c.ball_extent[:, 0], c.ball_extent[:, 1]
+        cols = np.arange(goal.shape[1])
+        left = (goal & (cols < first[:, None])).any(axis=1)
+        right = (goal & (cols > last[:, None])).any(axis=1)
+        return c.ball_seen & left & right
+
+    special = {"no-ball": mix.no_ball, "border": mix.border, "goal-mouth": mix.goal_mouth}
+    counts = _counts(n, {"in-view": 1.0 - sum(special.values()), **special})
+    kinds: list[tuple[str, Proposer, Acceptor]] = [
+        ("in-view", in_view, lambda c: c.ball_seen),
+        ("no-ball", nothing, _no_ball_in_view),
+        ("border", at_border, cut),
+        ("goal-mouth", before_goal, goal_both_sides),
+    ]
+    poses, balls, categories = [], [], []
+    for kind, propose, accept in kinds:
+        pose, ball_xy = _draw(rng, counts[kind], propose, accept, world, kind)
+        poses.append(pose)
+        balls.append(ball_xy)
+        categories += [kind] * counts[kind]
+    order = rng.permutation(n)
+    pose, ball_xy = np.concatenate(poses)[order], np.concatenate(balls)[order]
+    categories = [categories[i] for i in order]
+    turning = np.zeros(n, dtype=bool)
+    turning[rng.choice(n, size=round(mix.turning * n), replace=False)] = True
+    speed = rng.uniform(*mix.turn_rate, size=n) * rng.choice([-1.0, 1.0], size=n)
+    turn_rate = np.where(turning, speed, 0.0)
+    meta = _meta(name, seed, camera_seed, categories, mix)
+    return _frames(pose, ball_xy, turn_rate, rng, camera_seed, world, meta)
+
+
+def paper_test(
+    seed: int = 0,
+    *,
+    n: int = 100,
+    camera_seed: int = 0,
+    mix: PaperTestMix = PAPER_TEST_MIX,
+    world: WorldSpec = DEFAULT_WORLD,
+) -> FrameSet:
+    """The paper's test set: 100 frames of moving and stationary scenes.
+
+    Parameters
+    ----------
+    seed : int
+        Seeds every draw; the same seed gives the same bytes.
+    n : int
+        Number of frames.
+    camera_seed : int
+        The camera's fixed-pattern noise.
+    mix : PaperTestMix
+        The make-up of the set.
+    world : WorldSpec
+        The field and camera.
+
+    Returns
+    -------
+    FrameSet
+        Frames in random order; ``meta["categories"]`` names each frame's kind (``in-view``,
+        ``no-ball``, ``border``, ``goal-mouth``); ``turn_rate`` is non-zero for turning frames.
+    """
+    return _test_set("paper-test", n, seed, camera_seed, mix, world)
+
+
+def large_test(
+    seed: int = 0,
+    *,
+    n: int = 10_000,
+    camera_seed: int = 0,
+    mix: PaperTestMix = PAPER_TEST_MIX,
+    world: WorldSpec = DEFAULT_WORLD,
+) -> FrameSet:
+    """The ``paper-test`` mix with 10,000 frames, for figures with tight intervals.
+
+    Parameters are those of :func:`paper_test`.
+    """
+    return _test_set("large-test", n, seed, camera_seed, mix, world)
+
+
+#: Protocol names (as on the command line) and their generators.
+PROTOCOLS: dict[str, Callable[..., FrameSet]] = {
+    "paper-train": paper_train,
+    "paper-test": paper_test,
+    "large-test": large_test,
+}
+
+
+def generate(protocol: str, seed: int = 0, **kwargs: object) -> FrameSet:
+    """Generate a data set by protocol name.
+
+    Parameters
+    ----------
+    protocol : {"paper-train", "paper-test", "large-test"}
+        Which set.
+    seed : int
+        Seeds every draw.
+    **kwargs
+        Passed to the generator (``n``, ``camera_seed``, ...).
+
+    Raises
+    ------
+    InputError
+        On an unknown protocol.
+    """
+    if protocol not in PROTOCOLS:
+        raise InputError(f"unknown protocol {protocol!r}; known: {', '.join(PROTOCOLS)}")
+    return PROTOCOLS[protocol](seed, **kwargs)
