@@ -1,0 +1,298 @@
+"""The benchmark: the paper's Table 2 reproduced on simulated data, and any labelled set scored.
+
+:func:`run_benchmark` generates ``paper-train`` and ``paper-test`` for each seed and one
+``large-test``, fits every recogniser on ``paper-train``, scores it, and returns every figure as
+a :class:`Record` (``method``, ``metric``, ``dataset``, ``seed``, ``value``, ``low``, ``high``).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+from linescan.data.frames import FrameSet
+from linescan.data.protocols import large_test, paper_test, paper_train
+from linescan.errors import InputError
+from linescan.evaluation.metrics import FrameScores, Metric, score_frames, summarise
+from linescan.evaluation.stats import mean_sd
+from linescan.labels import DistanceClass, distance_class
+from linescan.perception.base import Recogniser
+from linescan.perception.percept import Percept
+from linescan.perception.registry import PAPER_METHODS, RECOGNISERS, make_recogniser
+from linescan.progress import Progress
+
+__all__ = [
+    "PAPER_TABLE2",
+    "TABLE2_METRICS",
+    "BenchmarkConfig",
+    "BenchmarkResult",
+    "Record",
+    "breakdown",
+    "fit_recogniser",
+    "run_benchmark",
+    "score_set",
+]
+
+#: The three rows of the paper's Table 2, in its order.
+TABLE2_METRICS = ("ball_presence", "ball_location", "rate")
+
+#: The paper's Table 2 (percent), by metric and method: the anchor printed beside our figures.
+PAPER_TABLE2: dict[str, dict[str, float]] = {
+    "ball_presence": dict(zip(PAPER_METHODS, (78, 90, 75, 78, 83, 94), strict=True)),
+    "ball_location": dict(zip(PAPER_METHODS, (48, 77, 42, 74, 79, 77), strict=True)),
+    "rate": dict(zip(PAPER_METHODS, (62, 85, 58, 95, 95, 82), strict=True)),
+}
+
+
+@dataclass(frozen=True)
+class BenchmarkConfig:
+    """What :func:`run_benchmark` runs.
+
+    Attributes
+    ----------
+    seeds : tuple of int
+        Seeds of the ``paper-train`` / ``paper-test`` pairs (the paper's protocol, repeated).
+    large_n : int
+        Frames of ``large-test`` (0 leaves it out).
+    large_seed : int
+        Seed of ``large-test``, apart from the paper-test seeds so that no set repeats another.
+    methods : tuple of str
+        Recogniser names (:data:`~linescan.perception.registry.RECOGNISERS`).
+    camera_seed : int
+        The camera (fixed-pattern noise) every set is taken with.
+    """
+
+    seeds: tuple[int, ...] = tuple(range(10))
+    large_n: int = 10_000
+    large_seed: int = 1000
+    methods: tuple[str, ...] = tuple(RECOGNISERS)
+    camera_seed: int = 0
+
+    def __post_init__(self) -> None:
+        if not self.seeds:
+            raise InputError("the benchmark needs at least one seed")
+        if any(isinstance(s, bool) or int(s) != s or s < 0 for s in self.seeds):
+            raise InputError(f"seeds must be non-negative integers; got {self.seeds}")
+        if self.large_n < 0:
+            raise InputError(f"the large-test size must be >= 0; got {self.large_n}")
+        unknown = [m for m in self.methods if m not in RECOGNISERS]
+        if unknown:
+            raise InputError(
+                f"unknown method(s) {unknown}; known methods: {', '.join(RECOGNISERS)}"
+            )
+        if not self.methods:
+            raise InputError("the benchmark needs at least one method")
+
+
+@dataclass(frozen=True)
+class Record:
+    """One figure, as ``--json`` writes it.
+
+    Attributes
+    ----------
+    method, metric, dataset : str
+        E.g. ``"fuzzy-v2"``, ``"ball_location"``, ``"paper-test"``. ``dataset`` is
+        ``"large-test:GROUP"`` for the breakdown of large-test by scene (:func:`breakdown`) and
+        ``"paper"`` for the paper's own Table 2.
+    seed : int or None
+        The data set's seed; None for a mean over seeds and for the paper's figures.
+    value : float
+        Percent.
+    low, high : float or None
+        The 95 % Wilson interval (percent) of a single set; for a mean over seeds, mean ± sd.
+    sd : float or None
+        For a mean over seeds, the sample standard deviation; None otherwise.
+    n : int or None
+        Frames (or pixels) the figure is over; for a mean, the number of seeds.
+    """
+
+    method: str
+    metric: str
+    dataset: str
+    seed: int | None
+    value: float
+    low: float | None
+    high: float | None
+    sd: float | None = None
+    n: int | None = None
+
+    def to_dict(self) -> dict[str, object]:
+        """JSON-ready, NaN written as None."""
+        out = asdict(self)
+        return {k: (None if isinstance(v, float) and np.isnan(v) else v) for k, v in out.items()}
+
+
+def _records(
+    metrics: Iterable[Metric], method: str, dataset: str, seed: int | None
+) -> list[Record]:
+    return [Record(method, m.name, dataset, seed, m.value, m.low, m.high, n=m.n) for m in metrics]
+
+
+def _truth(frames: FrameSet) -> dict[str, object]:
+    if frames.labels is None:
+        raise InputError("the frames carry no labels: they can be predicted but not scored")
+    truth: dict[str, object] = {
+        "true_labels": frames.labels,
+        "true_ball_extent": frames.ball_extent,
+        "true_goal_extent": frames.goal_extent,
+    }
+    if frames.ball_distance is not None:
+        truth["true_distance_class"] = distance_class(frames.ball_distance)
+    return truth
+
+
+def score_set(frames: FrameSet, percept: Percept) -> FrameScores:
+    """Judge a percept of labelled frames, using whatever truth the frames carry.
+
+    Raises
+    ------
+    InputError
+        When the frames have no labels.
+    """
+    return score_frames(percept=percept, **_truth(frames))
+
+
+def fit_recogniser(method: str, train: FrameSet) -> Recogniser:
+    """A recogniser by name, fitted on ``train`` (those that learn nothing just validate it)."""
+    if train.labels is None:
+        raise InputError("the training frames carry no labels")
+    return make_recogniser(method).fit(train.scanlines, train.labels)
+
+
+#: Scene groups of the large-test breakdown, in the order reports list them.
+GROUPS = (
+    "near",
+    "middle",
+    "far",
+    "border",
+    "goal-mouth",
+    "no-ball",
+    "turning",
+    "stationary",
+)
+
+
+def breakdown(frames: FrameSet) -> dict[str, np.ndarray]:
+    """Boolean masks of the scene groups of a generated test set.
+
+    ``near``/``middle``/``far``: the ball truly seen at that distance class; ``border``,
+    ``goal-mouth``, ``no-ball``: the scene kinds of ``meta["categories"]``; ``turning`` /
+    ``stationary``: by ``turn_rate``. Groups whose truth the frames lack are left out.
+    """
+    groups: dict[str, np.ndarray] = {}
+    if frames.ball_distance is not None:
+        cls = distance_class(frames.ball_distance)
+        for name, code in (
+            ("near", DistanceClass.NEAR),
+            ("middle", DistanceClass.MIDDLE),
+            ("far", DistanceClass.FAR),
+        ):
+            groups[name] = cls == code
+    categories = frames.meta.get("categories")
+    if isinstance(categories, list) and len(categories) == len(frames):
+        kinds = np.asarray(categories)
+        for name in ("border", "goal-mouth", "no-ball"):
+            groups[name] = kinds == name
+    if frames.turn_rate is not None:
+        groups["turning"] = frames.turn_rate != 0
+        groups["stationary"] = frames.turn_rate == 0
+    return {g: groups[g] for g in GROUPS if g in groups}
+
+
+@dataclass
+class BenchmarkResult:
+    """Everything :func:`run_benchmark` measured.
+
+    Attributes
+    ----------
+    config : BenchmarkConfig
+    records : list of Record
+        Per seed and method on ``paper-test``, the means over seeds, ``large-test`` and its
+        breakdown by scene group, and the paper's own Table 2.
+    fitted : dict of str to Recogniser
+        The recognisers fitted on ``paper-train`` of the first seed (as used on large-test).
+    example : FrameSet
+        The first seed's ``paper-test``, for plots.
+    """
+
+    config: BenchmarkConfig
+    records: list[Record] = field(default_factory=list)
+    fitted: dict[str, Recogniser] = field(default_factory=dict)
+    example: FrameSet | None = None
+
+    def find(
+        self, method: str, metric: str, dataset: str, seed: int | None = None
+    ) -> Record | None:
+        """The record of one figure, or None."""
+        for r in self.records:
+            if (r.method, r.metric, r.dataset, r.seed) == (method, metric, dataset, seed):
+                return r
+        return None
+
+
+def _means(records: Sequence[Record], methods: Sequence[str]) -> list[Record]:
+    out = []
+    per_seed = [r for r in records if r.dataset == "paper-test" and r.seed is not None]
+    for method in methods:
+        mine = [r for r in per_seed if r.method == method]
+        for metric in dict.fromkeys(r.metric for r in mine):
+            stats = mean_sd([r.value for r in mine if r.metric == metric])
+            sd = stats.sd
+            low = stats.mean - sd if np.isfinite(sd) else None
+            high = stats.mean + sd if np.isfinite(sd) else None
+            out.append(
+                Record(method, metric, "paper-test", None, stats.mean, low, high, sd, stats.n)
+            )
+    return out
+
+
+def run_benchmark(config: BenchmarkConfig | None = None, quiet: bool = False) -> BenchmarkResult:
+    """Run the paper's protocol for every seed and method, and large-test.
+
+    Parameters
+    ----------
+    config : BenchmarkConfig, optional
+        Seeds, methods and sizes; the defaults are the ``linescan benchmark`` defaults.
+    quiet : bool
+        No progress bar (it is shown only in a terminal anyway).
+
+    Returns
+    -------
+    BenchmarkResult
+    """
+    config = config or BenchmarkConfig()
+    result = BenchmarkResult(config)
+    methods = config.methods
+    with Progress(quiet=quiet) as bar:
+        steps = len(config.seeds) * len(methods) + (len(methods) if config.large_n else 0)
+        task = bar.add_task("benchmark", steps)
+        for seed in config.seeds:
+            train = paper_train(seed, camera_seed=config.camera_seed)
+            test = paper_test(seed, camera_seed=config.camera_seed)
+            if result.example is None:
+                result.example = test
+            for method in methods:
+                recogniser = fit_recogniser(method, train)
+                if method not in result.fitted:
+                    result.fitted[method] = recogniser
+                scores = score_set(test, recogniser.predict(test.scanlines))
+                result.records += _records(summarise(scores), method, "paper-test", seed)
+                bar.advance(task)
+        result.records += _means(result.records, methods)
+        if config.large_n:
+            large = large_test(config.large_seed, n=config.large_n, camera_seed=config.camera_seed)
+            groups = breakdown(large)
+            for method in methods:
+                scores = score_set(large, result.fitted[method].predict(large.scanlines))
+                seed = config.large_seed
+                result.records += _records(summarise(scores), method, "large-test", seed)
+                for group, mask in groups.items():
+                    part = summarise(scores.subset(mask))
+                    result.records += _records(part, method, f"large-test:{group}", seed)
+                bar.advance(task)
+    for metric, row in PAPER_TABLE2.items():
+        for method, value in row.items():
+            result.records.append(Record(method, metric, "paper", None, float(value), None, None))
+    return result
