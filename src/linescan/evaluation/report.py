@@ -228,8 +228,8 @@ def plot_benchmark(
         bars.scatter(
             pos,
             paper,
-            marker="_",
-            s=200,
+            marker="D",
+            s=36,
             color="black",
             zorder=3,
             label="paper (Table 2)" if i == 0 else None,
@@ -237,7 +237,7 @@ def plot_benchmark(
     bars.set_xticks(x, [METRIC_TITLES[m] for m in TABLE2_METRICS])
     bars.set_ylabel("percent")
     bars.set_ylim(0, 105)
-    bars.set_title(f"paper-test, mean ± sd over {len(cfg.seeds)} seed(s); black bars: the paper")
+    bars.set_title(f"paper-test, mean ± sd over {len(cfg.seeds)} seed(s); diamonds: the paper")
     bars.legend(ncol=4, fontsize=8, loc="lower right")
 
     frames = result.example
@@ -254,16 +254,13 @@ def plot_benchmark(
         (resp.falling_edges[0], resp.falling[0], "v", "tab:blue"),
     ):
         edges.scatter(pixels[mask], response[mask], marker=marker, s=90, color=colour, zorder=3)
-    rejected = (resp0.rising_edges[0] & ~resp.rising_edges[0]) | (
-        resp0.falling_edges[0] & ~resp.falling_edges[0]
-    )
+    for dropped, response in (
+        (resp0.rising_edges[0] & ~resp.rising_edges[0], resp.rising[0]),
+        (resp0.falling_edges[0] & ~resp.falling_edges[0], resp.falling[0]),
+    ):
+        edges.scatter(pixels[dropped], response[dropped], marker="x", s=16, color="dimgrey")
     edges.scatter(
-        pixels[rejected],
-        np.zeros(rejected.sum()),
-        marker="x",
-        color="black",
-        label="peaks dropped by the edge threshold",
-        zorder=3,
+        [], [], marker="x", s=16, color="dimgrey", label="peaks dropped by the edge threshold"
     )
     label_colours = np.array(["lightgrey", "gold", "black", "tab:purple"])
     edges.scatter(
