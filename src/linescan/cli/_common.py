@@ -1,0 +1,68 @@
+"""Pieces the sub-commands share: choosing and fitting a recogniser, reading a data file."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from linescan.data.frames import FrameSet
+from linescan.perception.base import Recogniser
+
+
+def add_recogniser_arguments(parser: argparse.ArgumentParser) -> None:
+    """``--method``, ``--train``, ``--model`` and ``--labels``."""
+    from linescan.perception.registry import RECOGNISERS
+
+    parser.add_argument(
+        "--method",
+        "-m",
+        default="fuzzy-v2",
+        help=f"recogniser: {', '.join(RECOGNISERS)} (default fuzzy-v2)",
+    )
+    parser.add_argument(
+        "--train",
+        type=Path,
+        metavar="TRAIN.npz",
+        help="labelled frames to fit on (default: paper-train, seed 0)",
+    )
+    parser.add_argument(
+        "--model",
+        type=Path,
+        metavar="MODEL.json",
+        help="a saved recogniser to use instead of fitting one",
+    )
+    parser.add_argument(
+        "--labels",
+        type=Path,
+        metavar="LABELS.csv",
+        help="for a CSV of scanlines: a CSV of its labels, 64 codes a line",
+    )
+
+
+def read_frames(args: argparse.Namespace) -> FrameSet:
+    """The DATA file of the command (``.npz`` or ``.csv`` with optional ``--labels``)."""
+    from linescan.data.io import load_frames
+
+    return load_frames(args.data, labels_path=getattr(args, "labels", None))
+
+
+def recogniser_for(args: argparse.Namespace) -> Recogniser:
+    """The recogniser the arguments ask for, fitted.
+
+    ``--model`` loads a saved one (its method must match ``--method`` if that was given
+    explicitly); otherwise ``--method`` is fitted on ``--train`` or on paper-train seed 0.
+    """
+    from linescan.data.io import load_frames
+    from linescan.data.protocols import paper_train
+    from linescan.errors import InputError
+    from linescan.perception.registry import load_recogniser, make_recogniser
+
+    if args.model is not None:
+        if args.train is not None:
+            raise InputError("give --model or --train, not both")
+        return load_recogniser(args.model)
+    recogniser = make_recogniser(args.method)
+    train = paper_train(0) if args.train is None else load_frames(args.train)
+    if recogniser.learns and train.labels is None:
+        raise InputError(f"{args.train} has no labels to fit {args.method} on")
+    return recogniser.fit(train.scanlines, train.labels)
