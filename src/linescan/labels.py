@@ -87,7 +87,9 @@ class PositionWords:
 POSITION_WORDS = PositionWords()
 
 
-def distance_class(distance: np.ndarray | float, words: PositionWords = POSITION_WORDS) -> np.ndarray:
+def distance_class(
+    distance: np.ndarray | float, words: PositionWords = POSITION_WORDS
+) -> np.ndarray:
     """Distance class of each ball distance.
 
     Parameters

@@ -1,1 +1,54 @@
-"""linescan.world."""
+"""The simulated KheperaSot world and the K213 one-dimensional camera.
+
+:mod:`~linescan.world.config` holds every number of the scene (``shared/spec/world.md``);
+:mod:`~linescan.world.camera` the pinhole geometry; :mod:`~linescan.world.geometry` the
+vectorised ray casting and pose sampling; :mod:`~linescan.world.render` the image chain from
+radiance to grey levels.
+"""
+
+from linescan.world.camera import angle_to_pixel, camera_position, pixel_angles, pixel_edges
+from linescan.world.config import (
+    DEFAULT_WORLD,
+    BallSpec,
+    CameraSpec,
+    FieldSpec,
+    RobotSpec,
+    SensorSpec,
+    ShadingSpec,
+    WorldSpec,
+)
+from linescan.world.geometry import (
+    Trace,
+    field_contains,
+    goal_box_contains,
+    sample_ball_positions,
+    sample_robot_poses,
+    trace,
+)
+from linescan.world.render import Rendering, fixed_pattern, illumination, render, surface_term
+
+__all__ = [
+    "DEFAULT_WORLD",
+    "BallSpec",
+    "CameraSpec",
+    "FieldSpec",
+    "Rendering",
+    "RobotSpec",
+    "SensorSpec",
+    "ShadingSpec",
+    "Trace",
+    "WorldSpec",
+    "angle_to_pixel",
+    "camera_position",
+    "field_contains",
+    "fixed_pattern",
+    "goal_box_contains",
+    "illumination",
+    "pixel_angles",
+    "pixel_edges",
+    "render",
+    "sample_ball_positions",
+    "sample_robot_poses",
+    "surface_term",
+    "trace",
+]

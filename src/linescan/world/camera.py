@@ -69,7 +69,9 @@ def pixel_edges(camera: CameraSpec = DEFAULT_WORLD.camera, guard: int = 0) -> np
     return np.arctan((half - index) * _plane_scale(camera))
 
 
-def angle_to_pixel(angle: np.ndarray | float, camera: CameraSpec = DEFAULT_WORLD.camera) -> np.ndarray:
+def angle_to_pixel(
+    angle: np.ndarray | float, camera: CameraSpec = DEFAULT_WORLD.camera
+) -> np.ndarray:
     """Continuous pixel coordinate of a viewing angle (the inverse of the pinhole map).
 
     Parameters

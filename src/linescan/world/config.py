@@ -10,7 +10,8 @@ spec with :func:`dataclasses.replace`, e.g.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
+from dataclasses import field as _field
 
 import numpy as np
 
@@ -229,12 +230,12 @@ class SensorSpec:
 class WorldSpec:
     """The whole scene and camera: one spec per concern."""
 
-    field: FieldSpec = field(default_factory=FieldSpec)
-    ball: BallSpec = field(default_factory=BallSpec)
-    robot: RobotSpec = field(default_factory=RobotSpec)
-    camera: CameraSpec = field(default_factory=CameraSpec)
-    shading: ShadingSpec = field(default_factory=ShadingSpec)
-    sensor: SensorSpec = field(default_factory=SensorSpec)
+    field: FieldSpec = _field(default_factory=FieldSpec)
+    ball: BallSpec = _field(default_factory=BallSpec)
+    robot: RobotSpec = _field(default_factory=RobotSpec)
+    camera: CameraSpec = _field(default_factory=CameraSpec)
+    shading: ShadingSpec = _field(default_factory=ShadingSpec)
+    sensor: SensorSpec = _field(default_factory=SensorSpec)
 
     @property
     def ball_slice_radius(self) -> float:

@@ -1,0 +1,516 @@
+"""The K213 image chain: geometry → shading → ball texture → motion blur → gain → noise → uint8.
+
+Everything is vectorised over frames; frames are processed in blocks of
+:data:`~linescan.world.geometry.CHUNK_FRAMES` so that the (frames, pixels) temporaries stay in
+cache. The model is that of ``shared/spec/world.md``; ``docs/world.md`` states each choice the
+spec leaves open (the blur is an exact box filter in angle over the piecewise-constant centre-ray
+radiance, with guard rays beyond the image borders for what the turn sweeps into view).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numpy as np
+
+from linescan.errors import InputError
+from linescan.labels import Label
+from linescan.world.camera import angle_to_pixel, camera_position, pixel_angles, pixel_edges
+from linescan.world.config import DEFAULT_WORLD, CameraSpec, WorldSpec
+from linescan.world.geometry import (
+    CHUNK_FRAMES,
+    _as_rows,
+    _cast_rays,
+    _present,
+    field_contains,
+    goal_box_contains,
+)
+
+__all__ = [
+    "MAX_BLUR_GUARD",
+    "Rendering",
+    "fixed_pattern",
+    "illumination",
+    "render",
+    "surface_term",
+]
+
+#: Most guard rays cast beyond each image border for the blur; a wider smear (|ω| above ~45 rad/s,
+#: far beyond a Khepera's ~11.5 rad/s) repeats the outermost guard ray's radiance.
+MAX_BLUR_GUARD = 64
+
+# A blur narrower than this (radians) is no blur: skips a 0/0 for ω = 0 and denormal widths.
+_MIN_BLUR = 1e-9
+
+# Slack for "touching" in the input checks (metres), so that sampled poses at exactly the
+# clearance pass.
+_TOUCH = 1e-9
+
+
+@dataclass(frozen=True, eq=False)
+class Rendering:
+    """A batch of N rendered frames and their ground truth.
+
+    Attributes
+    ----------
+    scanlines : numpy.ndarray of uint8, shape (N, 64)
+        Grey levels as the camera reports them.
+    labels : numpy.ndarray of int8, shape (N, 64)
+        Class of the surface each pixel's centre ray hits at mid-exposure.
+    distance : numpy.ndarray of float, shape (N, 64)
+        Camera-to-hit distance of each centre ray at mid-exposure, metres.
+    radiance : numpy.ndarray of float, shape (N, 64)
+        Noiseless radiance ``ρ·S·E`` after motion blur, before the sensor (no texture, no gain).
+    gain : numpy.ndarray of float, shape (N,)
+        Exposure gain of each frame.
+    ball_distance : numpy.ndarray of float, shape (N,)
+        Camera to ball centre, metres; NaN when no pixel is labelled BALL.
+    ball_extent, goal_extent : numpy.ndarray of int64, shape (N, 2)
+        First and last pixel labelled BALL (GOAL); ``(-1, -1)`` when there is none.
+    robot_pose : numpy.ndarray of float, shape (N, 3)
+    ball_xy : numpy.ndarray of float, shape (N, 2)
+        NaN rows where there is no ball on the field.
+    opponent_pose : numpy.ndarray of float, shape (N, 3)
+        NaN rows where there is no opponent.
+    turn_rate : numpy.ndarray of float, shape (N,)
+        ω in rad/s during the exposure.
+    seed : int or None
+        The seed of the per-frame noise (ball texture, read noise); None when a Generator was
+        passed.
+    camera_seed : int
+        The seed of the camera's fixed-pattern noise.
+    noiseless : bool
+        Whether texture, fixed-pattern and read noise were left out.
+    """
+
+    scanlines: np.ndarray
+    labels: np.ndarray
+    distance: np.ndarray
+    radiance: np.ndarray
+    gain: np.ndarray
+    ball_distance: np.ndarray
+    ball_extent: np.ndarray
+    goal_extent: np.ndarray
+    robot_pose: np.ndarray
+    ball_xy: np.ndarray
+    opponent_pose: np.ndarray
+    turn_rate: np.ndarray
+    seed: int | None
+    camera_seed: int
+    noiseless: bool
+
+    def __len__(self) -> int:
+        return int(self.scanlines.shape[0])
+
+
+def illumination(distance: np.ndarray | float, world: WorldSpec = DEFAULT_WORLD) -> np.ndarray:
+    """Illumination by distance, ``E(d) = 0.45 + 0.55·exp(-d / 0.35)``.
+
+    Parameters
+    ----------
+    distance : array_like of float, any shape
+        Metres from the camera.
+    world : WorldSpec
+
+    Returns
+    -------
+    numpy.ndarray of float, same shape
+    """
+    sh = world.shading
+    d = np.asarray(distance, dtype=float)
+    return sh.illumination_floor + sh.illumination_amplitude * np.exp(-d / sh.illumination_decay)
+
+
+@lru_cache(maxsize=16)
+def _surface_tables(world: WorldSpec) -> tuple[np.ndarray, np.ndarray]:
+    """ρ·base and ρ·slope of ``S = base + slope·cos α``, indexed by label code."""
+    sh = world.shading
+    base = np.full(len(Label), sh.matte_base)
+    slope = np.full(len(Label), sh.matte_slope)
+    base[Label.BALL] = sh.ball_base
+    slope[Label.BALL] = sh.ball_slope
+    rho = world.reflectance
+    return rho * base, rho * slope
+
+
+def surface_term(
+    labels: np.ndarray, cos_incidence: np.ndarray, world: WorldSpec = DEFAULT_WORLD
+) -> np.ndarray:
+    """Surface term: ``S = 0.85 + 0.15·cos α`` (walls, goal, robots), ``0.55 + 0.45·cos α`` (ball).
+
+    Parameters
+    ----------
+    labels : array_like of int, any shape
+        Label codes of the surfaces.
+    cos_incidence : array_like of float, same shape
+        Cosine of the incidence angle.
+    world : WorldSpec
+
+    Returns
+    -------
+    numpy.ndarray of float, same shape
+    """
+    sh = world.shading
+    lab = np.asarray(labels)
+    cos_a = np.asarray(cos_incidence, dtype=float)
+    ball = lab == Label.BALL
+    return (
+        np.where(ball, sh.ball_base, sh.matte_base)
+        + np.where(ball, sh.ball_slope, sh.matte_slope) * cos_a
+    )
+
+
+def fixed_pattern(camera_seed: int = 0, world: WorldSpec = DEFAULT_WORLD) -> np.ndarray:
+    """The per-pixel gain ``1 + 0.02·m_i`` of the camera with this seed.
+
+    Parameters
+    ----------
+    camera_seed : int
+        Identifies the camera; its pattern never changes.
+    world : WorldSpec
+
+    Returns
+    -------
+    numpy.ndarray of float, shape (64,)
+    """
+    return _fixed_pattern(int(camera_seed), world.camera.n_pixels, world.sensor.fixed_pattern_std)
+
+
+@lru_cache(maxsize=64)
+def _fixed_pattern(camera_seed: int, n_pixels: int, std: float) -> np.ndarray:
+    pattern = 1.0 + std * np.random.default_rng(camera_seed).standard_normal(n_pixels)
+    pattern.flags.writeable = False
+    return pattern
+
+
+def _radiance(
+    distance: np.ndarray, labels: np.ndarray, cos_inc: np.ndarray, world: WorldSpec
+) -> np.ndarray:
+    """Noiseless radiance ``ρ·S·E(d)`` of each ray."""
+    rho_base, rho_slope = _surface_tables(world)
+    return (rho_base[labels] + rho_slope[labels] * cos_inc) * illumination(distance, world)
+
+
+def _blur_guard(width: float, camera: CameraSpec) -> int:
+    """Guard rays needed on each side for a smear of ``width`` radians."""
+    reach = min(camera.fov / 2.0 + width / 2.0, 1.5)  # stay clear of tan's pole
+    return int(min(math.ceil(-angle_to_pixel(reach, camera)) + 1, MAX_BLUR_GUARD))
+
+
+@lru_cache(maxsize=256)
+def _blur_grid(camera: CameraSpec, guard: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Left edges and widths (in s = -angle, ascending) of the extended cells, and image centres."""
+    s_edges = -pixel_edges(camera, guard)
+    return s_edges[:-1], np.diff(s_edges), -pixel_angles(camera)
+
+
+def _box_blur(
+    radiance: np.ndarray, width: np.ndarray, guard: int, camera: CameraSpec
+) -> np.ndarray:
+    """Average each row over ``width`` radians of viewing angle around each image pixel.
+
+    ``radiance`` is (m, S, 64 + 2·guard): S sources per frame over the extended pixels (cells
+    of the pinhole grid, radiance constant over a cell); ``width`` is (m,). The average of a
+    piecewise-constant function is a difference of its running integral F, which is linear
+    inside a cell: F(q) = C[k] + (q - s_k)·L[k] for q in cell k. Queries beyond the guard rays
+    extend the outermost cell. Returns (m, S, 64).
+    """
+    s_left, s_width, s_centre = _blur_grid(camera, guard)
+    n_frames, n_sources, n_cells = radiance.shape
+    # Running integral minus its linear part, so that F(q) = offset[k] + q·L[k].
+    running = np.cumsum(radiance * s_width, axis=2)
+    offset = running - radiance * (s_left + s_width)
+    flat_offset = offset.reshape(-1)
+    flat_rad = radiance.reshape(-1)
+    # First flat index of each (frame, source) row.
+    row_start = (np.arange(n_frames * n_sources) * n_cells).reshape(n_frames, n_sources, 1)
+    half = width[:, np.newaxis] / 2.0
+    integral = []
+    for q in (s_centre - half, s_centre + half):  # (m, 64)
+        k = np.floor(angle_to_pixel(-q, camera)).astype(np.intp)
+        k += guard
+        np.clip(k, 0, n_cells - 1, out=k)
+        index = row_start + k[:, np.newaxis, :]
+        integral.append(flat_offset.take(index) + q[:, np.newaxis, :] * flat_rad.take(index))
+    return (integral[1] - integral[0]) / width[:, np.newaxis, np.newaxis]
+
+
+def _extent(labels: np.ndarray, label: int) -> np.ndarray:
+    """(N, 2) first and last pixel with ``label``, (-1, -1) where none."""
+    mask = labels == label
+    seen = mask.any(axis=1)
+    width = mask.shape[1]
+    first = np.argmax(mask, axis=1)
+    last = width - 1 - np.argmax(mask[:, ::-1], axis=1)
+    return np.where(seen[:, np.newaxis], np.column_stack([first, last]), -1).astype(np.int64)
+
+
+def _check_scene(
+    robot_pose: object, ball_xy: object, opponent_pose: object, turn_rate: object, world: WorldSpec
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Validated copies of the scene arrays (see :func:`render`)."""
+    pose = np.array(_as_rows(robot_pose, 3, "robot_pose"), dtype=float)
+    n = pose.shape[0]
+    if n == 0:
+        raise InputError("robot_pose holds no frames")
+    if not np.all(np.isfinite(pose)):
+        raise InputError(f"robot_pose must be finite (frame {_first(~np.isfinite(pose))})")
+    robot_r = world.robot.radius
+    on_field = field_contains(pose[:, :2], robot_r - _TOUCH, world)
+    if not np.all(on_field):
+        i = _first(~on_field)
+        raise InputError(
+            f"robot_pose of frame {i} ({pose[i, 0]:.4g}, {pose[i, 1]:.4g}) puts the robot's body"
+            " outside the field"
+        )
+
+    def optional_rows(value: object, width: int, name: str) -> np.ndarray:
+        if value is None:
+            return np.full((n, width), np.nan)
+        arr = np.array(_as_rows(value, width, name, n), dtype=float)
+        finite = np.isfinite(arr)
+        mixed = finite.any(axis=1) & ~finite.all(axis=1)
+        if np.any(mixed):
+            raise InputError(
+                f"{name} of frame {_first(mixed)} mixes numbers and NaN/inf;"
+                " a row is either all numbers or all NaN (absent)"
+            )
+        return arr
+
+    ball = optional_rows(ball_xy, 2, "ball_xy")
+    has_ball = np.isfinite(ball[:, 0])
+    ball_r = world.ball.radius
+    placed = field_contains(ball, 0.0, world) | goal_box_contains(ball, 0.0, world)
+    if np.any(has_ball & ~placed):
+        raise InputError(f"ball_xy of frame {_first(has_ball & ~placed)} is off the field")
+    gap = np.hypot(*(ball - pose[:, :2]).T)
+    if np.any(has_ball & (gap < ball_r + robot_r - _TOUCH)):
+        i = _first(has_ball & (gap < ball_r + robot_r - _TOUCH))
+        raise InputError(f"ball_xy of frame {i} overlaps the robot (centres {gap[i]:.4g} m apart)")
+
+    opponent = optional_rows(opponent_pose, 3, "opponent_pose")
+    has_opp = np.isfinite(opponent[:, 0])
+    bad = has_opp & ~field_contains(opponent[:, :2], robot_r - _TOUCH, world)
+    if np.any(bad):
+        raise InputError(f"opponent_pose of frame {_first(bad)} puts its body outside the field")
+    gap = np.hypot(*(opponent[:, :2] - pose[:, :2]).T)
+    bad = has_opp & (gap < 2.0 * robot_r - _TOUCH)
+    if np.any(bad):
+        raise InputError(f"opponent_pose of frame {_first(bad)} overlaps the robot")
+    gap = np.hypot(*(opponent[:, :2] - ball).T)
+    bad = has_opp & has_ball & (gap < ball_r + robot_r - _TOUCH)
+    if np.any(bad):
+        raise InputError(f"opponent_pose of frame {_first(bad)} overlaps the ball")
+
+    if turn_rate is None:
+        omega = np.zeros(n)
+    else:
+        try:
+            omega = np.array(np.broadcast_to(np.asarray(turn_rate, dtype=float), (n,)))
+        except (TypeError, ValueError) as exc:
+            raise InputError(
+                f"turn_rate must be a number or shape ({n},); got {np.shape(turn_rate)}"
+            ) from exc
+        if not np.all(np.isfinite(omega)):
+            raise InputError(f"turn_rate must be finite (frame {_first(~np.isfinite(omega))})")
+    return pose, ball, opponent, omega
+
+
+def _first(mask: np.ndarray) -> int:
+    return int(np.argwhere(mask)[0, 0])
+
+
+def _generator(rng: object) -> tuple[np.random.Generator, int | None]:
+    if isinstance(rng, np.random.Generator):
+        return rng, None
+    if rng is None:
+        rng = 0
+    if isinstance(rng, bool) or not isinstance(rng, int | np.integer) or rng < 0:
+        raise InputError(f"rng must be a numpy Generator, a seed int ≥ 0 or None; got {rng!r}")
+    return np.random.default_rng(int(rng)), int(rng)
+
+
+def render(
+    robot_pose: np.ndarray,
+    ball_xy: np.ndarray | None = None,
+    *,
+    opponent_pose: np.ndarray | None = None,
+    turn_rate: np.ndarray | float | None = None,
+    rng: np.random.Generator | int | None = None,
+    camera_seed: int = 0,
+    noiseless: bool = False,
+    world: WorldSpec = DEFAULT_WORLD,
+) -> Rendering:
+    """Render K213 scanlines of a batch of scenes.
+
+    Parameters
+    ----------
+    robot_pose : array_like of float, shape (N, 3) or (3,)
+        ``(x, y, θ)`` of the robot carrying the camera; its body must be on the field.
+        One frame is a batch of one.
+    ball_xy : array_like of float, shape (N, 2) or (2,), optional
+        Ball centre per frame (on the field or in a goal, not overlapping a robot); a row of NaN,
+        or None for every frame, means no ball.
+    opponent_pose : array_like of float, shape (N, 3) or (3,), optional
+        An opponent robot per frame; NaN rows (or None) mean none.
+    turn_rate : float or array_like of float, shape (N,), optional
+        ω in rad/s during the exposure (default 0: no motion blur).
+    rng : numpy.random.Generator or int or None
+        Source of the per-frame noise (ball texture, read noise); an int is a seed, None is
+        seed 0, so that a bare call is reproducible. Same seed and inputs give the same bytes.
+    camera_seed : int
+        Seed of the camera's fixed-pattern noise (fixed for a camera, not redrawn per frame).
+    noiseless : bool
+        Leave out the ball texture, fixed-pattern and read noise (geometry, shading, blur and
+        gain are kept); consumes no random numbers.
+    world : WorldSpec
+        The scene's numbers.
+
+    Returns
+    -------
+    Rendering
+        Scanlines, ground truth and the inputs, batched over N.
+
+    Raises
+    ------
+    InputError
+        On malformed arrays, frame counts that disagree, non-finite values, objects off the field
+        or overlapping, or a bad seed.
+    """
+    pose, ball, opponent, omega = _check_scene(robot_pose, ball_xy, opponent_pose, turn_rate, world)
+    gen, seed = _generator(rng)
+    camera = world.camera
+    sensor = world.sensor
+    n = pose.shape[0]
+    n_pix = camera.n_pixels
+    pattern = None if noiseless else fixed_pattern(camera_seed, world)
+    angles = pixel_angles(camera)
+    cam_xy = camera_position(pose, world)
+    blur_width = np.abs(omega) * camera.exposure_time
+
+    scanlines = np.empty((n, n_pix), dtype=np.uint8)
+    labels = np.empty((n, n_pix), dtype=np.int8)
+    distance = np.empty((n, n_pix))
+    radiance = np.empty((n, n_pix))
+    gain = np.empty(n)
+    for start in range(0, n, CHUNK_FRAMES):
+        part = slice(start, min(start + CHUNK_FRAMES, n))
+        ball_part = _present(ball[part])
+        opp_part = _present(opponent[part, :2])
+        dist, lab, cos_inc = _cast_rays(
+            cam_xy[part], pose[part, 2:3], angles, ball_part, opp_part, world
+        )
+        clean = _radiance(dist, lab, cos_inc, world)
+        seen = clean if noiseless else _textured(clean, lab, gen, world)
+
+        turning = np.flatnonzero(blur_width[part] > _MIN_BLUR)
+        if turning.size:
+            clean, seen = _blur_turning(
+                clean,
+                seen,
+                turning,
+                blur_width[part][turning],
+                cam_xy[part][turning],
+                pose[part, 2:3][turning],
+                None if ball_part is None else ball_part[turning],
+                None if opp_part is None else opp_part[turning],
+                gen,
+                noiseless,
+                world,
+            )
+
+        frame_gain = np.clip(
+            (sensor.target_mean / seen.mean(axis=1)) ** sensor.gain_exponent,
+            sensor.gain_min,
+            sensor.gain_max,
+        )
+        signal = frame_gain[:, np.newaxis] * seen
+        if not noiseless:
+            signal *= pattern
+            signal += sensor.read_noise_std * gen.standard_normal(signal.shape)
+        signal *= camera.max_level
+        np.rint(signal, out=signal)
+        np.clip(signal, 0, camera.max_level, out=signal)
+        scanlines[part] = signal
+        labels[part] = lab
+        distance[part] = dist
+        radiance[part] = clean
+        gain[part] = frame_gain
+
+    ball_extent = _extent(labels, Label.BALL)
+    ball_seen = ball_extent[:, 0] >= 0
+    ball_distance = np.where(ball_seen, np.hypot(*(ball - cam_xy).T), np.nan)
+    return Rendering(
+        scanlines=scanlines,
+        labels=labels,
+        distance=distance,
+        radiance=radiance,
+        gain=gain,
+        ball_distance=ball_distance,
+        ball_extent=ball_extent,
+        goal_extent=_extent(labels, Label.GOAL),
+        robot_pose=pose,
+        ball_xy=ball,
+        opponent_pose=opponent,
+        turn_rate=omega,
+        seed=seed,
+        camera_seed=int(camera_seed),
+        noiseless=bool(noiseless),
+    )
+
+
+def _textured(
+    radiance: np.ndarray, labels: np.ndarray, gen: np.random.Generator, world: WorldSpec
+) -> np.ndarray:
+    """Radiance with the ball's per-pixel texture ``1 + 0.10·n`` (a copy; draws one n per pixel)."""
+    ball = labels == Label.BALL
+    out = radiance.copy()
+    n_ball = int(np.count_nonzero(ball))
+    if n_ball:
+        out[ball] *= 1.0 + world.ball.texture_std * gen.standard_normal(n_ball)
+    return out
+
+
+def _blur_turning(
+    clean: np.ndarray,
+    seen: np.ndarray,
+    turning: np.ndarray,
+    width: np.ndarray,
+    cam_xy: np.ndarray,
+    heading: np.ndarray,
+    ball_xy: np.ndarray | None,
+    opponent_xy: np.ndarray | None,
+    gen: np.random.Generator | None,
+    noiseless: bool,
+    world: WorldSpec,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Motion-blur the rows ``turning`` of ``clean`` and ``seen``, in place; returns them.
+
+    Guard rays beyond the image borders are cast for these frames so that the smear brings in
+    what the turn sweeps into view.
+    """
+    camera = world.camera
+    guard = _blur_guard(float(width.max()), camera)
+    ext_angles = pixel_angles(camera, guard)
+    outside = np.r_[ext_angles[:guard], ext_angles[guard + camera.n_pixels :]]
+    g_dist, g_lab, g_cos = _cast_rays(cam_xy, heading, outside, ball_xy, opponent_xy, world)
+    g_clean = _radiance(g_dist, g_lab, g_cos, world)
+    g_seen = g_clean if noiseless else _textured(g_clean, g_lab, gen, world)
+
+    sources = [clean[turning]] if noiseless else [clean[turning], seen[turning]]
+    guards = [g_clean] if noiseless else [g_clean, g_seen]
+    ext = np.stack(
+        [
+            np.concatenate([g[:, :guard], src, g[:, guard:]], axis=1)
+            for src, g in zip(sources, guards, strict=True)
+        ],
+        axis=1,
+    )  # (m, sources, 64 + 2·guard)
+    blurred = _box_blur(ext, width, guard, camera)
+    clean[turning] = blurred[:, 0]
+    if noiseless:
+        return clean, clean
+    seen[turning] = blurred[:, 1]
+    return clean, seen

@@ -1,0 +1,272 @@
+"""Ray casting, the pinhole camera and pose sampling, on hand-computed scenes."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
+
+from linescan.errors import InputError
+from linescan.labels import Label
+from linescan.world import (
+    DEFAULT_WORLD,
+    angle_to_pixel,
+    camera_position,
+    field_contains,
+    goal_box_contains,
+    pixel_angles,
+    pixel_edges,
+    sample_ball_positions,
+    sample_robot_poses,
+    trace,
+)
+
+W = DEFAULT_WORLD
+HALF_FOV = math.radians(18.0)
+OFFSET = 0.013  # camera ahead of the robot's centre
+SLICE_R = math.sqrt(0.033**2 - 0.007**2)
+
+
+def spec_angles() -> np.ndarray:
+    i = np.arange(64)
+    return np.arctan((31.5 - i) / 32.0 * math.tan(HALF_FOV))
+
+
+# --- the camera -------------------------------------------------------------------------------
+
+
+def test_pixel_angles_follow_the_pinhole_formula() -> None:
+    angles = pixel_angles()
+    np.testing.assert_allclose(angles, spec_angles(), rtol=0, atol=1e-15)
+    assert angles[0] > 0 > angles[63]  # pixel 0 is the left end
+    assert np.all(np.diff(angles) < 0)
+    np.testing.assert_allclose(angles, -angles[::-1])
+
+
+def test_pixel_edges_span_the_field_of_view() -> None:
+    edges = pixel_edges()
+    assert edges.shape == (65,)
+    np.testing.assert_allclose([edges[0], edges[-1]], [HALF_FOV, -HALF_FOV])
+    # Pixels are narrower towards the borders: pinhole, not evenly spaced.
+    widths = -np.diff(edges)
+    assert widths[0] < widths[31]
+
+
+def test_angle_to_pixel_inverts_the_pinhole_map() -> None:
+    np.testing.assert_allclose(angle_to_pixel(pixel_angles()), np.arange(64) + 0.5)
+    np.testing.assert_allclose(angle_to_pixel(pixel_edges()), np.arange(65), atol=1e-12)
+
+
+def test_guard_pixels_continue_the_grid() -> None:
+    guarded = pixel_angles(guard=3)
+    assert guarded.shape == (70,)
+    np.testing.assert_allclose(guarded[3:67], pixel_angles())
+
+
+def test_camera_sits_ahead_of_the_centre() -> None:
+    cam = camera_position(np.array([[0.1, -0.2, math.pi / 2]]))
+    np.testing.assert_allclose(cam, [[0.1, -0.2 + OFFSET]], atol=1e-15)
+
+
+# --- the goal ---------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("heading", [0.0, math.pi])
+def test_centre_spot_facing_a_goal_sees_exactly_the_mouth(heading: float) -> None:
+    # From the centre spot, ray i meets the end wall at |y| = (0.525 - 0.013)·|tan φ_i|; it enters
+    # the 0.30 m mouth when that is ≤ 0.15.
+    tan_phi = np.tan(spec_angles())
+    expected_goal = np.abs((0.525 - OFFSET) * tan_phi) <= 0.15
+    assert 0 < expected_goal.sum() < 64
+    out = trace([0.0, 0.0, heading])
+    np.testing.assert_array_equal(out.labels[0] == Label.GOAL, expected_goal)
+    assert np.all(out.labels[0][~expected_goal] == Label.WALL)
+    # Inside the box the ray ends on the back wall (x = 0.595) or a side wall (|y| = 0.15).
+    to_back = (0.525 + 0.07 - OFFSET) / np.cos(spec_angles())
+    to_side = 0.15 / np.abs(np.sin(spec_angles()))
+    np.testing.assert_allclose(
+        out.distance[0][expected_goal], np.minimum(to_back, to_side)[expected_goal]
+    )
+    np.testing.assert_allclose(
+        out.distance[0][~expected_goal], ((0.525 - OFFSET) / np.cos(spec_angles()))[~expected_goal]
+    )
+
+
+def test_end_wall_incidence_is_the_ray_angle() -> None:
+    out = trace([0.0, 0.0, 0.0])
+    wall = out.labels[0] == Label.WALL
+    np.testing.assert_allclose(out.cos_incidence[0][wall], np.cos(spec_angles())[wall])
+
+
+# --- the ball ---------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("distance", [0.08, 0.15, 0.3, 0.45])
+def test_ball_straight_ahead_covers_its_angular_width(distance: float) -> None:
+    half_width = math.asin(SLICE_R / distance)
+    phi = spec_angles()
+    assert np.min(np.abs(np.abs(phi) - half_width)) > 1e-6  # no ray grazes the edge
+    out = trace([0.0, 0.0, 0.0], [OFFSET + distance, 0.0])
+    expected = np.abs(phi) < half_width
+    np.testing.assert_array_equal(out.labels[0] == Label.BALL, expected)
+    # Entry distance along each ray, and the sphere's normal against the ray.
+    root = np.sqrt(SLICE_R**2 - (distance * np.sin(phi[expected])) ** 2)
+    np.testing.assert_allclose(out.distance[0][expected], distance * np.cos(phi[expected]) - root)
+    np.testing.assert_allclose(out.cos_incidence[0][expected], root / 0.033)
+
+
+def test_ball_in_front_of_the_goal_occludes_it() -> None:
+    out = trace([0.0, 0.0, 0.0], [0.3, 0.0])
+    labels = out.labels[0]
+    ball = np.flatnonzero(labels == Label.BALL)
+    goal = np.flatnonzero(labels == Label.GOAL)
+    assert ball.size > 0 and goal.size > 0
+    # The goal shows on both sides of the ball and nowhere behind it.
+    assert goal.min() < ball.min() and goal.max() > ball.max()
+    assert not np.any(labels[ball.min() : ball.max() + 1] != Label.BALL)
+    assert np.all(out.distance[0][ball] < 0.3)
+
+
+def test_ball_beside_the_robot_is_not_seen() -> None:
+    out = trace([0.0, 0.0, 0.0], [0.0, 0.1])
+    assert not np.any(out.labels == Label.BALL)
+
+
+def test_ball_behind_the_robot_is_not_seen() -> None:
+    out = trace([0.1, 0.0, 0.0], [-0.1, 0.0])
+    assert not np.any(out.labels == Label.BALL)
+
+
+# --- the cut corners --------------------------------------------------------------------------
+
+
+def test_robot_facing_a_cut_corner_sees_the_corner_wall() -> None:
+    pose = np.array([0.45, 0.27, math.pi / 4])
+    assert field_contains(pose[:2], 0.0275 + 0.03)  # a valid sampled pose
+    out = trace(pose)
+    cam = camera_position(pose)
+    ray = pose[2] + spec_angles()
+    # The corner wall is x + y = 0.525 + 0.340 - 0.050.
+    expected = (0.815 - cam[0] - cam[1]) / (np.cos(ray) + np.sin(ray))
+    hit = cam + expected[:, None] * np.column_stack([np.cos(ray), np.sin(ray)])
+    assert np.all(hit[:, 0] >= 0.475) and np.all(hit[:, 1] >= 0.29)  # on the cut segment
+    assert np.all(out.labels == Label.WALL)
+    np.testing.assert_allclose(out.distance[0], expected)
+    np.testing.assert_allclose(out.cos_incidence[0], (np.cos(ray) + np.sin(ray)) / math.sqrt(2))
+
+
+# --- an opponent ------------------------------------------------------------------------------
+
+
+def test_opponent_robot_is_seen_as_robot() -> None:
+    d = 0.2 - OFFSET
+    out = trace([0.0, 0.0, 0.0], None, opponent_pose=[0.2, 0.0, math.pi])
+    expected = np.abs(spec_angles()) < math.asin(0.0275 / d)
+    np.testing.assert_array_equal(out.labels[0] == Label.ROBOT, expected)
+
+
+def test_ball_hides_behind_an_opponent() -> None:
+    out = trace([0.0, 0.0, 0.0], [0.35, 0.0], opponent_pose=[0.2, 0.0, 0.0])
+    labels = out.labels[0]
+    assert np.any(labels == Label.ROBOT)
+    assert not np.any(labels[28:36] == Label.BALL)
+
+
+# --- batches and inputs -----------------------------------------------------------------------
+
+
+def test_trace_is_batched_with_nan_rows_as_absent() -> None:
+    poses = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, 0.0]])
+    balls = np.array([[0.3, 0.0], [np.nan, np.nan]])
+    out = trace(poses, balls)
+    assert out.labels.shape == out.distance.shape == out.cos_incidence.shape == (2, 64)
+    assert np.any(out.labels[0] == Label.BALL) and not np.any(out.labels[1] == Label.BALL)
+
+
+def test_trace_takes_custom_angles() -> None:
+    out = trace([0.0, 0.0, 0.0], angles=np.array([0.0, math.pi / 2, math.pi]))
+    np.testing.assert_allclose(
+        out.distance[0], [0.525 + 0.07 - OFFSET, 0.34, 0.525 + 0.07 + OFFSET]
+    )
+    np.testing.assert_array_equal(out.labels[0], [Label.GOAL, Label.WALL, Label.GOAL])
+
+
+def test_trace_rejects_bad_shapes() -> None:
+    with pytest.raises(InputError):
+        trace(np.zeros((2, 2)))
+    with pytest.raises(ValueError, match="rows"):
+        trace(np.zeros((2, 3)), np.zeros((3, 2)))
+
+
+# --- the property: every ray ends on a surface ------------------------------------------------
+
+coordinate = st.floats(-0.5, 0.5, allow_nan=False)
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    x=coordinate,
+    y=st.floats(-0.32, 0.32),
+    heading=st.floats(-math.pi, math.pi),
+    ball_seed=st.integers(0, 2**16),
+    with_opponent=st.booleans(),
+)
+def test_every_ray_ends_on_a_wall_goal_ball_or_robot(
+    x: float, y: float, heading: float, ball_seed: int, with_opponent: bool
+) -> None:
+    assume(field_contains([x, y], 0.0275 + 0.03))
+    pose = np.array([[x, y, heading]])
+    opponent = sample_robot_poses(1, ball_seed, avoid=pose) if with_opponent else None
+    avoid = [pose] if opponent is None else [pose, opponent]
+    ball = sample_ball_positions(1, ball_seed, avoid=avoid)
+    out = trace(pose, ball, opponent_pose=opponent)
+    assert out.labels.dtype == np.int8
+    assert np.all((out.labels >= 0) & (out.labels <= 3))
+    assert np.all(np.isfinite(out.distance))
+    assert np.all(out.distance > 0)
+    assert np.all(out.distance <= W.max_sight_distance)
+    assert np.all((out.cos_incidence >= 0) & (out.cos_incidence <= 1))
+    # No ray sees the floor: each hit point is on the field's or a goal box's boundary, or on
+    # the ball or the opponent.
+    cam = camera_position(pose)
+    ray = heading + spec_angles()
+    hit = cam + out.distance[0][:, None] * np.column_stack([np.cos(ray), np.sin(ray)])
+    inside = field_contains(hit, -1e-9) | goal_box_contains(hit, -1e-9)
+    assert np.all(inside)
+    on_wall = ~field_contains(hit, 1e-9) & ~goal_box_contains(hit, 1e-9)
+    labels = out.labels[0]
+    assert np.all(on_wall[(labels == Label.WALL) | (labels == Label.GOAL)])
+    ball_gap = np.hypot(*(hit - ball[0]).T)
+    np.testing.assert_allclose(ball_gap[labels == Label.BALL], SLICE_R, atol=1e-9)
+
+
+# --- sampling ---------------------------------------------------------------------------------
+
+
+def test_sampled_poses_keep_clear_of_every_wall() -> None:
+    poses = sample_robot_poses(20_000, 1)
+    assert poses.shape == (20_000, 3)
+    assert np.all(field_contains(poses[:, :2], 0.0275 + 0.03 - 1e-12))
+    assert np.all((poses[:, 2] >= -math.pi) & (poses[:, 2] < math.pi))
+    # Uniform: the cut corners are reached but not crossed, the mean is near the centre spot.
+    assert np.abs(poses[:, :2].mean(axis=0)).max() < 0.01
+    assert np.max(np.abs(poses[:, 0]) + np.abs(poses[:, 1])) > 0.815 - 0.0575 * math.sqrt(2) - 0.01
+
+
+def test_sampling_is_seeded() -> None:
+    np.testing.assert_array_equal(sample_robot_poses(50, 3), sample_robot_poses(50, 3))
+    assert not np.array_equal(sample_robot_poses(50, 3), sample_robot_poses(50, 4))
+
+
+def test_sampled_balls_avoid_walls_and_robots() -> None:
+    rng = np.random.default_rng(2)
+    poses = sample_robot_poses(5_000, rng)
+    opponents = sample_robot_poses(5_000, rng, avoid=poses)
+    assert np.all(np.hypot(*(opponents[:, :2] - poses[:, :2]).T) >= 0.055)
+    balls = sample_ball_positions(5_000, rng, avoid=[poses, opponents])
+    assert np.all(field_contains(balls, 0.033 - 1e-12))
+    for robots in (poses, opponents):
+        assert np.all(np.hypot(*(balls - robots[:, :2]).T) >= 0.033 + 0.0275)
