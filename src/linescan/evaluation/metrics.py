@@ -1,0 +1,377 @@
+"""The benchmark's metrics (``shared/spec/benchmark.md``, "Metrics"; the paper's section V).
+
+Two steps, so that a set can be scored once and summarised over any subset of its frames:
+
+1. :func:`score_frames` judges every frame: presence and location of the ball and the goal,
+   the distance class, and a per-frame pixel confusion matrix (arrays over frames, no loop).
+2. :func:`summarise` turns those judgements into :class:`Metric` records, percentages with their
+   95 % Wilson intervals, named by :data:`METRIC_NAMES`.
+
+Definitions (exact):
+
+- ball presence correct: predicted ``ball_seen`` equals truth (truth: at least one BALL pixel);
+- ball location correct: presence correct and either the ball truly absent, or the predicted
+  centre within the true extent widened by one pixel each side,
+  ``first − 1 <= centre <= last + 1``; the true extent is ``first..last`` BALL pixel of the true
+  labels (span), or the data's own ``ball_extent``;
+- rate = frames with location correct / frames with presence correct;
+- the goal likewise (truth: at least one GOAL pixel; predicted centre of ``goal_extent``);
+- distance class accuracy over frames where the ball is truly seen, the true class is known and
+  the method gives a class (not ``UNKNOWN``);
+- pixel accuracy and, per class (WALL, BALL, GOAL, ROBOT), precision ``TP / (TP + FP)``, recall
+  ``TP / (TP + FN)`` and F1 ``2 TP / (2 TP + FP + FN)``, over all pixels of all frames.
+
+A ratio over zero cases is NaN (with ``n = 0``), never 0 or 1: a class absent from both truth and
+prediction has NaN precision, recall and F1; a class present but never predicted has NaN
+precision, recall 0 and F1 0. Metrics a method cannot be scored on (pixel metrics without
+labels, goal metrics without ``goal_seen``, distance without ``distance_class``) are left out of
+the summary, not reported as 0.
+
+Intervals treat frames (or pixels) as independent trials; for pixel metrics, whose pixels are
+correlated within a frame, they are too narrow and are best read beside the spread over seeds.
+F1 is not a proportion of trials; its interval is that of the Jaccard index
+``J = TP / (TP + FP + FN)`` (a proportion of the pixels in truth or prediction) mapped through
+``F1 = 2 J / (1 + J)``, which is monotone.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, fields
+
+import numpy as np
+
+from linescan.errors import InputError
+from linescan.evaluation.stats import CONFIDENCE, wilson_interval
+from linescan.labels import DistanceClass, Label
+from linescan.perception.percept import Percept, label_runs_extent
+from linescan.validation import as_labels
+
+__all__ = [
+    "CLASS_NAMES",
+    "LOCATION_TOLERANCE",
+    "METRIC_NAMES",
+    "FrameScores",
+    "Metric",
+    "evaluate",
+    "score_frames",
+    "summarise",
+]
+
+#: Lower-case class names used in metric names, in label-code order.
+CLASS_NAMES: tuple[str, ...] = tuple(label.name.lower() for label in Label)
+
+#: Every metric name the benchmark writes, in the order :func:`summarise` returns them.
+METRIC_NAMES: tuple[str, ...] = (
+    "ball_presence",
+    "ball_location",
+    "rate",
+    "goal_presence",
+    "goal_location",
+    "distance_class",
+    "pixel_accuracy",
+    "precision_wall",
+    "recall_wall",
+    "f1_wall",
+    "precision_ball",
+    "recall_ball",
+    "f1_ball",
+    "precision_goal",
+    "recall_goal",
+    "f1_goal",
+    "precision_robot",
+    "recall_robot",
+    "f1_robot",
+)
+
+#: Pixels by which the true extent is widened on each side when judging a location.
+LOCATION_TOLERANCE = 1
+
+_N_CLASSES = len(Label)
+
+
+@dataclass(frozen=True)
+class Metric:
+    """One figure of the benchmark.
+
+    Attributes
+    ----------
+    name : str
+        One of :data:`METRIC_NAMES`.
+    value : float
+        ``100 · k / n`` in percent; NaN when ``n == 0``.
+    k, n : int
+        Numerator and denominator (for F1, ``2 TP`` and ``2 TP + FP + FN``).
+    low, high : float
+        95 % Wilson interval in percent (for F1, see the module notes); NaN when ``n == 0``.
+    """
+
+    name: str
+    value: float
+    k: int
+    n: int
+    low: float
+    high: float
+
+
+@dataclass(frozen=True, eq=False)
+class FrameScores:
+    """Per-frame judgements of one method on a set of N frames.
+
+    Attributes
+    ----------
+    ball_truth : numpy.ndarray of bool, shape (N,)
+        Whether the ball is truly in view.
+    ball_presence_ok, ball_location_ok : numpy.ndarray of bool, shape (N,)
+        Ball presence and location correct.
+    goal_truth : numpy.ndarray of bool, shape (N,)
+        Whether the goal is truly in view.
+    goal_presence_ok, goal_location_ok : numpy.ndarray of bool, shape (N,), or None
+        Goal presence and location correct; None when the method does not say where the goal is
+        (location also None when it gives ``goal_seen`` but no ``goal_extent``).
+    distance_ok : numpy.ndarray of float64, shape (N,), or None
+        1.0 / 0.0 where the distance class is judged and right / wrong, NaN where it is not
+        judged; None when the method gives no class or the truth has none.
+    confusion : numpy.ndarray of int64, shape (N, 4, 4), or None
+        Pixel counts per frame, ``confusion[i, true, predicted]``; None without predicted labels.
+    """
+
+    ball_truth: np.ndarray
+    ball_presence_ok: np.ndarray
+    ball_location_ok: np.ndarray
+    goal_truth: np.ndarray
+    goal_presence_ok: np.ndarray | None = None
+    goal_location_ok: np.ndarray | None = None
+    distance_ok: np.ndarray | None = None
+    confusion: np.ndarray | None = None
+
+    def __len__(self) -> int:
+        return int(self.ball_truth.shape[0])
+
+    def subset(self, index: np.ndarray | slice) -> FrameScores:
+        """The scores of some frames (a boolean mask, integer indices or a slice)."""
+        return FrameScores(
+            **{
+                f.name: None if getattr(self, f.name) is None else getattr(self, f.name)[index]
+                for f in fields(self)
+            }
+        )
+
+
+def _extent_array(extent: object, n_frames: int, name: str) -> np.ndarray:
+    arr = np.asarray(extent)
+    if arr.shape != (n_frames, 2) or not np.issubdtype(arr.dtype, np.integer):
+        raise InputError(
+            f"{name} must be integers of shape ({n_frames}, 2); got {arr.dtype} {arr.shape}"
+        )
+    return arr.astype(np.int64)
+
+
+def _frame_array(value: object, n_frames: int, name: str, dtype: type) -> np.ndarray:
+    arr = np.asarray(value)
+    if arr.shape != (n_frames,):
+        raise InputError(f"{name} must have shape ({n_frames},); got {arr.shape}")
+    return arr.astype(dtype)
+
+
+def _true_extent(true_labels: np.ndarray, label: Label, given: object, name: str) -> np.ndarray:
+    from_labels = label_runs_extent(true_labels, label, mode="span")
+    if given is None:
+        return from_labels
+    extent = _extent_array(given, true_labels.shape[0], name)
+    disagree = (extent[:, 0] >= 0) != (from_labels[:, 0] >= 0)
+    if np.any(disagree):
+        frame = int(np.argmax(disagree))
+        raise InputError(
+            f"{name} and the true labels disagree on whether the {label.name.lower()} is seen"
+            f" (first in frame {frame})"
+        )
+    return extent
+
+
+def _location_ok(
+    presence_ok: np.ndarray, truth: np.ndarray, centre: np.ndarray, extent: np.ndarray
+) -> np.ndarray:
+    # NaN centres compare False, so "seen but no centre" is a wrong location.
+    inside = (centre >= extent[:, 0] - LOCATION_TOLERANCE) & (
+        centre <= extent[:, 1] + LOCATION_TOLERANCE
+    )
+    return presence_ok & (~truth | inside)
+
+
+def _centre_of(extent: np.ndarray) -> np.ndarray:
+    return np.where(extent[:, 0] >= 0, extent.sum(axis=1) / 2.0, np.nan)
+
+
+def score_frames(
+    true_labels: object,
+    percept: Percept,
+    *,
+    true_ball_extent: object = None,
+    true_goal_extent: object = None,
+    true_distance_class: object = None,
+) -> FrameScores:
+    """Judge a method's percept frame by frame.
+
+    Parameters
+    ----------
+    true_labels : array_like of int, shape (N, 64)
+        True per-pixel label codes.
+    percept : Percept
+        The method's answer for the same N frames.
+    true_ball_extent, true_goal_extent : array_like of int, shape (N, 2), optional
+        The data's own extents (``-1, -1`` when unseen); by default the span of BALL (GOAL)
+        pixels of ``true_labels``. They must agree with the labels on whether the object is seen.
+    true_distance_class : array_like of int, shape (N,), optional
+        True :class:`~linescan.labels.DistanceClass` codes (``UNKNOWN`` where the ball is not
+        seen), e.g. ``distance_class(ball_distance)``; needed for the distance metric.
+
+    Returns
+    -------
+    FrameScores
+
+    Raises
+    ------
+    InputError
+        On labels or arrays of the wrong shape, or a percept of another length.
+    """
+    labels = as_labels(true_labels, name="true_labels")
+    n_frames = labels.shape[0]
+    if len(percept) != n_frames:
+        raise InputError(f"the percept has {len(percept)} frame(s) but true_labels has {n_frames}")
+
+    ball_extent = _true_extent(labels, Label.BALL, true_ball_extent, "true_ball_extent")
+    ball_truth = ball_extent[:, 0] >= 0
+    ball_seen = _frame_array(percept.ball_seen, n_frames, "percept.ball_seen", bool)
+    ball_centre = _frame_array(percept.ball_centre, n_frames, "percept.ball_centre", float)
+    ball_presence_ok = ball_seen == ball_truth
+    ball_location_ok = _location_ok(ball_presence_ok, ball_truth, ball_centre, ball_extent)
+
+    goal_extent = _true_extent(labels, Label.GOAL, true_goal_extent, "true_goal_extent")
+    goal_truth = goal_extent[:, 0] >= 0
+    goal_presence_ok = goal_location_ok = None
+    if percept.goal_seen is not None:
+        goal_seen = _frame_array(percept.goal_seen, n_frames, "percept.goal_seen", bool)
+        goal_presence_ok = goal_seen == goal_truth
+        if percept.goal_extent is not None:
+            predicted = _extent_array(percept.goal_extent, n_frames, "percept.goal_extent")
+            goal_centre = np.where(goal_seen, _centre_of(predicted), np.nan)
+            goal_location_ok = _location_ok(goal_presence_ok, goal_truth, goal_centre, goal_extent)
+
+    distance_ok = None
+    if percept.distance_class is not None and true_distance_class is not None:
+        predicted_class = _frame_array(
+            percept.distance_class, n_frames, "percept.distance_class", np.int64
+        )
+        true_class = _frame_array(true_distance_class, n_frames, "true_distance_class", np.int64)
+        judged = (
+            ball_truth
+            & (true_class != DistanceClass.UNKNOWN)
+            & (predicted_class != DistanceClass.UNKNOWN)
+        )
+        distance_ok = np.where(judged, (predicted_class == true_class).astype(float), np.nan)
+
+    confusion = None
+    if percept.labels is not None:
+        predicted_labels = as_labels(percept.labels, n_frames=n_frames, name="percept.labels")
+        frame = np.arange(n_frames)[:, np.newaxis]
+        cell = (frame * _N_CLASSES + labels) * _N_CLASSES + predicted_labels
+        counts = np.bincount(cell.ravel(), minlength=n_frames * _N_CLASSES * _N_CLASSES)
+        confusion = counts.reshape(n_frames, _N_CLASSES, _N_CLASSES).astype(np.int64)
+
+    return FrameScores(
+        ball_truth=ball_truth,
+        ball_presence_ok=ball_presence_ok,
+        ball_location_ok=ball_location_ok,
+        goal_truth=goal_truth,
+        goal_presence_ok=goal_presence_ok,
+        goal_location_ok=goal_location_ok,
+        distance_ok=distance_ok,
+        confusion=confusion,
+    )
+
+
+def _proportion(name: str, k: int, n: int, confidence: float) -> Metric:
+    low, high = wilson_interval(k, n, confidence)
+    value = 100.0 * k / n if n else float("nan")
+    return Metric(name, value, int(k), int(n), 100.0 * float(low), 100.0 * float(high))
+
+
+def _f1(name: str, tp: int, fp: int, fn: int, confidence: float) -> Metric:
+    k, n = 2 * tp, 2 * tp + fp + fn
+    jaccard_low, jaccard_high = wilson_interval(tp, tp + fp + fn, confidence)
+    value = 100.0 * k / n if n else float("nan")
+    low = 100.0 * float(2.0 * jaccard_low / (1.0 + jaccard_low))
+    high = 100.0 * float(2.0 * jaccard_high / (1.0 + jaccard_high))
+    return Metric(name, value, int(k), int(n), low, high)
+
+
+def summarise(scores: FrameScores, confidence: float = CONFIDENCE) -> list[Metric]:
+    """Percentages with Wilson intervals from per-frame judgements.
+
+    Parameters
+    ----------
+    scores : FrameScores
+        From :func:`score_frames` (or a :meth:`FrameScores.subset` of it).
+    confidence : float
+        Confidence level of the intervals.
+
+    Returns
+    -------
+    list of Metric
+        In the order of :data:`METRIC_NAMES`, leaving out the metrics the method cannot be scored
+        on (see the module notes).
+    """
+    presence, location = int(scores.ball_presence_ok.sum()), int(scores.ball_location_ok.sum())
+    n_frames = len(scores)
+    metrics = [
+        _proportion("ball_presence", presence, n_frames, confidence),
+        _proportion("ball_location", location, n_frames, confidence),
+        _proportion("rate", location, presence, confidence),
+    ]
+    if scores.goal_presence_ok is not None:
+        metrics.append(
+            _proportion("goal_presence", int(scores.goal_presence_ok.sum()), n_frames, confidence)
+        )
+    if scores.goal_location_ok is not None:
+        metrics.append(
+            _proportion("goal_location", int(scores.goal_location_ok.sum()), n_frames, confidence)
+        )
+    if scores.distance_ok is not None:
+        judged = ~np.isnan(scores.distance_ok)
+        right = int(scores.distance_ok[judged].sum())
+        metrics.append(_proportion("distance_class", right, int(judged.sum()), confidence))
+    if scores.confusion is not None:
+        total = scores.confusion.sum(axis=0)  # (true, predicted)
+        metrics.append(
+            _proportion("pixel_accuracy", int(np.trace(total)), int(total.sum()), confidence)
+        )
+        true_positive = np.diag(total)
+        predicted = total.sum(axis=0)
+        actual = total.sum(axis=1)
+        for code, class_name in enumerate(CLASS_NAMES):
+            tp = int(true_positive[code])
+            fp, fn = int(predicted[code]) - tp, int(actual[code]) - tp
+            metrics.append(_proportion(f"precision_{class_name}", tp, tp + fp, confidence))
+            metrics.append(_proportion(f"recall_{class_name}", tp, tp + fn, confidence))
+            metrics.append(_f1(f"f1_{class_name}", tp, fp, fn, confidence))
+    return metrics
+
+
+def evaluate(
+    true_labels: object,
+    percept: Percept,
+    *,
+    true_ball_extent: object = None,
+    true_goal_extent: object = None,
+    true_distance_class: object = None,
+    confidence: float = CONFIDENCE,
+) -> list[Metric]:
+    """:func:`score_frames` then :func:`summarise`, for a whole set at once."""
+    scores = score_frames(
+        true_labels,
+        percept,
+        true_ball_extent=true_ball_extent,
+        true_goal_extent=true_goal_extent,
+        true_distance_class=true_distance_class,
+    )
+    return summarise(scores, confidence)

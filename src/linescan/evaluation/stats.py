@@ -1,0 +1,101 @@
+"""Uncertainty of the benchmark's figures: Wilson score intervals and mean ± sd over seeds."""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+from scipy.stats import norm
+
+from linescan.errors import InputError
+
+__all__ = ["CONFIDENCE", "MeanSd", "mean_sd", "wilson_interval"]
+
+#: Confidence level of every interval the benchmark reports.
+CONFIDENCE = 0.95
+
+
+def wilson_interval(
+    k: np.ndarray | int, n: np.ndarray | int, confidence: float = CONFIDENCE
+) -> tuple[np.ndarray, np.ndarray]:
+    """Wilson score interval of a binomial proportion ``k / n``.
+
+    With ``p = k / n`` and ``z`` the two-sided normal quantile of ``confidence``, the interval is
+    ``(p + z²/2n ± z √(p(1 − p)/n + z²/4n²)) / (1 + z²/n)`` (Wilson 1927; Newcombe 1998,
+    method 3). It stays inside [0, 1] and is exactly 0 below at ``k = 0`` and 1 above at
+    ``k = n``.
+
+    Parameters
+    ----------
+    k : array_like of int, any shape
+        Successes, ``0 <= k <= n``.
+    n : array_like of int, broadcastable with ``k``
+        Trials, ``n >= 0``.
+    confidence : float
+        Two-sided confidence level on (0, 1).
+
+    Returns
+    -------
+    low, high : numpy.ndarray of float64, the broadcast shape
+        Interval bounds as fractions on [0, 1]; NaN where ``n == 0``.
+
+    Raises
+    ------
+    InputError
+        On negative ``n``, ``k`` outside ``0..n``, or ``confidence`` outside (0, 1).
+    """
+    if not (0.0 < confidence < 1.0):
+        raise InputError(f"confidence must lie in (0, 1); got {confidence!r}")
+    k_arr, n_arr = np.broadcast_arrays(np.asarray(k, dtype=float), np.asarray(n, dtype=float))
+    if np.any(n_arr < 0) or np.any(k_arr < 0) or np.any(k_arr > n_arr):
+        raise InputError("wilson_interval needs 0 <= k <= n")
+    z = norm.ppf(0.5 + confidence / 2.0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        p = k_arr / n_arr
+        z2n = z * z / n_arr
+        denominator = 1.0 + z2n
+        centre = (p + z2n / 2.0) / denominator
+        half = z * np.sqrt(p * (1.0 - p) / n_arr + z2n / (4.0 * n_arr)) / denominator
+    low = np.where(k_arr == 0, 0.0, np.clip(centre - half, 0.0, 1.0))
+    high = np.where(k_arr == n_arr, 1.0, np.clip(centre + half, 0.0, 1.0))
+    empty = n_arr == 0
+    return np.where(empty, np.nan, low), np.where(empty, np.nan, high)
+
+
+class MeanSd(NamedTuple):
+    """A figure over several seeds.
+
+    Attributes
+    ----------
+    mean : float
+        Mean of the values used; NaN when there are none.
+    sd : float
+        Sample standard deviation (``ddof=1``); NaN with fewer than two values.
+    n : int
+        How many values were used (NaN values are left out).
+    """
+
+    mean: float
+    sd: float
+    n: int
+
+
+def mean_sd(values: object) -> MeanSd:
+    """Mean ± sample standard deviation of one figure over seeds.
+
+    Parameters
+    ----------
+    values : array_like of float, shape (n_seeds,)
+        The figure for each seed; NaN entries (a seed where the figure is undefined, e.g. a rate
+        over zero frames) are left out and not counted.
+
+    Returns
+    -------
+    MeanSd
+        ``(mean, sd, n)`` with ``sd`` the sample standard deviation (``ddof=1``).
+    """
+    arr = np.asarray(values, dtype=float).ravel()
+    arr = arr[~np.isnan(arr)]
+    mean = float(arr.mean()) if arr.size else float("nan")
+    sd = float(arr.std(ddof=1)) if arr.size >= 2 else float("nan")
+    return MeanSd(mean=mean, sd=sd, n=int(arr.size))

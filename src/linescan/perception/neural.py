@@ -1,0 +1,418 @@
+"""The paper's neural network (section IV.2, Table 1): ball presence and position from a scanline.
+
+A 65-4-2 multilayer perceptron trained by back-propagation with momentum. Its two outputs are
+
+- output 1, *presence*: 1 when the ball is in view, 0 when not (decided at ``presence_threshold``);
+- output 2, *position*: the ball's centre pixel ``(first + last) / 2`` divided by 63, so 0 is the
+  left end of the image and 1 the right; its error is back-propagated only on frames with a ball
+  (on the others the target does not exist, and the output is ignored at prediction).
+
+The paper's *near / medium / far* are the cells its training set is drawn from (``paper-train``
+puts 10 frames in each distance × third cell); with two outputs, both spent on presence and
+position, the network gives no distance class (Table 2 scores it on presence and location only).
+
+Training is full batch: one update per epoch, ``v ← momentum · v − learning_rate · ḡ``,
+``w ← w + v``, with ``ḡ`` the gradient of the squared error *averaged* over the patterns. Why
+not per-pattern (classic online) updates: in numpy they cost about 3 minutes per 100,000-epoch
+fit (4 s in numba), against about 2 s here. Why the mean and not the sum (what an epoch of
+online updates adds up to): with Table 1's rate and momentum the summed gradient saturated the
+presence unit on a synthetic stand-in for ``paper-train`` (answering "ball" on every frame, 3 seeds
+of 3); on ``paper-train`` itself it did not saturate (3 seeds) and, like online updates, fit the
+training set more closely. The mean trains stably on both, and its presence on fresh draws of the
+training distribution was no worse (``benchmarks/neural_fit.py --quality``).
+Several seeds train at once as one wider network with a block-diagonal output layer
+(:meth:`NeuralRecogniser.fit_many`), about 0.7 s a seed for ten.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import ClassVar
+
+import numpy as np
+from scipy.special import expit
+
+from linescan.errors import InputError, NotFittedError
+from linescan.labels import N_PIXELS, Label
+from linescan.perception.base import Recogniser
+from linescan.perception.percept import Percept, label_runs_extent
+from linescan.validation import as_labels, as_scanlines
+
+__all__ = ["ACTIVATIONS", "NeuralRecogniser", "ball_targets", "train_backprop"]
+
+#: Hidden-unit activations; the outputs are always logistic (their targets lie on [0, 1]).
+ACTIVATIONS = ("logistic", "tanh")
+
+#: Number of network outputs: presence and position.
+N_OUTPUTS = 2
+_PRESENCE, _POSITION = 0, 1
+#: Divisor that puts a centre pixel 0..63 on [0, 1].
+_LAST_PIXEL = N_PIXELS - 1
+
+
+def ball_targets(labels: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Training targets of the network from per-pixel labels.
+
+    Parameters
+    ----------
+    labels : numpy.ndarray of int, shape (N, 64)
+        Per-pixel label codes.
+
+    Returns
+    -------
+    targets : numpy.ndarray of float64, shape (N, 2)
+        Column 0: 1.0 where any pixel is BALL, else 0.0. Column 1: the centre
+        ``(first + last) / 2`` of the BALL pixels divided by 63; 0.0 where there is no ball.
+    error_mask : numpy.ndarray of float64, shape (N, 2)
+        1.0 where an output's error is trained, 0.0 where not (position on frames without a ball).
+    """
+    extent = label_runs_extent(labels, Label.BALL, mode="span")
+    seen = extent[:, 0] >= 0
+    targets = np.zeros((labels.shape[0], N_OUTPUTS))
+    targets[:, _PRESENCE] = seen
+    targets[seen, _POSITION] = extent[seen].sum(axis=1) / (2.0 * _LAST_PIXEL)
+    error_mask = np.ones_like(targets)
+    error_mask[:, _POSITION] = seen
+    return targets, error_mask
+
+
+def _with_bias(x: np.ndarray) -> np.ndarray:
+    """Append the bias input: shape (N, 64) -> (N, 65), last column 1."""
+    return np.concatenate([x, np.ones((x.shape[0], 1))], axis=1)
+
+
+def _logistic_inplace(pre: np.ndarray, out: np.ndarray) -> np.ndarray:
+    """Logistic sigmoid ``1 / (1 + exp(-pre))`` written into ``out`` (``pre`` is overwritten).
+
+    Four SIMD ufuncs are about three times faster than :func:`scipy.special.expit` on the
+    training loop's arrays; ``exp`` overflowing to infinity gives the right limit, 0 (call it
+    under ``np.errstate(over="ignore")``).
+    """
+    np.negative(pre, out=pre)
+    np.exp(pre, out=pre)
+    pre += 1.0
+    return np.reciprocal(pre, out=out)
+
+
+def _hidden_activation(pre: np.ndarray, activation: str) -> np.ndarray:
+    if activation == "logistic":
+        return expit(pre)
+    return np.tanh(pre)
+
+
+def train_backprop(
+    inputs: np.ndarray,
+    targets: np.ndarray,
+    error_mask: np.ndarray,
+    hidden_weights: np.ndarray,
+    output_weights: np.ndarray,
+    *,
+    learning_rate: float,
+    momentum: float,
+    n_epochs: int,
+    activation: str = "logistic",
+) -> tuple[np.ndarray, np.ndarray]:
+    """Full-batch back-propagation with momentum for S networks at once.
+
+    Minimises ``E = 1/(2N) Σ_patterns Σ_outputs mask · (output − target)²`` (the mean over the
+    N patterns) for each network by ``v ← momentum · v − learning_rate · ∂E/∂w``, ``w ← w + v``,
+    once per epoch; pass ``learning_rate · N`` for the summed gradient. The S networks
+    share the inputs and are laid side by side: hidden layer (65, S·H), output layer a
+    block-diagonal (S·H + 1, S·2) whose off-block weights stay exactly zero.
+
+    Parameters
+    ----------
+    inputs : numpy.ndarray of float64, shape (N, D)
+        Inputs including the bias column (D = 65 here).
+    targets, error_mask : numpy.ndarray of float64, shape (N, O)
+        Output targets and which of them are trained (1.0) or ignored (0.0).
+    hidden_weights : numpy.ndarray of float64, shape (S, D, H)
+        Initial input-to-hidden weights of each network.
+    output_weights : numpy.ndarray of float64, shape (S, H + 1, O)
+        Initial hidden-to-output weights; the last row is the bias.
+    learning_rate, momentum : float
+        Step size and momentum coefficient.
+    n_epochs : int
+        Number of full-batch updates.
+    activation : {"logistic", "tanh"}
+        Hidden-unit activation.
+
+    Returns
+    -------
+    hidden_weights : numpy.ndarray of float64, shape (S, D, H)
+    output_weights : numpy.ndarray of float64, shape (S, H + 1, O)
+        The trained weights.
+    """
+    n_nets, n_in, n_hidden = hidden_weights.shape
+    n_patterns, n_out = targets.shape
+    wide_hidden = n_nets * n_hidden
+    wide_out = n_nets * n_out
+
+    # All weights in one flat buffer (and the gradients and velocities in two more), so that the
+    # momentum step is three array operations whatever the number of layers and networks.
+    n_first = n_in * wide_hidden
+    params = np.zeros(n_first + (wide_hidden + 1) * wide_out)
+    grads = np.zeros_like(params)
+    velocity = np.zeros_like(params)
+    w_hidden = params[:n_first].reshape(n_in, wide_hidden)  # (D, S·H), network-major columns
+    w_out = params[n_first:].reshape(wide_hidden + 1, wide_out)  # (S·H + 1, S·O)
+    g_hidden = grads[:n_first].reshape(n_in, wide_hidden)
+    g_out = grads[n_first:].reshape(wide_hidden + 1, wide_out)
+    w_hidden[...] = hidden_weights.transpose(1, 0, 2).reshape(n_in, wide_hidden)
+    block = np.zeros((wide_hidden + 1, wide_out))
+    for net in range(n_nets):
+        rows = slice(net * n_hidden, (net + 1) * n_hidden)
+        cols = slice(net * n_out, (net + 1) * n_out)
+        w_out[rows, cols] = output_weights[net, :n_hidden]
+        w_out[wide_hidden, cols] = output_weights[net, n_hidden]
+        block[rows, cols] = 1.0
+    block[wide_hidden] = 1.0
+    w_out_hidden_rows = w_out[:wide_hidden]
+
+    inputs_t = np.ascontiguousarray(inputs.T)  # (D, N)
+    wide_targets = np.tile(targets, n_nets)  # (N, S·O)
+    # The learning rate and the 1/N of the mean gradient are folded into the output error, so
+    # the gradients come out scaled.
+    scaled_mask = np.tile(error_mask, n_nets) * (learning_rate / n_patterns)
+
+    # Preallocated buffers: an epoch allocates nothing.
+    hidden_pre = np.empty((n_patterns, wide_hidden))
+    hidden_ext = np.ones((n_patterns, wide_hidden + 1))  # last column: bias input of layer 2
+    hidden = hidden_ext[:, :wide_hidden]
+    hidden_slope = np.empty((n_patterns, wide_hidden))
+    output = np.empty((n_patterns, wide_out))
+    output_slope = np.empty((n_patterns, wide_out))
+    delta_out = np.empty((n_patterns, wide_out))
+    delta_hidden = np.empty((n_patterns, wide_hidden))
+    hidden_ext_t = hidden_ext.T
+    logistic = activation == "logistic"
+
+    with np.errstate(over="ignore"):  # exp(-x) -> inf for very negative x is harmless
+        for _ in range(n_epochs):
+            # forward: (N, D) @ (D, S·H) -> (N, S·H); (N, S·H + 1) @ (S·H + 1, S·O) -> (N, S·O)
+            np.dot(inputs, w_hidden, out=hidden_pre)
+            if logistic:
+                _logistic_inplace(hidden_pre, out=hidden)
+            else:
+                np.tanh(hidden_pre, out=hidden)
+            np.dot(hidden_ext, w_out, out=output)
+            _logistic_inplace(output, out=output)
+            # output error times the logistic slope o (1 - o), masked and scaled: (N, S·O)
+            np.subtract(output, wide_targets, out=delta_out)
+            delta_out *= scaled_mask
+            delta_out *= output
+            np.subtract(1.0, output, out=output_slope)
+            delta_out *= output_slope
+            # backward: gradients of both layers and the hidden error (N, S·H)
+            np.dot(hidden_ext_t, delta_out, out=g_out)
+            g_out *= block
+            np.dot(delta_out, w_out_hidden_rows.T, out=delta_hidden)
+            if logistic:
+                np.subtract(1.0, hidden, out=hidden_slope)
+                hidden_slope *= hidden
+            else:
+                np.multiply(hidden, hidden, out=hidden_slope)
+                np.subtract(1.0, hidden_slope, out=hidden_slope)
+            delta_hidden *= hidden_slope
+            np.dot(inputs_t, delta_hidden, out=g_hidden)
+            # momentum step on every weight at once
+            velocity *= momentum
+            velocity -= grads
+            params += velocity
+
+    trained_hidden = w_hidden.reshape(n_in, n_nets, n_hidden).transpose(1, 0, 2).copy()
+    trained_out = np.empty_like(output_weights)
+    for net in range(n_nets):
+        cols = slice(net * n_out, (net + 1) * n_out)
+        trained_out[net, :n_hidden] = w_out[net * n_hidden : (net + 1) * n_hidden, cols]
+        trained_out[net, n_hidden] = w_out[wide_hidden, cols]
+    return trained_hidden, trained_out
+
+
+class NeuralRecogniser(Recogniser):
+    """The paper's 65-4-2 back-propagation network (IV.2, Table 1).
+
+    Parameters
+    ----------
+    n_hidden : int
+        Hidden units (Table 1: 4). The inputs (64 pixels on [0, 1] and a bias, Table 1's 65) and
+        the two outputs are fixed; the output layer also has a bias weight.
+    learning_rate : float
+        Back-propagation step size (Table 1: 0.05), applied to the gradient averaged over the
+        training patterns (full batch, one update per epoch).
+    momentum : float
+        Momentum coefficient on [0, 1) (Table 1: 0.90).
+    n_epochs : int
+        Full-batch training epochs (Table 1: 100,000).
+    activation : {"logistic", "tanh"}
+        Hidden-unit activation; the paper does not say, so the default is the logistic sigmoid of
+        classic back-propagation. The outputs are logistic either way.
+    init_scale : float
+        Initial weights are drawn uniform on ``[-init_scale, init_scale]``.
+    presence_threshold : float
+        The ball is seen when the presence output is at least this.
+    seed : int
+        Seed of the initial weights; the same seed gives the same weights, bit for bit.
+
+    Attributes
+    ----------
+    hidden_weights_ : numpy.ndarray of float64, shape (65, n_hidden)
+        Input-to-hidden weights; row 64 is the bias.
+    output_weights_ : numpy.ndarray of float64, shape (n_hidden + 1, 2)
+        Hidden-to-output weights; the last row is the bias. Column 0 presence, column 1 position.
+    training_error_ : float
+        Mean squared error of the trained outputs on the training set after the last epoch.
+    """
+
+    name: ClassVar[str] = "neural"
+    learns: ClassVar[bool] = True
+
+    def __init__(
+        self,
+        *,
+        n_hidden: int = 4,
+        learning_rate: float = 0.05,
+        momentum: float = 0.9,
+        n_epochs: int = 100_000,
+        activation: str = "logistic",
+        init_scale: float = 0.5,
+        presence_threshold: float = 0.5,
+        seed: int = 0,
+    ) -> None:
+        self.n_hidden = n_hidden
+        self.learning_rate = learning_rate
+        self.momentum = momentum
+        self.n_epochs = n_epochs
+        self.activation = activation
+        self.init_scale = init_scale
+        self.presence_threshold = presence_threshold
+        self.seed = seed
+
+    # -- hyper-parameters -------------------------------------------------------------------
+    def _check_params(self) -> None:
+        def positive_int(name: str) -> None:
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < 1:
+                raise InputError(f"{self.name}: {name} must be a positive integer; got {value!r}")
+
+        positive_int("n_hidden")
+        positive_int("n_epochs")
+        if not (np.isfinite(self.learning_rate) and self.learning_rate > 0):
+            raise InputError(f"{self.name}: learning_rate must be > 0; got {self.learning_rate!r}")
+        if not (0.0 <= self.momentum < 1.0):
+            raise InputError(f"{self.name}: momentum must lie in [0, 1); got {self.momentum!r}")
+        if self.activation not in ACTIVATIONS:
+            raise InputError(
+                f"{self.name}: activation must be one of {ACTIVATIONS}; got {self.activation!r}"
+            )
+        if not (np.isfinite(self.init_scale) and self.init_scale > 0):
+            raise InputError(f"{self.name}: init_scale must be > 0; got {self.init_scale!r}")
+
+    def _initial_weights(self, seed: int) -> tuple[np.ndarray, np.ndarray]:
+        rng = np.random.default_rng(seed)
+        scale = self.init_scale
+        hidden = rng.uniform(-scale, scale, size=(N_PIXELS + 1, self.n_hidden))
+        output = rng.uniform(-scale, scale, size=(self.n_hidden + 1, N_OUTPUTS))
+        return hidden, output
+
+    # -- learning ---------------------------------------------------------------------------
+    def _train(self, x: np.ndarray, labels: np.ndarray, seeds: Sequence[int]) -> list[dict]:
+        """Train one network per seed; return each one's learned state."""
+        self._check_params()
+        if x.shape[0] == 0:
+            raise InputError(f"{self.name}: fit needs at least one frame")
+        inputs = _with_bias(x)
+        targets, error_mask = ball_targets(labels)
+        initial = [self._initial_weights(int(seed)) for seed in seeds]
+        hidden, output = train_backprop(
+            inputs,
+            targets,
+            error_mask,
+            np.stack([h for h, _ in initial]),
+            np.stack([o for _, o in initial]),
+            learning_rate=float(self.learning_rate),
+            momentum=float(self.momentum),
+            n_epochs=int(self.n_epochs),
+            activation=self.activation,
+        )
+        states = []
+        for net in range(len(seeds)):
+            outputs = self._forward(inputs, hidden[net], output[net])
+            squared = error_mask * (outputs - targets) ** 2
+            states.append(
+                {
+                    "hidden_weights_": hidden[net],
+                    "output_weights_": output[net],
+                    "training_error_": float(squared.sum() / error_mask.sum()),
+                }
+            )
+        return states
+
+    def _fit(self, scanlines: np.ndarray, labels: np.ndarray) -> None:
+        (state,) = self._train(scanlines, labels, [self.seed])
+        vars(self).update(state)
+
+    def fit_many(
+        self, seeds: Sequence[int], scanlines: object, labels: object
+    ) -> list[NeuralRecogniser]:
+        """Fit one network per seed in a single batched training run.
+
+        Parameters
+        ----------
+        seeds : sequence of int
+            One seed per network.
+        scanlines : array_like, shape (N, 64)
+            uint8 grey levels 0..255 or floats on [0, 1].
+        labels : array_like of int, shape (N, 64)
+            Per-pixel label codes.
+
+        Returns
+        -------
+        list of NeuralRecogniser
+            Fitted recognisers in the order of ``seeds``, each with this one's hyper-parameters
+            and its own ``seed``; ``self`` is not changed. Each agrees with ``fit`` of the same
+            seed to rounding (the wider matrix products may sum in another order).
+        """
+        seeds = list(seeds)
+        if not seeds:
+            raise InputError(f"{self.name}: fit_many needs at least one seed")
+        x = as_scanlines(scanlines)
+        y = as_labels(labels, n_frames=x.shape[0])
+        fitted = []
+        for seed, state in zip(seeds, self._train(x, y, seeds), strict=True):
+            model = type(self)(**{**self.get_params(), "seed": int(seed)})
+            vars(model).update(state)
+            fitted.append(model)
+        return fitted
+
+    # -- prediction -------------------------------------------------------------------------
+    def _forward(
+        self, inputs: np.ndarray, hidden_weights: np.ndarray, output_weights: np.ndarray
+    ) -> np.ndarray:
+        # (N, 65) @ (65, H) -> (N, H); append bias -> (N, H + 1) @ (H + 1, 2) -> (N, 2)
+        hidden = _hidden_activation(inputs @ hidden_weights, self.activation)
+        return expit(_with_bias(hidden) @ output_weights)
+
+    def network_outputs(self, scanlines: object) -> np.ndarray:
+        """Raw outputs of the trained network.
+
+        Parameters
+        ----------
+        scanlines : array_like, shape (64,) or (N, 64)
+            uint8 grey levels 0..255 or floats on [0, 1].
+
+        Returns
+        -------
+        numpy.ndarray of float64, shape (N, 2)
+            Column 0 presence on (0, 1), column 1 position (centre pixel / 63) on (0, 1).
+        """
+        if not self.is_fitted():
+            raise NotFittedError(f"{self.name} must be fitted before network_outputs")
+        x = as_scanlines(scanlines)
+        return self._forward(_with_bias(x), self.hidden_weights_, self.output_weights_)
+
+    def _predict(self, scanlines: np.ndarray) -> Percept:
+        outputs = self._forward(_with_bias(scanlines), self.hidden_weights_, self.output_weights_)
+        seen = outputs[:, _PRESENCE] >= self.presence_threshold
+        centre = outputs[:, _POSITION] * _LAST_PIXEL
+        return Percept(ball_seen=seen, ball_centre=np.where(seen, centre, np.nan))
