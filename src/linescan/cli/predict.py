@@ -1,0 +1,146 @@
+"""``linescan predict DATA --method NAME [--model FILE.json] [--out FILE]``: label frames.
+
+Reads a ``.npz`` frame set (array ``scanlines``, N × 64 uint8) or a CSV of raw scanlines (one
+frame per line, 64 integers 0–255) with :func:`linescan.data.load_frames`, runs one recogniser
+and prints each frame's labels as Figure 4's letters ('o' wall, '*' ball, '+' goal, 'r' robot)
+with the ball's centre and image third; or writes them to ``--out`` (a CSV of label codes, one
+frame per line, or an ``.npz`` with the labels and the percept's per-frame arrays).
+
+A method that learns (the neural network) loads a saved recogniser with ``--model``, or is
+fitted on the ``paper-train`` set (seed 0) where :mod:`linescan.data` provides it.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import tempfile
+from collections.abc import Callable
+from pathlib import Path
+from typing import BinaryIO
+
+import numpy as np
+
+from linescan.perception.base import Recogniser
+from linescan.perception.percept import Percept
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    from linescan.perception.registry import RECOGNISERS
+
+    parser = sub.add_parser(
+        "predict",
+        help="recognise the objects in a file of frames",
+        description="Label each frame of DATA (.npz or .csv) with one method and print the "
+        "labels as the paper's Figure 4 letters ('o' wall, '*' ball, '+' goal, 'r' robot) "
+        "with the ball's centre, or write them with --out.",
+    )
+    parser.add_argument("data", type=Path, metavar="DATA", help="frames, .npz or .csv")
+    parser.add_argument(
+        "--method",
+        "-m",
+        required=True,
+        choices=list(RECOGNISERS),
+        metavar="NAME",
+        help=f"one of: {', '.join(RECOGNISERS)}",
+    )
+    parser.add_argument(
+        "--model", type=Path, default=None, help="a saved recogniser (.json) to use"
+    )
+    parser.add_argument(
+        "--out", type=Path, default=None, help="write labels to FILE (.csv or .npz)"
+    )
+    parser.set_defaults(func=run)
+
+
+def _recogniser(method: str, model: Path | None) -> Recogniser:
+    from linescan.errors import InputError
+    from linescan.perception.registry import load_recogniser, make_recogniser
+
+    if model is not None:
+        recogniser = load_recogniser(model)
+        if recogniser.name != method:
+            raise InputError(f"--model {model} holds method {recogniser.name!r}, not {method!r}")
+        return recogniser
+    recogniser = make_recogniser(method)
+    if recogniser.is_fitted():
+        return recogniser
+    import linescan.data
+
+    paper_train = getattr(linescan.data, "paper_train", None)
+    if paper_train is None:
+        try:
+            from linescan.data.protocols import paper_train
+        except ImportError:
+            raise InputError(
+                f"{method} must be fitted and no paper-train set is available; "
+                "pass a saved recogniser with --model"
+            ) from None
+    train = paper_train(seed=0)
+    return recogniser.fit(train.scanlines, train.labels)
+
+
+def _third_word(percept: Percept) -> list[str]:
+    from linescan.labels import Third
+
+    return [Third(t).name.lower() if t >= 0 else "-" for t in percept.ball_third]
+
+
+def format_percept(percept: Percept) -> list[str]:
+    """One line per frame: index, Figure 4 letters (if labelled), ball centre and third."""
+    from linescan.labels import labels_to_letters
+
+    letters = labels_to_letters(percept.labels) if percept.labels is not None else None
+    lines = []
+    for n, third in enumerate(_third_word(percept)):
+        centre = percept.ball_centre[n]
+        ball = f"ball {centre:4.1f} {third}" if percept.ball_seen[n] else "no ball"
+        row = f"{n:5d}  {letters[n]}  {ball}" if letters is not None else f"{n:5d}  {ball}"
+        lines.append(row)
+    return lines
+
+
+def _write_atomically(path: Path, write: Callable[[BinaryIO], None]) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as handle:
+            write(handle)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def write_percept(percept: Percept, path: Path, method: str) -> None:
+    """Write a percept: CSV of label codes, or ``.npz`` with labels and per-frame arrays."""
+    from linescan.errors import InputError
+
+    suffix = path.suffix.lower()
+    if suffix == ".csv":
+        if percept.labels is None:
+            raise InputError(f"{method} gives no per-pixel labels; write an .npz instead")
+        _write_atomically(path, lambda f: np.savetxt(f, percept.labels, fmt="%d", delimiter=","))
+    elif suffix == ".npz":
+        arrays = {
+            name: value for name, value in vars(percept).items() if isinstance(value, np.ndarray)
+        }
+        arrays["method"] = np.array(method)
+        _write_atomically(path, lambda f: np.savez_compressed(f, **arrays))
+    else:
+        raise InputError(f"--out must end in .csv or .npz; got {path}")
+
+
+def run(args: argparse.Namespace) -> int:
+    from linescan.data import load_frames
+
+    frames = load_frames(args.data)
+    recogniser = _recogniser(args.method, args.model)
+    percept = recogniser.predict(frames.scanlines)
+    if args.out is None:
+        sys.stdout.write("\n".join(format_percept(percept)) + "\n")
+    else:
+        write_percept(percept, args.out, recogniser.name)
+        print(f"wrote {args.out}: {len(percept)} frames labelled by {recogniser.name}")
+    return 0

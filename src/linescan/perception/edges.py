@@ -1,0 +1,434 @@
+"""Edges and regions of a scanline: the paper's section IV.1, Figures 5 and 6 (first half).
+
+A high-pass mask ``[-1 -1 1 1]`` over the window of pixels ``i-1 .. i+2`` gives the rising-edge
+response at ``i`` and the mask ``[1 1 -1 -1]`` the falling-edge response (the pseudo-code of
+Figure 6 writes the falling mask ``mask1`` equal to ``mask``; the text says ``[1 1 -1 -1]``, which
+is what is used here). A peak of a response at ``i`` that reaches ``edge_threshold`` is an edge
+between pixel ``i`` and pixel ``i + 1``. The accepted edges, rising or falling, cut the image into
+*regions*; each region has a mean, a standard deviation, a width and a centre.
+
+Everything is vectorised over the batch: regions are kept flat (all the regions of all frames in
+one array, frame by frame), so that the classifiers of :mod:`linescan.perception.threshold` and
+:mod:`linescan.perception.fuzzy` work on them without a loop over frames. Where numba is
+installed the same computation runs as a compiled kernel (``backend="numba"``), with results equal
+to the numpy ones.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from linescan.errors import InputError
+from linescan.labels import N_PIXELS
+from linescan.perception.base import Recogniser
+from linescan.perception.percept import Percept
+from linescan.validation import as_scanlines
+
+try:  # numba is optional at import time: the numpy path does all the same work.
+    import numba
+except ImportError:  # pragma: no cover - exercised only where numba is missing
+    numba = None
+
+__all__ = [
+    "BACKENDS",
+    "DEFAULT_EDGE_THRESHOLD",
+    "FALLING_MASK",
+    "HAVE_NUMBA",
+    "MASK_OFFSETS",
+    "RISING_MASK",
+    "EdgeResponses",
+    "RegionRecogniser",
+    "Regions",
+    "edge_responses",
+    "find_regions",
+    "paint_regions",
+    "per_frame",
+    "resolve_backend",
+]
+
+#: The rising-edge mask of section IV.1, applied over pixels ``i + MASK_OFFSETS``.
+RISING_MASK = np.array([-1.0, -1.0, 1.0, 1.0])
+#: The falling-edge mask of section IV.1 (the text's ``[1 1 -1 -1]``, not Figure 6's typo).
+FALLING_MASK = -RISING_MASK
+#: Offsets ``j`` of the mask window in Figure 6: ``filter(i) += data(i + j) * mask(j)``.
+MASK_OFFSETS = (-1, 0, 1, 2)
+#: Least peak height of a filter response (pixels on [0, 1]) accepted as an edge. A step of
+#: height h between two flat regions peaks at 2h, so this keeps steps of more than 0.1 (about
+#: 25 grey levels) and drops most peaks of read noise (response sd 0.03) and ball texture
+#: (response sd about 0.1); docs/paper.md gives the statistics it was chosen on.
+DEFAULT_EDGE_THRESHOLD = 0.2
+#: Values accepted for the ``backend`` keyword of the recognisers.
+BACKENDS = ("auto", "numpy", "numba")
+#: Whether the compiled kernels are available.
+HAVE_NUMBA = numba is not None
+
+
+def resolve_backend(backend: str) -> str:
+    """The backend that will run: ``"auto"`` is numba where installed, else numpy.
+
+    Raises
+    ------
+    InputError
+        On an unknown backend, or ``"numba"`` where numba is not installed.
+    """
+    if backend not in BACKENDS:
+        raise InputError(f"backend must be one of {BACKENDS}; got {backend!r}")
+    if backend == "auto":
+        return "numba" if HAVE_NUMBA else "numpy"
+    if backend == "numba" and not HAVE_NUMBA:
+        raise InputError("backend 'numba' needs the numba package, which is not installed")
+    return backend
+
+
+def _check_threshold(edge_threshold: float) -> float:
+    value = float(edge_threshold)
+    if not (np.isfinite(value) and value >= 0.0):
+        raise InputError(f"edge_threshold must be a number >= 0; got {edge_threshold!r}")
+    return value
+
+
+# -- numpy path ------------------------------------------------------------------------------
+def _rising_response(x: np.ndarray) -> np.ndarray:
+    """Rising-mask response, (N, 64); out-of-image pixels repeat the border pixel."""
+    # Padding by repetition keeps the image border from looking like an edge.
+    padded = np.pad(x, ((0, 0), (1, 2)), mode="edge")  # padded[:, k] = x[:, k - 1]
+    return (padded[:, 2:-1] + padded[:, 3:]) - (padded[:, :-3] + padded[:, 1:-2])
+
+
+def _peaks(response: np.ndarray, threshold: float) -> np.ndarray:
+    """Peaks of a response that reach ``threshold``: bool (N, 64), never at the last pixel."""
+    before = np.pad(response[:, :-1], ((0, 0), (1, 0)), constant_values=-np.inf)
+    after = np.pad(response[:, 1:], ((0, 0), (0, 1)), constant_values=-np.inf)
+    # Strict on the left, not on the right: the first pixel of a plateau is the peak.
+    # A peak must be positive: a flat response is no edge, whatever the threshold.
+    peak = (response >= threshold) & (response > 0.0) & (response > before) & (response >= after)
+    peak[:, -1] = False  # an edge after the last pixel would bound nothing
+    return peak
+
+
+def _edges_numpy(x: np.ndarray, threshold: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    rising = _rising_response(x)
+    return rising, _peaks(rising, threshold), _peaks(-rising, threshold)
+
+
+def _region_stats_numpy(
+    x: np.ndarray, frame_start: np.ndarray, pixel_region: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    n_regions = int(frame_start[-1])
+    flat = pixel_region.ravel()
+    values = x.ravel()
+    counts = np.bincount(flat, minlength=n_regions)
+    mean = np.bincount(flat, weights=values, minlength=n_regions) / counts
+    deviation = values - mean[flat]
+    std = np.sqrt(np.bincount(flat, weights=deviation * deviation, minlength=n_regions) / counts)
+    return mean, std
+
+
+# -- numba path ------------------------------------------------------------------------------
+if HAVE_NUMBA:
+
+    @numba.njit(cache=True, nogil=True)
+    def _edges_kernel(x, threshold):  # pragma: no cover - compiled
+        n, width = x.shape
+        rising = np.empty((n, width))
+        rising_edges = np.zeros((n, width), dtype=np.bool_)
+        falling_edges = np.zeros((n, width), dtype=np.bool_)
+        last = width - 1
+        for f in range(n):
+            for i in range(width):
+                # the same sums, in the same order, as _rising_response
+                left = x[f, max(i - 1, 0)]
+                here = x[f, i]
+                right = x[f, min(i + 1, last)]
+                right2 = x[f, min(i + 2, last)]
+                rising[f, i] = (right + right2) - (left + here)
+            for i in range(last):
+                r = rising[f, i]
+                before = rising[f, i - 1] if i > 0 else -np.inf
+                after = rising[f, i + 1]
+                if r >= threshold and r > 0.0 and r > before and r >= after:
+                    rising_edges[f, i] = True
+                b = -before if i > 0 else -np.inf
+                if -r >= threshold and -r > 0.0 and -r > b and -r >= -after:
+                    falling_edges[f, i] = True
+        return rising, rising_edges, falling_edges
+
+    @numba.njit(cache=True, nogil=True)
+    def _regions_kernel(x, threshold):  # pragma: no cover - compiled
+        # One pass for the edges and the region count of each frame, one for the regions:
+        # the same arithmetic, in the same order, as the numpy path.
+        n, width = x.shape
+        _, rising_edges, falling_edges = _edges_kernel(x, threshold)
+        n_rising = np.zeros(n, dtype=np.int64)
+        n_falling = np.zeros(n, dtype=np.int64)
+        frame_start = np.zeros(n + 1, dtype=np.int64)
+        for f in range(n):
+            for i in range(width):
+                n_rising[f] += rising_edges[f, i]
+                n_falling[f] += falling_edges[f, i]
+            frame_start[f + 1] = frame_start[f] + 1 + n_rising[f] + n_falling[f]
+        n_regions = frame_start[n]
+        pixel_region = np.empty((n, width), dtype=np.int64)
+        frame = np.empty(n_regions, dtype=np.int64)
+        first = np.empty(n_regions, dtype=np.int64)
+        last = np.empty(n_regions, dtype=np.int64)
+        mean = np.empty(n_regions)
+        std = np.empty(n_regions)
+        for f in range(n):
+            region = frame_start[f]
+            start = 0
+            for i in range(width):
+                pixel_region[f, i] = region
+                if rising_edges[f, i] or falling_edges[f, i] or i == width - 1:
+                    count = i + 1 - start
+                    total = 0.0
+                    for j in range(start, i + 1):
+                        total += x[f, j]
+                    m = total / count
+                    squares = 0.0
+                    for j in range(start, i + 1):
+                        d = x[f, j] - m
+                        squares += d * d
+                    frame[region] = f
+                    first[region] = start
+                    last[region] = i
+                    mean[region] = m
+                    std[region] = np.sqrt(squares / count)
+                    region += 1
+                    start = i + 1
+        return pixel_region, frame_start, frame, first, last, mean, std, n_rising, n_falling
+
+
+def _edges(
+    x: np.ndarray, threshold: float, backend: str
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    if resolve_backend(backend) == "numba":
+        return _edges_kernel(np.ascontiguousarray(x, dtype=np.float64), threshold)
+    return _edges_numpy(x, threshold)
+
+
+# -- public API ------------------------------------------------------------------------------
+@dataclass(frozen=True, eq=False)
+class EdgeResponses:
+    """The two filter responses of a batch and the edges accepted on them (Figure 5).
+
+    Attributes
+    ----------
+    rising : numpy.ndarray of float, shape (N, 64)
+        Response of the rising mask at each pixel ``i`` (window ``i-1 .. i+2``).
+    falling : numpy.ndarray of float, shape (N, 64)
+        Response of the falling mask (``-rising``).
+    rising_edges, falling_edges : numpy.ndarray of bool, shape (N, 64)
+        True at ``i`` where an accepted edge lies between pixels ``i`` and ``i + 1``.
+    """
+
+    rising: np.ndarray
+    falling: np.ndarray
+    rising_edges: np.ndarray
+    falling_edges: np.ndarray
+
+
+def edge_responses(
+    scanlines: object, edge_threshold: float = DEFAULT_EDGE_THRESHOLD, backend: str = "auto"
+) -> EdgeResponses:
+    """Filter responses and accepted edges of a batch of frames (what Figure 5 plots).
+
+    Parameters
+    ----------
+    scanlines : array_like, shape (64,) or (N, 64)
+        uint8 grey levels 0..255 or floats on [0, 1].
+    edge_threshold : float
+        Least peak height accepted as an edge; 0 accepts every peak (Figure 5 "before
+        thresholding").
+    backend : {"auto", "numpy", "numba"}
+        Which implementation runs.
+
+    Returns
+    -------
+    EdgeResponses
+    """
+    x = as_scanlines(scanlines)
+    rising, rising_edges, falling_edges = _edges(x, _check_threshold(edge_threshold), backend)
+    return EdgeResponses(rising, -rising, rising_edges, falling_edges)
+
+
+@dataclass(frozen=True, eq=False)
+class Regions:
+    """The regions of a batch of N frames, flat over the batch (R regions in all).
+
+    The regions of frame ``n`` are ``frame_start[n]:frame_start[n + 1]``, left to right; every
+    frame has at least one.
+
+    Attributes
+    ----------
+    pixel_region : numpy.ndarray of int64, shape (N, 64)
+        Index (into the flat arrays) of the region each pixel belongs to.
+    frame_start : numpy.ndarray of int64, shape (N + 1,)
+        Offset of each frame's first region; ``frame_start[-1] == R``.
+    frame : numpy.ndarray of int64, shape (R,)
+        Frame of each region.
+    first, last : numpy.ndarray of int64, shape (R,)
+        First and last pixel of each region.
+    mean, std : numpy.ndarray of float, shape (R,)
+        Mean and (population) standard deviation of the region's pixels, on [0, 1].
+    n_rising, n_falling : numpy.ndarray of int64, shape (N,)
+        Accepted rising and falling edges of each frame.
+    """
+
+    pixel_region: np.ndarray
+    frame_start: np.ndarray
+    frame: np.ndarray
+    first: np.ndarray
+    last: np.ndarray
+    mean: np.ndarray
+    std: np.ndarray
+    n_rising: np.ndarray
+    n_falling: np.ndarray
+
+    @property
+    def width(self) -> np.ndarray:
+        """Pixels in each region, shape (R,)."""
+        return self.last - self.first + 1
+
+    @property
+    def centre(self) -> np.ndarray:
+        """Centre pixel ``(first + last) / 2`` of each region, shape (R,)."""
+        return (self.first + self.last) / 2.0
+
+    @property
+    def n_segments(self) -> np.ndarray:
+        """Regions (segments between edges) in each frame, shape (N,)."""
+        return np.diff(self.frame_start)
+
+    @property
+    def n_regions(self) -> np.ndarray:
+        """The paper's "number of regions" of each frame, shape (N,).
+
+        The greater of the rising and falling edge counts, with the image's left border counted
+        as a rising edge and its right border as a falling one (as an object starts at a rising
+        edge and ends at a falling one): ``1 + max(n_rising, n_falling)``. A flat frame has one
+        region; a ball in front of a wall, or a goal between two walls, two.
+        """
+        return 1 + np.maximum(self.n_rising, self.n_falling)
+
+
+def find_regions(
+    scanlines: np.ndarray, edge_threshold: float = DEFAULT_EDGE_THRESHOLD, backend: str = "auto"
+) -> Regions:
+    """Edges, then the regions between them and their statistics.
+
+    Parameters
+    ----------
+    scanlines : numpy.ndarray of float, shape (N, 64)
+        Validated pixels on [0, 1] (see :func:`linescan.validation.as_scanlines`).
+    edge_threshold : float
+        Least peak height of a filter response accepted as an edge.
+    backend : {"auto", "numpy", "numba"}
+        Which implementation runs; both give the same regions.
+
+    Returns
+    -------
+    Regions
+    """
+    x = np.asarray(scanlines, dtype=np.float64)
+    if x.ndim != 2 or x.shape[1] != N_PIXELS:
+        raise InputError(f"scanlines must have shape (N, {N_PIXELS}); got {x.shape}")
+    threshold = _check_threshold(edge_threshold)
+    if resolve_backend(backend) == "numba":
+        return Regions(*_regions_kernel(np.ascontiguousarray(x), threshold))
+    _, rising_edges, falling_edges = _edges_numpy(x, threshold)
+    boundary = rising_edges | falling_edges  # (N, 64): a region ends at pixel i
+    n = x.shape[0]
+    local = np.zeros((n, N_PIXELS), dtype=np.int64)
+    np.cumsum(boundary[:, :-1], axis=1, out=local[:, 1:])
+    frame_start = np.zeros(n + 1, dtype=np.int64)
+    np.cumsum(local[:, -1] + 1, out=frame_start[1:])
+    pixel_region = local + frame_start[:-1, np.newaxis]
+    starts = np.ones((n, N_PIXELS), dtype=bool)
+    starts[:, 1:] = boundary[:, :-1]
+    frame, first = np.nonzero(starts)
+    ends = boundary.copy()
+    ends[:, -1] = True
+    _, last = np.nonzero(ends)
+    mean, std = _region_stats_numpy(x, frame_start, pixel_region)
+    return Regions(
+        pixel_region=pixel_region,
+        frame_start=frame_start,
+        frame=frame.astype(np.int64, copy=False),
+        first=first.astype(np.int64, copy=False),
+        last=last.astype(np.int64, copy=False),
+        mean=mean,
+        std=std,
+        n_rising=rising_edges.sum(axis=1),
+        n_falling=falling_edges.sum(axis=1),
+    )
+
+
+def paint_regions(regions: Regions, region_labels: np.ndarray) -> np.ndarray:
+    """Per-pixel labels from one label per region.
+
+    Parameters
+    ----------
+    regions : Regions
+        The regions of N frames.
+    region_labels : numpy.ndarray of int, shape (R,)
+        Label code of each region.
+
+    Returns
+    -------
+    numpy.ndarray of int8, shape (N, 64)
+    """
+    return np.asarray(region_labels, dtype=np.int8)[regions.pixel_region]
+
+
+def per_frame(ufunc: np.ufunc, values: np.ndarray, regions: Regions) -> np.ndarray:
+    """Reduce a per-region array over each frame's regions with ``ufunc`` (e.g. ``np.add``).
+
+    Parameters
+    ----------
+    ufunc : numpy.ufunc
+        A binary ufunc with ``reduceat`` (``np.add``, ``np.maximum``, ...).
+    values : numpy.ndarray, shape (R,)
+        One value per region.
+    regions : Regions
+        The regions; every frame has at least one, so no reduction is empty.
+
+    Returns
+    -------
+    numpy.ndarray, shape (N,)
+    """
+    return ufunc.reduceat(values, regions.frame_start[:-1])
+
+
+class RegionRecogniser(Recogniser):
+    """A recogniser that labels the regions between edges, then paints them onto the pixels.
+
+    Subclasses implement :meth:`label_regions`, which gives one label code per region.
+
+    Parameters
+    ----------
+    edge_threshold : float
+        Least peak height of a filter response accepted as an edge.
+    backend : {"auto", "numpy", "numba"}
+        Which implementation of the edge and region kernels runs.
+    """
+
+    def __init__(
+        self, edge_threshold: float = DEFAULT_EDGE_THRESHOLD, backend: str = "auto"
+    ) -> None:
+        self.edge_threshold = edge_threshold
+        self.backend = backend
+
+    def regions(self, scanlines: object) -> Regions:
+        """The regions that :meth:`predict` labels, for validated or raw scanlines."""
+        return find_regions(as_scanlines(scanlines), self.edge_threshold, self.backend)
+
+    def label_regions(self, regions: Regions) -> np.ndarray:
+        """One label code per region, shape (R,) (implemented by subclasses)."""
+        raise NotImplementedError
+
+    def _predict(self, scanlines: np.ndarray) -> Percept:
+        regions = find_regions(scanlines, self.edge_threshold, self.backend)
+        return Percept.from_labels(paint_regions(regions, self.label_regions(regions)))
