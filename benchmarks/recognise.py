@@ -20,7 +20,8 @@ from collections.abc import Callable
 
 import numpy as np
 
-from linescan.perception.edges import HAVE_NUMBA, find_regions, paint_regions
+from linescan._jit import HAVE_NUMBA
+from linescan.perception.edges import find_regions, paint_regions
 from linescan.perception.registry import make_recogniser
 from linescan.validation import as_scanlines
 
@@ -55,8 +56,15 @@ def speed(frames: np.ndarray) -> None:
     x = as_scanlines(frames)
     backends = ["numpy", "numba"] if HAVE_NUMBA else ["numpy"]
     print(f"{'method':16s} {'backend':7s} {'label fps':>11s} {'predict fps':>12s} {'1 frame':>9s}")
-    for method in METHODS:
-        for backend in backends:
+    from linescan.data.protocols import paper_train
+
+    train = paper_train(0)
+    runs = [(m, b) for m in METHODS for b in backends] + [("neural", "numpy")]
+    for method, backend in runs:
+        if method == "neural":  # no regions: it reads the 64 pixels directly
+            rec = make_recogniser(method).fit(train.scanlines, train.labels)
+            t_label = np.nan
+        else:
             rec = make_recogniser(method, backend=backend)
             rec.predict(frames[:10])  # compile / warm up
 
@@ -65,17 +73,18 @@ def speed(frames: np.ndarray) -> None:
                 return paint_regions(regions, rec.label_regions(regions))
 
             t_label = best_time(label)
-            t_predict = best_time(lambda rec=rec: rec.predict(frames))
-            one = frames[0]
-            calls = 2000
-            start = time.perf_counter()
-            for _ in range(calls):
-                rec.predict(one)
-            latency = (time.perf_counter() - start) / calls
-            print(
-                f"{method:16s} {backend:7s} {len(x) / t_label:11,.0f} {len(x) / t_predict:12,.0f}"
-                f" {latency * 1e6:7.1f}µs"
-            )
+        t_predict = best_time(lambda rec=rec: rec.predict(frames))
+        one = frames[0]
+        calls = 2000
+        start = time.perf_counter()
+        for _ in range(calls):
+            rec.predict(one)
+        latency = (time.perf_counter() - start) / calls
+        label_fps = "-" if np.isnan(t_label) else f"{len(x) / t_label:,.0f}"
+        print(
+            f"{method:16s} {backend:7s} {label_fps:>11s} {len(x) / t_predict:12,.0f}"
+            f" {latency * 1e6:7.1f}µs"
+        )
 
 
 def versus_simpful(frames: np.ndarray) -> None:

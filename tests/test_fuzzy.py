@@ -7,8 +7,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from linescan._jit import HAVE_NUMBA
 from linescan.errors import InputError
 from linescan.labels import Label
+from linescan.perception.edges import Regions
 from linescan.perception.fuzzy import (
     NO_RULE_LABEL,
     PAPER_MAX,
@@ -198,3 +200,26 @@ def test_version3_takes_a_medium_stdev_region_as_ball() -> None:
     v2 = rule_strengths(mean, std, 2, *PAPER_MAX[2])
     v3 = rule_strengths(mean, std, 3, *PAPER_MAX[3])
     assert v2[0, 2] == 0.0 and v3[0, 2] == pytest.approx(0.8)
+
+
+@pytest.mark.skipif(not HAVE_NUMBA, reason="numba not installed")
+@pytest.mark.parametrize("version", [1, 2, 3])
+@pytest.mark.parametrize("defuzzify", ["weighted", "argmax"])
+def test_compiled_inference_equals_numpy(version: int, defuzzify: str) -> None:
+    rng = np.random.default_rng(version)
+    grid = np.array([0.0, 0.025, 0.035, 0.05, 0.07, 0.1, 0.25, 0.5, 0.75, 1.0])
+    mean = np.r_[rng.uniform(0, 1, 5000), np.repeat(grid, grid.size), 1.3]
+    std = np.r_[rng.uniform(0, 0.12, 5000), np.tile(grid / 5, grid.size), 0.2]
+    regions = Regions(
+        frame_start=np.array([0, mean.size]),
+        frame=np.zeros(mean.size, dtype=np.int64),
+        first=np.zeros(mean.size, dtype=np.int64),
+        last=np.zeros(mean.size, dtype=np.int64),
+        mean=mean,
+        std=std,
+        n_rising=np.zeros(1, dtype=np.int64),
+        n_falling=np.zeros(1, dtype=np.int64),
+    )
+    compiled = FuzzyRecogniser(version, defuzzify, backend="numba").label_regions(regions)
+    reference = FuzzyRecogniser(version, defuzzify, backend="numpy").label_regions(regions)
+    np.testing.assert_array_equal(compiled, reference)

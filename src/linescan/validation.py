@@ -50,11 +50,11 @@ def as_scanlines(scanlines: object, name: str = "scanlines") -> np.ndarray:
         raise InputError(f"{name} must be uint8 0-255 or float 0-1; got dtype {arr.dtype}")
     arr = _check_shape(arr, name)
     if np.issubdtype(arr.dtype, np.integer):
-        if arr.size and (arr.min() < 0 or arr.max() > 255):
+        if arr.dtype != np.uint8 and arr.size and (arr.min() < 0 or arr.max() > 255):
             raise InputError(
                 f"{name} as integers must lie in 0..255; got values {arr.min()}..{arr.max()}"
             )
-        return arr.astype(np.float64) / 255.0
+        return np.divide(arr, 255.0, dtype=np.float64)
     arr = arr.astype(np.float64, copy=False)
     if not np.all(np.isfinite(arr)):
         bad = int(np.argwhere(~np.isfinite(arr))[0, 0])

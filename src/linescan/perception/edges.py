@@ -20,16 +20,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from linescan._jit import HAVE_NUMBA, jit
 from linescan.errors import InputError
 from linescan.labels import N_PIXELS
 from linescan.perception.base import Recogniser
 from linescan.perception.percept import Percept
 from linescan.validation import as_scanlines
-
-try:  # numba is optional at import time: the numpy path does all the same work.
-    import numba
-except ImportError:  # pragma: no cover - exercised only where numba is missing
-    numba = None
 
 __all__ = [
     "BACKENDS",
@@ -61,8 +57,6 @@ MASK_OFFSETS = (-1, 0, 1, 2)
 DEFAULT_EDGE_THRESHOLD = 0.2
 #: Values accepted for the ``backend`` keyword of the recognisers.
 BACKENDS = ("auto", "numpy", "numba")
-#: Whether the compiled kernels are available.
-HAVE_NUMBA = numba is not None
 
 
 def resolve_backend(backend: str) -> str:
@@ -127,78 +121,95 @@ def _region_stats_numpy(
 
 
 # -- numba path ------------------------------------------------------------------------------
-if HAVE_NUMBA:
+# The same arithmetic, in the same order, as the numpy path (the tests check bit equality).
+@jit
+def _rising_row(row, out):  # pragma: no cover - compiled
+    last = row.shape[0] - 1
+    for i in range(last + 1):
+        out[i] = (row[min(i + 1, last)] + row[min(i + 2, last)]) - (row[max(i - 1, 0)] + row[i])
 
-    @numba.njit(cache=True, nogil=True)
-    def _edges_kernel(x, threshold):  # pragma: no cover - compiled
-        n, width = x.shape
-        rising = np.empty((n, width))
-        rising_edges = np.zeros((n, width), dtype=np.bool_)
-        falling_edges = np.zeros((n, width), dtype=np.bool_)
-        last = width - 1
-        for f in range(n):
-            for i in range(width):
-                # the same sums, in the same order, as _rising_response
-                left = x[f, max(i - 1, 0)]
-                here = x[f, i]
-                right = x[f, min(i + 1, last)]
-                right2 = x[f, min(i + 2, last)]
-                rising[f, i] = (right + right2) - (left + here)
-            for i in range(last):
-                r = rising[f, i]
-                before = rising[f, i - 1] if i > 0 else -np.inf
-                after = rising[f, i + 1]
-                if r >= threshold and r > 0.0 and r > before and r >= after:
-                    rising_edges[f, i] = True
-                b = -before if i > 0 else -np.inf
-                if -r >= threshold and -r > 0.0 and -r > b and -r >= -after:
-                    falling_edges[f, i] = True
-        return rising, rising_edges, falling_edges
 
-    @numba.njit(cache=True, nogil=True)
-    def _regions_kernel(x, threshold):  # pragma: no cover - compiled
-        # One pass for the edges and the region count of each frame, one for the regions:
-        # the same arithmetic, in the same order, as the numpy path.
-        n, width = x.shape
-        _, rising_edges, falling_edges = _edges_kernel(x, threshold)
-        n_rising = np.zeros(n, dtype=np.int64)
-        n_falling = np.zeros(n, dtype=np.int64)
-        frame_start = np.zeros(n + 1, dtype=np.int64)
-        for f in range(n):
-            for i in range(width):
-                n_rising[f] += rising_edges[f, i]
-                n_falling[f] += falling_edges[f, i]
-            frame_start[f + 1] = frame_start[f] + 1 + n_rising[f] + n_falling[f]
-        n_regions = frame_start[n]
-        pixel_region = np.empty((n, width), dtype=np.int64)
-        frame = np.empty(n_regions, dtype=np.int64)
-        first = np.empty(n_regions, dtype=np.int64)
-        last = np.empty(n_regions, dtype=np.int64)
-        mean = np.empty(n_regions)
-        std = np.empty(n_regions)
-        for f in range(n):
-            region = frame_start[f]
-            start = 0
-            for i in range(width):
-                pixel_region[f, i] = region
-                if rising_edges[f, i] or falling_edges[f, i] or i == width - 1:
-                    count = i + 1 - start
-                    total = 0.0
-                    for j in range(start, i + 1):
-                        total += x[f, j]
-                    m = total / count
-                    squares = 0.0
-                    for j in range(start, i + 1):
-                        d = x[f, j] - m
-                        squares += d * d
-                    frame[region] = f
-                    first[region] = start
-                    last[region] = i
-                    mean[region] = m
-                    std[region] = np.sqrt(squares / count)
-                    region += 1
-                    start = i + 1
-        return pixel_region, frame_start, frame, first, last, mean, std, n_rising, n_falling
+@jit
+def _edges_kernel(x, threshold):  # pragma: no cover - compiled
+    n, width = x.shape
+    rising = np.empty((n, width))
+    rising_edges = np.zeros((n, width), dtype=np.bool_)
+    falling_edges = np.zeros((n, width), dtype=np.bool_)
+    for f in range(n):
+        r = rising[f]
+        _rising_row(x[f], r)
+        for i in range(width - 1):
+            # A neighbour beyond the left border never outranks a peak, rising or falling.
+            before = r[i - 1] if i > 0 else -np.inf
+            before_falling = -r[i - 1] if i > 0 else -np.inf
+            after = r[i + 1]
+            if r[i] >= threshold and r[i] > 0.0 and r[i] > before and r[i] >= after:
+                rising_edges[f, i] = True
+            elif -r[i] >= threshold and -r[i] > 0.0 and -r[i] > before_falling and -r[i] >= -after:
+                falling_edges[f, i] = True
+    return rising, rising_edges, falling_edges
+
+
+@jit
+def _regions_kernel(x, threshold):  # pragma: no cover - compiled
+    # Pass 1: the edges of each frame (where a region ends) and the region counts, so that
+    # pass 2 can write the flat region arrays in place.
+    n, width = x.shape
+    ends = np.zeros((n, width), dtype=np.bool_)
+    n_rising = np.zeros(n, dtype=np.int64)
+    n_falling = np.zeros(n, dtype=np.int64)
+    frame_start = np.zeros(n + 1, dtype=np.int64)
+    r = np.empty(width)
+    for f in range(n):
+        _rising_row(x[f], r)
+        row_ends = ends[f]
+        rising_count = 0
+        falling_count = 0
+        for i in range(width - 1):
+            # A neighbour beyond the left border never outranks a peak, rising or falling.
+            before = r[i - 1] if i > 0 else -np.inf
+            before_falling = -r[i - 1] if i > 0 else -np.inf
+            after = r[i + 1]
+            if r[i] >= threshold and r[i] > 0.0 and r[i] > before and r[i] >= after:
+                row_ends[i] = True
+                rising_count += 1
+            elif -r[i] >= threshold and -r[i] > 0.0 and -r[i] > before_falling and -r[i] >= -after:
+                row_ends[i] = True
+                falling_count += 1
+        row_ends[width - 1] = True
+        n_rising[f] = rising_count
+        n_falling[f] = falling_count
+        frame_start[f + 1] = frame_start[f] + 1 + rising_count + falling_count
+    n_regions = frame_start[n]
+    frame = np.empty(n_regions, dtype=np.int64)
+    first = np.empty(n_regions, dtype=np.int64)
+    last = np.empty(n_regions, dtype=np.int64)
+    mean = np.empty(n_regions)
+    std = np.empty(n_regions)
+    for f in range(n):
+        row = x[f]
+        row_ends = ends[f]
+        region = frame_start[f]
+        start = 0
+        total = 0.0
+        for i in range(width):
+            total += row[i]
+            if row_ends[i]:
+                count = i + 1 - start
+                m = total / count
+                squares = 0.0
+                for j in range(start, i + 1):
+                    d = row[j] - m
+                    squares += d * d
+                frame[region] = f
+                first[region] = start
+                last[region] = i
+                mean[region] = m
+                std[region] = np.sqrt(squares / count)
+                region += 1
+                start = i + 1
+                total = 0.0
+    return frame_start, frame, first, last, mean, std, n_rising, n_falling
 
 
 def _edges(
@@ -263,8 +274,6 @@ class Regions:
 
     Attributes
     ----------
-    pixel_region : numpy.ndarray of int64, shape (N, 64)
-        Index (into the flat arrays) of the region each pixel belongs to.
     frame_start : numpy.ndarray of int64, shape (N + 1,)
         Offset of each frame's first region; ``frame_start[-1] == R``.
     frame : numpy.ndarray of int64, shape (R,)
@@ -277,7 +286,6 @@ class Regions:
         Accepted rising and falling edges of each frame.
     """
 
-    pixel_region: np.ndarray
     frame_start: np.ndarray
     frame: np.ndarray
     first: np.ndarray
@@ -286,6 +294,16 @@ class Regions:
     std: np.ndarray
     n_rising: np.ndarray
     n_falling: np.ndarray
+
+    @property
+    def pixel_region(self) -> np.ndarray:
+        """Index (into the flat arrays) of the region each pixel belongs to, shape (N, 64)."""
+        return self.paint(np.arange(self.first.shape[0]))
+
+    def paint(self, values: np.ndarray) -> np.ndarray:
+        """Spread one value per region over the region's pixels: shape (R,) to (N, 64)."""
+        # Regions tile each frame left to right, so repeating by width fills the rows in order.
+        return np.repeat(np.asarray(values), self.width).reshape(-1, N_PIXELS)
 
     @property
     def width(self) -> np.ndarray:
@@ -354,7 +372,6 @@ def find_regions(
     _, last = np.nonzero(ends)
     mean, std = _region_stats_numpy(x, frame_start, pixel_region)
     return Regions(
-        pixel_region=pixel_region,
         frame_start=frame_start,
         frame=frame.astype(np.int64, copy=False),
         first=first.astype(np.int64, copy=False),
@@ -380,7 +397,7 @@ def paint_regions(regions: Regions, region_labels: np.ndarray) -> np.ndarray:
     -------
     numpy.ndarray of int8, shape (N, 64)
     """
-    return np.asarray(region_labels, dtype=np.int8)[regions.pixel_region]
+    return regions.paint(np.asarray(region_labels, dtype=np.int8))
 
 
 def per_frame(ufunc: np.ufunc, values: np.ndarray, regions: Regions) -> np.ndarray:

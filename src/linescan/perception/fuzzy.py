@@ -21,9 +21,15 @@ from __future__ import annotations
 
 import numpy as np
 
+from linescan._jit import jit
 from linescan.errors import InputError
 from linescan.labels import Label
-from linescan.perception.edges import DEFAULT_EDGE_THRESHOLD, RegionRecogniser, Regions
+from linescan.perception.edges import (
+    DEFAULT_EDGE_THRESHOLD,
+    RegionRecogniser,
+    Regions,
+    resolve_backend,
+)
 from linescan.perception.membership import (
     fuzzy_and,
     fuzzy_not,
@@ -134,6 +140,47 @@ def defuzzify_strengths(strengths: np.ndarray, method: str = "weighted") -> np.n
     return np.where(fired, labels, NO_RULE_LABEL).astype(np.int8)
 
 
+@jit
+def _terms(x, max_value):  # pragma: no cover - compiled
+    # small_medium_big's arithmetic, operation for operation (a left shoulder 0..half, a
+    # triangle 0..half..max, a right shoulder half..max).
+    half = 0.5 * max_value
+    small = min(max((half - x) / (half - 0.0), 0.0), 1.0)
+    medium = min(max(min((x - 0.0) / (half - 0.0), (max_value - x) / (max_value - half)), 0.0), 1.0)
+    big = min(max((x - half) / (max_value - half), 0.0), 1.0)
+    return small, medium, big
+
+
+@jit
+def _fuzzy_kernel(mean, std, version, mean_max, std_max, argmax, no_rule):  # pragma: no cover
+    labels = np.empty(mean.shape[0], dtype=np.int8)
+    for r in range(mean.shape[0]):
+        mean_small, mean_medium, mean_big = _terms(mean[r], mean_max)
+        std_small, std_medium, std_big = _terms(std[r], std_max)
+        if version == 1:
+            goal = min(mean_small, std_small)
+            wall = min(1.0 - mean_small, std_small)
+            ball = min(1.0 - mean_small, 1.0 - std_small)
+        else:
+            goal = mean_small
+            wall = min(mean_big, std_medium)
+            ball = min(mean_medium, std_big if version == 2 else max(std_big, std_medium))
+        if goal + wall + ball <= 0.0:
+            labels[r] = no_rule
+        elif argmax:  # the first of equally strong rules, in Figure 8's order
+            if goal >= wall and goal >= ball:
+                labels[r] = 2
+            elif wall >= ball:
+                labels[r] = 0
+            else:
+                labels[r] = 1
+        else:
+            labels[r] = np.floor(
+                (goal * 2.0 + wall * 0.0 + ball * 1.0) / (goal + wall + ball) + 0.5
+            )
+    return labels
+
+
 class FuzzyRecogniser(RegionRecogniser):
     """A fuzzy expert system of Figure 8 applied to each region.
 
@@ -190,4 +237,17 @@ class FuzzyRecogniser(RegionRecogniser):
 
     def label_regions(self, regions: Regions) -> np.ndarray:
         """The label of each region, shape (R,)."""
+        if self.defuzzify not in DEFUZZIFIERS:
+            raise InputError(f"defuzzify must be one of {DEFUZZIFIERS}; got {self.defuzzify!r}")
+        if resolve_backend(self.backend) == "numba":
+            mean_max, std_max = self.max_values()
+            return _fuzzy_kernel(
+                regions.mean,
+                regions.std,
+                int(self.version),
+                mean_max,
+                std_max,
+                self.defuzzify == "argmax",
+                int(NO_RULE_LABEL),
+            )
         return defuzzify_strengths(self.strengths(regions), self.defuzzify)

@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from linescan._jit import HAVE_NUMBA, jit
 from linescan.labels import Label, image_third
 
 __all__ = ["Percept", "label_runs_extent"]
@@ -31,17 +32,48 @@ def label_runs_extent(labels: np.ndarray, label: int, mode: str = "widest") -> n
     numpy.ndarray of int64, shape (N, 2)
         ``(first, last)`` per frame; ``(-1, -1)`` where no pixel has ``label``.
     """
-    mask = np.asarray(labels) == label
+    labels = np.asarray(labels)
+    if mode == "widest":
+        if HAVE_NUMBA:
+            return _widest_run_kernel(np.ascontiguousarray(labels), int(label))
+        return _widest_run_numpy(labels == label)
+    if mode != "span":
+        raise ValueError(f"mode must be 'widest' or 'span', not {mode!r}")
+    mask = labels == label
+    extent = np.full((mask.shape[0], 2), -1, dtype=np.int64)
+    seen = mask.any(axis=1)
+    width = mask.shape[1]
+    extent[seen, 0] = np.argmax(mask[seen], axis=1)
+    extent[seen, 1] = width - 1 - np.argmax(mask[seen, ::-1], axis=1)
+    return extent
+
+
+@jit
+def _widest_run_kernel(labels, label):  # pragma: no cover - compiled
+    n, width = labels.shape
+    extent = np.full((n, 2), -1, dtype=np.int64)
+    for f in range(n):
+        row = labels[f]
+        best = 0
+        i = 0
+        while i < width:
+            if row[i] != label:
+                i += 1
+                continue
+            j = i
+            while j + 1 < width and row[j + 1] == label:
+                j += 1
+            if j - i + 1 > best:  # strictly wider: the first of equally wide runs stays
+                best = j - i + 1
+                extent[f, 0] = i
+                extent[f, 1] = j
+            i = j + 1
+    return extent
+
+
+def _widest_run_numpy(mask: np.ndarray) -> np.ndarray:
     n = mask.shape[0]
     extent = np.full((n, 2), -1, dtype=np.int64)
-    if mode == "span":
-        seen = mask.any(axis=1)
-        width = mask.shape[1]
-        extent[seen, 0] = np.argmax(mask[seen], axis=1)
-        extent[seen, 1] = width - 1 - np.argmax(mask[seen, ::-1], axis=1)
-        return extent
-    if mode != "widest":
-        raise ValueError(f"mode must be 'widest' or 'span', not {mode!r}")
     padded = np.pad(mask, ((0, 0), (1, 1))).astype(np.int8)
     step = np.diff(padded, axis=1)
     start_rows, starts = np.nonzero(step == 1)
@@ -103,9 +135,7 @@ class Percept:
         return image_third(self.ball_centre)
 
     @classmethod
-    def from_labels(
-        cls, labels: np.ndarray, distance_class: np.ndarray | None = None
-    ) -> Percept:
+    def from_labels(cls, labels: np.ndarray, distance_class: np.ndarray | None = None) -> Percept:
         """Build the percept of per-pixel labels.
 
         The ball and the goal are each the widest contiguous run of their label (a recogniser
