@@ -11,6 +11,8 @@ from enum import IntEnum
 
 import numpy as np
 
+from linescan._jit import HAVE_NUMBA, jit
+
 __all__ = [
     "LETTERS",
     "N_PIXELS",
@@ -21,6 +23,7 @@ __all__ = [
     "Third",
     "distance_class",
     "image_third",
+    "label_runs_extent",
     "labels_to_letters",
 ]
 
@@ -148,3 +151,81 @@ def labels_to_letters(labels: np.ndarray) -> list[str]:
     arr = np.atleast_2d(np.asarray(labels))
     table = np.array(list(LETTERS))
     return ["".join(row) for row in table[arr]]
+
+
+def label_runs_extent(labels: np.ndarray, label: int, mode: str = "widest") -> np.ndarray:
+    """Pixel extent of one class in each frame.
+
+    Parameters
+    ----------
+    labels : numpy.ndarray of int, shape (N, 64)
+        Per-pixel label codes.
+    label : int
+        The class whose extent to find.
+    mode : {"widest", "span"}
+        ``"widest"``: first and last pixel of the widest contiguous run of ``label`` (the first of
+        equally wide runs), which is how a recogniser's labels say where *the* ball is.
+        ``"span"``: first and last pixel labelled ``label`` anywhere, which is how the ground
+        truth of a rendered frame gives its extent.
+
+    Returns
+    -------
+    numpy.ndarray of int64, shape (N, 2)
+        ``(first, last)`` per frame; ``(-1, -1)`` where no pixel has ``label``.
+    """
+    labels = np.asarray(labels)
+    if mode == "widest":
+        if HAVE_NUMBA:
+            return _widest_run_kernel(np.ascontiguousarray(labels), int(label))
+        return _widest_run_numpy(labels == label)
+    if mode != "span":
+        raise ValueError(f"mode must be 'widest' or 'span', not {mode!r}")
+    mask = labels == label
+    extent = np.full((mask.shape[0], 2), -1, dtype=np.int64)
+    seen = mask.any(axis=1)
+    width = mask.shape[1]
+    extent[seen, 0] = np.argmax(mask[seen], axis=1)
+    extent[seen, 1] = width - 1 - np.argmax(mask[seen, ::-1], axis=1)
+    return extent
+
+
+@jit
+def _widest_run_kernel(labels, label):  # pragma: no cover - compiled
+    n, width = labels.shape
+    extent = np.full((n, 2), -1, dtype=np.int64)
+    for f in range(n):
+        row = labels[f]
+        best = 0
+        i = 0
+        while i < width:
+            if row[i] != label:
+                i += 1
+                continue
+            j = i
+            while j + 1 < width and row[j + 1] == label:
+                j += 1
+            if j - i + 1 > best:  # strictly wider: the first of equally wide runs stays
+                best = j - i + 1
+                extent[f, 0] = i
+                extent[f, 1] = j
+            i = j + 1
+    return extent
+
+
+def _widest_run_numpy(mask: np.ndarray) -> np.ndarray:
+    n = mask.shape[0]
+    extent = np.full((n, 2), -1, dtype=np.int64)
+    padded = np.pad(mask, ((0, 0), (1, 1))).astype(np.int8)
+    step = np.diff(padded, axis=1)
+    start_rows, starts = np.nonzero(step == 1)
+    _, stops = np.nonzero(step == -1)  # one past the run's end; same row-major order as starts
+    if starts.size == 0:
+        return extent
+    lengths = stops - starts
+    order = np.lexsort((starts, -lengths, start_rows))
+    rows_sorted = start_rows[order]
+    first_of_row = np.r_[True, rows_sorted[1:] != rows_sorted[:-1]]
+    pick = order[first_of_row]
+    extent[start_rows[pick], 0] = starts[pick]
+    extent[start_rows[pick], 1] = stops[pick] - 1
+    return extent

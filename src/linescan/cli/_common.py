@@ -8,6 +8,9 @@ from pathlib import Path
 from linescan.data.frames import FrameSet
 from linescan.perception.base import Recogniser
 
+#: The recogniser used when none is named: the best of the paper's (Table 2).
+DEFAULT_METHOD = "fuzzy-v2"
+
 
 def add_recogniser_arguments(parser: argparse.ArgumentParser) -> None:
     """``--method``, ``--train``, ``--model`` and ``--labels``."""
@@ -49,8 +52,8 @@ def read_frames(args: argparse.Namespace) -> FrameSet:
 def recogniser_for(args: argparse.Namespace) -> Recogniser:
     """The recogniser the arguments ask for, fitted.
 
-    ``--model`` loads a saved one (its method must match ``--method`` if that was given
-    explicitly); otherwise ``--method`` is fitted on ``--train`` or on paper-train seed 0.
+    ``--model`` loads a saved one (its method must match ``--method`` where that is given);
+    otherwise ``--method`` is fitted on ``--train`` or on paper-train seed 0.
     """
     from linescan.data.io import load_frames
     from linescan.data.protocols import paper_train
@@ -60,9 +63,15 @@ def recogniser_for(args: argparse.Namespace) -> Recogniser:
     if args.model is not None:
         if args.train is not None:
             raise InputError("give --model or --train, not both")
-        return load_recogniser(args.model)
-    recogniser = make_recogniser(args.method)
+        recogniser = load_recogniser(args.model)
+        if args.method is not None and recogniser.name != args.method:
+            raise InputError(
+                f"--model {args.model} holds method {recogniser.name!r}, not {args.method!r}"
+            )
+        return recogniser
+    method = args.method or DEFAULT_METHOD
+    recogniser = make_recogniser(method)
     train = paper_train(0) if args.train is None else load_frames(args.train)
     if recogniser.learns and train.labels is None:
-        raise InputError(f"{args.train} has no labels to fit {args.method} on")
+        raise InputError(f"{args.train} has no labels to fit {method} on")
     return recogniser.fit(train.scanlines, train.labels)

@@ -7,6 +7,7 @@ import json
 import math
 from pathlib import Path
 
+from linescan._files import atomic_write
 from linescan.cli._common import add_recogniser_arguments, read_frames, recogniser_for
 
 
@@ -49,8 +50,7 @@ def run(args: argparse.Namespace) -> int:
             Record(recogniser.name, m.name, dataset, seed, m.value, m.low, m.high, n=m.n).to_dict()
             for m in metrics
         ]
-        tmp = args.json.with_name(f".{args.json.name}.tmp")
-        tmp.write_text(json.dumps(records, indent=1) + "\n")
-        tmp.replace(args.json)
+        with atomic_write(args.json, "w") as handle:
+            handle.write(json.dumps(records, indent=1) + "\n")
         print(f"wrote {args.json}: {len(records)} records")
     return 0

@@ -6,29 +6,24 @@ and prints each frame's labels as Figure 4's letters ('o' wall, '*' ball, '+' go
 with the ball's centre and image third; or writes them to ``--out`` (a CSV of label codes, one
 frame per line, or an ``.npz`` with the labels and the percept's per-frame arrays).
 
-A method that learns (the neural network) loads a saved recogniser with ``--model``, or is
-fitted on the ``paper-train`` set (seed 0) where :mod:`linescan.data` provides it.
+The recogniser is fitted on ``--train`` or on ``paper-train`` (seed 0), or loaded from a saved
+``--model``.
 """
 
 from __future__ import annotations
 
 import argparse
-import os
 import sys
-import tempfile
-from collections.abc import Callable
 from pathlib import Path
-from typing import BinaryIO
 
 import numpy as np
 
-from linescan.perception.base import Recogniser
+from linescan._files import atomic_write
+from linescan.cli._common import add_recogniser_arguments, read_frames, recogniser_for
 from linescan.perception.percept import Percept
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
-    from linescan.perception.registry import RECOGNISERS
-
     parser = sub.add_parser(
         "predict",
         help="recognise the objects in a file of frames",
@@ -37,48 +32,11 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "with the ball's centre, or write them with --out.",
     )
     parser.add_argument("data", type=Path, metavar="DATA", help="frames, .npz or .csv")
-    parser.add_argument(
-        "--method",
-        "-m",
-        required=True,
-        choices=list(RECOGNISERS),
-        metavar="NAME",
-        help=f"one of: {', '.join(RECOGNISERS)}",
-    )
-    parser.add_argument(
-        "--model", type=Path, default=None, help="a saved recogniser (.json) to use"
-    )
+    add_recogniser_arguments(parser)
     parser.add_argument(
         "--out", type=Path, default=None, help="write labels to FILE (.csv or .npz)"
     )
     parser.set_defaults(func=run)
-
-
-def _recogniser(method: str, model: Path | None) -> Recogniser:
-    from linescan.errors import InputError
-    from linescan.perception.registry import load_recogniser, make_recogniser
-
-    if model is not None:
-        recogniser = load_recogniser(model)
-        if recogniser.name != method:
-            raise InputError(f"--model {model} holds method {recogniser.name!r}, not {method!r}")
-        return recogniser
-    recogniser = make_recogniser(method)
-    if recogniser.is_fitted():
-        return recogniser
-    import linescan.data
-
-    paper_train = getattr(linescan.data, "paper_train", None)
-    if paper_train is None:
-        try:
-            from linescan.data.protocols import paper_train
-        except ImportError:
-            raise InputError(
-                f"{method} must be fitted and no paper-train set is available; "
-                "pass a saved recogniser with --model"
-            ) from None
-    train = paper_train(seed=0)
-    return recogniser.fit(train.scanlines, train.labels)
 
 
 def _third_word(percept: Percept) -> list[str]:
@@ -101,18 +59,6 @@ def format_percept(percept: Percept) -> list[str]:
     return lines
 
 
-def _write_atomically(path: Path, write: Callable[[BinaryIO], None]) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as handle:
-            write(handle)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-
-
 def write_percept(percept: Percept, path: Path, method: str) -> None:
     """Write a percept: CSV of label codes, or ``.npz`` with labels and per-frame arrays."""
     from linescan.errors import InputError
@@ -121,22 +67,22 @@ def write_percept(percept: Percept, path: Path, method: str) -> None:
     if suffix == ".csv":
         if percept.labels is None:
             raise InputError(f"{method} gives no per-pixel labels; write an .npz instead")
-        _write_atomically(path, lambda f: np.savetxt(f, percept.labels, fmt="%d", delimiter=","))
+        with atomic_write(path) as handle:
+            np.savetxt(handle, percept.labels, fmt="%d", delimiter=",")
     elif suffix == ".npz":
         arrays = {
             name: value for name, value in vars(percept).items() if isinstance(value, np.ndarray)
         }
         arrays["method"] = np.array(method)
-        _write_atomically(path, lambda f: np.savez_compressed(f, **arrays))
+        with atomic_write(path) as handle:
+            np.savez_compressed(handle, **arrays)
     else:
         raise InputError(f"--out must end in .csv or .npz; got {path}")
 
 
 def run(args: argparse.Namespace) -> int:
-    from linescan.data import load_frames
-
-    frames = load_frames(args.data)
-    recogniser = _recogniser(args.method, args.model)
+    frames = read_frames(args)
+    recogniser = recogniser_for(args)
     percept = recogniser.predict(frames.scanlines)
     if args.out is None:
         sys.stdout.write("\n".join(format_percept(percept)) + "\n")

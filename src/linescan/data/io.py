@@ -9,15 +9,12 @@ No pickle: ``numpy.load`` is called with ``allow_pickle=False``.
 from __future__ import annotations
 
 import json
-import os
-import tempfile
 import zipfile
-from collections.abc import Iterator
-from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
 
+from linescan._files import atomic_write
 from linescan.data.frames import OPTIONAL_ARRAYS, FrameSet, FrameSetProblem
 from linescan.errors import DataFileError
 from linescan.labels import N_PIXELS
@@ -34,20 +31,6 @@ __all__ = [
 _KNOWN = {"scanlines", "meta", *OPTIONAL_ARRAYS}
 
 
-@contextmanager
-def _atomic(path: Path, mode: str = "wb") -> Iterator[object]:
-    """Open a temporary file beside ``path``; move it over ``path`` only on success."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, mode) as handle:
-            yield handle
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-
-
 def save_npz(frames: FrameSet, path: str | Path) -> None:
     """Write a frame set to a compressed ``.npz`` archive (benchmark.md's file format).
 
@@ -60,7 +43,7 @@ def save_npz(frames: FrameSet, path: str | Path) -> None:
     """
     arrays = dict(frames.arrays())
     arrays["meta"] = np.asarray(json.dumps(frames.meta, sort_keys=True))
-    with _atomic(Path(path)) as handle:
+    with atomic_write(path) as handle:
         np.savez_compressed(handle, **arrays)
 
 
@@ -246,5 +229,5 @@ def save_csv(frames: FrameSet, path: str | Path, labels_path: str | Path | None 
     if labels_path is not None:
         targets.append((Path(labels_path), frames.labels))
     for target, array in targets:
-        with _atomic(target, "w") as handle:
+        with atomic_write(target, "w") as handle:
             np.savetxt(handle, array, fmt="%d", delimiter=",")

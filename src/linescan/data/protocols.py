@@ -22,8 +22,14 @@ import numpy as np
 
 from linescan.data.frames import FrameSet
 from linescan.errors import InputError
-from linescan.labels import DistanceClass, Label, Third, distance_class, image_third
-from linescan.perception.percept import label_runs_extent
+from linescan.labels import (
+    DistanceClass,
+    Label,
+    Third,
+    distance_class,
+    image_third,
+    label_runs_extent,
+)
 from linescan.world import (
     DEFAULT_WORLD,
     WorldSpec,

@@ -42,8 +42,8 @@ import numpy as np
 
 from linescan.errors import InputError
 from linescan.evaluation.stats import CONFIDENCE, wilson_interval
-from linescan.labels import DistanceClass, Label
-from linescan.perception.percept import Percept, label_runs_extent
+from linescan.labels import DistanceClass, Label, label_runs_extent
+from linescan.perception.percept import Percept
 from linescan.validation import as_labels
 
 __all__ = [

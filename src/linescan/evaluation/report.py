@@ -10,6 +10,7 @@ from typing import TextIO
 
 import numpy as np
 
+from linescan._files import atomic_write
 from linescan.evaluation.benchmark import (
     GROUPS,
     PAPER_TABLE2,
@@ -179,11 +180,9 @@ def print_benchmark(result: BenchmarkResult, stream: TextIO | None = None) -> No
 
 def write_json(result: BenchmarkResult, path: str | Path) -> None:
     """Write every record as a JSON list of objects (written whole, or not at all)."""
-    path = Path(path)
     text = json.dumps([r.to_dict() for r in result.records], indent=1)
-    tmp = path.with_name(f".{path.name}.tmp")
-    tmp.write_text(text + "\n")
-    tmp.replace(path)
+    with atomic_write(path, "w") as handle:
+        handle.write(text + "\n")
 
 
 def _example_frame(result: BenchmarkResult) -> int:
@@ -273,8 +272,8 @@ def plot_benchmark(
     )
     edges.legend(fontsize=8, loc="upper right")
     fig.tight_layout()
-    path = Path(path)
-    tmp = path.with_name(f".{path.name}.tmp.png")
-    fig.savefig(tmp, dpi=110)
-    plt.close(fig)
-    tmp.replace(path)
+    try:
+        with atomic_write(path) as handle:
+            fig.savefig(handle, dpi=110, format="png")
+    finally:
+        plt.close(fig)

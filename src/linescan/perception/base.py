@@ -14,6 +14,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from linescan._files import atomic_write
 from linescan.errors import DataFileError, InputError, NotFittedError
 from linescan.perception.percept import Percept
 from linescan.validation import as_labels, as_scanlines
@@ -81,9 +82,7 @@ class Recogniser:
     # -- learned state ----------------------------------------------------------------------
     def learned_state(self) -> dict[str, Any]:
         """Attributes ending with ``_`` (what ``fit`` learned)."""
-        return {
-            k: v for k, v in vars(self).items() if k.endswith("_") and not k.startswith("_")
-        }
+        return {k: v for k, v in vars(self).items() if k.endswith("_") and not k.startswith("_")}
 
     def is_fitted(self) -> bool:
         """Whether the recogniser can predict (always true for those that learn nothing)."""
@@ -148,11 +147,9 @@ class Recogniser:
 
     def save(self, path: str | Path) -> None:
         """Write the recogniser to a JSON file (written whole, or not at all)."""
-        path = Path(path)
         text = json.dumps(self.to_dict(), indent=1)
-        tmp = path.with_name(path.name + ".tmp")
-        tmp.write_text(text)
-        tmp.replace(path)
+        with atomic_write(path, "w") as handle:
+            handle.write(text + "\n")
 
     @classmethod
     def from_dict(cls, data: dict[str, Any], source: str = "<dict>") -> Recogniser:

@@ -33,9 +33,9 @@ import numpy as np
 from scipy.special import expit
 
 from linescan.errors import InputError, NotFittedError
-from linescan.labels import N_PIXELS, Label
+from linescan.labels import N_PIXELS, Label, label_runs_extent
 from linescan.perception.base import Recogniser
-from linescan.perception.percept import Percept, label_runs_extent
+from linescan.perception.percept import Percept
 from linescan.validation import as_labels, as_scanlines
 
 __all__ = ["ACTIVATIONS", "NeuralRecogniser", "ball_targets", "train_backprop"]

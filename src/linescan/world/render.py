@@ -16,7 +16,7 @@ from functools import lru_cache
 import numpy as np
 
 from linescan.errors import InputError
-from linescan.labels import Label
+from linescan.labels import Label, label_runs_extent
 from linescan.world.camera import angle_to_pixel, camera_position, pixel_angles, pixel_edges
 from linescan.world.config import DEFAULT_WORLD, CameraSpec, WorldSpec
 from linescan.world.geometry import (
@@ -237,16 +237,6 @@ def _box_blur(
     return (integral[1] - integral[0]) / width[:, np.newaxis, np.newaxis]
 
 
-def _extent(labels: np.ndarray, label: int) -> np.ndarray:
-    """(N, 2) first and last pixel with ``label``, (-1, -1) where none."""
-    mask = labels == label
-    seen = mask.any(axis=1)
-    width = mask.shape[1]
-    first = np.argmax(mask, axis=1)
-    last = width - 1 - np.argmax(mask[:, ::-1], axis=1)
-    return np.where(seen[:, np.newaxis], np.column_stack([first, last]), -1).astype(np.int64)
-
-
 def _check_scene(
     robot_pose: object, ball_xy: object, opponent_pose: object, turn_rate: object, world: WorldSpec
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -439,7 +429,7 @@ def render(
         radiance[part] = clean
         gain[part] = frame_gain
 
-    ball_extent = _extent(labels, Label.BALL)
+    ball_extent = label_runs_extent(labels, Label.BALL, mode="span")
     ball_seen = ball_extent[:, 0] >= 0
     ball_distance = np.where(ball_seen, np.hypot(*(ball - cam_xy).T), np.nan)
     return Rendering(
@@ -450,7 +440,7 @@ def render(
         gain=gain,
         ball_distance=ball_distance,
         ball_extent=ball_extent,
-        goal_extent=_extent(labels, Label.GOAL),
+        goal_extent=label_runs_extent(labels, Label.GOAL, mode="span"),
         robot_pose=pose,
         ball_xy=ball,
         opponent_pose=opponent,
