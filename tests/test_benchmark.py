@@ -19,6 +19,7 @@ from linescan.evaluation.benchmark import (
     BenchmarkConfig,
     breakdown,
     run_benchmark,
+    sees_cut_corner,
 )
 from linescan.evaluation.report import print_benchmark
 
@@ -45,6 +46,9 @@ def test_records_cover_every_seed_method_and_set(result) -> None:
         location = result.find(method, "ball_location", "large-test", 1000)
         assert large.value == pytest.approx(100 * location.value / presence.value)
         assert result.find(method, "ball_location", "large-test:far", 1000) is not None
+        false = result.find(method, "ball_false", "large-test:no-ball", 1000)
+        absent = result.find(method, "ball_presence", "large-test:no-ball", 1000)
+        assert false.value == pytest.approx(100 - absent.value)
     assert result.find("fuzzy-v2", "rate", "paper").value == PAPER_TABLE2["rate"]["fuzzy-v2"]
 
 
@@ -56,6 +60,18 @@ def test_breakdown_groups_partition_the_frames() -> None:
     near_mid_far = groups["near"] | groups["middle"] | groups["far"]
     assert np.array_equal(near_mid_far, ball)
     assert groups["no-ball"].sum() == 25
+    wall_only = ~((frames.labels == 1) | (frames.labels == 2)).any(axis=1)
+    assert np.array_equal(groups["wall-only"], wall_only)
+    assert not (groups["corner"] & ~wall_only).any()
+
+
+def test_cut_corner_is_seen_from_a_corner_facing_it() -> None:
+    from linescan.data import FrameSet
+
+    # A robot near the (+x, +y) corner looking at it; one at the centre facing a side wall.
+    pose = np.array([[0.40, 0.22, np.pi / 4], [0.0, 0.0, np.pi / 2]])
+    frames = FrameSet(np.zeros((2, 64), np.uint8), robot_pose=pose, ball_xy=np.full((2, 2), np.nan))
+    assert sees_cut_corner(frames).tolist() == [True, False]
 
 
 def test_printed_table_sits_beside_the_paper(result) -> None:

@@ -15,6 +15,7 @@ from linescan.evaluation import (
     FrameScores,
     Metric,
     evaluate,
+    failure_modes,
     mean_sd,
     score_frames,
     summarise,
@@ -310,3 +311,23 @@ def test_location_correct_implies_presence_correct(cases: list[tuple[bool, bool,
     assert np.all(~scores.ball_location_ok | scores.ball_presence_ok)
     rate = by_name(summarise(scores))["rate"]
     assert rate.k <= rate.n
+
+
+def test_failure_modes_count_missed_false_and_misread_ball_pixels() -> None:
+    truth = frames(frame((B, 10, 19)), frame((B, 30, 39)), frame(), frame(), frame())
+    predicted = frames(
+        frame((G, 10, 12), (B, 13, 19)),  # 3 ball pixels read as goal, ball found
+        frame(),  # missed: 10 ball pixels read as wall
+        frame((B, 5, 8)),  # a ball where there is none
+        frame(),
+        frame(),
+    )
+    found = by_name(failure_modes(score_frames(truth, Percept.from_labels(predicted))))
+    assert list(found) == ["ball_missed", "ball_false", "ball_as_wall", "ball_as_goal"]
+    assert (found["ball_missed"].k, found["ball_missed"].n) == (1, 2)
+    assert (found["ball_false"].k, found["ball_false"].n) == (1, 3)
+    assert (found["ball_as_wall"].k, found["ball_as_wall"].n) == (10, 20)
+    assert (found["ball_as_goal"].k, found["ball_as_goal"].n) == (3, 20)
+    unlabelled = failure_modes(score_frames(truth, ball_percept([True] * 5, [15.0] * 5)))
+    assert [m.name for m in unlabelled] == ["ball_missed", "ball_false"]
+    assert unlabelled[1].value == 100.0

@@ -2,11 +2,13 @@
 
 from linescan.evaluation.metrics import (
     CLASS_NAMES,
+    FAILURE_METRIC_NAMES,
     LOCATION_TOLERANCE,
     METRIC_NAMES,
     FrameScores,
     Metric,
     evaluate,
+    failure_modes,
     score_frames,
     summarise,
 )
@@ -15,12 +17,14 @@ from linescan.evaluation.stats import CONFIDENCE, MeanSd, mean_sd, wilson_interv
 __all__ = [
     "CLASS_NAMES",
     "CONFIDENCE",
+    "FAILURE_METRIC_NAMES",
     "LOCATION_TOLERANCE",
     "METRIC_NAMES",
     "FrameScores",
     "MeanSd",
     "Metric",
     "evaluate",
+    "failure_modes",
     "mean_sd",
     "score_frames",
     "summarise",

@@ -15,13 +15,20 @@ import numpy as np
 from linescan.data.frames import FrameSet
 from linescan.data.protocols import large_test, paper_test, paper_train
 from linescan.errors import InputError
-from linescan.evaluation.metrics import FrameScores, Metric, score_frames, summarise
+from linescan.evaluation.metrics import (
+    FrameScores,
+    Metric,
+    failure_modes,
+    score_frames,
+    summarise,
+)
 from linescan.evaluation.stats import mean_sd
-from linescan.labels import DistanceClass, distance_class
+from linescan.labels import DistanceClass, Label, distance_class
 from linescan.perception.base import Recogniser
 from linescan.perception.percept import Percept
 from linescan.perception.registry import PAPER_METHODS, RECOGNISERS, make_recogniser
 from linescan.progress import Progress
+from linescan.world import DEFAULT_WORLD, WorldSpec, camera_position, pixel_angles, trace
 
 __all__ = [
     "PAPER_TABLE2",
@@ -33,6 +40,7 @@ __all__ = [
     "fit_recogniser",
     "run_benchmark",
     "score_set",
+    "sees_cut_corner",
 ]
 
 #: The three rows of the paper's Table 2, in its order.
@@ -169,16 +177,34 @@ GROUPS = (
     "border",
     "goal-mouth",
     "no-ball",
+    "wall-only",
+    "corner",
     "turning",
     "stationary",
 )
+
+
+def sees_cut_corner(frames: FrameSet, world: WorldSpec = DEFAULT_WORLD) -> np.ndarray:
+    """Whether some pixel of each frame sees one of the field's 45° corner walls, shape (N,).
+
+    Traced again from ``robot_pose`` and ``ball_xy`` (at mid-exposure, as the labels are).
+    """
+    pose = frames.robot_pose
+    seen = trace(pose, frames.ball_xy, world=world)
+    angle = pose[:, 2:3] + pixel_angles(world.camera)
+    cam = camera_position(pose, world)
+    hit_x = cam[:, :1] + seen.distance * np.cos(angle)
+    hit_y = cam[:, 1:] + seen.distance * np.sin(angle)
+    on_corner = np.abs(hit_x) + np.abs(hit_y) >= world.field.diagonal_offset - 1e-9
+    return (on_corner & (seen.labels == Label.WALL)).any(axis=1)
 
 
 def breakdown(frames: FrameSet) -> dict[str, np.ndarray]:
     """Boolean masks of the scene groups of a generated test set.
 
     ``near``/``middle``/``far``: the ball truly seen at that distance class; ``border``,
-    ``goal-mouth``, ``no-ball``: the scene kinds of ``meta["categories"]``; ``turning`` /
+    ``goal-mouth``, ``no-ball``: the scene kinds of ``meta["categories"]``; ``wall-only``: only
+    walls in view; ``corner``: only walls in view, a 45° corner wall among them; ``turning`` /
     ``stationary``: by ``turn_rate``. Groups whose truth the frames lack are left out.
     """
     groups: dict[str, np.ndarray] = {}
@@ -190,6 +216,11 @@ def breakdown(frames: FrameSet) -> dict[str, np.ndarray]:
             ("far", DistanceClass.FAR),
         ):
             groups[name] = cls == code
+    if frames.labels is not None:
+        wall_only = ~np.isin(frames.labels, (Label.BALL, Label.GOAL)).any(axis=1)
+        groups["wall-only"] = wall_only
+        if frames.robot_pose is not None and frames.ball_xy is not None:
+            groups["corner"] = wall_only & sees_cut_corner(frames)
     categories = frames.meta.get("categories")
     if isinstance(categories, list) and len(categories) == len(frames):
         kinds = np.asarray(categories)
@@ -287,10 +318,12 @@ def run_benchmark(config: BenchmarkConfig | None = None, quiet: bool = False) ->
             for method in methods:
                 scores = score_set(large, result.fitted[method].predict(large.scanlines))
                 seed = config.large_seed
-                result.records += _records(summarise(scores), method, "large-test", seed)
+                metrics = summarise(scores) + failure_modes(scores)
+                result.records += _records(metrics, method, "large-test", seed)
                 for group, mask in groups.items():
-                    part = summarise(scores.subset(mask))
-                    result.records += _records(part, method, f"large-test:{group}", seed)
+                    part = scores.subset(mask)
+                    metrics = summarise(part) + failure_modes(part)
+                    result.records += _records(metrics, method, f"large-test:{group}", seed)
                 bar.advance(task)
     for metric, row in PAPER_TABLE2.items():
         for method, value in row.items():

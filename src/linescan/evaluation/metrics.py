@@ -48,11 +48,13 @@ from linescan.validation import as_labels
 
 __all__ = [
     "CLASS_NAMES",
+    "FAILURE_METRIC_NAMES",
     "LOCATION_TOLERANCE",
     "METRIC_NAMES",
     "FrameScores",
     "Metric",
     "evaluate",
+    "failure_modes",
     "score_frames",
     "summarise",
 ]
@@ -81,6 +83,16 @@ METRIC_NAMES: tuple[str, ...] = (
     "precision_robot",
     "recall_robot",
     "f1_robot",
+)
+
+#: How a method fails, in the order :func:`failure_modes` returns them: frames with the ball in
+#: view where it says "no ball"; frames without the ball where it reports one; true ball pixels
+#: it labels WALL, and GOAL.
+FAILURE_METRIC_NAMES: tuple[str, ...] = (
+    "ball_missed",
+    "ball_false",
+    "ball_as_wall",
+    "ball_as_goal",
 )
 
 #: Pixels by which the true extent is widened on each side when judging a location.
@@ -354,6 +366,36 @@ def summarise(scores: FrameScores, confidence: float = CONFIDENCE) -> list[Metri
             metrics.append(_proportion(f"precision_{class_name}", tp, tp + fp, confidence))
             metrics.append(_proportion(f"recall_{class_name}", tp, tp + fn, confidence))
             metrics.append(_f1(f"f1_{class_name}", tp, fp, fn, confidence))
+    return metrics
+
+
+def failure_modes(scores: FrameScores, confidence: float = CONFIDENCE) -> list[Metric]:
+    """How a method fails: missed and false balls, and where the true ball pixels went.
+
+    Parameters
+    ----------
+    scores : FrameScores
+        From :func:`score_frames` (or a subset of it).
+    confidence : float
+        Confidence level of the intervals.
+
+    Returns
+    -------
+    list of Metric
+        ``ball_missed`` (over frames with the ball in view), ``ball_false`` (over frames without
+        it) and, for methods that label pixels, ``ball_as_wall`` and ``ball_as_goal`` (over the
+        true BALL pixels); in the order of :data:`FAILURE_METRIC_NAMES`.
+    """
+    truth, wrong = scores.ball_truth, ~scores.ball_presence_ok
+    metrics = [
+        _proportion("ball_missed", int((truth & wrong).sum()), int(truth.sum()), confidence),
+        _proportion("ball_false", int((~truth & wrong).sum()), int((~truth).sum()), confidence),
+    ]
+    if scores.confusion is not None:
+        ball_row = scores.confusion[:, Label.BALL, :].sum(axis=0)  # true BALL pixels, by label
+        total = int(ball_row.sum())
+        metrics.append(_proportion("ball_as_wall", int(ball_row[Label.WALL]), total, confidence))
+        metrics.append(_proportion("ball_as_goal", int(ball_row[Label.GOAL]), total, confidence))
     return metrics
 
 

@@ -162,6 +162,7 @@ def print_benchmark(result: BenchmarkResult, stream: TextIO | None = None) -> No
             title="Where the methods fail: ball location correct (percent) on large-test, by scene",
             caption="near/middle/far: ball in view at that distance; border: ball cut by the "
             "image border; goal-mouth: ball before the goal; no-ball: ball out of view; "
+            "wall-only: only walls in view; corner: only walls, a 45° corner among them; "
             "turning: motion blur. n = frames in the group.",
             box=box.SIMPLE_HEAD,
         )
@@ -176,6 +177,46 @@ def print_benchmark(result: BenchmarkResult, stream: TextIO | None = None) -> No
                 row.append(_fmt(None if rec is None else rec.value))
             where.add_row(*row)
         console.print(where)
+        _print_failures(result, console)
+
+
+_FAILURE_COLUMNS = (
+    ("ball_missed", "large-test", "missed\nall"),
+    ("ball_missed", "large-test:turning", "missed\nturning"),
+    ("ball_missed", "large-test:stationary", "missed\nstationary"),
+    ("ball_missed", "large-test:border", "missed\nborder"),
+    ("ball_missed", "large-test:far", "missed\nfar"),
+    ("ball_false", "large-test", "false\nno-ball"),
+    ("ball_false", "large-test:wall-only", "false\nwall-only"),
+    ("ball_false", "large-test:corner", "false\ncorner"),
+    ("ball_as_goal", "large-test:far", "far px\nas goal"),
+    ("ball_as_wall", "large-test:near", "near px\nas wall"),
+)
+
+
+def _print_failures(result: BenchmarkResult, console) -> None:
+    from rich import box
+    from rich.table import Table
+
+    seed = result.config.large_seed
+    table = Table(
+        title="How the methods fail on large-test (percent)",
+        caption="missed: frames with the ball in view where the method says no ball; false: "
+        "frames without the ball where it reports one (wall-only: only walls in view; corner: "
+        "only walls, a 45° corner among them); far px as goal / near px as wall: true ball "
+        "pixels of far / near balls given that label.",
+        box=box.SIMPLE_HEAD,
+    )
+    table.add_column("method")
+    for _, _, title in _FAILURE_COLUMNS:
+        table.add_column(title, justify="right")
+    for method in result.config.methods:
+        row = [method]
+        for metric, dataset, _ in _FAILURE_COLUMNS:
+            rec = result.find(method, metric, dataset, seed)
+            row.append(_fmt(None if rec is None else rec.value))
+        table.add_row(*row)
+    console.print(table)
 
 
 def write_json(result: BenchmarkResult, path: str | Path) -> None:
