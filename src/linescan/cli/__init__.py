@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import re
 import sys
 from collections.abc import Sequence
 
@@ -41,10 +42,30 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+#: A value such as ``-0.2,0.1,0`` that argparse would otherwise take for an option.
+_NEGATIVE_VALUE = re.compile(r"-[\d.]+(e-?\d+)?(,-?[\d.]+(e-?\d+)?)*")
+
+
+def _glue_negative_values(argv: Sequence[str]) -> list[str]:
+    """Turn ``--pose -0.2,0,0`` into ``--pose=-0.2,0,0`` so that argparse accepts it."""
+    out: list[str] = []
+    for arg in argv:
+        if (
+            out
+            and out[-1].startswith("--")
+            and "=" not in out[-1]
+            and _NEGATIVE_VALUE.fullmatch(arg)
+        ):
+            out[-1] = f"{out[-1]}={arg}"
+        else:
+            out.append(arg)
+    return out
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the exit status."""
     parser = build_parser()
-    args = parser.parse_args(argv)
+    args = parser.parse_args(_glue_negative_values(sys.argv[1:] if argv is None else argv))
     if not getattr(args, "func", None):
         parser.print_help()
         return 2
