@@ -9,14 +9,34 @@ from linescan.data.io import (
     save_csv,
     save_npz,
 )
+from linescan.data.protocols import (
+    PAPER_TEST_MIX,
+    PAPER_TRAIN_SPEC,
+    PROTOCOLS,
+    PaperTestMix,
+    PaperTrainSpec,
+    generate,
+    large_test,
+    paper_test,
+    paper_train,
+)
 
 __all__ = [
     "OPTIONAL_ARRAYS",
+    "PAPER_TEST_MIX",
+    "PAPER_TRAIN_SPEC",
+    "PROTOCOLS",
     "FrameSet",
+    "PaperTestMix",
+    "PaperTrainSpec",
+    "generate",
+    "large_test",
     "load_frames",
     "load_labels_csv",
     "load_npz",
     "load_scanlines_csv",
+    "paper_test",
+    "paper_train",
     "save_csv",
     "save_npz",
 ]

@@ -1,5 +1,13 @@
 """linescan.evaluation: the benchmark's metrics, Wilson intervals and figures over seeds."""
 
+from linescan.evaluation.benchmark import (
+    PAPER_TABLE2,
+    BenchmarkConfig,
+    BenchmarkResult,
+    Record,
+    run_benchmark,
+    score_set,
+)
 from linescan.evaluation.metrics import (
     CLASS_NAMES,
     FAILURE_METRIC_NAMES,
@@ -20,13 +28,19 @@ __all__ = [
     "FAILURE_METRIC_NAMES",
     "LOCATION_TOLERANCE",
     "METRIC_NAMES",
+    "PAPER_TABLE2",
+    "BenchmarkConfig",
+    "BenchmarkResult",
     "FrameScores",
     "MeanSd",
     "Metric",
+    "Record",
     "evaluate",
     "failure_modes",
     "mean_sd",
+    "run_benchmark",
     "score_frames",
+    "score_set",
     "summarise",
     "wilson_interval",
 ]
