@@ -178,7 +178,8 @@ def main() -> None:
     speed(frames)
     versus_simpful(frames)
     if args.study and labels is not None:
-        study(frames[: len(labels)], labels)
+        n = min(len(frames), len(labels))
+        study(frames[:n], labels[:n])
 
 
 if __name__ == "__main__":
