@@ -156,6 +156,23 @@ def study(scanlines: np.ndarray, labels: np.ndarray) -> None:
     at = ((cv_b > 0.3).mean() + (cv_w <= 0.3).mean()) / 2
     print(f"  std / mean at 0.3: balanced {at:.3f}")
 
+    print("\ngrey level (pixels on [0, 1]) of true pixels: mean, 5th and 95th percentile")
+    from linescan.data.protocols import large_test
+    from linescan.labels import distance_class
+
+    frames = large_test(seed=1, n=10_000)  # the frames above, with their ball distances
+    x_all, cls = frames.scanlines / 255.0, distance_class(frames.ball_distance)
+    groups = [("wall", frames.labels == 0)] + [
+        (f"{name} ball", (frames.labels == 1) & (cls[:, None] == code))
+        for code, name in enumerate(("near", "middle", "far"))
+    ]
+    for name, mask in groups:
+        v = x_all[mask]
+        low, high = np.percentile(v, [5, 95])
+        print(f"  {name:11s} mean {v.mean():.3f}  p5 {low:.3f}  p95 {high:.3f}  (n={v.size})")
+    far = x_all[(frames.labels == 1) & (cls[:, None] == 2)]
+    print(f"  far-ball pixels below threshold1 = 0.4: {100 * np.mean(far < 0.4):.1f} %")
+
     print("\nedge threshold: ball presence / location / rate (%) on the same frames")
     for threshold in (0.1, 0.15, 0.2, 0.25, 0.3, 0.4):
         cells = []
