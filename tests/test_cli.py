@@ -51,3 +51,15 @@ def test_user_error_is_one_line_without_traceback() -> None:
     assert run.returncode == 2
     assert run.stderr.count("\n") == 1 and "Traceback" not in run.stderr
     assert run.stderr.startswith("linescan render: error:")
+
+
+def test_progress_is_silent_off_a_terminal(capsys) -> None:
+    from linescan.progress import Progress
+
+    with Progress() as bar:
+        task = bar.add_task("work", 3)
+        bar.describe(task, "more work")
+        bar.advance(task)
+    assert not bar.enabled and task is None
+    assert capsys.readouterr() == ("", "")
+    assert not Progress(quiet=True).enabled

@@ -3,13 +3,8 @@
 from __future__ import annotations
 
 import sys
-from collections.abc import Iterable, Iterator
-from contextlib import contextmanager
-from typing import TypeVar
 
-__all__ = ["Progress", "progress"]
-
-T = TypeVar("T")
+__all__ = ["Progress"]
 
 
 class Progress:
@@ -27,6 +22,7 @@ class Progress:
 
     def __enter__(self) -> Progress:
         if self.enabled:
+            from rich.console import Console
             from rich.progress import (
                 BarColumn,
                 MofNCompleteColumn,
@@ -40,6 +36,7 @@ class Progress:
                 BarColumn(),
                 MofNCompleteColumn(),
                 TimeElapsedColumn(),
+                console=Console(stderr=True),
                 transient=True,
             )
             self._bar.__enter__()
@@ -56,21 +53,12 @@ class Progress:
             return None
         return self._bar.add_task(description, total=total)
 
+    def describe(self, task: int | None, description: str) -> None:
+        """Change what the bar of ``task`` says it is doing."""
+        if self._bar is not None and task is not None:
+            self._bar.update(task, description=description)
+
     def advance(self, task: int | None, steps: int = 1) -> None:
         """Count ``steps`` more steps of ``task`` done."""
         if self._bar is not None and task is not None:
             self._bar.advance(task, steps)
-
-
-@contextmanager
-def _noop() -> Iterator[None]:
-    yield
-
-
-def progress(items: Iterable[T], description: str, total: int, quiet: bool = False) -> Iterator[T]:
-    """Iterate over ``items`` with a progress bar (in a terminal only)."""
-    with Progress(quiet=quiet) as bar:
-        task = bar.add_task(description, total)
-        for item in items:
-            yield item
-            bar.advance(task)

@@ -305,6 +305,7 @@ def run_benchmark(config: BenchmarkConfig | None = None, quiet: bool = False) ->
             if result.example is None:
                 result.example = test
             for method in methods:
+                bar.describe(task, f"paper-test seed {seed}: {method}")
                 recogniser = fit_recogniser(method, train)
                 if method not in result.fitted:
                     result.fitted[method] = recogniser
@@ -316,6 +317,7 @@ def run_benchmark(config: BenchmarkConfig | None = None, quiet: bool = False) ->
             large = large_test(config.large_seed, n=config.large_n, camera_seed=config.camera_seed)
             groups = breakdown(large)
             for method in methods:
+                bar.describe(task, f"large-test: {method}")
                 scores = score_set(large, result.fitted[method].predict(large.scanlines))
                 seed = config.large_seed
                 metrics = summarise(scores) + failure_modes(scores)
