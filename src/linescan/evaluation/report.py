@@ -276,9 +276,9 @@ def plot_benchmark(
         )
     bars.set_xticks(x, [METRIC_TITLES[m] for m in TABLE2_METRICS])
     bars.set_ylabel("percent")
-    bars.set_ylim(0, 105)
+    bars.set_ylim(0, 122)  # room above the bars for the legend
     bars.set_title(f"paper-test, mean ± sd over {len(cfg.seeds)} seed(s); diamonds: the paper")
-    bars.legend(ncol=4, fontsize=8, loc="lower right")
+    bars.legend(ncol=5, fontsize=8, loc="upper center")
 
     frames = result.example
     index = _example_frame(result)
