@@ -60,8 +60,15 @@ def test_model_file_is_used(csv_file, tmp_path, capsys) -> None:
     from linescan.perception.registry import make_recogniser
 
     model = tmp_path / "model.json"
+    # threshold2 = 0.5 makes the 0.55-grey ball of the first frame a wall.
     make_recogniser("threshold", threshold2=0.5).save(model)
+    assert main(["predict", str(csv_file), "--method", "threshold"]) == 0
+    assert "ball 31.5" in capsys.readouterr().out.splitlines()[0]
+    assert main(["predict", str(csv_file), "--model", str(model)]) == 0
+    alone = capsys.readouterr().out
+    assert "no ball" in alone.splitlines()[0]
     assert main(["predict", str(csv_file), "--method", "threshold", "--model", str(model)]) == 0
+    assert capsys.readouterr().out == alone
     assert main(["predict", str(csv_file), "--method", "fuzzy-v2", "--model", str(model)]) == 2
     assert "holds method 'threshold'" in capsys.readouterr().err
 

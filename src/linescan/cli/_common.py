@@ -19,8 +19,10 @@ def add_recogniser_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--method",
         "-m",
-        default="fuzzy-v2",
-        help=f"recogniser: {', '.join(RECOGNISERS)} (default fuzzy-v2)",
+        default=None,
+        choices=list(RECOGNISERS),
+        metavar="NAME",
+        help=f"recogniser: {', '.join(RECOGNISERS)} (default {DEFAULT_METHOD}, or the --model's)",
     )
     parser.add_argument(
         "--train",

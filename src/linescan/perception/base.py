@@ -19,7 +19,7 @@ from linescan.errors import DataFileError, InputError, NotFittedError
 from linescan.perception.percept import Percept
 from linescan.validation import as_labels, as_scanlines
 
-__all__ = ["FORMAT", "Recogniser"]
+__all__ = ["FORMAT", "Recogniser", "check_number"]
 
 #: The ``format`` tag written into every saved recogniser.
 FORMAT = "linescan-recogniser/1"
@@ -37,6 +37,40 @@ def _from_json_value(value: Any) -> Any:
     if isinstance(value, dict) and set(value) == {"ndarray", "dtype"}:
         return np.asarray(value["ndarray"], dtype=np.dtype(value["dtype"]))
     return value
+
+
+def check_number(
+    owner: str, name: str, value: object, *, minimum: float | None = None, strict: bool = False
+) -> float:
+    """Validate one numeric hyper-parameter and return it as a float.
+
+    Parameters
+    ----------
+    owner : str
+        The recogniser's name, for the message.
+    name : str
+        The parameter's name.
+    value : object
+        What was given.
+    minimum : float, optional
+        The least value allowed (excluded with ``strict``).
+    strict : bool
+        Whether ``value`` must be strictly above ``minimum``.
+
+    Raises
+    ------
+    InputError
+        On a non-number (a bool included), NaN, infinity, or a value below the minimum.
+    """
+    if isinstance(value, bool) or not isinstance(value, int | float | np.number):
+        raise InputError(f"{owner}: {name} must be a number; got {value!r}")
+    number = float(value)
+    if not np.isfinite(number):
+        raise InputError(f"{owner}: {name} must be finite; got {value!r}")
+    if minimum is not None and (number <= minimum if strict else number < minimum):
+        relation = ">" if strict else ">="
+        raise InputError(f"{owner}: {name} must be {relation} {minimum}; got {value!r}")
+    return number
 
 
 class Recogniser:
@@ -80,6 +114,18 @@ class Recogniser:
         return f"{type(self).__name__}({args})"
 
     # -- learned state ----------------------------------------------------------------------
+    def check_params(self) -> None:
+        """Raise :class:`~linescan.errors.InputError` on a bad hyper-parameter.
+
+        Called by :meth:`fit`, :meth:`predict` and when loading; subclasses extend it.
+        """
+
+    def check_state(self) -> None:
+        """Raise ``ValueError`` when the learned state cannot be what ``fit`` makes.
+
+        Called when loading a saved recogniser; subclasses that learn extend it.
+        """
+
     def learned_state(self) -> dict[str, Any]:
         """Attributes ending with ``_`` (what ``fit`` learned)."""
         return {k: v for k, v in vars(self).items() if k.endswith("_") and not k.startswith("_")}
@@ -104,6 +150,7 @@ class Recogniser:
         Recogniser
             ``self``.
         """
+        self.check_params()
         x = as_scanlines(scanlines)
         y = None if labels is None else as_labels(labels, n_frames=x.shape[0])
         if self.learns:
@@ -127,6 +174,7 @@ class Recogniser:
         """
         if not self.is_fitted():
             raise NotFittedError(f"{self.name} must be fitted before predict")
+        self.check_params()
         return self._predict(as_scanlines(scanlines))
 
     def _fit(self, scanlines: np.ndarray, labels: np.ndarray) -> None:
@@ -153,15 +201,34 @@ class Recogniser:
 
     @classmethod
     def from_dict(cls, data: dict[str, Any], source: str = "<dict>") -> Recogniser:
-        """Rebuild a recogniser of this class from :meth:`to_dict` output."""
+        """Rebuild a recogniser of this class from :meth:`to_dict` output.
+
+        Raises
+        ------
+        DataFileError
+            Naming ``source``, when the parameters or the learned state are malformed.
+        """
+        params, state = data.get("params", {}), data.get("state", {})
+        if not isinstance(params, dict) or not isinstance(state, dict):
+            raise DataFileError(source, "'params' and 'state' must be JSON objects")
         try:
-            obj = cls(**{k: _from_json_value(v) for k, v in data.get("params", {}).items()})
+            obj = cls(**{k: _from_json_value(v) for k, v in params.items()})
+            obj.check_params()
         except (TypeError, ValueError) as exc:
             raise DataFileError(source, f"bad parameters: {exc}") from None
         if data.get("method") != obj.name:
             raise DataFileError(source, f"holds method {data.get('method')!r}, not {obj.name!r}")
-        for key, value in data.get("state", {}).items():
+        for key, value in state.items():
             if not key.endswith("_"):
                 raise DataFileError(source, f"state key {key!r} is not a learned attribute")
-            setattr(obj, key, _from_json_value(value))
+            try:
+                setattr(obj, key, _from_json_value(value))
+            except (TypeError, ValueError) as exc:
+                raise DataFileError(source, f"state {key!r} is malformed: {exc}") from None
+        if obj.learns and not state:
+            raise DataFileError(source, f"{obj.name} needs fitting but the file holds no state")
+        try:
+            obj.check_state()
+        except (TypeError, ValueError) as exc:
+            raise DataFileError(source, f"bad learned state: {exc}") from None
         return obj

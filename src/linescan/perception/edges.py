@@ -23,7 +23,7 @@ import numpy as np
 from linescan._jit import HAVE_NUMBA, jit
 from linescan.errors import InputError
 from linescan.labels import N_PIXELS
-from linescan.perception.base import Recogniser
+from linescan.perception.base import Recogniser, check_number
 from linescan.perception.percept import Percept
 from linescan.validation import as_scanlines
 
@@ -77,10 +77,7 @@ def resolve_backend(backend: str) -> str:
 
 
 def _check_threshold(edge_threshold: float) -> float:
-    value = float(edge_threshold)
-    if not (np.isfinite(value) and value >= 0.0):
-        raise InputError(f"edge_threshold must be a number >= 0; got {edge_threshold!r}")
-    return value
+    return check_number("edges", "edge_threshold", edge_threshold, minimum=0.0)
 
 
 # -- numpy path ------------------------------------------------------------------------------
@@ -437,6 +434,11 @@ class RegionRecogniser(Recogniser):
     ) -> None:
         self.edge_threshold = edge_threshold
         self.backend = backend
+
+    def check_params(self) -> None:
+        """Check the edge threshold and the backend (subclasses add their own)."""
+        check_number(self.name, "edge_threshold", self.edge_threshold, minimum=0.0)
+        resolve_backend(self.backend)
 
     def regions(self, scanlines: object) -> Regions:
         """The regions that :meth:`predict` labels, for validated or raw scanlines."""

@@ -24,6 +24,7 @@ import numpy as np
 from linescan._jit import jit
 from linescan.errors import InputError
 from linescan.labels import Label
+from linescan.perception.base import check_number
 from linescan.perception.edges import (
     DEFAULT_EDGE_THRESHOLD,
     RegionRecogniser,
@@ -222,13 +223,23 @@ class FuzzyRecogniser(RegionRecogniser):
 
     def max_values(self) -> tuple[float, float]:
         """The (MEAN Max, STDEV Max) in force: given values, or the paper's for the version."""
-        if self.version not in PAPER_MAX:
+        if isinstance(self.version, bool) or self.version not in PAPER_MAX:
             raise InputError(f"version must be one of {VERSIONS}; got {self.version!r}")
         paper_mean, paper_std = PAPER_MAX[self.version]
-        return (
-            paper_mean if self.mean_max is None else float(self.mean_max),
-            paper_std if self.std_max is None else float(self.std_max),
+        given = (("mean_max", self.mean_max, paper_mean), ("std_max", self.std_max, paper_std))
+        return tuple(  # type: ignore[return-value]
+            paper
+            if value is None
+            else check_number(self.name, name, value, minimum=0.0, strict=True)
+            for name, value, paper in given
         )
+
+    def check_params(self) -> None:
+        """Check the edge threshold, backend, version, defuzzifier and the Max values."""
+        super().check_params()
+        self.max_values()
+        if self.defuzzify not in DEFUZZIFIERS:
+            raise InputError(f"defuzzify must be one of {DEFUZZIFIERS}; got {self.defuzzify!r}")
 
     def strengths(self, regions: Regions) -> np.ndarray:
         """Rule strengths of each region, shape (R, 3) (GOAL, WALL, BALL rules)."""
@@ -237,8 +248,6 @@ class FuzzyRecogniser(RegionRecogniser):
 
     def label_regions(self, regions: Regions) -> np.ndarray:
         """The label of each region, shape (R,)."""
-        if self.defuzzify not in DEFUZZIFIERS:
-            raise InputError(f"defuzzify must be one of {DEFUZZIFIERS}; got {self.defuzzify!r}")
         if resolve_backend(self.backend) == "numba":
             mean_max, std_max = self.max_values()
             return _fuzzy_kernel(

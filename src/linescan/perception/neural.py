@@ -34,7 +34,7 @@ from scipy.special import expit
 
 from linescan.errors import InputError, NotFittedError
 from linescan.labels import N_PIXELS, Label, label_runs_extent
-from linescan.perception.base import Recogniser
+from linescan.perception.base import Recogniser, check_number
 from linescan.perception.percept import Percept
 from linescan.validation import as_labels, as_scanlines
 
@@ -289,7 +289,9 @@ class NeuralRecogniser(Recogniser):
         self.seed = seed
 
     # -- hyper-parameters -------------------------------------------------------------------
-    def _check_params(self) -> None:
+    def check_params(self) -> None:
+        """Check every hyper-parameter of Table 1 and ours."""
+
         def positive_int(name: str) -> None:
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < 1:
@@ -297,16 +299,31 @@ class NeuralRecogniser(Recogniser):
 
         positive_int("n_hidden")
         positive_int("n_epochs")
-        if not (np.isfinite(self.learning_rate) and self.learning_rate > 0):
-            raise InputError(f"{self.name}: learning_rate must be > 0; got {self.learning_rate!r}")
-        if not (0.0 <= self.momentum < 1.0):
+        check_number(self.name, "learning_rate", self.learning_rate, minimum=0.0, strict=True)
+        check_number(self.name, "init_scale", self.init_scale, minimum=0.0, strict=True)
+        check_number(self.name, "presence_threshold", self.presence_threshold)
+        if check_number(self.name, "momentum", self.momentum, minimum=0.0) >= 1.0:
             raise InputError(f"{self.name}: momentum must lie in [0, 1); got {self.momentum!r}")
         if self.activation not in ACTIVATIONS:
             raise InputError(
                 f"{self.name}: activation must be one of {ACTIVATIONS}; got {self.activation!r}"
             )
-        if not (np.isfinite(self.init_scale) and self.init_scale > 0):
-            raise InputError(f"{self.name}: init_scale must be > 0; got {self.init_scale!r}")
+        if isinstance(self.seed, bool) or not isinstance(self.seed, int | np.integer):
+            raise InputError(f"{self.name}: seed must be an integer; got {self.seed!r}")
+
+    def check_state(self) -> None:
+        """The two weight matrices: shapes (65, H) and (H + 1, 2), finite floats."""
+        shapes = {
+            "hidden_weights_": (N_PIXELS + 1, self.n_hidden),
+            "output_weights_": (self.n_hidden + 1, N_OUTPUTS),
+        }
+        for name, shape in shapes.items():
+            value = getattr(self, name, None)
+            if not isinstance(value, np.ndarray) or value.shape != shape:
+                got = getattr(value, "shape", type(value).__name__)
+                raise InputError(f"{self.name}: {name} must have shape {shape}; got {got}")
+            if not np.issubdtype(value.dtype, np.floating) or not np.all(np.isfinite(value)):
+                raise InputError(f"{self.name}: {name} must hold finite floats")
 
     def _initial_weights(self, seed: int) -> tuple[np.ndarray, np.ndarray]:
         rng = np.random.default_rng(seed)
@@ -318,7 +335,7 @@ class NeuralRecogniser(Recogniser):
     # -- learning ---------------------------------------------------------------------------
     def _train(self, x: np.ndarray, labels: np.ndarray, seeds: Sequence[int]) -> list[dict]:
         """Train one network per seed; return each one's learned state."""
-        self._check_params()
+        self.check_params()
         if x.shape[0] == 0:
             raise InputError(f"{self.name}: fit needs at least one frame")
         inputs = _with_bias(x)

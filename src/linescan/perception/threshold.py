@@ -21,8 +21,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from linescan.errors import InputError
 from linescan.labels import Label
+from linescan.perception.base import check_number
 from linescan.perception.edges import (
     DEFAULT_EDGE_THRESHOLD,
     RegionRecogniser,
@@ -111,13 +111,6 @@ def label_regions_threshold(
     return labels
 
 
-def _check_number(name: str, value: object) -> None:
-    if isinstance(value, bool) or not isinstance(value, int | float | np.number):
-        raise InputError(f"{name} must be a number; got {value!r}")
-    if not np.isfinite(value):
-        raise InputError(f"{name} must be finite; got {value!r}")
-
-
 class ThresholdRecogniser(RegionRecogniser):
     """The threshold method without standard deviation (Figure 6).
 
@@ -147,10 +140,14 @@ class ThresholdRecogniser(RegionRecogniser):
         self.threshold1 = threshold1
         self.threshold2 = threshold2
 
+    def check_params(self) -> None:
+        """Check the edge threshold, backend and Figure 6's two thresholds."""
+        super().check_params()
+        check_number(self.name, "threshold1", self.threshold1)
+        check_number(self.name, "threshold2", self.threshold2)
+
     def label_regions(self, regions: Regions) -> np.ndarray:
         """Figure 6's label of each region, shape (R,)."""
-        _check_number("threshold1", self.threshold1)
-        _check_number("threshold2", self.threshold2)
         return label_regions_threshold(regions, self.threshold1, self.threshold2)
 
 
@@ -188,11 +185,15 @@ class ThresholdStdRecogniser(RegionRecogniser):
         self.std_threshold = std_threshold
         self.std_scale = std_scale
 
+    def check_params(self) -> None:
+        """Check the edge threshold, backend, threshold1 and Figure 7's std threshold."""
+        super().check_params()
+        check_number(self.name, "threshold1", self.threshold1)
+        check_number(self.name, "std_threshold", self.std_threshold)
+        check_number(self.name, "std_scale", self.std_scale, minimum=0.0, strict=True)
+
     def label_regions(self, regions: Regions) -> np.ndarray:
         """Figure 7's label of each region, shape (R,)."""
-        _check_number("threshold1", self.threshold1)
-        _check_number("std_threshold", self.std_threshold)
-        _check_number("std_scale", self.std_scale)
         return label_regions_threshold(
             regions,
             self.threshold1,
