@@ -220,3 +220,14 @@ def test_subset_and_concat() -> None:
     np.testing.assert_array_equal(both.scanlines, frames.scanlines)
     np.testing.assert_array_equal(both.ball_distance, frames.ball_distance)
     assert json.dumps(both.meta)
+
+
+def test_written_files_honour_the_umask(tmp_path: Path) -> None:
+    import os
+
+    old = os.umask(0o022)
+    try:
+        save_npz(_frames(), tmp_path / "f.npz")
+    finally:
+        os.umask(old)
+    assert (tmp_path / "f.npz").stat().st_mode & 0o777 == 0o644
