@@ -173,6 +173,17 @@ def study(scanlines: np.ndarray, labels: np.ndarray) -> None:
     far = x_all[(frames.labels == 1) & (cls[:, None] == 2)]
     print(f"  far-ball pixels below threshold1 = 0.4: {100 * np.mean(far < 0.4):.1f} %")
 
+    print("\nfuzzy-v1 under other readings of Figure 9: ball presence / location / rate (%)")
+    readings = (
+        ("as coded: SMALL ends at M/2 = 0.5 and Max/2 = 0.05", {}),
+        ("SMALL spans [0, M] and [0, Max]", {"mean_max": 2.0, "std_max": 0.2}),
+        ("STDEV SMALL spans [0, Max] only", {"std_max": 0.2}),
+    )
+    for text, params in readings:
+        percept = make_recogniser("fuzzy-v1", **params).predict(scanlines)
+        m = {metric.name: metric.value for metric in evaluate(labels, percept)}
+        print(f"  {text:52s} {m['ball_presence']:.1f} / {m['ball_location']:.1f} / {m['rate']:.1f}")
+
     print("\nedge threshold: ball presence / location / rate (%) on the same frames")
     for threshold in (0.1, 0.15, 0.2, 0.25, 0.3, 0.4):
         cells = []

@@ -139,6 +139,8 @@ def print_benchmark(result: BenchmarkResult, stream: TextIO | None = None) -> No
     other = Table(
         title=f"Every recogniser on {dataset} (percent"
         + (", mean over seeds)" if seed is None else ")"),
+        caption="This table and the two below print the figures alone; --json FILE writes each "
+        "with its 95 % Wilson interval and its n.",
         box=box.SIMPLE_HEAD,
     )
     other.add_column("method")

@@ -52,7 +52,7 @@ FALLING_MASK = -RISING_MASK
 MASK_OFFSETS = (-1, 0, 1, 2)
 #: Least peak height of a filter response (pixels on [0, 1]) accepted as an edge. A step of
 #: height h between two flat regions peaks at 2h, so this keeps steps of more than 0.1 (about
-#: 25 grey levels) and drops most peaks of read noise (response sd 0.03) and ball texture
+#: 25 grey levels) and drops most peaks of read noise (response sd about 0.04) and ball texture
 #: (response sd about 0.1); docs/paper.md gives the statistics it was chosen on.
 DEFAULT_EDGE_THRESHOLD = 0.2
 #: Values accepted for the ``backend`` keyword of the recognisers.
