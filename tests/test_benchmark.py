@@ -79,6 +79,12 @@ def test_printed_table_sits_beside_the_paper(result) -> None:
     print_benchmark(result, out)
     text = out.getvalue()
     assert "Table 2" in text and "paper 85" in text and "paper 95" in text
+    for method in METHODS[:3]:  # the paper's columns among ours
+        for metric in ("ball_presence", "ball_location", "rate"):
+            mean = result.find(method, metric, "paper-test")
+            large = result.find(method, metric, "large-test", 1000)
+            assert f"{mean.value:.1f} ± {mean.sd:.1f}" in text
+            assert f"{large.value:.1f} [{large.low:.1f}–{large.high:.1f}]" in text
     assert "Rate of successful classifications" in text
     assert "Where the methods fail" in text and "fuzzy-v3-argmax" in text
 
