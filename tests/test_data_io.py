@@ -105,6 +105,23 @@ BAD_NPZ = {
         "unknown arrays",
     ),
     "no scanlines": (dict(labels=np.zeros((2, 64), np.int8)), None, "no 'scanlines'"),
+    "no frames": (dict(scanlines=np.zeros((0, 64), np.uint8)), None, "holds no frames"),
+    "half-NaN ball_xy": (
+        dict(
+            scanlines=np.zeros((3, 64), np.uint8), ball_xy=np.array([[0, 0], [0, 0], [1, np.nan]])
+        ),
+        2,
+        "ball_xy mixes",
+    ),
+    "distance of an unseen ball": (
+        dict(
+            scanlines=np.zeros((2, 64), np.uint8),
+            ball_distance=np.array([0.3, 0.4]),
+            ball_extent=np.array([[3, 9], [-1, -1]]),
+        ),
+        1,
+        "ball_distance is a number where ball_extent",
+    ),
     "meta not JSON": (
         dict(scanlines=np.zeros((2, 64), np.uint8), meta=np.asarray("{oops")),
         None,
@@ -137,7 +154,7 @@ def test_truncated_npz(tmp_path: Path) -> None:
 
 def test_not_an_npz(tmp_path: Path) -> None:
     (tmp_path / "text.npz").write_text("hello, world\n")
-    with pytest.raises(DataFileError, match=r"text\.npz"):
+    with pytest.raises(DataFileError, match=r"text\.npz: is not an \.npz archive"):
         load_npz(tmp_path / "text.npz")
     np.save(tmp_path / "single.npy", np.zeros((2, 64), np.uint8))
     with pytest.raises(DataFileError, match=r"single \.npy"):
@@ -165,6 +182,12 @@ def test_pickled_object_arrays_are_refused(tmp_path: Path) -> None:
         (",".join(["7"] * 63 + ["x"]), "'x' is not an integer"),
         (",".join(["7"] * 63 + ["256"]), "256 is outside 0..255"),
         (",".join(["7"] * 63 + ["-1"]), "-1 is outside 0..255"),
+        (",".join(["7"] * 62 + ["+-5", "x"]), "'+-5' is not an integer"),
+        (",".join(["7"] * 63 + ["²"]), "'²' is not an integer"),
+        (",".join(["7"] * 63 + ["1_0"]), "'1_0' is not an integer"),
+        (",".join(["7"] * 63 + ["٣"]), "'٣' is not an integer"),
+        (",".join(["7"] * 63 + [""]), "'' is not an integer"),
+        (",".join(["7"] * 63 + ["7.0"]), "'7.0' is not an integer"),
     ],
 )
 def test_bad_csv_row_names_the_line(tmp_path: Path, line: str, words: str) -> None:
@@ -193,15 +216,53 @@ def test_empty_csv(tmp_path: Path) -> None:
         load_frames(tmp_path / "e.csv")
 
 
-def test_failed_save_leaves_nothing_half_written(tmp_path: Path) -> None:
+def test_failed_save_leaves_nothing_half_written(tmp_path: Path, monkeypatch) -> None:
     target = tmp_path / "f.npz"
     target.write_bytes(b"old")
-    frames = _frames()
-    object.__setattr__(frames, "meta", {"bad": object()})  # fails while writing
-    with pytest.raises(TypeError):
-        save_npz(frames, target)
+    written = []
+
+    def half_then_fail(handle, **arrays: object) -> None:
+        handle.write(b"PK\x03\x04 half an archive")
+        handle.flush()
+        written.extend(p.name for p in tmp_path.iterdir() if p != target)
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(np, "savez_compressed", half_then_fail)
+    with pytest.raises(OSError, match="No space"):
+        save_npz(_frames(), target)
+    assert len(written) == 1  # a temporary file beside the target was being written
     assert target.read_bytes() == b"old"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["f.npz"]
+
+
+def test_failed_csv_save_keeps_the_old_pair(tmp_path: Path, monkeypatch) -> None:
+    scan, lab = tmp_path / "s.csv", tmp_path / "s.labels.csv"
+    scan.write_text("old scanlines\n")
+    lab.write_text("old labels\n")
+    real_savetxt = np.savetxt
+    calls = []
+
+    def fail_on_labels(handle, array, **kwargs: object) -> None:
+        calls.append(array.shape)
+        real_savetxt(handle, array[:1], **kwargs)
+        if len(calls) == 2:  # the labels file, after the scanlines were written in full
+            raise OSError(28, "No space left on device")
+        real_savetxt(handle, array[1:], **kwargs)
+
+    monkeypatch.setattr(np, "savetxt", fail_on_labels)
+    with pytest.raises(OSError, match="No space"):
+        save_csv(_frames(), scan, lab)
+    assert len(calls) == 2
+    assert scan.read_text() == "old scanlines\n" and lab.read_text() == "old labels\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["s.csv", "s.labels.csv"]
+
+
+def test_empty_sets_are_neither_written_nor_read(tmp_path: Path) -> None:
+    empty = _frames().subset(slice(0, 0))
+    for save in (save_npz, save_csv):
+        with pytest.raises(DataFileError, match="no frames"):
+            save(empty, tmp_path / "e.x")
+    assert list(tmp_path.iterdir()) == []
 
 
 def test_frameset_constructor_validates() -> None:
@@ -212,6 +273,25 @@ def test_frameset_constructor_validates() -> None:
         )
     with pytest.raises(InputError, match="JSON"):
         FrameSet(np.zeros((1, 64), np.uint8), meta={"x": object()})
+
+
+def test_frameset_checks_ball_rows_and_distances() -> None:
+    with pytest.raises(InputError, match=r"ball_xy mixes .*\(frame 1\)"):
+        FrameSet(np.zeros((2, 64), np.uint8), ball_xy=[[0.1, 0.2], [np.nan, 0.3]])
+    with pytest.raises(InputError, match=r"ball_distance is a number .*\(frame 0\)"):
+        FrameSet(np.zeros((1, 64), np.uint8), ball_distance=[0.3], ball_extent=[[-1, -1]])
+    # Unseen with NaN, and a seen ball whose distance is unknown, are fine.
+    FrameSet(
+        np.zeros((2, 64), np.uint8), ball_distance=[np.nan] * 2, ball_extent=[[-1, -1], [2, 5]]
+    )
+
+
+def test_subset_of_one_integer_is_a_set_of_one() -> None:
+    frames = _frames(6)
+    one = frames.subset(2)
+    assert len(one) == 1 and one.scanlines.shape == (1, 64)
+    np.testing.assert_array_equal(one.labels[0], frames.labels[2])
+    assert len(frames.subset(np.int64(-1))) == 1
 
 
 def test_subset_and_concat() -> None:

@@ -9,9 +9,17 @@ import pytest
 
 from linescan.cli import main
 from linescan.data import load_npz
-from linescan.data.protocols import generate, large_test, paper_test, paper_train
+from linescan.data.protocols import (
+    PaperTestMix,
+    PaperTrainSpec,
+    generate,
+    large_test,
+    paper_test,
+    paper_train,
+)
 from linescan.errors import InputError
 from linescan.labels import DistanceClass, Label, Third, distance_class, image_third
+from linescan.world import field_contains
 
 
 @pytest.fixture(scope="module")
@@ -77,8 +85,9 @@ def test_paper_test_mix(test_set) -> None:
         assert goal.min() < extent[i, 0] and goal.max() > extent[i, 1]
     assert np.count_nonzero(test_set.turn_rate) == 40
     assert np.all(np.abs(test_set.turn_rate[test_set.turn_rate != 0]) >= 0.5)
-    # Robot bodies at least 0.03 m from the walls: the pose never leaves the field.
-    assert np.all(np.abs(test_set.robot_pose[:, 0]) < 0.525 - 0.0275 - 0.03 + 1e-12)
+    # Robot bodies at least 0.03 m from every wall, the cut corners included.
+    for frames in (test_set, paper_train(seed=3)):
+        assert np.all(field_contains(frames.robot_pose[:, :2], 0.0275 + 0.03 - 1e-12))
 
 
 def test_same_seed_same_bytes(tmp_path: Path) -> None:
@@ -127,3 +136,90 @@ def test_cli_user_error_is_one_line(tmp_path: Path, capsys) -> None:
     status = main(["generate", "paper-test", "--out", str(tmp_path / "x.txt")])
     err = capsys.readouterr().err
     assert status == 2 and err.count("\n") == 1 and "must end in .npz or .csv" in err
+
+
+@pytest.mark.parametrize("n", [1, 2, 3, 4, 5, 6])
+def test_small_test_sets(n: int) -> None:
+    # Kinds that round to 0 frames are drawn as empty, not as an error.
+    frames = paper_test(seed=2, n=n)
+    assert len(frames) == n and len(frames.meta["categories"]) == n
+
+
+def test_small_test_set_from_the_cli(tmp_path: Path, capsys) -> None:
+    out = tmp_path / "t.npz"
+    assert main(["generate", "paper-test", "--frames", "3", "--out", str(out), "-q"]) == 0
+    assert len(load_npz(out)) == 3
+
+
+def test_train_spec_with_an_empty_kind() -> None:
+    frames = paper_train(seed=1, spec=PaperTrainSpec(n_wall_ball=0, n_wall_goal=1, n_per_cell=1))
+    assert len(frames) == 10 and "wall-ball" not in frames.meta["categories"]
+
+
+def test_last_round_filling_the_quota_is_not_a_failure(monkeypatch) -> None:
+    # One round of rejection sampling may fill the quota: it must be accepted, not refused.
+    import linescan.data.protocols as protocols
+
+    monkeypatch.setattr(protocols, "_MAX_ROUNDS", 1)
+    frames = paper_train(seed=0, spec=PaperTrainSpec(n_wall_ball=1, n_wall_goal=1, n_per_cell=0))
+    assert len(frames) == 2
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "words"),
+    [
+        ({"n_wall_ball": -1}, "n_wall_ball"),
+        ({"n_per_cell": 1.5}, "n_per_cell"),
+        ({"n_wall_goal": True}, "n_wall_goal"),
+        ({"n_wall_ball": 0, "n_wall_goal": 0, "n_per_cell": 0}, "no frames"),
+        ({"max_ball_distance": 0.39}, "far class"),
+        ({"min_ball_distance": 0.2}, "near class"),
+        ({"min_ball_distance": 0.0}, "near class"),
+        ({"max_ball_distance": float("nan")}, "finite"),
+        ({"min_ball_distance": "0.1"}, "number"),
+    ],
+)
+def test_train_spec_is_validated(kwargs: dict, words: str) -> None:
+    with pytest.raises(InputError, match=words):
+        PaperTrainSpec(**kwargs)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "words"),
+    [
+        ({"turning": 1.5}, "turning must be a fraction"),
+        ({"no_ball": -0.1}, "no_ball must be a fraction"),
+        ({"border": float("inf")}, "finite"),
+        ({"no_ball": 0.5, "border": 0.3, "goal_mouth": 0.3}, "at most 1"),
+        ({"turn_rate": (4.0, 0.5)}, "turn_rate"),
+        ({"turn_rate": (0.0, 1.0)}, "turn_rate"),
+        ({"turn_rate": 3.0}, "turn_rate"),
+        ({"min_ball_distance": 0.5, "max_ball_distance": 0.4}, "min_ball_distance"),
+    ],
+)
+def test_test_mix_is_validated(kwargs: dict, words: str) -> None:
+    with pytest.raises(InputError, match=words):
+        PaperTestMix(**kwargs)
+
+
+def test_test_mix_turn_rate_within_the_blur_bound() -> None:
+    with pytest.raises(InputError, match="max_blur_turn_rate"):
+        paper_test(n=4, mix=PaperTestMix(turn_rate=(1.0, 60.0)))
+
+
+@pytest.mark.parametrize("camera_seed", [-3, 1.5, True])
+def test_camera_seed_is_checked_before_drawing(
+    camera_seed: object, monkeypatch, tmp_path: Path
+) -> None:
+    import linescan.data.protocols as protocols
+
+    def no_drawing(*args: object, **kwargs: object) -> None:
+        raise AssertionError("scenes drawn before the camera seed was checked")
+
+    monkeypatch.setattr(protocols, "_draw", no_drawing)
+    for make in (paper_train, paper_test, large_test):
+        with pytest.raises(InputError, match="camera_seed"):
+            make(0, camera_seed=camera_seed)
+    out = tmp_path / "x.npz"
+    assert main(["generate", "paper-test", "--camera-seed", "-3", "--out", str(out)]) == 2
+    assert not out.exists()

@@ -15,6 +15,7 @@ from linescan.world import (
     DEFAULT_WORLD,
     angle_to_pixel,
     camera_position,
+    disc_fits,
     field_contains,
     goal_box_contains,
     pixel_angles,
@@ -158,6 +159,69 @@ def test_robot_facing_a_cut_corner_sees_the_corner_wall() -> None:
     np.testing.assert_allclose(out.cos_incidence[0], (np.cos(ray) + np.sin(ray)) / math.sqrt(2))
 
 
+def _wall_segments() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The field's walls as segments from the spec's numbers: start (S, 2), end (S, 2), label."""
+    hl, hw, cut, gw, gd = 0.525, 0.340, 0.050, 0.15, 0.07
+    segs = []
+    for sx in (1.0, -1.0):
+        segs += [((sx * hl, -hw + cut), (sx * hl, -gw), 0), ((sx * hl, gw), (sx * hl, hw - cut), 0)]
+        segs += [
+            ((sx * hl, gw), (sx * (hl + gd), gw), 2),
+            ((sx * hl, -gw), (sx * (hl + gd), -gw), 2),
+        ]
+        segs += [((sx * (hl + gd), -gw), (sx * (hl + gd), gw), 2)]
+        for sy in (1.0, -1.0):
+            segs += [((sx * (hl - cut), sy * hw), (sx * hl, sy * (hw - cut)), 0)]
+    for sy in (1.0, -1.0):
+        segs += [((-hl + cut, sy * hw), (hl - cut, sy * hw), 0)]
+    start, end, label = zip(*segs, strict=True)
+    return np.array(start), np.array(end), np.array(label)
+
+
+def _brute_force_cast(cam: np.ndarray, ray: np.ndarray) -> tuple[np.ndarray, ...]:
+    """Nearest wall segment along each ray, trying all of them: distance, label, cos α."""
+    start, end, label = _wall_segments()
+    d = np.stack([np.cos(ray), np.sin(ray)], axis=-1)[:, :, np.newaxis, :]  # (N, P, 1, 2)
+    e = (end - start)[np.newaxis, np.newaxis]  # (1, 1, S, 2)
+    w = start[np.newaxis, np.newaxis] - cam[:, np.newaxis, np.newaxis, :]  # (N, 1, S, 2)
+
+    def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+
+    with np.errstate(divide="ignore", invalid="ignore"):
+        denom = cross(d, e)
+        t = cross(w, e) / denom
+        s = cross(w, d) / denom
+    t = np.where((t > 0) & (s >= 0) & (s <= 1), t, np.inf)
+    best = np.argmin(t, axis=2)
+    dist = np.take_along_axis(t, best[..., np.newaxis], axis=2)[..., 0]
+    normal = np.stack([-e[..., 1], e[..., 0]], axis=-1)[0, 0]
+    normal /= np.linalg.norm(normal, axis=1, keepdims=True)
+    cos_inc = np.abs(np.einsum("npk,npk->np", d[:, :, 0, :], normal[best]))
+    return dist, label[best], cos_inc
+
+
+def test_walls_match_a_brute_force_segment_caster() -> None:
+    # Bodies anywhere on the field, many just touching a wall (a cut corner included), and the
+    # reviewer's pose whose rays leave through the corner wall beside the end wall they head for.
+    rng = np.random.default_rng(7)
+    radius = 0.0275
+    cand = rng.uniform([-0.525, -0.34], [0.525, 0.34], size=(400_000, 2))
+    on_field = field_contains(cand, radius)
+    touching = on_field & ~field_contains(cand, radius + 0.001)
+    near_corner = on_field & (np.abs(cand).sum(axis=1) > 0.815 - 0.15)
+    centres = np.concatenate(
+        [cand[on_field][:1000], cand[touching][:1500], cand[near_corner][:1500]]
+    )
+    poses = np.column_stack([centres, rng.uniform(-math.pi, math.pi, len(centres))])
+    poses = np.concatenate([poses, [[0.45, -0.305, 0.3], [-0.45, 0.305, math.pi + 0.3]]])
+    out = trace(poses)
+    dist, labels, cos_inc = _brute_force_cast(camera_position(poses), poses[:, 2:3] + spec_angles())
+    np.testing.assert_array_equal(out.labels, labels)
+    np.testing.assert_allclose(out.distance, dist, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(out.cos_incidence, cos_inc, rtol=0, atol=1e-9)
+
+
 # --- an opponent ------------------------------------------------------------------------------
 
 
@@ -199,6 +263,54 @@ def test_trace_rejects_bad_shapes() -> None:
         trace(np.zeros((2, 2)))
     with pytest.raises(ValueError, match="rows"):
         trace(np.zeros((2, 3)), np.zeros((3, 2)))
+
+
+@pytest.mark.parametrize(
+    ("pose", "ball", "message"),
+    [
+        ([np.nan, 0.0, 0.0], None, "finite"),
+        ([0.0, 0.0, math.inf], None, "finite"),
+        ([0.7, 0.0, 0.0], None, "camera .* outside the field"),
+        ([0.52, 0.33, 0.0], None, "outside the field"),  # beyond a cut corner
+        ([0.0, 0.0, 0.0], [math.inf, 0.0], "infinity"),
+        ([0.0, 0.0, 0.0], [0.3, math.nan], "mixes"),
+    ],
+)
+def test_trace_rejects_poses_it_cannot_cast_from(
+    pose: list, ball: list | None, message: str
+) -> None:
+    with pytest.raises(InputError, match=message):
+        trace(pose, ball)
+
+
+def test_disc_fits_on_the_field_in_the_goals_and_across_the_mouths() -> None:
+    rng = np.random.default_rng(4)
+    pts = rng.uniform([-0.6, -0.35], [0.6, 0.35], size=(50_000, 2))
+    fits = disc_fits(pts, 0.033)
+    # Everything that field_contains keeps clear of the walls fits; nothing fits off the field.
+    assert np.all(fits[field_contains(pts, 0.033)])
+    assert not np.any(fits[~field_contains(pts, 0.0) & ~goal_box_contains(pts, 0.0)])
+    # In a goal box: only clear of its back and sides.
+    assert np.array_equal(
+        fits[np.abs(pts[:, 0]) > 0.525 + 0.033],
+        goal_box_contains(pts[np.abs(pts[:, 0]) > 0.525 + 0.033], 0.033),
+    )
+    assert not disc_fits([0.525, 0.15], 0.033) and not disc_fits([np.nan, np.nan], 0.01)
+
+
+def test_sampling_arguments_are_checked() -> None:
+    for bad in (-1, 1.5, True):
+        with pytest.raises(InputError, match="n must be"):
+            sample_robot_poses(bad, 0)
+        with pytest.raises(InputError, match="n must be"):
+            sample_ball_positions(bad, 0)
+    for rng in (-1, 2.5, "x"):
+        with pytest.raises(InputError, match="rng"):
+            sample_robot_poses(3, rng)
+    assert sample_robot_poses(0, 1).shape == (0, 3)
+    with pytest.raises(InputError, match="avoid has 2 rows but n is 3") as info:
+        sample_ball_positions(3, 0, avoid=np.zeros((2, 3)))
+    assert "robot_pose" not in str(info.value)
 
 
 # --- the property: every ray ends on a surface ------------------------------------------------

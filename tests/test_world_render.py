@@ -78,7 +78,7 @@ def test_ball_grey_level_mean_and_std_follow_the_formulas(distance: float) -> No
     hit_distance = distance * np.cos(phi[ball]) - root
     cos_alpha = root / 0.033
     radiance = 0.75 * (0.55 + 0.45 * cos_alpha) * (0.45 + 0.55 * np.exp(-hit_distance / 0.35))
-    fpn = 1 + 0.02 * np.random.default_rng(3).standard_normal(64)[ball]
+    fpn = fixed_pattern(3)[ball]
     scale = 255 * out.gain[:, None] * fpn  # (n, ball pixels): grey level per unit radiance
     values = out.scanlines[:, ball].astype(float)
     # Mean: within 3 standard errors per pixel (plus the rounding's ± 0.5 bias bound).
@@ -142,6 +142,29 @@ def test_fixed_pattern_is_fixed_per_camera() -> None:
     out = render(np.tile([0.0, 0.0, math.pi / 2], (n, 1)), rng=2, camera_seed=5)
     ratio = out.scanlines.mean(axis=0) / (255 * out.gain.mean() * out.radiance[0])
     np.testing.assert_allclose(ratio, fixed_pattern(5), atol=0.004)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2, 7])
+def test_read_noise_is_not_the_fixed_pattern(seed: int) -> None:
+    # With the frame seed equal to the camera seed (both 0 by default) the read-noise draws must
+    # not repeat the pattern's m_i: one frame of a plain wall, its noise against m_i.
+    pose = [0.0, 0.0, math.pi / 2]
+    out = render(pose, rng=seed, camera_seed=seed)
+    clean = render(pose, noiseless=True)
+    pattern = fixed_pattern(seed)
+    noise = out.scanlines[0] / 255 - clean.gain[0] * clean.radiance[0] * pattern
+    assert abs(np.corrcoef(noise, pattern)[0, 1]) < 0.6  # was 0.997 with one shared stream
+    assert not np.allclose(pattern, 1 + 0.02 * np.random.default_rng(seed).standard_normal(64))
+
+
+@pytest.mark.parametrize("camera_seed", [-3, 1.5, True, "0", None])
+def test_camera_seed_is_checked_up_front(camera_seed: object) -> None:
+    with pytest.raises(InputError, match="camera_seed"):
+        render([0.0, 0.0, 0.0], camera_seed=camera_seed)
+    with pytest.raises(InputError, match="camera_seed"):
+        render([0.0, 0.0, 0.0], camera_seed=camera_seed, noiseless=True)
+    with pytest.raises(InputError, match="camera_seed"):
+        fixed_pattern(camera_seed)
 
 
 def test_read_noise_on_a_wall() -> None:
@@ -254,6 +277,48 @@ def test_blur_matches_supersampling_over_the_exposure() -> None:
         assert diff.max() < 0.6 * 0.5 * 0.0102 / box + 0.005, (i, diff.max())
 
 
+def test_blur_at_the_turn_rate_bound_matches_supersampling() -> None:
+    # At |ω| = 45 rad/s the box is 0.9 rad wide, reaching 0.76 rad beyond the heading: the
+    # guard rays still cover it and no window end comes near tan's pole.
+    rng = np.random.default_rng(6)
+    poses = sample_robot_poses(4, rng)
+    balls = sample_ball_positions(4, rng, avoid=poses)
+    omega = np.array([45.0, -45.0, 44.0, -30.0])
+    out = render(poses, balls, turn_rate=omega, noiseless=True)
+    sweep = np.linspace(-0.5, 0.5, 2001)
+    for i in range(4):
+        angles = pixel_angles()[None, :] + (sweep * omega[i] * 0.020)[:, None]
+        geo = trace(np.tile(poses[i], (len(sweep), 1)), balls[i], angles=angles)
+        rho = DEFAULT_WORLD.reflectance[geo.labels]
+        brute = rho * surface_term(geo.labels, geo.cos_incidence) * illumination(geo.distance)
+        assert np.abs(out.radiance[i] - brute.mean(axis=0)).max() < 0.01, i
+
+
+def test_turns_faster_than_the_blur_bound_are_refused() -> None:
+    render([0.0, 0.0, 0.0], turn_rate=45.0)
+    for omega in (45.5, -60.0, [0.0, 1e3]):
+        with pytest.raises(InputError, match="max_blur_turn_rate"):
+            render([[0.0, 0.0, 0.0]] * 2, turn_rate=omega)
+    # A bound the blur cannot honour (windows reaching past tan's pole) is refused too.
+    wild = replace(DEFAULT_WORLD, camera=replace(DEFAULT_WORLD.camera, max_blur_turn_rate=200.0))
+    with pytest.raises(InputError, match="max_blur_turn_rate"):
+        render([0.0, 0.0, 0.0], world=wild)
+
+
+def test_ball_may_lie_in_a_goal_or_across_its_mouth() -> None:
+    r = 0.033
+    post_gap = r + 1e-6  # centre just over r from the post's edge (0.525, 0.15)
+    for ball in (
+        [0.56, 0.0],  # in the box, clear of its walls
+        [0.525, 0.15 - r],  # across the mouth, touching the line of the post
+        [0.525 - post_gap * math.cos(1.0), 0.15 - post_gap * math.sin(1.0)],  # by the post
+        [0.525 + 0.07 - r, -0.15 + r],  # in a back corner of the box
+    ):
+        pose = [0.3, 0.0, math.atan2(ball[1], ball[0] - 0.3)]  # facing the ball
+        out = render(pose, ball, noiseless=True)
+        assert np.any(out.labels == Label.BALL), ball
+
+
 def test_turning_brings_in_what_is_just_outside_the_view() -> None:
     # A dark opponent just beyond the left border: seen only through the blur's guard rays.
     pose = np.array([0.0, 0.0, 0.0])
@@ -338,6 +403,17 @@ def test_random_batches_are_well_formed(seed: int, n: int) -> None:
         ({"ball_xy": [0.3, np.nan]}, "mixes"),
         ({"ball_xy": [0.02, 0.0]}, "overlaps the robot"),
         ({"ball_xy": [0.9, 0.0]}, "off the field"),
+        ({"ball_xy": [0.0, 0.34]}, "crosses a wall"),  # centre on the side wall
+        ({"ball_xy": [0.0, 0.34 - 0.032]}, "crosses a wall"),  # 1 mm into it
+        ({"ball_xy": [0.5, 0.315]}, "crosses a wall"),  # through a cut corner
+        ({"ball_xy": [0.595, 0.15]}, "crosses a wall"),  # in a goal box's corner
+        ({"ball_xy": [0.55, 0.14]}, "crosses a wall"),  # through a box's side wall
+        ({"ball_xy": [0.525, 0.16]}, "crosses a wall"),  # on a post
+        ({"ball_xy": [math.inf, math.inf]}, "infinity"),
+        ({"ball_xy": [0.3, -math.inf]}, "infinity"),
+        ({"opponent_pose": [math.inf, math.inf, math.inf]}, "infinity"),
+        ({"opponent_pose": [0.3, 0.0, math.nan]}, "mixes"),
+        ({"turn_rate": 50.0}, "max_blur_turn_rate"),
         ({"ball_xy": np.zeros((3, 2)) + 0.2}, "rows"),
         ({"opponent_pose": [0.04, 0.0, 0.0]}, "overlaps the robot"),
         ({"opponent_pose": [0.3, 0.05, 0.0], "ball_xy": [0.3, 0.0]}, "overlaps the ball"),
@@ -354,3 +430,13 @@ def test_bad_inputs_raise_input_error(kwargs: dict, message: str) -> None:
         render(pose, **args)
     with pytest.raises(ValueError):
         render(pose, **args)
+
+
+def test_errors_name_the_frame() -> None:
+    poses = np.zeros((3, 3))
+    with pytest.raises(InputError, match="frame 2"):
+        render(np.r_[poses[:2], [[0.0, 0.0, np.nan]]])
+    with pytest.raises(InputError, match="frame 1"):
+        render(poses, [[0.3, 0.0], [math.inf, math.inf], [0.3, 0.0]])
+    with pytest.raises(InputError, match="frame 2"):
+        render(poses, [[0.3, 0.0], [0.3, 0.0], [0.5, 0.315]])

@@ -7,7 +7,7 @@ import numpy as np
 from linescan.errors import InputError
 from linescan.labels import N_PIXELS, Label
 
-__all__ = ["as_labels", "as_scanlines", "as_uint8_scanlines"]
+__all__ = ["as_count", "as_labels", "as_scanlines", "as_seed", "as_uint8_scanlines"]
 
 _N_LABELS = len(Label)
 
@@ -117,3 +117,29 @@ def as_labels(labels: object, n_frames: int | None = None, name: str = "labels")
             " codes are WALL 0, BALL 1, GOAL 2, ROBOT 3"
         )
     return arr.astype(np.int8)
+
+
+def as_seed(seed: object, name: str = "seed") -> int:
+    """Validate a seed: an int ≥ 0 (a numpy integer too, not a bool).
+
+    Raises
+    ------
+    InputError
+        Naming ``name`` and the value.
+    """
+    if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
+        raise InputError(f"{name} must be an integer ≥ 0; got {seed!r}")
+    return int(seed)
+
+
+def as_count(count: object, name: str, minimum: int = 0) -> int:
+    """Validate a count of things: an int ≥ ``minimum`` (a numpy integer too, not a bool).
+
+    Raises
+    ------
+    InputError
+        Naming ``name`` and the value.
+    """
+    if isinstance(count, bool) or not isinstance(count, int | np.integer) or count < minimum:
+        raise InputError(f"{name} must be an integer ≥ {minimum}; got {count!r}")
+    return int(count)

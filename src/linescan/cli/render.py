@@ -82,7 +82,9 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--noiseless", action="store_true", help="no ball texture, fixed-pattern or read noise"
     )
-    parser.add_argument("--png", default=None, metavar="FILE", help="also draw the scene to FILE")
+    parser.add_argument(
+        "--png", default=None, metavar="FILE", help="also draw the scene to FILE (a .png)"
+    )
     parser.set_defaults(func=run)
 
 
@@ -114,6 +116,8 @@ def run(args: argparse.Namespace) -> int:
     (turn_rate,) = parse_numbers(args.turn_rate, 1, "--turn-rate")
     if args.seed < 0 or args.camera_seed < 0:
         raise InputError("--seed and --camera-seed must be ≥ 0")
+    if args.png and Path(args.png).suffix.lower() != ".png":
+        raise InputError(f"--png must name a .png file; got {args.png}")
     out = render(
         np.array(pose),
         np.array(ball),

@@ -99,7 +99,26 @@ def _check_optional(name: str, arr: np.ndarray, n_frames: int) -> np.ndarray:
         bad = arr < 0
         if bad.any():
             raise FrameSetProblem("ball_distance holds a negative distance", _first_row(bad))
+    if name == "ball_xy":
+        nan = np.isnan(arr)
+        bad = nan.any(axis=1) & ~nan.all(axis=1)
+        if bad.any():
+            raise FrameSetProblem(
+                "ball_xy mixes a number and NaN in a row (both NaN for no ball, or both numbers)",
+                _first_row(bad),
+            )
     return arr
+
+
+def _check_together(out: dict[str, np.ndarray]) -> None:
+    """Checks across arrays: a ball distance only where the ball is seen."""
+    if "ball_distance" in out and "ball_extent" in out:
+        bad = np.isfinite(out["ball_distance"]) & (out["ball_extent"][:, 0] < 0)
+        if bad.any():
+            raise FrameSetProblem(
+                "ball_distance is a number where ball_extent says the ball is not seen (-1, -1)",
+                _first_row(bad),
+            )
 
 
 @dataclass(frozen=True, eq=False)
@@ -166,6 +185,7 @@ class FrameSet:
         for name in OPTIONAL_ARRAYS:
             if arrays.get(name) is not None:
                 out[name] = _check_optional(name, np.asarray(arrays[name]), scanlines.shape[0])
+        _check_together(out)
         return out
 
     def arrays(self) -> dict[str, np.ndarray]:
@@ -176,8 +196,13 @@ class FrameSet:
     def __len__(self) -> int:
         return int(self.scanlines.shape[0])
 
-    def subset(self, index: np.ndarray | slice) -> FrameSet:
-        """The frames selected by ``index`` (a slice, integer or boolean array)."""
+    def subset(self, index: np.ndarray | slice | int) -> FrameSet:
+        """The frames selected by ``index``: a slice, an integer or boolean array, or one integer.
+
+        One integer gives a set of one frame (not a frame's bare arrays).
+        """
+        if isinstance(index, int | np.integer) and not isinstance(index, bool):
+            index = [index]
         picked = {n: a[index] for n, a in self.arrays().items()}
         return replace(self, **picked)
 

@@ -9,7 +9,9 @@ No pickle: ``numpy.load`` is called with ``allow_pickle=False``.
 from __future__ import annotations
 
 import json
+import re
 import zipfile
+from contextlib import ExitStack
 from pathlib import Path
 
 import numpy as np
@@ -30,6 +32,18 @@ __all__ = [
 
 _KNOWN = {"scanlines", "meta", *OPTIONAL_ARRAYS}
 
+# The first bytes of a .npy file (numpy's format) and of a zip member (an .npz is a zip of them).
+_NPY_MAGIC = b"\x93NUMPY"
+_ZIP_MAGIC = b"PK\x03\x04"
+
+# One CSV field: an optional sign and ASCII digits, nothing else (no "1_0", "²", "٣").
+_INTEGER_FIELD = re.compile(r"[+-]?[0-9]+")
+
+
+def _refuse_empty(frames: FrameSet, path: str | Path) -> None:
+    if len(frames) == 0:
+        raise DataFileError(path, "cannot be written: the frame set holds no frames")
+
 
 def save_npz(frames: FrameSet, path: str | Path) -> None:
     """Write a frame set to a compressed ``.npz`` archive (benchmark.md's file format).
@@ -40,7 +54,13 @@ def save_npz(frames: FrameSet, path: str | Path) -> None:
         What to write; absent optional arrays are left out of the file.
     path : str or pathlib.Path
         The target file; written whole or not at all.
+
+    Raises
+    ------
+    DataFileError
+        For a frame set of no frames (which no loader would read back).
     """
+    _refuse_empty(frames, path)
     arrays = dict(frames.arrays())
     arrays["meta"] = np.asarray(json.dumps(frames.meta, sort_keys=True))
     with atomic_write(path) as handle:
@@ -64,9 +84,10 @@ def load_npz(path: str | Path) -> FrameSet:
     Raises
     ------
     DataFileError
-        When the file cannot be read, is not an ``.npz`` archive, holds an unknown or
-        object array, or any array has a wrong shape, dtype or value.
+        When the file cannot be read, is not an ``.npz`` archive (a zip file), holds an unknown
+        or object array, no frames, or any array has a wrong shape, dtype or value.
     """
+    _check_zip(path)
     raw: dict[str, np.ndarray] = {}
     try:
         loaded = np.load(path, allow_pickle=False)
@@ -104,7 +125,28 @@ def load_npz(path: str | Path) -> FrameSet:
         arrays = FrameSet.checked_arrays(raw)
     except FrameSetProblem as exc:
         raise DataFileError(path, exc.problem, exc.row) from None
+    if arrays["scanlines"].shape[0] == 0:
+        raise DataFileError(path, "holds no frames (scanlines has 0 rows)")
     return FrameSet(**arrays, meta=meta)
+
+
+def _check_zip(path: str | Path) -> None:
+    """Refuse, by its first bytes and its zip directory, a file that is not an .npz archive."""
+    try:
+        with open(path, "rb") as handle:
+            head = handle.read(len(_NPY_MAGIC))
+            is_zip = zipfile.is_zipfile(handle)
+    except FileNotFoundError:
+        raise DataFileError(path, "does not exist") from None
+    except OSError as exc:
+        raise DataFileError(path, f"cannot be read ({exc.strerror or exc})") from None
+    if is_zip:
+        return
+    if head.startswith(_NPY_MAGIC):
+        raise DataFileError(path, "is a single .npy array, not an .npz archive")
+    if head.startswith(_ZIP_MAGIC[:2]):
+        raise DataFileError(path, "is truncated: a zip file without its central directory")
+    raise DataFileError(path, "is not an .npz archive (not a zip file)")
 
 
 def _read_csv_rows(path: str | Path, what: str, low: int, high: int) -> np.ndarray:
@@ -126,13 +168,12 @@ def _read_csv_rows(path: str | Path, what: str, low: int, high: int) -> np.ndarr
             raise DataFileError(
                 path, f"has {len(fields)} values, expected {N_PIXELS} {what}", number, "line"
             )
-        try:
-            values = [int(f) for f in fields]
-        except ValueError:
-            bad = next(f for f in fields if not f.lstrip("+-").isdigit())
+        bad = next((f for f in fields if not _INTEGER_FIELD.fullmatch(f)), None)
+        if bad is not None:
             raise DataFileError(
                 path, f"value {bad!r} is not an integer {what[:-1]}", number, "line"
-            ) from None
+            )
+        values = [int(f) for f in fields]
         out_of_range = [v for v in values if not low <= v <= high]
         if out_of_range:
             raise DataFileError(
@@ -222,12 +263,34 @@ def save_csv(frames: FrameSet, path: str | Path, labels_path: str | Path | None 
         The scanlines file.
     labels_path : str or pathlib.Path, optional
         Where to write the labels; the frame set must have them.
+
+    Both files are written in full to temporary files before either replaces its target, so a
+    failure while writing (a full disk, an interrupt) leaves the old pair as it was; only a
+    failure of the final renames themselves could leave one file new and the other old.
+
+    Raises
+    ------
+    DataFileError
+        For a frame set of no frames, or labels asked for that the frames do not carry.
     """
+    _refuse_empty(frames, path)
     if labels_path is not None and frames.labels is None:
         raise DataFileError(labels_path, "cannot be written: the frames carry no labels")
     targets = [(Path(path), frames.scanlines)]
     if labels_path is not None:
         targets.append((Path(labels_path), frames.labels))
-    for target, array in targets:
-        with atomic_write(target, "w") as handle:
+    _write_texts_together(targets)
+
+
+def _write_texts_together(targets: list[tuple[Path, np.ndarray]]) -> None:
+    """Write each array as CSV to its target: every temporary file in full, then the renames.
+
+    Each :func:`atomic_write` renames its temporary file over its target when its block ends;
+    the blocks are nested, so no rename happens before every file has been written and flushed,
+    and an error in any of them discards every temporary file.
+    """
+    with ExitStack() as stack:
+        for target, array in targets:
+            handle = stack.enter_context(atomic_write(target, "w"))
             np.savetxt(handle, array, fmt="%d", delimiter=",")
+            handle.flush()

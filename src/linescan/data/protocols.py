@@ -15,6 +15,7 @@ scene's cell asks for. Every draw comes from one :class:`numpy.random.Generator`
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import asdict, dataclass
 
@@ -23,6 +24,7 @@ import numpy as np
 from linescan.data.frames import FrameSet
 from linescan.errors import InputError
 from linescan.labels import (
+    POSITION_WORDS,
     DistanceClass,
     Label,
     Third,
@@ -30,6 +32,7 @@ from linescan.labels import (
     image_third,
     label_runs_extent,
 )
+from linescan.validation import as_count, as_seed
 from linescan.world import (
     DEFAULT_WORLD,
     WorldSpec,
@@ -65,7 +68,15 @@ class PaperTrainSpec:
     n_per_cell : int
         Ball–goal frames in each of the 9 distance × third cells.
     min_ball_distance, max_ball_distance : float
-        Camera-to-ball-centre distances proposed (metres); the far class runs up to the max.
+        Camera-to-ball-centre distances proposed (metres); the near class starts at the min and
+        the far class runs up to the max, so ``0 < min < 0.15`` and ``max > 0.40`` (the class
+        boundaries of :data:`~linescan.labels.POSITION_WORDS`).
+
+    Raises
+    ------
+    InputError
+        On a count that is not an int ≥ 0, no frames at all, or distances that leave a
+        distance class empty.
     """
 
     n_wall_ball: int = 10
@@ -73,6 +84,25 @@ class PaperTrainSpec:
     n_per_cell: int = 10
     min_ball_distance: float = 0.05
     max_ball_distance: float = 0.80
+
+    def __post_init__(self) -> None:
+        total = sum(as_count(getattr(self, k), k) for k in ("n_wall_ball", "n_wall_goal"))
+        total += 9 * as_count(self.n_per_cell, "n_per_cell")
+        if total == 0:
+            raise InputError("PaperTrainSpec asks for no frames at all")
+        low = _number(self.min_ball_distance, "min_ball_distance")
+        high = _number(self.max_ball_distance, "max_ball_distance")
+        words = POSITION_WORDS
+        if not 0.0 < low < words.near_below:
+            raise InputError(
+                f"min_ball_distance must lie in (0, {words.near_below:g}) m, where the near class"
+                f" ends; got {low:g}"
+            )
+        if not high > words.far_from:
+            raise InputError(
+                f"max_ball_distance must exceed {words.far_from:g} m, where the far class starts;"
+                f" got {high:g}"
+            )
 
 
 @dataclass(frozen=True)
@@ -96,6 +126,12 @@ class PaperTestMix:
         20 ms exposure smears the image over about 8 pixels.
     min_ball_distance, max_ball_distance : float
         Camera-to-ball-centre distances proposed for a ball in view (metres).
+
+    Raises
+    ------
+    InputError
+        On a fraction outside [0, 1], kind fractions summing to more than 1, a turn-rate range
+        that is not ``0 < low ≤ high``, or distances that are not ``0 < min < max``.
     """
 
     no_ball: float = 0.25
@@ -105,6 +141,44 @@ class PaperTestMix:
     turn_rate: tuple[float, float] = (0.5, 4.0)
     min_ball_distance: float = 0.05
     max_ball_distance: float = 0.90
+
+    def __post_init__(self) -> None:
+        kinds = ("no_ball", "border", "goal_mouth")
+        for name in (*kinds, "turning"):
+            value = _number(getattr(self, name), name)
+            if not 0.0 <= value <= 1.0:
+                raise InputError(f"{name} must be a fraction in [0, 1]; got {value:g}")
+        share = sum(getattr(self, k) for k in kinds)
+        if share > 1.0 + 1e-9:
+            raise InputError(
+                f"no_ball + border + goal_mouth must be at most 1 (the rest is in-view);"
+                f" got {share:g}"
+            )
+        try:
+            low, high = (_number(v, "turn_rate") for v in self.turn_rate)
+        except (TypeError, ValueError):
+            raise InputError(
+                f"turn_rate must be a (low, high) pair of rad/s; got {self.turn_rate!r}"
+            ) from None
+        if not 0.0 < low <= high:
+            raise InputError(f"turn_rate must be 0 < low <= high rad/s; got {self.turn_rate!r}")
+        object.__setattr__(self, "turn_rate", (low, high))
+        near = _number(self.min_ball_distance, "min_ball_distance")
+        far = _number(self.max_ball_distance, "max_ball_distance")
+        if not 0.0 < near < far:
+            raise InputError(
+                f"ball distances must be 0 < min_ball_distance < max_ball_distance; got"
+                f" {near:g}, {far:g}"
+            )
+
+
+def _number(value: object, name: str) -> float:
+    """A finite real number (not a bool), or InputError naming ``name``."""
+    if isinstance(value, bool) or not isinstance(value, int | float | np.integer | np.floating):
+        raise InputError(f"{name} must be a number; got {value!r}")
+    if not math.isfinite(value):
+        raise InputError(f"{name} must be finite; got {value!r}")
+    return float(value)
 
 
 PAPER_TRAIN_SPEC = PaperTrainSpec()
@@ -165,20 +239,23 @@ def _draw(
     world: WorldSpec,
     what: str,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Draw ``n`` scenes that ``accept`` keeps, proposing in batches."""
-    poses, balls, have = [], [], 0
+    """Draw ``n`` (≥ 0) scenes that ``accept`` keeps, proposing in batches."""
+    poses, balls, have = [np.empty((0, 3))], [np.empty((0, 2))], 0
     batch = max(64, 8 * n)
-    for _ in range(_MAX_ROUNDS):
-        if have >= n:
-            break
+    rounds = 0
+    while have < n:
+        if rounds == _MAX_ROUNDS:
+            raise InputError(
+                f"could not draw {n} scenes of kind {what!r} in {_MAX_ROUNDS} rounds of"
+                f" {batch} candidates; does the world leave room for them?"
+            )
+        rounds += 1
         pose, ball_xy = propose(rng, batch, world)
         legal = _legal_ball(pose, ball_xy, world) | np.isnan(ball_xy[:, 0])
         keep = legal & accept(_trace_candidates(pose, ball_xy, world))
         poses.append(pose[keep])
         balls.append(ball_xy[keep])
         have += int(keep.sum())
-    else:
-        raise RuntimeError(f"could not draw {n} scenes of kind {what!r}")  # pragma: no cover
     return np.concatenate(poses)[:n], np.concatenate(balls)[:n]
 
 
@@ -232,12 +309,6 @@ def _counts(n: int, fractions: dict[str, float]) -> dict[str, int]:
     for k in sorted(exact, key=lambda k: exact[k] - counts[k], reverse=True)[:rest]:
         counts[k] += 1
     return counts
-
-
-def _check_seed(seed: object) -> int:
-    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
-        raise InputError(f"seed must be a non-negative integer; got {seed!r}")
-    return int(seed)
 
 
 def _frames(
@@ -303,7 +374,8 @@ def paper_train(
         Frames in the order wall–ball, wall–goal, then the 9 cells (near-left, near-centre, …,
         far-right); ``meta["categories"]`` names each frame's cell.
     """
-    seed = _check_seed(seed)
+    seed = as_seed(seed, "seed")
+    camera_seed = as_seed(camera_seed, "camera_seed")
     rng = np.random.default_rng(seed)
     half_fov = world.camera.fov / 2.0
     d_range = (spec.min_ball_distance, spec.max_ball_distance)
@@ -321,10 +393,11 @@ def paper_train(
         ("wall-ball", spec.n_wall_ball, ball_in_view, lambda c: c.ball_seen & ~c.goal_seen),
         ("wall-goal", spec.n_wall_goal, goal_no_ball, lambda c: c.goal_seen & ~c.ball_seen),
     ]
+    words = POSITION_WORDS
     bounds = {
-        DistanceClass.NEAR: (spec.min_ball_distance, 0.15),
-        DistanceClass.MIDDLE: (0.15, 0.40),
-        DistanceClass.FAR: (0.40, spec.max_ball_distance),
+        DistanceClass.NEAR: (spec.min_ball_distance, words.near_below),
+        DistanceClass.MIDDLE: (words.near_below, words.far_from),
+        DistanceClass.FAR: (words.far_from, spec.max_ball_distance),
     }
     for dist in (DistanceClass.NEAR, DistanceClass.MIDDLE, DistanceClass.FAR):
         for third in (Third.LEFT, Third.CENTRE, Third.RIGHT):
@@ -359,9 +432,17 @@ def paper_train(
 def _test_set(
     name: str, n: int, seed: int, camera_seed: int, mix: PaperTestMix, world: WorldSpec
 ) -> FrameSet:
-    seed = _check_seed(seed)
+    seed = as_seed(seed, "seed")
+    camera_seed = as_seed(camera_seed, "camera_seed")
     if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
         raise InputError(f"the number of frames must be a positive integer; got {n!r}")
+    n = int(n)
+    fastest = world.camera.max_blur_turn_rate
+    if mix.turning > 0 and mix.turn_rate[1] > fastest:
+        raise InputError(
+            f"mix.turn_rate reaches {mix.turn_rate[1]:g} rad/s, faster than the camera's"
+            f" max_blur_turn_rate ({fastest:g} rad/s)"
+        )
     rng = np.random.default_rng(seed)
     half_fov = world.camera.fov / 2.0
     d_range = (mix.min_ball_distance, mix.max_ball_distance)

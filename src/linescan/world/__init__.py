@@ -19,6 +19,7 @@ from linescan.world.config import (
 )
 from linescan.world.geometry import (
     Trace,
+    disc_fits,
     field_contains,
     goal_box_contains,
     sample_ball_positions,
@@ -40,6 +41,7 @@ __all__ = [
     "WorldSpec",
     "angle_to_pixel",
     "camera_position",
+    "disc_fits",
     "field_contains",
     "fixed_pattern",
     "goal_box_contains",

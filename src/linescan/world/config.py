@@ -167,6 +167,10 @@ class CameraSpec:
         Distance of the camera ahead of the robot's centre, along the heading.
     exposure_time : float
         Exposure in seconds; a robot turning at ω smears the image over ``|ω|·exposure_time`` rad.
+    max_blur_turn_rate : float
+        Fastest |ω| (rad/s) the motion-blur model takes; ``render`` refuses faster turns. 45 rad/s
+        smears 0.9 rad, which the blur's 64 guard rays a side still cover, and is far above what
+        a Khepera can do (``RobotSpec.max_turn_rate``, ~11.5 rad/s).
     """
 
     n_pixels: int = N_PIXELS
@@ -175,6 +179,7 @@ class CameraSpec:
     height: float = 0.040
     forward_offset: float = 0.013
     exposure_time: float = 0.020
+    max_blur_turn_rate: float = 45.0
 
     @property
     def max_level(self) -> int:

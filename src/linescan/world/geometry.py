@@ -4,25 +4,30 @@ The scene seen at the camera's height is two-dimensional: the field is a convex 
 rectangle with its four corners cut at 45°); each end wall has a goal mouth through which a ray
 continues into a black box; the ball is the circle where the camera's horizontal plane cuts the
 sphere; an opponent robot is a circle of the robot's radius. A ray from inside a convex polygon
-leaves it through exactly one edge, the one with the smallest positive exit distance, so the walls
-cost three candidate edges per ray (the x wall, the y wall and the corner wall the ray is heading
-for) instead of a loop over segments.
+leaves it through exactly one edge, the one with the smallest exit distance among the edges whose
+outward normal makes a positive product with the ray. For a ray there are four such edges: the end
+wall and the side wall it heads for, the corner wall between them, and one more corner wall (beside
+the end wall when the ray runs more along x than y, beside the side wall otherwise), so each ray
+costs four divisions instead of a loop over segments.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
 from linescan.errors import InputError
 from linescan.labels import Label
+from linescan.validation import as_count, as_seed
 from linescan.world.camera import camera_position, pixel_angles
-from linescan.world.config import DEFAULT_WORLD, WorldSpec
+from linescan.world.config import DEFAULT_WORLD, FieldSpec, WorldSpec
 
 __all__ = [
     "Trace",
+    "disc_fits",
     "field_contains",
     "goal_box_contains",
     "sample_ball_positions",
@@ -90,6 +95,39 @@ def _ray_directions(heading: np.ndarray, rel_angles: np.ndarray) -> tuple[np.nda
     return np.cos(angle), np.sin(angle)
 
 
+def _beside_corner(
+    rows: np.ndarray,
+    abs_x: np.ndarray,
+    abs_y: np.ndarray,
+    to_end: np.ndarray,
+    to_side: np.ndarray,
+    t_corner: np.ndarray,
+    cos_corner: np.ndarray,
+    fld: FieldSpec,
+) -> None:
+    """Let the rays of frames ``rows`` leave through the corner wall beside their quadrant's.
+
+    Besides the corner of the quadrant it heads for, a ray runs towards one more corner wall:
+    (sign u_x, -sign u_y) when |u_x| > |u_y| (beside the end wall it heads for), else
+    (-sign u_x, sign u_y) (beside the side wall). Its exit is
+    t = (to_end + (width - to_side) - cut) / (|u_x| - |u_y|), resp.
+    t = ((length - to_end) + to_side - cut) / (|u_y| - |u_x|), and cos α = ||u_x| - |u_y|| / √2.
+    The wall beside the end wall lies where sign(u_y)·y ≤ -(width/2 - cut), and sign(u_y)·y only
+    grows along the ray, so only a camera already there (|c_y| ≥ width/2 - cut) can meet it;
+    likewise |c_x| ≥ length/2 - cut for the wall beside the side wall. The caller passes the
+    frames of such cameras only; ``t_corner`` and ``cos_corner`` are updated in place where the
+    neighbour is nearer.
+    """
+    diff = abs_x[rows] - abs_y[rows]
+    ahead = to_end[rows] - to_side[rows]
+    t_beside = np.where(diff > 0.0, ahead + fld.width, fld.length - ahead) - fld.corner_cut
+    np.abs(diff, out=diff)
+    t_beside /= np.maximum(diff, _TINY)
+    nearer = t_beside < t_corner[rows]
+    t_corner[rows] = np.where(nearer, t_beside, t_corner[rows])
+    cos_corner[rows] = np.where(nearer, diff * (1.0 / math.sqrt(2.0)), cos_corner[rows])
+
+
 def _cast_rays(
     cam_xy: np.ndarray,
     heading: np.ndarray,
@@ -120,15 +158,25 @@ def _cast_rays(
     to_side = np.where(up, fld.half_width - cam_y, fld.half_width + cam_y)
     t_end = to_end / abs_x
     t_side = to_side / abs_y
-    # The corner wall |x| + |y| = D the ray heads for, normal (sign u_x, sign u_y)/√2:
-    # t = (D - sign(u_x)·c_x - sign(u_y)·c_y) / (|u_x| + |u_y|).
+    # The corner wall s_x·x + s_y·y = D (s = ±1) has normal (s_x, s_y)/√2, and the ray can leave
+    # through it when s_x·u_x + s_y·u_y > 0; then t = (D - s_x·c_x - s_y·c_y) / (s_x·u_x + s_y·u_y).
+    # That holds for the corner of the quadrant the ray heads for, (sign u_x, sign u_y), and for
+    # one neighbour (see _beside_corner).
     abs_sum = abs_x + abs_y
     t_corner = (to_end + to_side - fld.corner_cut) / abs_sum
+    cos_corner = abs_sum * (1.0 / math.sqrt(2.0))
+    # The neighbour can only be met from a camera beyond the inner end of a corner wall.
+    zone = np.flatnonzero(
+        (np.abs(cam_x[:, 0]) >= fld.half_length - fld.corner_cut)
+        | (np.abs(cam_y[:, 0]) >= fld.half_width - fld.corner_cut)
+    )
+    if zone.size:
+        _beside_corner(zone, abs_x, abs_y, to_end, to_side, t_corner, cos_corner, fld)
     hits_corner = t_corner < t_side
     t_other = np.minimum(t_side, t_corner)
     hits_end = t_end <= t_other
     dist = np.minimum(t_end, t_other)
-    cos_inc = np.where(hits_corner, abs_sum * (1.0 / math.sqrt(2.0)), abs_y)
+    cos_inc = np.where(hits_corner, cos_corner, abs_y)
     np.copyto(cos_inc, abs_x, where=hits_end)
 
     # Through a goal mouth: on into the box, whose back (x = ±(L/2 + depth)) or side
@@ -170,8 +218,18 @@ def _present(xy: np.ndarray | None) -> np.ndarray | None:
     return xy
 
 
-def _as_rows(value: object, width: int, name: str, n_frames: int | None = None) -> np.ndarray:
-    """Validate an (N, width) float array (a single row of shape (width,) is a batch of one)."""
+def _as_rows(
+    value: object,
+    width: int,
+    name: str,
+    n_frames: int | None = None,
+    against: str = "robot_pose has {n}",
+) -> np.ndarray:
+    """Validate an (N, width) float array (a single row of shape (width,) is a batch of one).
+
+    With ``n_frames``, a single row broadcasts to that many; other row counts are refused,
+    saying what set ``n_frames`` (``against``, formatted with ``n``).
+    """
     try:
         arr = np.asarray(value, dtype=float)
     except (TypeError, ValueError) as exc:
@@ -184,8 +242,37 @@ def _as_rows(value: object, width: int, name: str, n_frames: int | None = None) 
         if arr.shape[0] == 1:
             arr = np.broadcast_to(arr, (n_frames, width))
         else:
-            raise InputError(f"{name} has {arr.shape[0]} rows but robot_pose has {n_frames}")
+            raise InputError(f"{name} has {arr.shape[0]} rows but {against.format(n=n_frames)}")
     return arr
+
+
+def _object_rows(value: object, width: int, name: str, n_frames: int) -> np.ndarray:
+    """An optional object per frame, (n_frames, width): rows all finite or all NaN (absent).
+
+    None is NaN in every frame. Infinity is refused outright: it is neither a place nor "absent".
+    """
+    if value is None:
+        return np.full((n_frames, width), np.nan)
+    arr = np.array(_as_rows(value, width, name, n_frames), dtype=float)
+    if np.any(np.isinf(arr)):
+        raise InputError(
+            f"{name} of frame {_first(np.isinf(arr))} holds infinity;"
+            " a row is either all finite numbers or all NaN (absent)"
+        )
+    nan = np.isnan(arr)
+    mixed = nan.any(axis=1) & ~nan.all(axis=1)
+    if np.any(mixed):
+        raise InputError(
+            f"{name} of frame {_first(mixed)} mixes numbers and NaN;"
+            " a row is either all numbers or all NaN (absent)"
+        )
+    return arr
+
+
+def _first(mask: np.ndarray) -> int:
+    """The first frame (index along axis 0) where ``mask`` holds a True."""
+    mask = np.asarray(mask)
+    return int(np.argmax(mask.reshape(mask.shape[0], -1).any(axis=1)))
 
 
 def field_contains(
@@ -246,6 +333,64 @@ def goal_box_contains(
         )
 
 
+@lru_cache(maxsize=16)
+def _wall_segments(fld: FieldSpec) -> tuple[np.ndarray, np.ndarray]:
+    """Every wall at camera height as a segment: start (S, 2) and end (S, 2).
+
+    The octagon's edges less the two goal mouths, and each goal box's two sides and back.
+    """
+    hl, hw, cut = fld.half_length, fld.half_width, fld.corner_cut
+    gw, back = fld.goal_half_width, fld.half_length + fld.goal_depth
+    segs = [((-hl + cut, sy * hw), (hl - cut, sy * hw)) for sy in (-1.0, 1.0)]
+    for sx in (-1.0, 1.0):
+        segs += [((sx * hl, -hw + cut), (sx * hl, -gw)), ((sx * hl, gw), (sx * hl, hw - cut))]
+        segs += [((sx * hl, sy * gw), (sx * back, sy * gw)) for sy in (-1.0, 1.0)]
+        segs += [((sx * back, -gw), (sx * back, gw))]
+        segs += [((sx * (hl - cut), sy * hw), (sx * hl, sy * (hw - cut))) for sy in (-1.0, 1.0)]
+    start, end = (np.array(part, dtype=float) for part in zip(*segs, strict=True))
+    start.flags.writeable = end.flags.writeable = False
+    return start, end
+
+
+def disc_fits(
+    xy: np.ndarray, radius: float | np.ndarray, world: WorldSpec = DEFAULT_WORLD
+) -> np.ndarray:
+    """Whether discs (a ball's slice, a robot's body) lie in the field without crossing a wall.
+
+    The region is the playing area and the two goal boxes, joined at the goal mouths: a disc may
+    lie on the playing area, inside a goal box, or across a mouth, as long as it is at least
+    ``radius`` from every wall segment (end and side walls, cut corners, the boxes' sides and
+    backs; a goal post's edge is the end of a wall).
+
+    Parameters
+    ----------
+    xy : array_like of float, shape (..., 2)
+        Disc centres.
+    radius : float or array_like broadcasting with ``xy[..., 0]``
+        Disc radius.
+    world : WorldSpec
+
+    Returns
+    -------
+    numpy.ndarray of bool, shape (...)
+        False for NaN centres.
+    """
+    pts = np.asarray(xy, dtype=float)
+    rad = np.broadcast_to(np.asarray(radius, dtype=float), pts.shape[:-1])
+    # Most discs are clear of the octagon's lines, which needs no segment; the others (near a
+    # wall, across a mouth, in a box) are measured against every wall segment.
+    fits = np.array(field_contains(pts, rad, world))
+    near = ~fits & (field_contains(pts, 0.0, world) | goal_box_contains(pts, 0.0, world))
+    if np.any(near):
+        start, end = _wall_segments(world.field)
+        edge = end - start  # (S, 2)
+        rel = pts[near][:, np.newaxis, :] - start  # (M, S, 2)
+        along = np.clip(np.sum(rel * edge, axis=-1) / np.sum(edge * edge, axis=1), 0.0, 1.0)
+        gap = np.hypot(*np.moveaxis(rel - along[..., np.newaxis] * edge, -1, 0)).min(axis=-1)
+        fits[near] = gap >= rad[near]
+    return fits
+
+
 def trace(
     robot_pose: np.ndarray,
     ball_xy: np.ndarray | None = None,
@@ -277,19 +422,29 @@ def trace(
     Raises
     ------
     InputError
-        On arrays of the wrong shape or frame counts that disagree.
+        On arrays of the wrong shape, frame counts that disagree, non-finite poses, a camera
+        outside the field, ball or opponent rows holding infinity or mixing numbers and NaN.
     """
     pose = _as_rows(robot_pose, 3, "robot_pose")
     n = pose.shape[0]
-    ball = None if ball_xy is None else _as_rows(ball_xy, 2, "ball_xy", n)
-    opponent = None if opponent_pose is None else _as_rows(opponent_pose, 3, "opponent_pose", n)
+    if not np.all(np.isfinite(pose)):
+        raise InputError(f"robot_pose must be finite (frame {_first(~np.isfinite(pose))})")
+    cam = camera_position(pose, world)
+    inside = field_contains(cam, 0.0, world)
+    if not np.all(inside):
+        i = _first(~inside)
+        raise InputError(
+            f"robot_pose of frame {i} puts the camera at ({cam[i, 0]:.4g}, {cam[i, 1]:.4g}),"
+            " outside the field"
+        )
+    ball = None if ball_xy is None else _object_rows(ball_xy, 2, "ball_xy", n)
+    opponent = None if opponent_pose is None else _object_rows(opponent_pose, 3, "opponent_pose", n)
     rel = pixel_angles(world.camera) if angles is None else np.asarray(angles, dtype=float)
     if rel.ndim == 1:
         rel = rel[np.newaxis, :]
     if rel.ndim != 2 or rel.shape[0] not in (1, n):
         raise InputError(f"angles must have shape (P,) or ({n}, P); got {rel.shape}")
     n_rays = rel.shape[1]
-    cam = camera_position(pose, world)
     distance = np.empty((n, n_rays))
     labels = np.empty((n, n_rays), dtype=np.int8)
     cos_inc = np.empty((n, n_rays))
@@ -309,7 +464,9 @@ def trace(
 
 
 def _rng(rng: np.random.Generator | int | None) -> np.random.Generator:
-    return rng if isinstance(rng, np.random.Generator) else np.random.default_rng(rng)
+    if isinstance(rng, np.random.Generator):
+        return rng
+    return np.random.default_rng(None if rng is None else as_seed(rng, "rng"))
 
 
 def _uniform_in_field(
@@ -337,12 +494,12 @@ def _avoid_centres(avoid: object, n: int) -> np.ndarray:
     if avoid is None:
         return np.full((n, 0, 2), np.nan)
     if isinstance(avoid, list | tuple):
-        parts = [_as_rows(a, 3, "avoid", n)[:, np.newaxis, :2] for a in avoid]
+        parts = [_as_rows(a, 3, "avoid", n, against="n is {n}")[:, np.newaxis, :2] for a in avoid]
         return np.concatenate(parts, axis=1) if parts else np.full((n, 0, 2), np.nan)
     arr = np.asarray(avoid, dtype=float)
     if arr.ndim == 3 and arr.shape[0] == n and arr.shape[2] == 3:
         return arr[..., :2]
-    return _as_rows(arr, 3, "avoid", n)[:, np.newaxis, :2]
+    return _as_rows(arr, 3, "avoid", n, against="n is {n}")[:, np.newaxis, :2]
 
 
 def _clear_of(xy: np.ndarray, centres: np.ndarray, gap: float) -> np.ndarray:
@@ -396,8 +553,8 @@ def sample_robot_poses(
     numpy.ndarray of float, shape (n, 3)
         ``(x, y, θ)``, θ ∈ [-π, π).
     """
+    n = as_count(n, "n")
     gen = _rng(rng)
-    n = int(n)
     clearance = world.robot.radius + world.robot.wall_clearance
     centres = _avoid_centres(avoid, n)
     xy = _sample_clear(n, clearance, centres, world.robot.diameter, gen, world)
@@ -429,8 +586,8 @@ def sample_ball_positions(
     -------
     numpy.ndarray of float, shape (n, 2)
     """
+    n = as_count(n, "n")
     gen = _rng(rng)
-    n = int(n)
     centres = _avoid_centres(avoid, n)
     gap = world.ball.radius + world.robot.radius
     return _sample_clear(n, world.ball.radius, centres, gap, gen, world)

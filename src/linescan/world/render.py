@@ -17,18 +17,22 @@ import numpy as np
 
 from linescan.errors import InputError
 from linescan.labels import Label, label_runs_extent
+from linescan.validation import as_seed
 from linescan.world.camera import angle_to_pixel, camera_position, pixel_angles, pixel_edges
 from linescan.world.config import DEFAULT_WORLD, CameraSpec, WorldSpec
 from linescan.world.geometry import (
     CHUNK_FRAMES,
     _as_rows,
     _cast_rays,
+    _first,
+    _object_rows,
     _present,
+    disc_fits,
     field_contains,
-    goal_box_contains,
 )
 
 __all__ = [
+    "CAMERA_STREAM",
     "MAX_BLUR_GUARD",
     "Rendering",
     "fixed_pattern",
@@ -37,12 +41,21 @@ __all__ = [
     "surface_term",
 ]
 
-#: Most guard rays cast beyond each image border for the blur; a wider smear (|ω| above ~45 rad/s,
-#: far beyond a Khepera's ~11.5 rad/s) repeats the outermost guard ray's radiance.
+#: Most guard rays cast beyond each image border for the blur: enough for the default camera's
+#: fastest turn (``CameraSpec.max_blur_turn_rate``, 45 rad/s); a camera whose bound needs more
+#: repeats the outermost guard ray's radiance beyond them.
 MAX_BLUR_GUARD = 64
+
+#: Spawn key that sets the camera's fixed-pattern stream apart from every frame-noise stream:
+#: the pattern of camera seed c is drawn from ``SeedSequence(c, spawn_key=(CAMERA_STREAM,))``,
+#: never from ``default_rng(c)``, which a frame seed c would also give (ASCII "K213").
+CAMERA_STREAM = 0x4B323133
 
 # A blur narrower than this (radians) is no blur: skips a 0/0 for ω = 0 and denormal widths.
 _MIN_BLUR = 1e-9
+
+# Farthest angle from the heading (radians) that a blur window may reach: clear of tan's pole.
+_MAX_REACH = 1.5
 
 # Slack for "touching" in the input checks (metres), so that sampled poses at exactly the
 # clearance pass.
@@ -165,22 +178,34 @@ def surface_term(
 def fixed_pattern(camera_seed: int = 0, world: WorldSpec = DEFAULT_WORLD) -> np.ndarray:
     """The per-pixel gain ``1 + 0.02·m_i`` of the camera with this seed.
 
+    ``m_i`` are drawn from a stream of their own, ``SeedSequence(camera_seed,
+    spawn_key=(CAMERA_STREAM,))``, so that they never repeat the draws of a frame seed equal to
+    the camera seed (the read noise of ``render(..., rng=0, camera_seed=0)`` would otherwise be
+    the pattern itself wherever no ball is seen).
+
     Parameters
     ----------
     camera_seed : int
-        Identifies the camera; its pattern never changes.
+        Identifies the camera (an int ≥ 0); its pattern never changes.
     world : WorldSpec
 
     Returns
     -------
     numpy.ndarray of float, shape (64,)
+
+    Raises
+    ------
+    InputError
+        On a seed that is not an int ≥ 0.
     """
-    return _fixed_pattern(int(camera_seed), world.camera.n_pixels, world.sensor.fixed_pattern_std)
+    seed = as_seed(camera_seed, "camera_seed")
+    return _fixed_pattern(seed, world.camera.n_pixels, world.sensor.fixed_pattern_std)
 
 
 @lru_cache(maxsize=64)
 def _fixed_pattern(camera_seed: int, n_pixels: int, std: float) -> np.ndarray:
-    pattern = 1.0 + std * np.random.default_rng(camera_seed).standard_normal(n_pixels)
+    stream = np.random.SeedSequence(camera_seed, spawn_key=(CAMERA_STREAM,))
+    pattern = 1.0 + std * np.random.default_rng(stream).standard_normal(n_pixels)
     pattern.flags.writeable = False
     return pattern
 
@@ -195,7 +220,7 @@ def _radiance(
 
 def _blur_guard(width: float, camera: CameraSpec) -> int:
     """Guard rays needed on each side for a smear of ``width`` radians."""
-    reach = min(camera.fov / 2.0 + width / 2.0, 1.5)  # stay clear of tan's pole
+    reach = min(camera.fov / 2.0 + width / 2.0, _MAX_REACH)  # stay clear of tan's pole
     return int(min(math.ceil(-angle_to_pixel(reach, camera)) + 1, MAX_BLUR_GUARD))
 
 
@@ -256,31 +281,23 @@ def _check_scene(
             " outside the field"
         )
 
-    def optional_rows(value: object, width: int, name: str) -> np.ndarray:
-        if value is None:
-            return np.full((n, width), np.nan)
-        arr = np.array(_as_rows(value, width, name, n), dtype=float)
-        finite = np.isfinite(arr)
-        mixed = finite.any(axis=1) & ~finite.all(axis=1)
-        if np.any(mixed):
-            raise InputError(
-                f"{name} of frame {_first(mixed)} mixes numbers and NaN/inf;"
-                " a row is either all numbers or all NaN (absent)"
-            )
-        return arr
-
-    ball = optional_rows(ball_xy, 2, "ball_xy")
+    ball = _object_rows(ball_xy, 2, "ball_xy", n)
     has_ball = np.isfinite(ball[:, 0])
     ball_r = world.ball.radius
-    placed = field_contains(ball, 0.0, world) | goal_box_contains(ball, 0.0, world)
-    if np.any(has_ball & ~placed):
-        raise InputError(f"ball_xy of frame {_first(has_ball & ~placed)} is off the field")
+    bad = has_ball & ~disc_fits(ball, ball_r - _TOUCH, world)
+    if np.any(bad):
+        i = _first(bad)
+        raise InputError(
+            f"ball_xy of frame {i} ({ball[i, 0]:.4g}, {ball[i, 1]:.4g}) is off the field or"
+            f" crosses a wall: the ball must be clear of every wall by its radius ({ball_r:g} m),"
+            " on the playing area, in a goal box or across a goal mouth"
+        )
     gap = np.hypot(*(ball - pose[:, :2]).T)
     if np.any(has_ball & (gap < ball_r + robot_r - _TOUCH)):
         i = _first(has_ball & (gap < ball_r + robot_r - _TOUCH))
         raise InputError(f"ball_xy of frame {i} overlaps the robot (centres {gap[i]:.4g} m apart)")
 
-    opponent = optional_rows(opponent_pose, 3, "opponent_pose")
+    opponent = _object_rows(opponent_pose, 3, "opponent_pose", n)
     has_opp = np.isfinite(opponent[:, 0])
     bad = has_opp & ~field_contains(opponent[:, :2], robot_r - _TOUCH, world)
     if np.any(bad):
@@ -305,11 +322,16 @@ def _check_scene(
             ) from exc
         if not np.all(np.isfinite(omega)):
             raise InputError(f"turn_rate must be finite (frame {_first(~np.isfinite(omega))})")
+        limit = world.camera.max_blur_turn_rate
+        too_fast = np.abs(omega) > limit
+        if np.any(too_fast):
+            i = _first(too_fast)
+            raise InputError(
+                f"turn_rate of frame {i} ({omega[i]:g} rad/s) is faster than the motion blur is"
+                f" modelled for (|ω| ≤ camera.max_blur_turn_rate = {limit:g} rad/s; a Khepera"
+                f" turns at most {world.robot.max_turn_rate:.1f} rad/s)"
+            )
     return pose, ball, opponent, omega
-
-
-def _first(mask: np.ndarray) -> int:
-    return int(np.argwhere(mask)[0, 0])
 
 
 def _generator(rng: object) -> tuple[np.random.Generator, int | None]:
@@ -320,6 +342,16 @@ def _generator(rng: object) -> tuple[np.random.Generator, int | None]:
     if isinstance(rng, bool) or not isinstance(rng, int | np.integer) or rng < 0:
         raise InputError(f"rng must be a numpy Generator, a seed int ≥ 0 or None; got {rng!r}")
     return np.random.default_rng(int(rng)), int(rng)
+
+
+def _check_turn_bound(camera: CameraSpec) -> None:
+    """The widest smear must keep every window's ends clear of tan's pole (the pinhole map)."""
+    reach = camera.fov / 2.0 + camera.max_blur_turn_rate * camera.exposure_time / 2.0
+    if not reach < _MAX_REACH:
+        raise InputError(
+            f"camera.max_blur_turn_rate {camera.max_blur_turn_rate:g} rad/s smears the image out"
+            f" to {reach:.3g} rad from the heading; the blur needs < {_MAX_REACH} rad"
+        )
 
 
 def render(
@@ -341,17 +373,20 @@ def render(
         ``(x, y, θ)`` of the robot carrying the camera; its body must be on the field.
         One frame is a batch of one.
     ball_xy : array_like of float, shape (N, 2) or (2,), optional
-        Ball centre per frame (on the field or in a goal, not overlapping a robot); a row of NaN,
-        or None for every frame, means no ball.
+        Ball centre per frame: clear of every wall by the ball's radius (on the playing area, in
+        a goal box or across a goal mouth; see :func:`~linescan.world.geometry.disc_fits`) and
+        not overlapping a robot. A row of NaN, or None for every frame, means no ball.
     opponent_pose : array_like of float, shape (N, 3) or (3,), optional
-        An opponent robot per frame; NaN rows (or None) mean none.
+        An opponent robot per frame, its body on the playing area; NaN rows (or None) mean none.
     turn_rate : float or array_like of float, shape (N,), optional
-        ω in rad/s during the exposure (default 0: no motion blur).
+        ω in rad/s during the exposure (default 0: no motion blur); |ω| at most
+        ``world.camera.max_blur_turn_rate`` (45 rad/s; a Khepera turns at most ~11.5).
     rng : numpy.random.Generator or int or None
         Source of the per-frame noise (ball texture, read noise); an int is a seed, None is
         seed 0, so that a bare call is reproducible. Same seed and inputs give the same bytes.
     camera_seed : int
-        Seed of the camera's fixed-pattern noise (fixed for a camera, not redrawn per frame).
+        Seed (int ≥ 0) of the camera's fixed-pattern noise (fixed for a camera, not redrawn per
+        frame), drawn from a stream of its own (see :func:`fixed_pattern`).
     noiseless : bool
         Leave out the ball texture, fixed-pattern and read noise (geometry, shading, blur and
         gain are kept); consumes no random numbers.
@@ -366,11 +401,14 @@ def render(
     Raises
     ------
     InputError
-        On malformed arrays, frame counts that disagree, non-finite values, objects off the field
-        or overlapping, or a bad seed.
+        On malformed arrays, frame counts that disagree, infinite values or non-finite poses and
+        turn rates, objects off the field, crossing a wall or overlapping, a turn faster than
+        the blur's bound, or a bad seed.
     """
     pose, ball, opponent, omega = _check_scene(robot_pose, ball_xy, opponent_pose, turn_rate, world)
     gen, seed = _generator(rng)
+    camera_seed = as_seed(camera_seed, "camera_seed")
+    _check_turn_bound(world.camera)
     camera = world.camera
     sensor = world.sensor
     n = pose.shape[0]
@@ -446,7 +484,7 @@ def render(
         opponent_pose=opponent,
         turn_rate=omega,
         seed=seed,
-        camera_seed=int(camera_seed),
+        camera_seed=camera_seed,
         noiseless=bool(noiseless),
     )
 
