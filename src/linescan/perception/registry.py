@@ -36,6 +36,7 @@ RECOGNISERS: dict[str, tuple[str, str, dict[str, Any]]] = {
         "FuzzyRecogniser",
         {"version": 3, "defuzzify": "argmax"},
     ),
+    "neuro-fuzzy": ("linescan.perception.neurofuzzy", "NeuroFuzzyRecogniser", {}),
 }
 
 #: The paper's six columns of Table 2, in its order.

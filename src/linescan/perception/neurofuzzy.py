@@ -1,0 +1,523 @@
+"""A neuro-fuzzy recogniser: the hybrid the paper's conclusion asks for (sections V and VI).
+
+Three steps, each one answer to a weakness the paper names:
+
+1. **Features with context.** Each region of :func:`~linescan.perception.edges.find_regions`
+   is described by the fuzzy expert system's (MEAN, STDEV) and by what its rules cannot see:
+   the region's width, its contrast to the left and right neighbours, whether it touches the
+   image border, and how far it lies below the brightest region of its frame ("a near ball is
+   brighter than a far wall, but not as bright as the wall when they are equidistant").
+   Features are standardised with the mean and spread learned in ``fit``.
+2. **A learned zero-order Takagi-Sugeno system** (ANFIS). Rule ``k`` reads "if feature 1 is
+   about ``c[k, 1]`` and ... and feature d is about ``c[k, d]`` then the class scores are
+   ``z[k]``", with a Gaussian membership function per rule and feature, AND as the product,
+   and the rules' normalised firing strengths averaging the consequents. A softmax turns the
+   scores into class probabilities. Centres, widths and consequents are fitted by full-batch
+   gradient descent (Adam) on the cross-entropy of the ``paper-train`` regions, each labelled
+   by the majority true label of its pixels.
+3. **The one-ball filter** the paper proposes: runs of adjacent BALL regions are one ball (so a
+   ball split by a false middle edge comes back whole), the run with the highest ball
+   probability is kept and every other ball region becomes WALL.
+
+Why a rule has its own membership function per feature (a scatter partition) rather than a
+grid of shared terms: with seven features a grid of even three terms each is 3**7 = 2187 rules
+for some 700 training regions; a dozen rules placed on the data, as ANFIS does with clustered
+rules, fit in well under a second and each still reads as one "if ... then" line
+(:meth:`NeuroFuzzyRecogniser.rules`).
+"""
+
+from __future__ import annotations
+
+from typing import ClassVar
+
+import numpy as np
+
+from linescan.errors import InputError
+from linescan.labels import N_PIXELS, Label
+from linescan.perception.base import check_number
+from linescan.perception.edges import (
+    RegionRecogniser,
+    Regions,
+    find_regions,
+    per_frame,
+)
+
+__all__ = [
+    "CLASSES",
+    "EDGE_THRESHOLD",
+    "FEATURE_SETS",
+    "NeuroFuzzyRecogniser",
+    "TSKModel",
+    "one_ball_filter",
+    "region_features",
+    "region_targets",
+    "train_adam",
+]
+
+#: Default edge threshold: lower than the paper methods' 0.2. The edges of a turning robot's
+#: blurred image are soft, and at 0.2 a region of mostly ball pixels exists in only 92.6 % of
+#: large-test frames (83 % of turning ones): a perfect region classifier could do no better.
+#: At 0.15 it is 96.2 %; the extra false edges cut balls and walls into pieces, which the
+#: classifier labels and the one-ball filter joins again (``benchmarks/neurofuzzy.py``).
+EDGE_THRESHOLD = 0.15
+
+#: Classes the system tells apart, in the order of its score columns (a ROBOT pixel counts as
+#: WALL: both are flat, bright surfaces, and the paper's rules know no robot).
+CLASSES = (Label.WALL, Label.BALL, Label.GOAL)
+_BALL = CLASSES.index(Label.BALL)
+
+#: Feature sets by name: ``"context"`` (the default) and ``"mean-std"`` (the FES inputs only,
+#: for the ablation of what context buys).
+FEATURE_SETS: dict[str, tuple[str, ...]] = {
+    "context": (
+        "mean",
+        "std",
+        "width",
+        "left_contrast",
+        "right_contrast",
+        "at_border",
+        "below_brightest",
+    ),
+    "mean-std": ("mean", "std"),
+}
+
+
+# -- step 1: features -------------------------------------------------------------------------
+def region_features(regions: Regions, names: tuple[str, ...]) -> np.ndarray:
+    """Per-region features, vectorised over every region of the batch.
+
+    Parameters
+    ----------
+    regions : Regions
+        The regions of N frames (R in all).
+    names : tuple of str
+        Which features, in order, from ``FEATURE_SETS["context"]``:
+        ``mean``, ``std`` (pixels on [0, 1]); ``width`` (pixels / 64); ``left_contrast`` and
+        ``right_contrast`` (own mean minus the neighbour's, 0 where there is no neighbour);
+        ``at_border`` (1.0 where the region touches pixel 0 or 63); ``below_brightest`` (the
+        frame's brightest region mean minus this one's).
+
+    Returns
+    -------
+    numpy.ndarray of float64, shape (R, len(names))
+    """
+    mean = regions.mean
+    first_of_frame = regions.first == 0
+    last_of_frame = regions.last == N_PIXELS - 1
+    columns = {}
+    for name in names:
+        if name == "mean":
+            columns[name] = mean
+        elif name == "std":
+            columns[name] = regions.std
+        elif name == "width":
+            columns[name] = regions.width / N_PIXELS
+        elif name == "left_contrast":
+            left = np.r_[mean[:1], mean[:-1]]  # region r-1; masked where r opens its frame
+            columns[name] = np.where(first_of_frame, 0.0, mean - left)
+        elif name == "right_contrast":
+            right = np.r_[mean[1:], mean[-1:]]
+            columns[name] = np.where(last_of_frame, 0.0, mean - right)
+        elif name == "at_border":
+            columns[name] = (first_of_frame | last_of_frame).astype(np.float64)
+        elif name == "below_brightest":
+            brightest = per_frame(np.maximum, mean, regions)
+            columns[name] = brightest[regions.frame] - mean
+        else:
+            raise InputError(f"unknown region feature {name!r}")
+    return np.stack([columns[name] for name in names], axis=1)
+
+
+def region_targets(regions: Regions, labels: np.ndarray) -> np.ndarray:
+    """Class index (into :data:`CLASSES`) of each region: the majority true label of its pixels.
+
+    Parameters
+    ----------
+    regions : Regions
+        The regions of N frames (R in all).
+    labels : numpy.ndarray of int, shape (N, 64)
+        True per-pixel label codes (ROBOT counts as WALL).
+
+    Returns
+    -------
+    numpy.ndarray of int64, shape (R,)
+        A tie goes to the class listed first in :data:`CLASSES`.
+    """
+    code_to_class = np.array([CLASSES.index(Label.WALL if c == Label.ROBOT else c) for c in Label])
+    pixel_class = code_to_class[np.asarray(labels, dtype=np.int64)].ravel()
+    pixel_region = regions.pixel_region.ravel()
+    n_regions, n_classes = regions.first.shape[0], len(CLASSES)
+    votes = np.bincount(pixel_region * n_classes + pixel_class, minlength=n_regions * n_classes)
+    return np.argmax(votes.reshape(n_regions, n_classes), axis=1)
+
+
+# -- step 2: the Takagi-Sugeno system ---------------------------------------------------------
+class TSKModel:
+    """A zero-order Takagi-Sugeno system with Gaussian memberships and softmax class scores.
+
+    Layers, for R inputs of d features, K rules and C classes:
+
+    - membership: ``mu[r, k, j] = exp(-((x[r, j] - centre[k, j]) / width[k, j])**2 / 2)``;
+    - firing (AND = product): ``log w[r, k] = sum_j log mu[r, k, j]``, shape (R, K);
+    - normalisation: ``wn = w / sum_k w`` (a softmax of ``log w``, safe far from every rule);
+    - consequents: ``scores = wn @ consequent``, (R, K) @ (K, C) -> (R, C);
+    - output: ``p = softmax(scores)``, shape (R, C).
+
+    Parameters
+    ----------
+    centre, log_width : numpy.ndarray of float64, shape (K, d)
+        Membership centres and log widths (in standardised feature units).
+    consequent : numpy.ndarray of float64, shape (K, C)
+        Class scores of each rule.
+    """
+
+    def __init__(self, centre: np.ndarray, log_width: np.ndarray, consequent: np.ndarray) -> None:
+        self.centre = centre
+        self.log_width = log_width
+        self.consequent = consequent
+
+    def _log_firing(self, x: np.ndarray) -> np.ndarray:
+        """Log firing strengths, (R, d) -> (R, K), with the row maximum subtracted."""
+        inverse_var = np.exp(-2.0 * self.log_width)  # 1 / width**2, (K, d)
+        # -1/2 sum_j ((x - c) / s)**2 expanded into one matrix product: [x**2, x, 1] @ W, with
+        # no (R, K, d) array (prediction runs on hundreds of thousands of regions).
+        weights = np.concatenate(
+            [
+                -0.5 * inverse_var.T,
+                (self.centre * inverse_var).T,
+                -0.5 * np.sum(self.centre**2 * inverse_var, axis=1)[np.newaxis, :],
+            ]
+        )  # (2d + 1, K)
+        powers = np.concatenate([x * x, x, np.ones((x.shape[0], 1))], axis=1)  # (R, 2d + 1)
+        log_firing = powers @ weights
+        log_firing -= log_firing.max(axis=1, keepdims=True)  # safe far from every rule
+        return log_firing
+
+    def normalised_firing(self, x: np.ndarray) -> np.ndarray:
+        """Normalised rule strengths, (R, d) -> (R, K); each row sums to 1."""
+        firing = np.exp(self._log_firing(x))
+        firing /= firing.sum(axis=1, keepdims=True)
+        return firing
+
+    def scores(self, x: np.ndarray) -> np.ndarray:
+        """Class scores before the softmax, (R, d) -> (R, C)."""
+        firing = np.exp(self._log_firing(x))
+        # Normalise after the (R, K) @ (K, C) product: C divisions a row instead of K.
+        return (firing @ self.consequent) / firing.sum(axis=1, keepdims=True)
+
+    def probabilities(self, x: np.ndarray) -> np.ndarray:
+        """Class probabilities, (R, d) -> (R, C)."""
+        return _softmax(self.scores(x))
+
+    def loss_and_gradients(
+        self, x: np.ndarray, target: np.ndarray, weight: np.ndarray
+    ) -> tuple[float, tuple[np.ndarray, np.ndarray, np.ndarray]]:
+        """Weighted mean cross-entropy and its gradients (centre, log_width, consequent).
+
+        Parameters
+        ----------
+        x : numpy.ndarray of float64, shape (R, d)
+            Standardised features.
+        target : numpy.ndarray of int, shape (R,)
+            Class index of each input.
+        weight : numpy.ndarray of float64, shape (R,)
+            Weight of each input in the mean; should sum to 1.
+        """
+        z = (x[:, np.newaxis, :] - self.centre) * np.exp(-self.log_width)  # (R, K, d)
+        log_firing = -0.5 * np.einsum("rkd,rkd->rk", z, z)
+        firing = _softmax(log_firing)  # (R, K), normalised
+        p = _softmax(firing @ self.consequent)  # (R, C)
+        rows = np.arange(x.shape[0])
+        loss = float(-np.sum(weight * np.log(p[rows, target] + 1e-300)))
+        d_scores = p.copy()
+        d_scores[rows, target] -= 1.0
+        d_scores *= weight[:, np.newaxis]  # (R, C)
+        d_consequent = firing.T @ d_scores  # (K, C)
+        d_firing = d_scores @ self.consequent.T  # (R, K)
+        # back through the normalising softmax
+        d_log_firing = firing * (d_firing - np.sum(firing * d_firing, axis=1, keepdims=True))
+        # d log_firing / d centre = z / width; d log_firing / d log_width = z**2
+        d_centre = np.einsum("rk,rkd->kd", d_log_firing, z) * np.exp(-self.log_width)
+        d_log_width = np.einsum("rk,rkd->kd", d_log_firing, z * z)
+        return loss, (d_centre, d_log_width, d_consequent)
+
+
+def _softmax(a: np.ndarray) -> np.ndarray:
+    e = np.exp(a - a.max(axis=1, keepdims=True))
+    return e / e.sum(axis=1, keepdims=True)
+
+
+def train_adam(
+    model: TSKModel,
+    x: np.ndarray,
+    target: np.ndarray,
+    weight: np.ndarray,
+    *,
+    n_steps: int,
+    learning_rate: float,
+) -> float:
+    """Fit ``model`` in place by full-batch Adam; return the final training loss.
+
+    The usual Adam constants (beta1 0.9, beta2 0.999, eps 1e-8); no randomness, so the same
+    start gives the same weights.
+    """
+    params = (model.centre, model.log_width, model.consequent)
+    first = [np.zeros_like(p) for p in params]
+    second = [np.zeros_like(p) for p in params]
+    beta1, beta2, eps = 0.9, 0.999, 1e-8
+    loss = float("nan")
+    for step in range(1, n_steps + 1):
+        loss, grads = model.loss_and_gradients(x, target, weight)
+        for p, g, m, v in zip(params, grads, first, second, strict=True):
+            m *= beta1
+            m += (1.0 - beta1) * g
+            v *= beta2
+            v += (1.0 - beta2) * g * g
+            m_hat = m / (1.0 - beta1**step)
+            v_hat = v / (1.0 - beta2**step)
+            p -= learning_rate * m_hat / (np.sqrt(v_hat) + eps)
+    return loss
+
+
+# -- step 3: the one-ball filter --------------------------------------------------------------
+def one_ball_filter(
+    regions: Regions,
+    region_class: np.ndarray,
+    ball_probability: np.ndarray,
+) -> np.ndarray:
+    """Keep one ball per frame: the run of adjacent BALL regions with the highest probability.
+
+    Parameters
+    ----------
+    regions : Regions
+        The regions of N frames (R in all).
+    region_class : numpy.ndarray of int, shape (R,)
+        Label code of each region (WALL, BALL, GOAL).
+    ball_probability : numpy.ndarray of float, shape (R,)
+        Each region's ball probability; a run scores its highest.
+    Returns
+    -------
+    numpy.ndarray of int8, shape (R,)
+        The labels with at most one run of BALL regions per frame; other ball regions are WALL.
+    """
+    labels = np.asarray(region_class, dtype=np.int8).copy()
+    is_ball = labels == Label.BALL
+    if not is_ball.any():
+        return labels
+    # A run starts at a ball region that opens its frame or follows a non-ball region.
+    opens_frame = regions.first == 0
+    starts = is_ball & (opens_frame | ~np.r_[False, is_ball[:-1]])
+    run_of_region = np.cumsum(starts) - 1  # (R,): run index, meaningful where is_ball
+    ball_regions = np.flatnonzero(is_ball)
+    ball_runs = run_of_region[ball_regions]
+    n_runs = int(starts.sum())
+    run_score = np.full(n_runs, -np.inf)
+    np.maximum.at(run_score, ball_runs, ball_probability[ball_regions])
+    run_frame = regions.frame[starts]
+    # Best run of each frame: sort by (frame, -score), take the first of each frame.
+    order = np.lexsort((-run_score, run_frame))
+    best_of_frame = order[np.r_[True, run_frame[order][1:] != run_frame[order][:-1]]]
+    keep = np.zeros(n_runs, dtype=bool)
+    keep[best_of_frame] = True
+    labels[ball_regions[~keep[ball_runs]]] = Label.WALL
+    return labels
+
+
+# -- the recogniser ---------------------------------------------------------------------------
+def _positive_int(owner: str, name: str, value: object, minimum: int = 1) -> int:
+    if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < minimum:
+        raise InputError(f"{owner}: {name} must be an integer >= {minimum}; got {value!r}")
+    return int(value)
+
+
+class NeuroFuzzyRecogniser(RegionRecogniser):
+    """Regions classified by a learned Takagi-Sugeno system on contextual features, then one ball.
+
+    Parameters
+    ----------
+    n_rules : int
+        Rules of the Takagi-Sugeno system (each with one Gaussian per feature).
+    n_steps : int
+        Full-batch Adam steps of training.
+    learning_rate : float
+        Adam step size.
+    features : {"context", "mean-std"}
+        Feature set (:data:`FEATURE_SETS`).
+    one_ball : bool
+        Whether the one-ball filter runs after classification.
+    seed : int
+        Seed of the initial rule centres; the same seed gives the same weights.
+    edge_threshold : float
+        Least filter-response peak accepted as an edge.
+    backend : {"auto", "numpy", "numba"}
+        Implementation of the edge and region kernels.
+
+    Attributes
+    ----------
+    feature_mean_, feature_scale_ : numpy.ndarray of float64, shape (d,)
+        Standardisation of the features, learned on the training regions.
+    centre_, log_width_ : numpy.ndarray of float64, shape (n_rules, d)
+        Membership centres and log widths, in standardised units.
+    consequent_ : numpy.ndarray of float64, shape (n_rules, 3)
+        Class scores (WALL, BALL, GOAL) of each rule.
+    training_loss_ : float
+        Mean cross-entropy on the training regions after the last step.
+    """
+
+    name: ClassVar[str] = "neuro-fuzzy"
+    learns: ClassVar[bool] = True
+
+    def __init__(
+        self,
+        *,
+        n_rules: int = 12,
+        n_steps: int = 300,
+        learning_rate: float = 0.05,
+        features: str = "context",
+        one_ball: bool = True,
+        seed: int = 0,
+        edge_threshold: float = EDGE_THRESHOLD,
+        backend: str = "auto",
+    ) -> None:
+        super().__init__(edge_threshold=edge_threshold, backend=backend)
+        self.n_rules = n_rules
+        self.n_steps = n_steps
+        self.learning_rate = learning_rate
+        self.features = features
+        self.one_ball = one_ball
+        self.seed = seed
+
+    # -- hyper-parameters and state ---------------------------------------------------------
+    def check_params(self) -> None:
+        """Check every hyper-parameter."""
+        super().check_params()
+        _positive_int(self.name, "n_rules", self.n_rules)
+        _positive_int(self.name, "n_steps", self.n_steps, minimum=0)
+        check_number(self.name, "learning_rate", self.learning_rate, minimum=0.0, strict=True)
+        if self.features not in FEATURE_SETS:
+            raise InputError(
+                f"{self.name}: features must be one of {tuple(FEATURE_SETS)}; got {self.features!r}"
+            )
+        if not isinstance(self.one_ball, bool | np.bool_):
+            raise InputError(f"{self.name}: one_ball must be true or false; got {self.one_ball!r}")
+        if isinstance(self.seed, bool) or not isinstance(self.seed, int | np.integer):
+            raise InputError(f"{self.name}: seed must be an integer; got {self.seed!r}")
+
+    @property
+    def feature_names(self) -> tuple[str, ...]:
+        """The features in force, in column order."""
+        return FEATURE_SETS[self.features]
+
+    def check_state(self) -> None:
+        """Shapes (d,), (K, d), (K, d), (K, 3) of finite floats; positive feature scales."""
+        n_features = len(self.feature_names)
+        shapes = {
+            "feature_mean_": (n_features,),
+            "feature_scale_": (n_features,),
+            "centre_": (self.n_rules, n_features),
+            "log_width_": (self.n_rules, n_features),
+            "consequent_": (self.n_rules, len(CLASSES)),
+        }
+        for name, shape in shapes.items():
+            value = getattr(self, name, None)
+            if not isinstance(value, np.ndarray) or value.shape != shape:
+                got = getattr(value, "shape", type(value).__name__)
+                raise InputError(f"{self.name}: {name} must have shape {shape}; got {got}")
+            if not np.issubdtype(value.dtype, np.floating) or not np.all(np.isfinite(value)):
+                raise InputError(f"{self.name}: {name} must hold finite floats")
+        if not np.all(self.feature_scale_ > 0.0):
+            raise InputError(f"{self.name}: feature_scale_ must be positive")
+
+    # -- learning ---------------------------------------------------------------------------
+    def model(self) -> TSKModel:
+        """The learned Takagi-Sugeno system (views of the learned arrays)."""
+        return TSKModel(self.centre_, self.log_width_, self.consequent_)
+
+    def _standardise(self, features: np.ndarray) -> np.ndarray:
+        return (features - self.feature_mean_) / self.feature_scale_
+
+    def _fit(self, scanlines: np.ndarray, labels: np.ndarray) -> None:
+        if scanlines.shape[0] == 0:
+            raise InputError(f"{self.name}: fit needs at least one frame")
+        rng = np.random.default_rng(self.seed)
+        regions = find_regions(scanlines, self.edge_threshold, self.backend)
+        features = region_features(regions, self.feature_names)
+        target = region_targets(regions, labels)
+        self.feature_mean_ = features.mean(axis=0)
+        spread = features.std(axis=0)
+        self.feature_scale_ = np.where(spread > 1e-6, spread, 1.0)
+        x = self._standardise(features)
+        # Each class weighs the same in the loss, whatever its number of regions (a few
+        # dozen ball regions against hundreds of wall regions).
+        counts = np.bincount(target, minlength=len(CLASSES)).astype(np.float64)
+        weight = 1.0 / counts[target]
+        weight /= weight.sum()
+        model = self._initial_model(x, target, rng)
+        self.training_loss_ = train_adam(
+            model,
+            x,
+            target,
+            weight,
+            n_steps=int(self.n_steps),
+            learning_rate=float(self.learning_rate),
+        )
+        self.centre_, self.log_width_, self.consequent_ = (
+            model.centre,
+            model.log_width,
+            model.consequent,
+        )
+
+    def _initial_model(
+        self, x: np.ndarray, target: np.ndarray, rng: np.random.Generator
+    ) -> TSKModel:
+        """Rules centred on training regions drawn class by class, in turn (seeded).
+
+        Rule k starts on a region of class ``k mod 3`` (any region where that class has none),
+        with unit widths and a consequent that says that class.
+        """
+        n_classes = len(CLASSES)
+        rule_class = np.arange(self.n_rules) % n_classes
+        centre = np.empty((self.n_rules, x.shape[1]))
+        for k, cls in enumerate(rule_class):
+            pool = np.flatnonzero(target == cls)
+            if pool.size == 0:
+                pool = np.arange(x.shape[0])
+            centre[k] = x[rng.choice(pool)]
+        log_width = np.zeros_like(centre)
+        consequent = 2.0 * np.eye(n_classes)[rule_class] - 1.0
+        return TSKModel(centre, log_width, consequent)
+
+    # -- prediction -------------------------------------------------------------------------
+    def probabilities(self, regions: Regions) -> np.ndarray:
+        """Class probabilities of each region, shape (R, 3), columns as :data:`CLASSES`."""
+        x = self._standardise(region_features(regions, self.feature_names))
+        return self.model().probabilities(x)
+
+    def label_regions(self, regions: Regions) -> np.ndarray:
+        """The label of each region, shape (R,): most probable class, then the one-ball filter."""
+        scores = self.model().scores(
+            self._standardise(region_features(regions, self.feature_names))
+        )
+        region_class = np.array(CLASSES, dtype=np.int8)[np.argmax(scores, axis=1)]
+        if not self.one_ball:
+            return region_class
+        # Softmax of the ball column only: p_ball = 1 / sum_c exp(score_c - score_ball).
+        ball_probability = 1.0 / np.exp(scores - scores[:, _BALL : _BALL + 1]).sum(axis=1)
+        return one_ball_filter(regions, region_class, ball_probability)
+
+    def rules(self) -> list[str]:
+        """The learned rules as text, one line each, in the features' own units."""
+        names = self.feature_names
+        centre = self.centre_ * self.feature_scale_ + self.feature_mean_
+        width = np.exp(self.log_width_) * self.feature_scale_
+        lines = []
+        for k in range(self.n_rules):
+            terms = " and ".join(
+                f"{n} is about {c:.2f}±{w:.2f}"
+                for n, c, w in zip(names, centre[k], width[k], strict=True)
+            )
+            scores = ", ".join(
+                f"{cls.name} {s:+.1f}" for cls, s in zip(CLASSES, self.consequent_[k], strict=True)
+            )
+            lines.append(f"rule {k + 1}: if {terms} then {scores}")
+        return lines

@@ -1,0 +1,267 @@
+"""The neuro-fuzzy recogniser: features, the learned Takagi-Sugeno system, the one-ball filter."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from linescan.data import paper_train
+from linescan.errors import DataFileError, InputError
+from linescan.labels import Label
+from linescan.perception.edges import Regions, find_regions
+from linescan.perception.neurofuzzy import (
+    FEATURE_SETS,
+    NeuroFuzzyRecogniser,
+    TSKModel,
+    one_ball_filter,
+    region_features,
+    region_targets,
+)
+from linescan.perception.registry import RECOGNISERS, load_recogniser
+from linescan.validation import as_scanlines
+from recogniser_scenes import (
+    ALL_BLACK,
+    ALL_WHITE,
+    BALL_AT_BORDER,
+    BALL_BEFORE_WALL,
+    FLAT_WALL,
+    GOAL_BETWEEN_WALLS,
+    SPLIT_BALL,
+)
+
+W, B, G = Label.WALL, Label.BALL, Label.GOAL
+SCENES = {
+    "flat wall": FLAT_WALL,
+    "goal between walls": GOAL_BETWEEN_WALLS,
+    "ball before wall": BALL_BEFORE_WALL,
+    "ball at border": BALL_AT_BORDER,
+    "split ball": SPLIT_BALL,
+    "all black": ALL_BLACK,
+    "all white": ALL_WHITE,
+}
+
+
+def _noisy_copies(n: int, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    """``n`` copies of every scene with read noise of 3 grey levels."""
+    rng = np.random.default_rng(seed)
+    frames = np.stack([grey for grey, _ in SCENES.values()]).astype(float)
+    labels = np.stack([lab for _, lab in SCENES.values()])
+    noisy = np.repeat(frames, n, axis=0) + rng.normal(0, 3, size=(n * len(frames), 64))
+    return np.clip(np.rint(noisy), 0, 255).astype(np.uint8), np.repeat(labels, n, axis=0)
+
+
+@pytest.fixture(scope="module")
+def trained() -> NeuroFuzzyRecogniser:
+    train = paper_train(0)
+    noisy, noisy_labels = _noisy_copies(10)
+    frames = np.concatenate([train.scanlines, noisy])
+    labels = np.concatenate([train.labels, noisy_labels])
+    return NeuroFuzzyRecogniser().fit(frames, labels)
+
+
+@pytest.mark.parametrize("scene", list(SCENES))
+def test_learns_the_hand_made_scenes(trained: NeuroFuzzyRecogniser, scene: str) -> None:
+    grey, truth = SCENES[scene]
+    percept = trained.predict(grey)  # one frame: a batch of one
+    assert percept.labels.shape == (1, 64)
+    has_ball = bool((truth == B).any())
+    assert percept.ball_seen[0] == has_ball
+    if has_ball:
+        ball = np.flatnonzero(truth == B)
+        assert ball[0] - 1 <= percept.ball_centre[0] <= ball[-1] + 1
+    assert percept.goal_seen[0] == bool((truth == G).any())
+    assert np.mean(percept.labels[0] == truth) >= 0.9
+
+
+def test_beats_the_paper_on_fresh_data() -> None:
+    from linescan.data import paper_test
+    from linescan.evaluation import score_set, summarise
+
+    train, test = paper_train(3), paper_test(3)
+    model = NeuroFuzzyRecogniser(seed=3).fit(train.scanlines, train.labels)
+    figures = {m.name: m.value for m in summarise(score_set(test, model.predict(test.scanlines)))}
+    assert figures["ball_location"] >= 79.0 and figures["rate"] >= 90.0
+
+
+# -- features and targets ---------------------------------------------------------------------
+def test_features_of_a_ball_before_a_wall() -> None:
+    regions = find_regions(as_scanlines(BALL_BEFORE_WALL[0]), 0.15)
+    features = region_features(regions, FEATURE_SETS["context"])
+    assert features.shape == (regions.first.size, len(FEATURE_SETS["context"]))
+    by_name = dict(zip(FEATURE_SETS["context"], features.T, strict=True))
+    np.testing.assert_allclose(by_name["mean"], regions.mean)
+    np.testing.assert_allclose(by_name["width"], regions.width / 64)
+    assert by_name["at_border"].tolist() == [1.0, 0.0, 1.0]
+    assert by_name["left_contrast"][0] == 0.0 and by_name["right_contrast"][-1] == 0.0
+    assert by_name["left_contrast"][1] < 0 and by_name["right_contrast"][1] < 0  # darker ball
+    assert by_name["below_brightest"].min() == 0.0
+    assert region_targets(regions, BALL_BEFORE_WALL[1][np.newaxis]).tolist() == [0, 1, 0]
+
+
+def test_robot_pixels_count_as_wall() -> None:
+    regions = find_regions(as_scanlines(FLAT_WALL[0]), 0.15)
+    assert set(region_targets(regions, np.full((1, 64), Label.ROBOT)).tolist()) == {0}
+
+
+# -- the Takagi-Sugeno system -----------------------------------------------------------------
+def _small_model(rng: np.random.Generator) -> TSKModel:
+    return TSKModel(rng.normal(size=(4, 3)), rng.normal(0, 0.3, (4, 3)), rng.normal(size=(4, 3)))
+
+
+def test_scores_equal_the_layer_by_layer_formula() -> None:
+    rng = np.random.default_rng(1)
+    model, x = _small_model(rng), rng.normal(size=(20, 3))
+    z = (x[:, None, :] - model.centre) / np.exp(model.log_width)
+    firing = np.exp(-0.5 * (z**2).sum(axis=2))
+    expected = (firing / firing.sum(axis=1, keepdims=True)) @ model.consequent
+    np.testing.assert_allclose(model.scores(x), expected, rtol=1e-10)
+    np.testing.assert_allclose(model.probabilities(x).sum(axis=1), 1.0)
+
+
+def test_gradients_match_finite_differences() -> None:
+    rng = np.random.default_rng(2)
+    model, x = _small_model(rng), rng.normal(size=(15, 3))
+    target, weight = rng.integers(0, 3, 15), np.full(15, 1 / 15)
+    _, grads = model.loss_and_gradients(x, target, weight)
+    for param, grad in zip((model.centre, model.log_width, model.consequent), grads, strict=True):
+        for index in [(0, 0), (2, 1), (3, 2)]:
+            saved = param[index]
+            param[index] = saved + 1e-6
+            up, _ = model.loss_and_gradients(x, target, weight)
+            param[index] = saved - 1e-6
+            down, _ = model.loss_and_gradients(x, target, weight)
+            param[index] = saved
+            assert grad[index] == pytest.approx((up - down) / 2e-6, rel=1e-5, abs=1e-9)
+
+
+# -- the one-ball filter ----------------------------------------------------------------------
+def _regions(widths_per_frame: list[list[int]]) -> Regions:
+    frame, first, last, frame_start = [], [], [], [0]
+    for f, widths in enumerate(widths_per_frame):
+        assert sum(widths) == 64
+        edges = np.cumsum([0, *widths])
+        frame += [f] * len(widths)
+        first += edges[:-1].tolist()
+        last += (edges[1:] - 1).tolist()
+        frame_start.append(frame_start[-1] + len(widths))
+    n = len(frame)
+    zeros = np.zeros(len(widths_per_frame), dtype=np.int64)
+    return Regions(
+        np.array(frame_start),
+        np.array(frame),
+        np.array(first),
+        np.array(last),
+        np.zeros(n),
+        np.zeros(n),
+        zeros,
+        zeros,
+    )
+
+
+def test_filter_keeps_the_most_probable_of_two_balls() -> None:
+    regions = _regions([[10, 10, 24, 10, 10]])
+    labels = np.array([W, B, W, B, W])
+    kept = one_ball_filter(regions, labels, np.array([0, 0.7, 0, 0.9, 0]))
+    assert kept.tolist() == [W, W, W, B, W]
+
+
+def test_filter_merges_the_halves_of_a_split_ball() -> None:
+    # Frame 0: a ball cut by a false middle edge; frame 1 starts with a ball right after frame 0
+    # ends with one, which must not join them into one run across frames.
+    regions = _regions([[20, 12, 12, 20], [10, 44, 10]])
+    labels = np.array([W, B, B, W, B, W, G])
+    probability = np.array([0, 0.6, 0.8, 0, 0.9, 0, 0])
+    kept = one_ball_filter(regions, labels, probability)
+    assert kept.tolist() == [W, B, B, W, B, W, G]
+
+
+def test_filter_without_balls_changes_nothing() -> None:
+    regions = _regions([[32, 32]])
+    assert one_ball_filter(regions, np.array([W, G]), np.zeros(2)).tolist() == [W, G]
+
+
+# -- the contract ------------------------------------------------------------------------------
+def _small_fit(**params) -> NeuroFuzzyRecogniser:
+    frames, labels = _noisy_copies(3)
+    return NeuroFuzzyRecogniser(n_steps=50, **params).fit(frames, labels)
+
+
+def test_same_seed_same_weights_other_seed_other_weights() -> None:
+    a, b, c = _small_fit(seed=4), _small_fit(seed=4), _small_fit(seed=5)
+    np.testing.assert_array_equal(a.centre_, b.centre_)
+    np.testing.assert_array_equal(a.consequent_, b.consequent_)
+    assert not np.array_equal(a.centre_, c.centre_)
+
+
+def test_json_round_trip_gives_identical_predictions(tmp_path: Path) -> None:
+    model = _small_fit()
+    model.save(tmp_path / "nf.json")
+    loaded = NeuroFuzzyRecogniser.from_dict(json.loads((tmp_path / "nf.json").read_text()))
+    frames, _ = _noisy_copies(2, seed=9)
+    np.testing.assert_array_equal(model.predict(frames).labels, loaded.predict(frames).labels)
+    assert loaded.get_params() == model.get_params()
+    assert len(model.rules()) == model.n_rules and model.rules()[0].startswith("rule 1: if mean")
+
+
+def test_mean_std_features_and_no_filter_work() -> None:
+    for params in ({"features": "mean-std"}, {"one_ball": False}):
+        model = _small_fit(**params)
+        assert model.predict(BALL_BEFORE_WALL[0]).ball_seen[0]
+
+
+@pytest.mark.parametrize(
+    "params",
+    [
+        {"n_rules": 0},
+        {"n_rules": 2.5},
+        {"n_steps": -1},
+        {"learning_rate": 0.0},
+        {"learning_rate": "fast"},
+        {"features": "pixels"},
+        {"one_ball": "yes"},
+        {"seed": 1.5},
+        {"edge_threshold": -0.1},
+        {"backend": "gpu"},
+    ],
+)
+def test_bad_hyper_parameters_raise(params: dict) -> None:
+    frames, labels = _noisy_copies(1)
+    with pytest.raises(InputError):
+        NeuroFuzzyRecogniser(**params).fit(frames, labels)
+
+
+def test_bad_input_raises() -> None:
+    model = _small_fit()
+    with pytest.raises(InputError):
+        model.predict(np.zeros((2, 63)))
+    with pytest.raises(InputError):
+        model.predict(np.full(64, 300))
+    with pytest.raises(InputError):
+        NeuroFuzzyRecogniser().fit(FLAT_WALL[0][np.newaxis])  # no labels
+    with pytest.raises(InputError):
+        NeuroFuzzyRecogniser().fit(np.zeros((0, 64), dtype=np.uint8), np.zeros((0, 64)))
+
+
+@pytest.mark.parametrize(
+    "edit",
+    [
+        lambda d: d["state"]["centre_"].update(ndarray=[[0.0, 1.0]]),
+        lambda d: d["state"]["feature_scale_"].update(ndarray=[0.0] * 7),
+        lambda d: d["state"]["consequent_"].update(dtype="bogus"),
+        lambda d: d["state"].pop("log_width_"),
+        lambda d: d["params"].update(n_rules="many"),
+    ],
+)
+def test_corrupt_saved_state_raises_data_file_error(tmp_path: Path, edit) -> None:
+    data = _small_fit().to_dict()
+    edit(data)
+    path = tmp_path / "bad.json"
+    path.write_text(json.dumps(data))
+    with pytest.raises(DataFileError):
+        NeuroFuzzyRecogniser.from_dict(json.loads(path.read_text()), source=str(path))
+    if "neuro-fuzzy" in RECOGNISERS:
+        with pytest.raises(DataFileError):
+            load_recogniser(path)
