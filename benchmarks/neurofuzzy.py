@@ -24,7 +24,7 @@ import numpy as np
 
 from linescan.data import large_test, paper_test, paper_train
 from linescan.evaluation import score_set, summarise
-from linescan.perception.edges import DEFAULT_EDGE_THRESHOLD
+from linescan.perception.edges import DEFAULT_EDGE_THRESHOLD, resolve_backend
 from linescan.perception.neurofuzzy import NeuroFuzzyRecogniser
 from linescan.perception.registry import make_recogniser
 
@@ -99,8 +99,9 @@ def speed(frames, train) -> None:
     reps = -(-N_SPEED_FRAMES // len(frames))
     batch = np.tile(frames.scanlines, (reps, 1))[:N_SPEED_FRAMES]
     print(f"\nspeed: predict on {len(batch):,} frames in one batch; one frame, 2,000 calls")
-    for method in ("neuro-fuzzy", "fuzzy-v2"):
-        recogniser = fitted(method, train)
+    backends = ("auto", "numpy")
+    for method, backend in [(m, b) for m in ("neuro-fuzzy", "fuzzy-v2") for b in backends]:
+        recogniser = fitted(method, train, backend=backend)
         recogniser.predict(batch[:10])  # compile / warm up
         best = min(_timed(lambda r=recogniser: r.predict(batch)) for _ in range(3))
         one = batch[0]
@@ -111,18 +112,25 @@ def speed(frames, train) -> None:
         latency = (time.perf_counter() - start) / calls
         print(
             f"  {method:14s} {len(batch) / best:12,.0f} frames/s  {latency * 1e6:7.1f} µs/frame"
-            f"  (backend {recogniser.backend})"
+            f"  (region kernels: {resolve_backend(recogniser.backend)})"
         )
 
 
 def ceiling(frames) -> None:
-    """Location a perfect region classifier would reach: each region given its majority label."""
+    """Location a perfect region classifier would reach: each region given its majority label.
+
+    Run on a validation set (``large_test(2000)``), not on the test set: this is what the
+    default edge threshold was chosen by.
+    """
     from linescan.perception.edges import find_regions, paint_regions
     from linescan.perception.neurofuzzy import CLASSES, region_targets
     from linescan.perception.percept import Percept
     from linescan.validation import as_scanlines
 
-    print("\nceiling: ball location (%) with every region labelled by its true majority")
+    print(
+        f"\nceiling on a validation set (large-test seed 2000, {len(frames):,} frames): ball"
+        " location (%) with every region labelled by its true majority"
+    )
     x = as_scanlines(frames.scanlines)
     turning = frames.turn_rate != 0
     codes = np.array([int(c) for c in CLASSES], dtype=np.int8)
@@ -148,7 +156,7 @@ def main() -> None:
     over_seeds()
     frames, train = large_test(1000), paper_train(0)
     on_large_test(frames, train)
-    ceiling(frames)
+    ceiling(large_test(2000))
     if not args.no_speed:
         speed(frames, train)
 

@@ -20,7 +20,7 @@ from linescan.perception.neurofuzzy import (
     region_features,
     region_targets,
 )
-from linescan.perception.registry import RECOGNISERS, load_recogniser
+from linescan.perception.registry import load_recogniser
 from linescan.validation import as_scanlines
 from recogniser_scenes import (
     ALL_BLACK,
@@ -101,6 +101,19 @@ def test_features_of_a_ball_before_a_wall() -> None:
     assert region_targets(regions, BALL_BEFORE_WALL[1][np.newaxis]).tolist() == [0, 1, 0]
 
 
+def test_neighbour_features_stop_at_the_frame_border() -> None:
+    # Two frames, two regions each, of different brightness: no feature may look across.
+    scan = np.repeat([[0.5, 0.7], [0.2, 0.9]], 32, axis=1)
+    regions = find_regions(scan, 0.15)
+    assert regions.frame.tolist() == [0, 0, 1, 1]
+    features = region_features(regions, FEATURE_SETS["context"])
+    by_name = dict(zip(FEATURE_SETS["context"], features.T, strict=True))
+    np.testing.assert_allclose(by_name["left_contrast"], [0.0, 0.2, 0.0, 0.7])
+    np.testing.assert_allclose(by_name["right_contrast"], [-0.2, 0.0, -0.7, 0.0])
+    np.testing.assert_allclose(by_name["below_brightest"], [0.2, 0.0, 0.7, 0.0])
+    assert by_name["at_border"].tolist() == [1.0, 1.0, 1.0, 1.0]
+
+
 def test_robot_pixels_count_as_wall() -> None:
     regions = find_regions(as_scanlines(FLAT_WALL[0]), 0.15)
     assert set(region_targets(regions, np.full((1, 64), Label.ROBOT)).tolist()) == {0}
@@ -168,14 +181,23 @@ def test_filter_keeps_the_most_probable_of_two_balls() -> None:
     assert kept.tolist() == [W, W, W, B, W]
 
 
-def test_filter_merges_the_halves_of_a_split_ball() -> None:
-    # Frame 0: a ball cut by a false middle edge; frame 1 starts with a ball right after frame 0
-    # ends with one, which must not join them into one run across frames.
-    regions = _regions([[20, 12, 12, 20], [10, 44, 10]])
-    labels = np.array([W, B, B, W, B, W, G])
-    probability = np.array([0, 0.6, 0.8, 0, 0.9, 0, 0])
-    kept = one_ball_filter(regions, labels, probability)
-    assert kept.tolist() == [W, B, B, W, B, W, G]
+def test_filter_keeps_the_halves_of_a_split_ball_together() -> None:
+    # A ball cut by a false middle edge, and a more probable ball elsewhere: the halves are one
+    # run, so both go (or stay) together.
+    regions = _regions([[20, 12, 12, 10, 10]])
+    labels = np.array([W, B, B, W, B])
+    kept = one_ball_filter(regions, labels, np.array([0, 0.6, 0.8, 0, 0.7]))
+    assert kept.tolist() == [W, B, B, W, W]
+    kept = one_ball_filter(regions, labels, np.array([0, 0.6, 0.65, 0, 0.7]))
+    assert kept.tolist() == [W, W, W, W, B]
+
+
+def test_filter_runs_never_join_across_frames() -> None:
+    # Frame 0 ends with a ball and frame 1 starts with one: two frames, two balls, both kept.
+    regions = _regions([[20, 44], [10, 54]])
+    labels = np.array([W, B, B, W])
+    kept = one_ball_filter(regions, labels, np.array([0, 0.6, 0.9, 0]))
+    assert kept.tolist() == [W, B, B, W]
 
 
 def test_filter_without_balls_changes_nothing() -> None:
@@ -262,6 +284,37 @@ def test_corrupt_saved_state_raises_data_file_error(tmp_path: Path, edit) -> Non
     path.write_text(json.dumps(data))
     with pytest.raises(DataFileError):
         NeuroFuzzyRecogniser.from_dict(json.loads(path.read_text()), source=str(path))
-    if "neuro-fuzzy" in RECOGNISERS:
-        with pytest.raises(DataFileError):
-            load_recogniser(path)
+    with pytest.raises(DataFileError):
+        load_recogniser(path)
+
+
+@pytest.mark.filterwarnings("ignore::RuntimeWarning")
+def test_a_diverging_fit_is_refused() -> None:
+    train = paper_train(0)
+    with pytest.raises(InputError, match=r"diverged|finite|must lie"):
+        NeuroFuzzyRecogniser(learning_rate=1e6, n_steps=20).fit(train.scanlines, train.labels)
+
+
+@pytest.mark.parametrize(
+    "params",
+    [{"seed": -1}, {"features": ["mean"]}, {"n_steps": 0}],
+)
+def test_more_bad_hyper_parameters(params: dict) -> None:
+    with pytest.raises(InputError):
+        NeuroFuzzyRecogniser(**params).fit(BALL_BEFORE_WALL[0][None], BALL_BEFORE_WALL[1][None])
+
+
+def test_state_that_would_overflow_or_has_unknown_keys_is_refused() -> None:
+    data = _small_fit().to_dict()
+    bad_width = json.loads(json.dumps(data))
+    bad_width["state"]["log_width_"]["ndarray"] = np.full((12, 7), -400.0).tolist()
+    extra = json.loads(json.dumps(data))
+    extra["state"]["bogus_"] = 1.0
+    for broken, words in ((bad_width, "log_width_"), (extra, "learned state must be")):
+        with pytest.raises(DataFileError, match=words):
+            NeuroFuzzyRecogniser.from_dict(broken)
+
+
+def test_an_empty_batch_gives_an_empty_percept() -> None:
+    percept = _small_fit().predict(np.zeros((0, 64), np.uint8))
+    assert len(percept) == 0 and percept.labels.shape == (0, 64)

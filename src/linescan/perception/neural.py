@@ -36,7 +36,7 @@ from linescan.errors import InputError, NotFittedError
 from linescan.labels import N_PIXELS, Label, label_runs_extent
 from linescan.perception.base import Recogniser, check_number
 from linescan.perception.percept import Percept
-from linescan.validation import as_labels, as_scanlines
+from linescan.validation import as_labels, as_scanlines, as_seed
 
 __all__ = ["ACTIVATIONS", "NeuralRecogniser", "ball_targets", "train_backprop"]
 
@@ -308,11 +308,16 @@ class NeuralRecogniser(Recogniser):
             raise InputError(
                 f"{self.name}: activation must be one of {ACTIVATIONS}; got {self.activation!r}"
             )
-        if isinstance(self.seed, bool) or not isinstance(self.seed, int | np.integer):
-            raise InputError(f"{self.name}: seed must be an integer; got {self.seed!r}")
+        as_seed(self.seed, f"{self.name}: seed")
 
     def check_state(self) -> None:
         """The two weight matrices: shapes (65, H) and (H + 1, 2), finite floats."""
+        found = set(self.learned_state())
+        expected = {"hidden_weights_", "output_weights_", "training_error_"}
+        if found != expected:
+            raise InputError(
+                f"{self.name}: learned state must be {sorted(expected)}; got {sorted(found)}"
+            )
         shapes = {
             "hidden_weights_": (N_PIXELS + 1, self.n_hidden),
             "output_weights_": (self.n_hidden + 1, N_OUTPUTS),

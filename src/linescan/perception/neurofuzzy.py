@@ -13,15 +13,15 @@ Three steps, each one answer to a weakness the paper names:
    ``z[k]``", with a Gaussian membership function per rule and feature, AND as the product,
    and the rules' normalised firing strengths averaging the consequents. A softmax turns the
    scores into class probabilities. Centres, widths and consequents are fitted by full-batch
-   gradient descent (Adam) on the cross-entropy of the ``paper-train`` regions, each labelled
-   by the majority true label of its pixels.
-3. **The one-ball filter** the paper proposes: runs of adjacent BALL regions are one ball (so a
-   ball split by a false middle edge comes back whole), the run with the highest ball
-   probability is kept and every other ball region becomes WALL.
+   gradient descent (Adam) on the class-balanced cross-entropy of the ``paper-train`` regions,
+   each labelled by the majority true label of its pixels.
+3. **The one-ball filter** the paper proposes: runs of adjacent BALL regions count as one ball
+   (so the two halves of a ball split by a false middle edge stay together), the run with the
+   highest ball probability is kept and every other ball region becomes WALL.
 
 Why a rule has its own membership function per feature (a scatter partition) rather than a
 grid of shared terms: with seven features a grid of even three terms each is 3**7 = 2187 rules
-for some 700 training regions; a dozen rules placed on the data, as ANFIS does with clustered
+for some 900 training regions; a dozen rules placed on the data, as ANFIS does with clustered
 rules, fit in well under a second and each still reads as one "if ... then" line
 (:meth:`NeuroFuzzyRecogniser.rules`).
 """
@@ -41,6 +41,7 @@ from linescan.perception.edges import (
     find_regions,
     per_frame,
 )
+from linescan.validation import as_count, as_seed
 
 __all__ = [
     "CLASSES",
@@ -55,10 +56,11 @@ __all__ = [
 ]
 
 #: Default edge threshold: lower than the paper methods' 0.2. The edges of a turning robot's
-#: blurred image are soft, and at 0.2 a region of mostly ball pixels exists in only 92.6 % of
-#: large-test frames (83 % of turning ones): a perfect region classifier could do no better.
-#: At 0.15 it is 96.2 %; the extra false edges cut balls and walls into pieces, which the
-#: classifier labels and the one-ball filter joins again (``benchmarks/neurofuzzy.py``).
+#: blurred image are soft: with every region given its true majority label (a perfect region
+#: classifier), the ball is located in 92.2 % of the frames of a validation set (large-test seed
+#: 2000, not the test set; 81.8 % of its turning frames) at 0.2, and in 96.0 % (90.0 %) at 0.15.
+#: The extra false edges cut balls and walls into pieces, which the classifier labels one by one
+#: and the one-ball filter keeps together (``benchmarks/neurofuzzy.py`` prints these figures).
 EDGE_THRESHOLD = 0.15
 
 #: Classes the system tells apart, in the order of its score columns (a ROBOT pixel counts as
@@ -324,10 +326,14 @@ def one_ball_filter(
 
 
 # -- the recogniser ---------------------------------------------------------------------------
-def _positive_int(owner: str, name: str, value: object, minimum: int = 1) -> int:
-    if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < minimum:
-        raise InputError(f"{owner}: {name} must be an integer >= {minimum}; got {value!r}")
-    return int(value)
+#: The learned arrays and their shapes: d features, K rules, C classes.
+_STATE_SHAPES = {
+    "feature_mean_": ("d",),
+    "feature_scale_": ("d",),
+    "centre_": ("K", "d"),
+    "log_width_": ("K", "d"),
+    "consequent_": ("K", "C"),
+}
 
 
 class NeuroFuzzyRecogniser(RegionRecogniser):
@@ -361,7 +367,8 @@ class NeuroFuzzyRecogniser(RegionRecogniser):
     consequent_ : numpy.ndarray of float64, shape (n_rules, 3)
         Class scores (WALL, BALL, GOAL) of each rule.
     training_loss_ : float
-        Mean cross-entropy on the training regions after the last step.
+        Class-balanced cross-entropy on the training regions, as computed for the last step
+        (before its update).
     """
 
     name: ClassVar[str] = "neuro-fuzzy"
@@ -391,17 +398,16 @@ class NeuroFuzzyRecogniser(RegionRecogniser):
     def check_params(self) -> None:
         """Check every hyper-parameter."""
         super().check_params()
-        _positive_int(self.name, "n_rules", self.n_rules)
-        _positive_int(self.name, "n_steps", self.n_steps, minimum=0)
+        as_count(self.n_rules, f"{self.name}: n_rules", minimum=1)
+        as_count(self.n_steps, f"{self.name}: n_steps", minimum=1)
         check_number(self.name, "learning_rate", self.learning_rate, minimum=0.0, strict=True)
-        if self.features not in FEATURE_SETS:
+        if not isinstance(self.features, str) or self.features not in FEATURE_SETS:
             raise InputError(
                 f"{self.name}: features must be one of {tuple(FEATURE_SETS)}; got {self.features!r}"
             )
         if not isinstance(self.one_ball, bool | np.bool_):
             raise InputError(f"{self.name}: one_ball must be true or false; got {self.one_ball!r}")
-        if isinstance(self.seed, bool) or not isinstance(self.seed, int | np.integer):
-            raise InputError(f"{self.name}: seed must be an integer; got {self.seed!r}")
+        as_seed(self.seed, f"{self.name}: seed")
 
     @property
     def feature_names(self) -> tuple[str, ...]:
@@ -409,15 +415,23 @@ class NeuroFuzzyRecogniser(RegionRecogniser):
         return FEATURE_SETS[self.features]
 
     def check_state(self) -> None:
-        """Shapes (d,), (K, d), (K, d), (K, 3) of finite floats; positive feature scales."""
-        n_features = len(self.feature_names)
-        shapes = {
-            "feature_mean_": (n_features,),
-            "feature_scale_": (n_features,),
-            "centre_": (self.n_rules, n_features),
-            "log_width_": (self.n_rules, n_features),
-            "consequent_": (self.n_rules, len(CLASSES)),
-        }
+        """Exactly the learned arrays, of shapes (d,), (K, d), (K, d), (K, 3), finite floats.
+
+        Values that no fit makes but that would overflow in prediction (widths beyond e^±20,
+        feature scales below 1e-12, class scores beyond ±1e6) are refused as well.
+        """
+        expected = {*_STATE_SHAPES, "training_loss_"}
+        found = set(self.learned_state())
+        if found != expected:
+            raise InputError(
+                f"{self.name}: learned state must be {sorted(expected)}; got {sorted(found)}"
+            )
+        if isinstance(self.training_loss_, bool) or not isinstance(
+            self.training_loss_, float | int | np.floating
+        ):
+            raise InputError(f"{self.name}: training_loss_ must be a number")
+        size = {"d": len(self.feature_names), "K": self.n_rules, "C": len(CLASSES)}
+        shapes = {name: tuple(size[d] for d in dims) for name, dims in _STATE_SHAPES.items()}
         for name, shape in shapes.items():
             value = getattr(self, name, None)
             if not isinstance(value, np.ndarray) or value.shape != shape:
@@ -425,8 +439,14 @@ class NeuroFuzzyRecogniser(RegionRecogniser):
                 raise InputError(f"{self.name}: {name} must have shape {shape}; got {got}")
             if not np.issubdtype(value.dtype, np.floating) or not np.all(np.isfinite(value)):
                 raise InputError(f"{self.name}: {name} must hold finite floats")
-        if not np.all(self.feature_scale_ > 0.0):
-            raise InputError(f"{self.name}: feature_scale_ must be positive")
+        bounds = (
+            (self.feature_scale_ >= 1e-12, "feature_scale_ must be at least 1e-12"),
+            (np.abs(self.log_width_) <= 20.0, "log_width_ must lie in [-20, 20]"),
+            (np.abs(self.consequent_) <= 1e6, "consequent_ must lie in [-1e6, 1e6]"),
+        )
+        for ok, message in bounds:
+            if not np.all(ok):
+                raise InputError(f"{self.name}: {message}")
 
     # -- learning ---------------------------------------------------------------------------
     def model(self) -> TSKModel:
@@ -466,6 +486,12 @@ class NeuroFuzzyRecogniser(RegionRecogniser):
             model.log_width,
             model.consequent,
         )
+        if not np.isfinite(self.training_loss_):
+            raise InputError(
+                f"{self.name}: training diverged (loss {self.training_loss_}); "
+                f"lower learning_rate (now {self.learning_rate})"
+            )
+        self.check_state()
 
     def _initial_model(
         self, x: np.ndarray, target: np.ndarray, rng: np.random.Generator
