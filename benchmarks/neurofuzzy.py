@@ -92,6 +92,15 @@ def on_large_test(frames, train) -> None:
             for m in BALL_METRICS
         )
         print(f"  {label:34s}{cells}")
+    # paper-train is stationary; a training set with turning frames, like the robot's own data,
+    # teaches the rules what motion blur does to a region (its own seed: no test frame in it).
+    mixed = large_test(5000, n=1000)
+    figures = ball_figures(fitted("neuro-fuzzy", mixed), frames)
+    cells = "".join(
+        f"{figures[m].value:8.1f} [{figures[m].low:4.1f}, {figures[m].high:4.1f}]"
+        for m in BALL_METRICS
+    )
+    print(f"  {'fitted on large-test(5000), 1,000':34s}{cells}")
     print(f"  {'paper FES v2 (Table 2)':34s}" + "".join(f"{v:8.0f}{'':14s}" for v in PAPER_FES_V2))
 
 
