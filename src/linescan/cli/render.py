@@ -53,8 +53,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
         description=(
             "Render one scanline of the simulated K213 camera and print its labels and grey"
             " levels. Coordinates are metres on the field (origin at the centre spot, x towards"
-            " the right goal), angles radians counter-clockwise from +x. Write negative values"
-            " with '=', e.g. --pose=-0.2,0.1,0.5."
+            " the right goal), angles radians counter-clockwise from +x; negative values"
+            " need no '=', e.g. --pose -0.2,0.1,0.5."
         ),
     )
     parser.add_argument("--seed", type=int, default=0, help="seed of the frame noise (default 0)")
