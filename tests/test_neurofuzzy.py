@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from linescan._jit import HAVE_NUMBA
 from linescan.data import paper_train
 from linescan.errors import DataFileError, InputError
 from linescan.labels import Label
@@ -16,6 +17,7 @@ from linescan.perception.neurofuzzy import (
     FEATURE_SETS,
     NeuroFuzzyRecogniser,
     TSKModel,
+    _scores_kernel,
     one_ball_filter,
     region_features,
     region_targets,
@@ -318,3 +320,23 @@ def test_state_that_would_overflow_or_has_unknown_keys_is_refused() -> None:
 def test_an_empty_batch_gives_an_empty_percept() -> None:
     percept = _small_fit().predict(np.zeros((0, 64), np.uint8))
     assert len(percept) == 0 and percept.labels.shape == (0, 64)
+
+
+@pytest.mark.skipif(not HAVE_NUMBA, reason="numba not installed")
+def test_compiled_rule_base_equals_numpy() -> None:
+    from linescan.data import large_test
+
+    train, test = paper_train(1), large_test(3, n=500)
+    compiled = NeuroFuzzyRecogniser(backend="numba").fit(train.scanlines, train.labels)
+    reference = NeuroFuzzyRecogniser(backend="numpy").fit(train.scanlines, train.labels)
+    regions = compiled.regions(test.scanlines)
+    x = compiled._standardise(region_features(regions, compiled.feature_names))
+    np.testing.assert_allclose(
+        _scores_kernel(x, compiled.centre_, np.exp(-compiled.log_width_), compiled.consequent_),
+        compiled.model().scores(x),
+        rtol=1e-9,
+        atol=1e-9,
+    )
+    np.testing.assert_array_equal(
+        compiled.predict(test.scanlines).labels, reference.predict(test.scanlines).labels
+    )

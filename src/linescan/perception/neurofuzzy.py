@@ -32,6 +32,7 @@ from typing import ClassVar
 
 import numpy as np
 
+from linescan._jit import jit
 from linescan.errors import InputError
 from linescan.labels import N_PIXELS, Label
 from linescan.perception.base import check_number
@@ -40,6 +41,7 @@ from linescan.perception.edges import (
     Regions,
     find_regions,
     per_frame,
+    resolve_backend,
 )
 from linescan.validation import as_count, as_seed
 
@@ -115,10 +117,10 @@ def region_features(regions: Regions, names: tuple[str, ...]) -> np.ndarray:
         elif name == "width":
             columns[name] = regions.width / N_PIXELS
         elif name == "left_contrast":
-            left = np.r_[mean[:1], mean[:-1]]  # region r-1; masked where r opens its frame
+            left = np.concatenate((mean[:1], mean[:-1]))  # region r-1; masked where r opens a frame
             columns[name] = np.where(first_of_frame, 0.0, mean - left)
         elif name == "right_contrast":
-            right = np.r_[mean[1:], mean[-1:]]
+            right = np.concatenate((mean[1:], mean[-1:]))
             columns[name] = np.where(last_of_frame, 0.0, mean - right)
         elif name == "at_border":
             columns[name] = (first_of_frame | last_of_frame).astype(np.float64)
@@ -244,6 +246,34 @@ class TSKModel:
         return loss, (d_centre, d_log_width, d_consequent)
 
 
+@jit
+def _scores_kernel(x, centre, inverse_width, consequent):  # pragma: no cover - compiled
+    # TSKModel.scores region by region, with the direct form of the Gaussians (no (R, K, d)
+    # temporaries and no expanded quadratic): equal to it up to rounding.
+    n_regions, n_features = x.shape
+    n_rules, n_classes = consequent.shape
+    scores = np.zeros((n_regions, n_classes))
+    log_firing = np.empty(n_rules)
+    for r in range(n_regions):
+        top = -np.inf
+        for k in range(n_rules):
+            total = 0.0
+            for j in range(n_features):
+                z = (x[r, j] - centre[k, j]) * inverse_width[k, j]
+                total += z * z
+            log_firing[k] = -0.5 * total
+            top = max(top, log_firing[k])
+        norm = 0.0
+        for k in range(n_rules):
+            w = np.exp(log_firing[k] - top)
+            norm += w
+            for c in range(n_classes):
+                scores[r, c] += w * consequent[k, c]
+        for c in range(n_classes):
+            scores[r, c] /= norm
+    return scores
+
+
 def _softmax(a: np.ndarray) -> np.ndarray:
     e = np.exp(a - a.max(axis=1, keepdims=True))
     return e / e.sum(axis=1, keepdims=True)
@@ -308,7 +338,8 @@ def one_ball_filter(
         return labels
     # A run starts at a ball region that opens its frame or follows a non-ball region.
     opens_frame = regions.first == 0
-    starts = is_ball & (opens_frame | ~np.r_[False, is_ball[:-1]])
+    follows_ball = np.concatenate(([False], is_ball[:-1]))
+    starts = is_ball & (opens_frame | ~follows_ball)
     run_of_region = np.cumsum(starts) - 1  # (R,): run index, meaningful where is_ball
     ball_regions = np.flatnonzero(is_ball)
     ball_runs = run_of_region[ball_regions]
@@ -318,7 +349,8 @@ def one_ball_filter(
     run_frame = regions.frame[starts]
     # Best run of each frame: sort by (frame, -score), take the first of each frame.
     order = np.lexsort((-run_score, run_frame))
-    best_of_frame = order[np.r_[True, run_frame[order][1:] != run_frame[order][:-1]]]
+    sorted_frame = run_frame[order]
+    best_of_frame = order[np.concatenate(([True], sorted_frame[1:] != sorted_frame[:-1]))]
     keep = np.zeros(n_runs, dtype=bool)
     keep[best_of_frame] = True
     labels[ball_regions[~keep[ball_runs]]] = Label.WALL
@@ -521,9 +553,12 @@ class NeuroFuzzyRecogniser(RegionRecogniser):
 
     def label_regions(self, regions: Regions) -> np.ndarray:
         """The label of each region, shape (R,): most probable class, then the one-ball filter."""
-        scores = self.model().scores(
-            self._standardise(region_features(regions, self.feature_names))
-        )
+        x = self._standardise(region_features(regions, self.feature_names))
+        if resolve_backend(self.backend) == "numba":
+            inverse_width = np.exp(-self.log_width_)
+            scores = _scores_kernel(x, self.centre_, inverse_width, self.consequent_)
+        else:
+            scores = self.model().scores(x)
         region_class = np.array(CLASSES, dtype=np.int8)[np.argmax(scores, axis=1)]
         if not self.one_ball:
             return region_class
