@@ -311,3 +311,12 @@ def test_written_files_honour_the_umask(tmp_path: Path) -> None:
     finally:
         os.umask(old)
     assert (tmp_path / "f.npz").stat().st_mode & 0o777 == 0o644
+
+
+def test_subset_out_of_range_is_an_input_error() -> None:
+    frames = _frames(3)
+    assert len(frames.subset(2)) == 1
+    with pytest.raises(InputError, match="cannot select frames"):
+        frames.subset(7)
+    with pytest.raises(InputError, match="cannot select frames"):
+        frames.subset(np.array([True, False]))

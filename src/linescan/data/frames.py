@@ -203,7 +203,10 @@ class FrameSet:
         """
         if isinstance(index, int | np.integer) and not isinstance(index, bool):
             index = [index]
-        picked = {n: a[index] for n, a in self.arrays().items()}
+        try:
+            picked = {n: a[index] for n, a in self.arrays().items()}
+        except IndexError as exc:
+            raise InputError(f"cannot select frames {index!r} of {len(self)}: {exc}") from None
         return replace(self, **picked)
 
     @classmethod
