@@ -7,7 +7,7 @@ import numpy as np
 from linescan.errors import InputError
 from linescan.labels import N_PIXELS, Label
 
-__all__ = ["as_count", "as_labels", "as_scanlines", "as_seed", "as_uint8_scanlines"]
+__all__ = ["as_count", "as_labels", "as_number", "as_scanlines", "as_seed", "as_uint8_scanlines"]
 
 _N_LABELS = len(Label)
 
@@ -117,6 +117,38 @@ def as_labels(labels: object, n_frames: int | None = None, name: str = "labels")
             " codes are WALL 0, BALL 1, GOAL 2, ROBOT 3"
         )
     return arr.astype(np.int8)
+
+
+def as_number(
+    value: object, name: str, *, minimum: float | None = None, strict: bool = False
+) -> float:
+    """Validate one finite real number (not a bool) and return it as a float.
+
+    Parameters
+    ----------
+    value : object
+        What was given.
+    name : str
+        What to call it in the message.
+    minimum : float, optional
+        The least value allowed (excluded with ``strict``).
+    strict : bool
+        Whether ``value`` must be strictly above ``minimum``.
+
+    Raises
+    ------
+    InputError
+        On a non-number, NaN, infinity, or a value below the minimum.
+    """
+    if isinstance(value, bool) or not isinstance(value, int | float | np.number):
+        raise InputError(f"{name} must be a number; got {value!r}")
+    number = float(value)
+    if not np.isfinite(number):
+        raise InputError(f"{name} must be finite; got {value!r}")
+    if minimum is not None and (number <= minimum if strict else number < minimum):
+        relation = ">" if strict else ">="
+        raise InputError(f"{name} must be {relation} {minimum}; got {value!r}")
+    return number
 
 
 def as_seed(seed: object, name: str = "seed") -> int:

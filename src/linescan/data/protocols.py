@@ -15,7 +15,6 @@ scene's cell asks for. Every draw comes from one :class:`numpy.random.Generator`
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
 from dataclasses import asdict, dataclass
 
@@ -32,7 +31,7 @@ from linescan.labels import (
     image_third,
     label_runs_extent,
 )
-from linescan.validation import as_count, as_seed
+from linescan.validation import as_count, as_number, as_seed
 from linescan.world import (
     DEFAULT_WORLD,
     WorldSpec,
@@ -90,8 +89,8 @@ class PaperTrainSpec:
         total += 9 * as_count(self.n_per_cell, "n_per_cell")
         if total == 0:
             raise InputError("PaperTrainSpec asks for no frames at all")
-        low = _number(self.min_ball_distance, "min_ball_distance")
-        high = _number(self.max_ball_distance, "max_ball_distance")
+        low = as_number(self.min_ball_distance, "min_ball_distance")
+        high = as_number(self.max_ball_distance, "max_ball_distance")
         words = POSITION_WORDS
         if not 0.0 < low < words.near_below:
             raise InputError(
@@ -145,7 +144,7 @@ class PaperTestMix:
     def __post_init__(self) -> None:
         kinds = ("no_ball", "border", "goal_mouth")
         for name in (*kinds, "turning"):
-            value = _number(getattr(self, name), name)
+            value = as_number(getattr(self, name), name)
             if not 0.0 <= value <= 1.0:
                 raise InputError(f"{name} must be a fraction in [0, 1]; got {value:g}")
         share = sum(getattr(self, k) for k in kinds)
@@ -155,7 +154,7 @@ class PaperTestMix:
                 f" got {share:g}"
             )
         try:
-            low, high = (_number(v, "turn_rate") for v in self.turn_rate)
+            low, high = (as_number(v, "turn_rate") for v in self.turn_rate)
         except (TypeError, ValueError):
             raise InputError(
                 f"turn_rate must be a (low, high) pair of rad/s; got {self.turn_rate!r}"
@@ -163,22 +162,13 @@ class PaperTestMix:
         if not 0.0 < low <= high:
             raise InputError(f"turn_rate must be 0 < low <= high rad/s; got {self.turn_rate!r}")
         object.__setattr__(self, "turn_rate", (low, high))
-        near = _number(self.min_ball_distance, "min_ball_distance")
-        far = _number(self.max_ball_distance, "max_ball_distance")
+        near = as_number(self.min_ball_distance, "min_ball_distance")
+        far = as_number(self.max_ball_distance, "max_ball_distance")
         if not 0.0 < near < far:
             raise InputError(
                 f"ball distances must be 0 < min_ball_distance < max_ball_distance; got"
                 f" {near:g}, {far:g}"
             )
-
-
-def _number(value: object, name: str) -> float:
-    """A finite real number (not a bool), or InputError naming ``name``."""
-    if isinstance(value, bool) or not isinstance(value, int | float | np.integer | np.floating):
-        raise InputError(f"{name} must be a number; got {value!r}")
-    if not math.isfinite(value):
-        raise InputError(f"{name} must be finite; got {value!r}")
-    return float(value)
 
 
 PAPER_TRAIN_SPEC = PaperTrainSpec()

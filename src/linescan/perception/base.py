@@ -17,7 +17,7 @@ import numpy as np
 from linescan._files import atomic_write
 from linescan.errors import DataFileError, InputError, NotFittedError
 from linescan.perception.percept import Percept
-from linescan.validation import as_labels, as_scanlines
+from linescan.validation import as_labels, as_number, as_scanlines
 
 __all__ = ["FORMAT", "Recogniser", "check_number"]
 
@@ -62,15 +62,7 @@ def check_number(
     InputError
         On a non-number (a bool included), NaN, infinity, or a value below the minimum.
     """
-    if isinstance(value, bool) or not isinstance(value, int | float | np.number):
-        raise InputError(f"{owner}: {name} must be a number; got {value!r}")
-    number = float(value)
-    if not np.isfinite(number):
-        raise InputError(f"{owner}: {name} must be finite; got {value!r}")
-    if minimum is not None and (number <= minimum if strict else number < minimum):
-        relation = ">" if strict else ">="
-        raise InputError(f"{owner}: {name} must be {relation} {minimum}; got {value!r}")
-    return number
+    return as_number(value, f"{owner}: {name}", minimum=minimum, strict=strict)
 
 
 class Recogniser:

@@ -36,7 +36,7 @@ from linescan.errors import InputError, NotFittedError
 from linescan.labels import N_PIXELS, Label, label_runs_extent
 from linescan.perception.base import Recogniser, check_number
 from linescan.perception.percept import Percept
-from linescan.validation import as_labels, as_scanlines, as_seed
+from linescan.validation import as_count, as_labels, as_scanlines, as_seed
 
 __all__ = ["ACTIVATIONS", "NeuralRecogniser", "ball_targets", "train_backprop"]
 
@@ -292,13 +292,8 @@ class NeuralRecogniser(Recogniser):
     def check_params(self) -> None:
         """Check every hyper-parameter of Table 1 and ours."""
 
-        def positive_int(name: str) -> None:
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < 1:
-                raise InputError(f"{self.name}: {name} must be a positive integer; got {value!r}")
-
-        positive_int("n_hidden")
-        positive_int("n_epochs")
+        as_count(self.n_hidden, f"{self.name}: n_hidden", minimum=1)
+        as_count(self.n_epochs, f"{self.name}: n_epochs", minimum=1)
         check_number(self.name, "learning_rate", self.learning_rate, minimum=0.0, strict=True)
         check_number(self.name, "init_scale", self.init_scale, minimum=0.0, strict=True)
         check_number(self.name, "presence_threshold", self.presence_threshold)

@@ -339,9 +339,8 @@ def _generator(rng: object) -> tuple[np.random.Generator, int | None]:
         return rng, None
     if rng is None:
         rng = 0
-    if isinstance(rng, bool) or not isinstance(rng, int | np.integer) or rng < 0:
-        raise InputError(f"rng must be a numpy Generator, a seed int ≥ 0 or None; got {rng!r}")
-    return np.random.default_rng(int(rng)), int(rng)
+    seed = as_seed(rng, "rng (a numpy Generator, a seed or None)")
+    return np.random.default_rng(seed), seed
 
 
 def _check_turn_bound(camera: CameraSpec) -> None:
