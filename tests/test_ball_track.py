@@ -69,7 +69,7 @@ def run(tracker, frames):
 def test_config_defaults_are_pinned():
     cfg = DEFAULT_BALL_TRACK
     assert (cfg.ball_diameter, cfg.camera_offset, cfg.bearing_noise) == (0.066, 0.013, 0.01)
-    assert (cfg.gate, cfg.confirm_hits, cfg.coast_frames) == (13.8, 2, 4)
+    assert (cfg.gate, cfg.confirm_hits, cfg.coast_frames) == (13.8, 3, 4)
     assert (cfg.distance_noise, cfg.partial_bearing_noise, cfg.bearing_accel) == (0.4, 0.5, 1.5)
     assert (cfg.coast_bearing_sd, cfg.max_bearing_sd, cfg.max_age) == (0.04, 0.8, 6.0)
 
@@ -152,9 +152,13 @@ def test_a_tentative_track_is_not_believed_in_view():
     assert first.status[0] == TrackStatus.TENTATIVE and not first.in_view[0]
     assert 0 < first.confidence[0] < 0.6
     second = tracker.step(PERIOD, np.zeros((1, 2)), np.array([True]), np.array([[30, 34]]))
-    assert second.status[0] == TrackStatus.CONFIRMED and second.in_view[0]
+    assert second.status[0] == TrackStatus.TENTATIVE and not second.in_view[0]
+    # The third agreeing sighting (confirm_hits = 3) confirms it.
+    third = tracker.step(2 * PERIOD, np.zeros((1, 2)), np.array([True]), np.array([[30, 34]]))
+    assert third.status[0] == TrackStatus.CONFIRMED and third.in_view[0]
+    assert third.confidence[0] > second.confidence[0]
     assert second.confidence[0] > first.confidence[0]
-    assert second.extent[0, 0] <= 32 <= second.extent[0, 1]
+    assert third.extent[0, 0] <= 32 <= third.extent[0, 1]
 
 
 @pytest.mark.parametrize(
@@ -302,3 +306,44 @@ def test_the_kernel_reads_extents_as_ball_in_view_does(a, b, remembered):
     assert got[1] == pytest.approx(expected_distance)
     if cfg.min_distance <= distance[0] <= cfg.max_distance:
         assert got[0] == pytest.approx(bearing[0])
+
+
+def confirmed_on(ball_xy, config=DEFAULT_BALL_TRACK):
+    """A tracker with a confirmed track on a far ball, the robot standing for 20 frames."""
+    tracker = BallTracker(KHEPERA, config)
+    run(tracker, spin(0.0, 20, ball_xy=ball_xy))
+    return tracker
+
+
+def test_refused_balls_that_disagree_restart_nothing():
+    # Two refusals in a row would restart the track, if they were of one ball.
+    tracker = confirmed_on((1.0, 0.0), BallTrackConfig(confirm_hits=2))
+    for k, extent in enumerate([[2, 6], [58, 61]]):
+        track = tracker.step(PERIOD * (20 + k), np.zeros((1, 2)), np.array([True]), [extent])
+        assert not track.measured[0]
+        assert track.status[0] == TrackStatus.CONFIRMED and abs(track.bearing[0]) < 0.01
+
+
+def test_refused_balls_that_agree_restart_the_track_confirmed():
+    tracker = confirmed_on((1.0, -0.25), BallTrackConfig(confirm_hits=2))
+    tracks = [
+        tracker.step(PERIOD * (20 + k), np.zeros((1, 2)), np.array([True]), [[2, 6]])
+        for k in range(2)
+    ]
+    assert [bool(t.measured[0]) for t in tracks] == [False, True]
+    # Seen twice, the new ball is confirmed at once.
+    assert tracks[-1].status[0] == TrackStatus.CONFIRMED and tracks[-1].bearing[0] > 0.2
+
+
+def test_a_ball_driven_into_is_pushed_ahead_not_passed_through():
+    tracker = BallTracker(KHEPERA)
+    run(tracker, spin(0.0, 20, ball_xy=(0.15, 0.0)))
+    # Drive straight on 0.2 m in 10 frames, the ball unseen: it cannot go inside the body.
+    step = 0.02 / KHEPERA.pulse_length
+    for k in range(1, 11):
+        counts = np.array([[round(step * k), round(step * k)]])
+        track = tracker.step(PERIOD * (20 + k), counts, np.array([False]), [[-1, -1]])
+    reach = KHEPERA.body_radius + RADIUS - OFFSET
+    assert abs(track.bearing[0]) < 1e-6
+    assert track.distance[0] >= reach - 1e-9
+    assert track.distance[0] <= reach + 0.05

@@ -53,7 +53,7 @@ def test_config_defaults_are_pinned():
     cfg = DEFAULT_TRACKING
     assert (cfg.report_tentative, cfg.coast_predicted) == (False, True)
     assert (cfg.edge_threshold, cfg.min_width_ratio, cfg.max_width_ratio) == (0.15, 0.4, 2.5)
-    assert (cfg.min_region_mean, cfg.search_bearing_sd) == (0.3, 0.04)
+    assert (cfg.min_region_mean, cfg.search_bearing_sd, cfg.steady_turn_rate) == (0.3, 0.04, 2.0)
 
 
 @pytest.mark.parametrize(
@@ -81,11 +81,13 @@ def test_golden_counts_on_a_small_run(small, fuzzy, tracked):
     percept = tracked.percept
     no_ball = small.ball_extent[:, 0] < 0
     assert int(base.ball_seen.sum()) == 48
-    assert int(percept.ball_seen.sum()) == 28
+    # Re-pinned when a steady robot's first sightings became reported at once, refusals had to
+    # agree with each other to restart a track, and confirm_hits became 3.
+    assert int(percept.ball_seen.sum()) == 32
     assert int(base.ball_seen[no_ball].sum()) == 36
-    assert int(percept.ball_seen[no_ball].sum()) == 23
-    assert int((tracked.track_status == 2).sum()) == 96
-    assert int(tracked.track_in_view.sum()) == 30
+    assert int(percept.ball_seen[no_ball].sum()) == 24
+    assert int((tracked.track_status == 2).sum()) == 84
+    assert int(tracked.track_in_view.sum()) == 24
 
 
 def test_the_percept_is_consistent(small, tracked):
@@ -300,3 +302,21 @@ def test_sequence_benchmark_resolves_best():
 
     config = SequenceBenchmarkConfig(methods=("best", "fuzzy-v2"))
     assert config.methods == (resolve_method("best"), "fuzzy-v2")
+
+
+def test_unconfirmed_balls_are_reported_only_while_the_robot_turns_slowly(small, fuzzy, tracked):
+    seen, status = tracked.percept.ball_seen, tracked.track_status
+    robot = robot_description()
+    pulse_turn = robot.pulse_length / robot.wheel_base
+    turned = np.diff(small.encoders, axis=0) @ np.array([-1.0, 1.0]) * pulse_turn
+    rate = np.r_[0.0, turned / np.diff(small.time)]
+    first = np.r_[True, small.episode[1:] != small.episode[:-1]]
+    rate[first] = 0.0
+    unconfirmed = seen & (status != 2)
+    assert unconfirmed.any()
+    assert np.all(np.abs(rate[unconfirmed]) <= DEFAULT_TRACKING.steady_turn_rate + 1e-9)
+    # Without the steady rule (rate 0 allows none but standing still) fewer are reported.
+    strict = TrackingRecogniser(
+        fuzzy, robot, config=TrackingConfig(steady_turn_rate=0.0)
+    ).track_sequence(small.scanlines, small.encoders, small.time, small.episode)
+    assert strict.percept.ball_seen.sum() < seen.sum()

@@ -148,7 +148,7 @@ class BallTrackConfig:
     min_distance: float = 0.035
     max_distance: float = 1.3
     gate: float = 13.8
-    confirm_hits: int = 2
+    confirm_hits: int = 3
     coast_frames: int = 4
     view_margin: float = 0.0
     coast_bearing_sd: float = 0.04
@@ -257,13 +257,34 @@ class BallTrack:
 
 
 # Layout of the float state of a robot's track (one row of BallTracker._state).
-_B, _BR, _D, _DR, _PBB, _PBR, _PRR, _PDD, _PDR, _PRD, _SEEN_AT, _LEFT_AT, _TIME, _ENC_L, _ENC_R = (
-    range(15)
-)
-_N_STATE = 15
+# The candidate (_CAND_*) is the last measurement a confirmed track refused, moved by odometry
+# since: a second refused measurement consistent with it restarts the track on both.
+(
+    _B,
+    _BR,
+    _D,
+    _DR,
+    _PBB,
+    _PBR,
+    _PRR,
+    _PDD,
+    _PDR,
+    _PRD,
+    _SEEN_AT,
+    _LEFT_AT,
+    _TIME,
+    _ENC_L,
+    _ENC_R,
+    _CAND_B,
+    _CAND_D,
+    _CAND_VB,
+    _CAND_VD,
+    _CAND_AT,
+) = range(20)
+_N_STATE = 20
 # ... of its counters (BallTracker._counts).
-_STATUS, _HITS, _REFUSED, _MISSES, _SIDE = range(5)
-_N_COUNTS = 5
+_STATUS, _HITS, _REFUSED, _MISSES, _SIDE, _CANDIDATE = range(6)
+_N_COUNTS = 6
 # ... of the output rows the kernel writes.
 (
     _O_BEARING,
@@ -315,6 +336,7 @@ _PARAM_NAMES = (
     "half_fov",
     "plane_scale",
     "n_pixels",
+    "body_radius",
 )
 (
     P_RADIUS,
@@ -349,6 +371,7 @@ _PARAM_NAMES = (
     P_HALF_FOV,
     P_SCALE,
     P_N_PIXELS,
+    P_BODY_RADIUS,
 ) = range(len(_PARAM_NAMES))
 
 
@@ -406,9 +429,57 @@ def _measure_row(first, last, edges, distance_before, tracked, turn_rate, p):  #
     half_width = math.asin(min(radius / distance, 1.0))
     sd = p[P_CUT_BEARING_NOISE] if cut else p[P_BEARING_NOISE]
     bearing_var = (sd + p[P_PARTIAL] * half_width) ** 2
+    if cut_left and cut_right:
+        # A ball filling the view covers both image borders: its centre lies within
+        # half_width − half_fov of the axis (a uniform spread over that interval).
+        spread = max(half_width - p[P_HALF_FOV], p[P_CUT_BEARING_NOISE])
+        bearing_var = spread * spread / 3.0
     relative = p[P_CUT_DISTANCE_NOISE] if cut else p[P_DISTANCE_NOISE]
     relative += p[P_BLUR] * abs(turn_rate)
     return bearing, distance, bearing_var, (relative * distance) ** 2
+
+
+@jit
+def _moved_point(bearing, distance, travel_left, travel_right, turn, p):  # pragma: no cover
+    """A ball point (bearing, distance from the camera) moved into the camera frame after a step.
+
+    The point is taken into the old centre frame, moved by the arc of the step (its chord) and
+    turned into the new frame; a ball the robot drives into is pushed ahead of its body, never
+    inside it.
+    """
+    offset = p[P_OFFSET]
+    qx = offset + distance * math.cos(bearing)
+    qy = distance * math.sin(bearing)
+    mean_travel = 0.5 * (travel_left + travel_right)
+    half_turn = 0.5 * turn
+    chord = mean_travel * (math.sin(half_turn) / half_turn if half_turn != 0.0 else 1.0)
+    qx -= chord * math.cos(half_turn)
+    qy -= chord * math.sin(half_turn)
+    cx = math.cos(turn) * qx + math.sin(turn) * qy
+    cy = -math.sin(turn) * qx + math.cos(turn) * qy
+    reach = p[P_BODY_RADIUS] + p[P_RADIUS]
+    from_centre = math.hypot(cx, cy)
+    if from_centre < reach:
+        if from_centre > 0.0:
+            cx, cy = cx * reach / from_centre, cy * reach / from_centre
+        else:
+            cx, cy = reach, 0.0
+    rx = cx - offset
+    return math.atan2(cy, rx), math.hypot(rx, cy)
+
+
+@jit
+def _agrees_with_candidate(state, i, z_b, z_d, r_b, r_d, now, p):  # pragma: no cover
+    """Whether a refused measurement lies inside the gate of the last refused one (moved)."""
+    elapsed = now - state[i, _CAND_AT]
+    if not 0.0 < elapsed <= p[P_MAX_DT]:
+        return False
+    # The new ball's unknown motion since: its rates' initial spread over the time between.
+    s_b = state[i, _CAND_VB] + r_b + (p[P_RATE_SD] * elapsed) ** 2
+    s_d = state[i, _CAND_VD] + r_d + (p[P_DISTANCE_RATE_SD] * elapsed) ** 2
+    nu_b = _wrap_scalar(z_b - state[i, _CAND_B])
+    nu_d = z_d - state[i, _CAND_D]
+    return nu_b * nu_b / s_b + nu_d * nu_d / s_d <= p[P_GATE]
 
 
 @jit
@@ -449,20 +520,11 @@ def _track_kernel(
             dt = 0.0
         tracked = counts[i, _STATUS] != 0
         if tracked:
-            # Ego-motion: the ball's point in the old centre frame, moved into the new one.
-            offset = p[P_OFFSET]
-            qx = offset + state[i, _D] * math.cos(state[i, _B])
-            qy = state[i, _D] * math.sin(state[i, _B])
-            mean_travel = 0.5 * (travel_left + travel_right)
-            half_turn = 0.5 * turn
-            chord = mean_travel * (math.sin(half_turn) / half_turn if half_turn != 0.0 else 1.0)
-            qx -= chord * math.cos(half_turn)
-            qy -= chord * math.sin(half_turn)
-            rx = math.cos(turn) * qx + math.sin(turn) * qy - offset
-            ry = -math.sin(turn) * qx + math.cos(turn) * qy
-            moved_distance = math.hypot(rx, ry)
+            state[i, _B], moved_distance = _moved_point(
+                state[i, _B], state[i, _D], travel_left, travel_right, turn, p
+            )
             # The ball's own motion: constant rates.
-            state[i, _B] = _wrap_scalar(math.atan2(ry, rx) + dt * state[i, _BR])
+            state[i, _B] = _wrap_scalar(state[i, _B] + dt * state[i, _BR])
             distance = moved_distance + dt * state[i, _DR]
             state[i, _D] = min(max(distance, p[P_MIN_DISTANCE]), p[P_MAX_DISTANCE])
             for base, accel in ((_PBB, p[P_BEARING_ACCEL]), (_PDD, p[P_DISTANCE_ACCEL])):
@@ -482,6 +544,10 @@ def _track_kernel(
                 reset = True
                 _clear_row(state, counts, i)
                 tracked = False
+        if counts[i, _CANDIDATE] != 0:
+            state[i, _CAND_B], state[i, _CAND_D] = _moved_point(
+                state[i, _CAND_B], state[i, _CAND_D], travel_left, travel_right, turn, p
+            )
         # Measurement and gate.
         status = counts[i, _STATUS]
         gated = outside = False
@@ -519,10 +585,20 @@ def _track_kernel(
             counts[i, _HITS] += 1
             counts[i, _REFUSED] = 0
             counts[i, _MISSES] = 0
+            counts[i, _CANDIDATE] = 0
             state[i, _SEEN_AT] = now
         else:
             if outside:
-                counts[i, _REFUSED] += 1
+                # Refusals count in a row only while each agrees with the one before (moved
+                # by odometry): two different false balls restart nothing.
+                follows = counts[i, _CANDIDATE] != 0 and _agrees_with_candidate(
+                    state, i, z_b, z_d, r_b, r_d, now, p
+                )
+                counts[i, _REFUSED] = counts[i, _REFUSED] + 1 if follows else 1
+                counts[i, _CANDIDATE] = 1
+                state[i, _CAND_B], state[i, _CAND_D] = z_b, z_d
+                state[i, _CAND_VB], state[i, _CAND_VD] = r_b, r_d
+                state[i, _CAND_AT] = now
             # Only a frame that should have shown the ball counts as a miss.
             if tracked and in_fov:
                 counts[i, _MISSES] += 1
@@ -533,11 +609,13 @@ def _track_kernel(
             or (outside and counts[i, _REFUSED] >= p[P_CONFIRM])
         )
         if restart:
+            # A restart on agreeing refusals has seen the new ball that often: confirmed.
+            hits = counts[i, _REFUSED] if tracked and status == 2 else 1
             _clear_row(state, counts, i)
             state[i, _B], state[i, _D] = z_b, z_d
             state[i, _PBB], state[i, _PRR] = r_b, p[P_RATE_SD] ** 2
             state[i, _PDD], state[i, _PRD] = r_d, p[P_DISTANCE_RATE_SD] ** 2
-            counts[i, _HITS] = 1
+            counts[i, _HITS] = hits
             counts[i, _STATUS] = 1
             state[i, _SEEN_AT] = now
         if counts[i, _STATUS] != 0 and counts[i, _HITS] >= p[P_CONFIRM]:
@@ -614,6 +692,7 @@ class BallTracker:
             "half_fov": 0.5 * description.fov,
             "plane_scale": math.tan(0.5 * description.fov) / (0.5 * description.n_pixels),
             "n_pixels": description.n_pixels,
+            "body_radius": description.body_radius,
         }
         self._params = np.array(
             [robot[k] if k in robot else getattr(config, k) for k in _PARAM_NAMES],
@@ -743,7 +822,7 @@ class BallTracker:
             self._state = np.zeros((n, _N_STATE))
             self._counts = np.zeros((n, _N_COUNTS), dtype=np.int64)
             self._state[:, _TIME] = np.where(np.isfinite(time), time, 0.0)
-            self._state[:, _ENC_L:] = np.where(np.isfinite(encoders), encoders, 0.0)
+            self._state[:, _ENC_L : _ENC_R + 1] = np.where(np.isfinite(encoders), encoders, 0.0)
         elif self._state.shape[0] != n:
             raise InputError(f"the tracker follows {self._state.shape[0]} robots; got {n}")
         placed = np.zeros(n, dtype=bool) if placed is None else np.asarray(placed, dtype=bool)

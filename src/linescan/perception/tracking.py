@@ -71,6 +71,9 @@ class TrackingConfig:
     search_bearing_sd : float
         A missed ball is looked for under the predicted centre while the track's bearing
         deviation is at most this (radians).
+    steady_turn_rate : float
+        A ball seen while the robot turns at most this fast (rad/s, by the encoders) is
+        reported at once, without waiting for a second frame to confirm it: the blur is small.
     """
 
     report_tentative: bool = False
@@ -80,6 +83,7 @@ class TrackingConfig:
     min_region_mean: float = 0.3
     coast_predicted: bool = True
     search_bearing_sd: float = 0.04
+    steady_turn_rate: float = 2.0
 
     def __post_init__(self) -> None:
         for item in fields(self):
@@ -295,19 +299,26 @@ class TrackingRecogniser:
         clock = np.zeros(n_episodes)
         counts = np.zeros((n_episodes, 2), dtype=np.int64)
         period = self.description.control_period
+        pulse_turn = self.description.pulse_length / self.description.wheel_base
         for step in range(length):
             frame = grid[:, step]
             live = frame >= 0
             rows = np.where(live, frame, 0)
             # Finished episodes stand still at the control period, seeing nothing.
+            before_clock, before_counts = clock, counts
             clock = np.where(live, time[rows], clock + period)
             counts = np.where(live[:, np.newaxis], encoders[rows], counts)
+            # The turn rate by the encoders; an episode's first frame is taken at rest.
+            elapsed = clock - before_clock
+            turned = np.diff(counts - before_counts, axis=1)[:, 0] * pulse_turn
+            with np.errstate(divide="ignore", invalid="ignore"):
+                turn_rate = np.where(elapsed > 0, turned / elapsed, 0.0) if step else 0.0 * clock
             if step == 0:
                 tracker.reset()
             predicted = tracker.predict(clock, counts) if step else None
             ball = live & base.ball_seen[rows]
             extent = np.where(ball[:, np.newaxis], base_extent[rows], -1)
-            report = ball.copy()
+            found = coast = confirmed = np.zeros(n_episodes, dtype=bool)
             if predicted is not None:
                 confirmed = predicted.status == TrackStatus.CONFIRMED
                 # Where to look for a missed ball: a confirmed track inside the view whose
@@ -333,17 +344,19 @@ class TrackingRecogniser:
                 coast = (
                     missed & predicted.in_view & ~found & cfg.coast_predicted & ~robot[rows, centre]
                 )
-                report = ball | coast
-                if not cfg.report_tentative:
-                    report &= confirmed | found | coast
-            else:
-                coast = np.zeros(n_episodes, dtype=bool)
-                if not cfg.report_tentative:
-                    report[:] = False
             # The filter's step: its gate refuses a false ball against a confirmed track.
             track = tracker.step(clock, counts, ball, extent)
             refused = ball & ~track.measured
-            report &= ~refused
+            # A ball is reported where a track confirmed before this frame takes it in, or at
+            # once where the robot turns too slowly for blur to make the single frame doubtful.
+            trusted = (
+                confirmed
+                | found
+                | coast
+                | (np.abs(turn_rate) <= cfg.steady_turn_rate)
+                | cfg.report_tentative
+            )
+            report = (ball | coast) & trusted & ~refused
             decided = np.where(coast[:, np.newaxis], track.extent, extent)
             report &= (decided[:, 0] >= 0) & live
             out = frame[live]
