@@ -44,6 +44,13 @@ class Player:
         The pitch (``Platform.pitch``).
     config : BehaviourConfig
         The behaviours' tunables.
+    ball_track : BallTrackConfig, optional
+        Run the ball filter (:mod:`linescan.modeling.ball_track`): its track tells the search
+        on which side the ball left the view.
+    ball_memory : bool
+        Keep the ball's position across frames by odometry (:class:`BallMemory`, the default).
+        False judges each frame alone: the behaviours know the ball only while it is in view,
+        and the search turns the same way every time (no ball model at all).
 
     Attributes
     ----------
@@ -63,6 +70,7 @@ class Player:
         pitch: PitchDescription,
         config: BehaviourConfig = DEFAULT_BEHAVIOUR,
         ball_track: BallTrackConfig | None = None,
+        ball_memory: bool = True,
     ) -> None:
         if ball_track is not None and not isinstance(ball_track, BallTrackConfig):
             raise InputError(
@@ -86,6 +94,7 @@ class Player:
             confirm=config.ball_confirm,
             max_turn_rate=config.sighting_turn_rate,
             vanish_time=config.ball_vanish_time,
+            keep=ball_memory,
         )
         self.arbiter = Arbiter(
             [cls(config, description, pitch) for cls in (Avoid, Dribble, Approach, Search)]

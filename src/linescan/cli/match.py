@@ -1,4 +1,4 @@
-"""``linescan match``: the behaviours measured over many seeded episodes, conditions a–e."""
+"""``linescan match``: the behaviours measured over many seeded episodes, conditions a–f."""
 
 from __future__ import annotations
 
@@ -32,8 +32,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
         "--conditions",
         default="a,b,c,d",
         metavar="LIST",
-        help="which conditions, comma-separated, of a,b,c,d,e (default a,b,c,d; e is a with the"
-        " ball track)",
+        help="which conditions, comma-separated, of a,b,c,d,e,f (default a,b,c,d; e is a with the"
+        " ball track, f is a with no ball model: each frame judged alone)",
     )
     parser.add_argument(
         "--workers", type=int, default=2, help="processes playing side by side (default 2)"

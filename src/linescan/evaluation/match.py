@@ -3,7 +3,8 @@
 A *condition* is what the behaviours are fed and whom they play: (a) the best recogniser's
 percept, (b) the true labels (perfect perception), (c) ``fuzzy-v2`` (the paper's best), (d) the
 best recogniser 1 v 1 against the same behaviours on their own camera, (e) as (a) with the ball
-track (:mod:`linescan.modeling.ball_track`) steering the search. An *episode* is one
+track (:mod:`linescan.modeling.ball_track`) steering the search, (f) as (a) with no ball model:
+each frame judged alone, the ball known only while in view. An *episode* is one
 match of ``duration`` simulated seconds from a random kick-off (after a goal, the rules'
 kick-off). Every condition's episodes run as one batch on one
 :class:`~linescan.platform.simulated.SimulatedPlatform`, so rendering, recognition and the
@@ -79,6 +80,9 @@ class Condition:
         1 v 1: a second robot runs the same behaviours on its own camera.
     ball_track : bool
         The player runs the ball filter (its track steers the search).
+    ball_memory : bool
+        The player keeps the ball's position across frames (``BallMemory``); False judges each
+        frame alone.
     """
 
     name: str
@@ -86,6 +90,7 @@ class Condition:
     method: str
     opponent: bool = False
     ball_track: bool = False
+    ball_memory: bool = True
 
     @property
     def robots_per_match(self) -> int:
@@ -100,13 +105,15 @@ def _conditions(method: str) -> dict[str, Condition]:
         "c": Condition("c", "fuzzy-v2 percept", "fuzzy-v2"),
         "d": Condition("d", f"{method}, 1 v 1", method, opponent=True),
         "e": Condition("e", f"{method} percept + ball track", method, ball_track=True),
+        "f": Condition("f", f"{method} percept, no ball model", method, ball_memory=False),
     }
 
 
 #: Condition names in the order tables list them.
-CONDITIONS = ("a", "b", "c", "d", "e")
+CONDITIONS = ("a", "b", "c", "d", "e", "f")
 
-#: The conditions ``linescan match`` plays unless told: (a)–(d); (e), the ball track, on request.
+#: The conditions ``linescan match`` plays unless told: (a)–(d); (e), the ball track, and (f),
+#: no ball model, on request.
 DEFAULT_CONDITIONS = ("a", "b", "c", "d")
 
 
@@ -203,6 +210,8 @@ class EpisodeResults:
         ended).
     behaviour_share : numpy.ndarray of float, shape (E, 4)
         Share of the control steps robot 0 spent in each behaviour (:data:`BEHAVIOURS`).
+    out_of_view : numpy.ndarray of float, shape (E,)
+        Share of the control steps with the ball out of robot 0's view.
     """
 
     condition: Condition
@@ -216,6 +225,7 @@ class EpisodeResults:
     time_to_ball: np.ndarray
     search_time: np.ndarray
     behaviour_share: np.ndarray
+    out_of_view: np.ndarray
 
     def __len__(self) -> int:
         return int(self.goals.shape[0])
@@ -236,6 +246,7 @@ class EpisodeResults:
                 "time_to_ball",
                 "search_time",
                 "behaviour_share",
+                "out_of_view",
             )
         }
         return cls(condition=first.condition, duration=first.duration, **arrays)
@@ -263,6 +274,7 @@ class _Tally:
         self.spell_sum = np.zeros(n_matches)
         self.spell_count = np.zeros(n_matches, dtype=np.int64)
         self.behaviour_steps = np.zeros((n_matches, len(BEHAVIOURS)))
+        self.out_steps = np.zeros(n_matches)
 
     def add(self, time: float, in_view: np.ndarray, touched: np.ndarray, active: np.ndarray):
         self.touched_at = np.where(np.isnan(self.touched_at) & touched, time, self.touched_at)
@@ -273,6 +285,7 @@ class _Tally:
             in_view, np.nan, np.where(np.isnan(self.out_since), time, self.out_since)
         )
         self.behaviour_steps[np.arange(len(active)), active] += 1
+        self.out_steps += ~in_view
 
 
 def play_matches(
@@ -323,7 +336,13 @@ def play_matches(
     platform = SimulatedPlatform(n_matches, k, seed=seed, kickoff=kickoff, camera_seed=camera_seed)
     if ball_track is None and condition.ball_track:
         ball_track = DEFAULT_BALL_TRACK
-    player = Player(platform.description, platform.pitch, behaviour, ball_track=ball_track)
+    player = Player(
+        platform.description,
+        platform.pitch,
+        behaviour,
+        ball_track=ball_track,
+        ball_memory=condition.ball_memory,
+    )
     tally = _Tally(n_matches)
     steps = max(1, round(duration / platform.description.control_period))
     observation = platform.observe()
@@ -360,6 +379,7 @@ def play_matches(
             tally.spell_count > 0, tally.spell_sum / np.maximum(tally.spell_count, 1), np.nan
         ),
         behaviour_share=tally.behaviour_steps / steps,
+        out_of_view=tally.out_steps / steps,
     )
 
 

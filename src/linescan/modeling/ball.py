@@ -9,7 +9,8 @@ the width-based distance only an upper bound), and its centre lies ``asin(r / d)
 edge it shows. With the believed pose that is a position in the attack frame, which is kept when
 the ball leaves the view (the robot turned away, or the ball is behind an opponent).
 
-This is the simplest ball model: the last sighting, not a filtered track.
+This is the simplest ball model: the last sighting, not a filtered track; with ``keep=False`` it
+is no model at all (each frame judged alone), the baseline the ball models are measured against.
 """
 
 from __future__ import annotations
@@ -152,6 +153,10 @@ class BallMemory:
         Above this turn rate (rad/s) no sighting is taken.
     vanish_time : float
         Seconds a ball believed in view may go unseen before it is forgotten.
+    keep : bool
+        Keep the belief across frames (the default). Without it the memory judges each frame
+        alone: a sighting is taken when it is plausible in that frame (``confirm`` does not
+        apply), and a ball out of view is not believed anywhere: no ball model at all.
     """
 
     def __init__(
@@ -166,6 +171,7 @@ class BallMemory:
         max_turn_rate: float = np.inf,
         vanish_time: float = np.inf,
         mouth_half_width: float = 0.0,
+        keep: bool = True,
     ) -> None:
         if not ball_diameter > 0:
             raise InputError(f"ball_diameter must be > 0; got {ball_diameter!r}")
@@ -181,6 +187,7 @@ class BallMemory:
         self.confirm = int(confirm)
         self.max_turn_rate = float(max_turn_rate)
         self.vanish_time = float(vanish_time)
+        self.keep = bool(keep)
         self.reset()
 
     def reset(self) -> None:
@@ -234,7 +241,11 @@ class BallMemory:
             self._start(n_robots)
         position = self._position
         assert position is not None
-        self._forget(placed)
+        # Without a memory every frame starts from nothing: no belief, no candidate.
+        self._forget(np.asarray(placed, dtype=bool) | (not self.keep))
+        if not self.keep:
+            self._candidate[:] = np.nan
+            self._candidate_count[:] = 0
         previous = np.hypot(*(position - pose[:, :2]).T)
         seen, bearing, distance = ball_in_view(
             percept, self.description, self.ball_radius, previous, self.min_pixels
@@ -269,7 +280,8 @@ class BallMemory:
             seen & steady, np.where(near_candidate, self._candidate_count + 1, 1), 0
         )
         self._candidate = np.where((seen & steady)[:, np.newaxis], sighted, np.nan)
-        taken = seen & steady & (near_belief | (self._candidate_count >= self.confirm))
+        confirm = self.confirm if self.keep else 1
+        taken = seen & steady & (near_belief | (self._candidate_count >= confirm))
         position[taken] = sighted[taken]
         self._seen_at[taken] = time
         if touching is not None:

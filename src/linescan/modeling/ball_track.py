@@ -152,7 +152,7 @@ class BallTrackConfig:
     coast_frames: int = 4
     view_margin: float = 0.0
     coast_bearing_sd: float = 0.04
-    max_bearing_sd: float = 0.8
+    max_bearing_sd: float = 0.3
     max_age: float = 6.0
     max_step_turn: float = 1.5
     max_step_time: float = 0.5
