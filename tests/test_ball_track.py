@@ -72,6 +72,7 @@ def test_config_defaults_are_pinned():
     assert (cfg.gate, cfg.confirm_hits, cfg.coast_frames) == (13.8, 3, 4)
     assert (cfg.distance_noise, cfg.partial_bearing_noise, cfg.bearing_accel) == (0.4, 0.5, 1.5)
     assert (cfg.coast_bearing_sd, cfg.max_bearing_sd, cfg.max_age) == (0.04, 0.8, 6.0)
+    assert cfg.gate_bearing_sd == 0.3
 
 
 @pytest.mark.parametrize(
@@ -347,3 +348,22 @@ def test_a_ball_driven_into_is_pushed_ahead_not_passed_through():
     assert abs(track.bearing[0]) < 1e-6
     assert track.distance[0] >= reach - 1e-9
     assert track.distance[0] <= reach + 0.05
+
+
+def test_a_vague_track_takes_in_no_ball_but_keeps_the_side_it_left_by():
+    # Turning left fast, the ball leaves by the right; the unmeasured track grows vague.
+    frames = spin(4.0, 30, ball_xy=(0.6, 0.0), visible=lambda k: k < 4, start=-0.1)
+    tracker = BallTracker(KHEPERA)
+    tracks = run(tracker, frames)
+    vague = [t for t in tracks if t.bearing_sd[0] > DEFAULT_BALL_TRACK.gate_bearing_sd]
+    assert vague and all(t.status[0] == TrackStatus.CONFIRMED for t in vague[:1])
+    # Dropped once too vague, the track still says where the ball went.
+    assert tracks[-1].status[0] == TrackStatus.NONE and any(t.reset[0] for t in tracks)
+    assert tracks[-1].left_side[0] == Side.RIGHT and tracks[-1].since_left[0] > 0
+    # A ball seen by a vague (not yet dropped) track starts a new, tentative track.
+    tracker = BallTracker(KHEPERA)
+    run(tracker, frames[:12])
+    before = tracker.predict(12 * PERIOD, frames[12][1])
+    assert before.status[0] == TrackStatus.CONFIRMED and 0.3 < before.bearing_sd[0] < 0.8
+    fresh = tracker.step(12 * PERIOD, frames[12][1], np.array([True]), np.array([[30, 33]]))
+    assert fresh.status[0] == TrackStatus.TENTATIVE and fresh.measured[0]

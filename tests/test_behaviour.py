@@ -106,6 +106,25 @@ def test_ball_memory_keeps_the_last_sighting_and_forgets_at_placement():
         memory.update(3.0, _percept(_empty()), np.zeros((2, 3)), np.zeros(2, bool))
 
 
+def test_ball_memory_without_keep_judges_each_frame_alone():
+    memory = BallMemory(KHEPERA, CFG.ball_diameter, confirm=2, keep=False)
+    pose = np.array([[0.0, 0.0, 0.0]])
+    ball = _percept(_labels_with_ball(0.0, 0.3))
+    # A first sighting is taken at once (confirm does not apply: no frame before it counts).
+    belief = memory.update(0.0, ball, pose, np.array([False]))
+    assert belief.seen[0] and belief.known[0]
+    np.testing.assert_allclose(belief.position[0], [0.3, 0.0], atol=0.02)
+    # Out of view, the ball is believed nowhere: no bearing for the search to turn towards.
+    belief = memory.update(0.05, _percept(_empty()), pose, np.array([False]))
+    assert not belief.seen[0] and not belief.known[0]
+    assert np.isnan(belief.bearing[0]) and belief.age[0] == math.inf
+    # The same frames with the memory: the second keeps the first sighting... once confirmed.
+    kept = BallMemory(KHEPERA, CFG.ball_diameter, confirm=2)
+    assert not kept.update(0.0, ball, pose, np.array([False])).seen[0]
+    assert kept.update(0.05, ball, pose, np.array([False])).seen[0]
+    assert kept.update(0.1, _percept(_empty()), pose, np.array([False])).known[0]
+
+
 def _situation(pose, percept, proximity=None, time=0.0, memory=None, speed=0.1):
     pose = np.atleast_2d(np.asarray(pose, dtype=float))
     n = pose.shape[0]

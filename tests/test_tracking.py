@@ -82,12 +82,13 @@ def test_golden_counts_on_a_small_run(small, fuzzy, tracked):
     no_ball = small.ball_extent[:, 0] < 0
     assert int(base.ball_seen.sum()) == 48
     # Re-pinned when a steady robot's first sightings became reported at once, refusals had to
-    # agree with each other to restart a track, and confirm_hits became 3.
-    assert int(percept.ball_seen.sum()) == 32
+    # agree with each other to restart a track, confirm_hits became 3 and a track vaguer than
+    # gate_bearing_sd stopped taking in measurements.
+    assert int(percept.ball_seen.sum()) == 28
     assert int(base.ball_seen[no_ball].sum()) == 36
-    assert int(percept.ball_seen[no_ball].sum()) == 24
-    assert int((tracked.track_status == 2).sum()) == 84
-    assert int(tracked.track_in_view.sum()) == 24
+    assert int(percept.ball_seen[no_ball].sum()) == 20
+    assert int((tracked.track_status == 2).sum()) == 72
+    assert int(tracked.track_in_view.sum()) == 21
 
 
 def test_the_percept_is_consistent(small, tracked):
@@ -246,12 +247,22 @@ def test_search_turns_to_the_side_the_ball_left_by():
 def test_search_comparison_on_a_tiny_run():
     from linescan.evaluation.search import SEARCH_ARMS, compare_search, search_table
 
-    comparison = compare_search(n_matches=2, duration=3.0, seed=1)
-    assert set(comparison.search_time) == set(SEARCH_ARMS)
+    comparison = compare_search(n_matches=2, duration=3.0, seed=1, method="fuzzy-v2")
+    assert SEARCH_ARMS == ("no ball model", "ball memory", "ball track")
+    assert set(comparison.search_time) == set(SEARCH_ARMS) == set(comparison.out_of_view)
+    for arm in SEARCH_ARMS:
+        assert np.all((comparison.out_of_view[arm] >= 0) & (comparison.out_of_view[arm] <= 1))
+        assert np.all((comparison.searching[arm] >= 0) & (comparison.searching[arm] <= 1))
     rows = search_table(comparison)
     assert rows[0] == ["", *SEARCH_ARMS]
-    assert rows[1][0].startswith("search time")
-    assert {r.metric for r in comparison.records} >= {"search_time", "time_to_ball", "goals"}
+    assert rows[1][0].startswith("search spell")
+    assert rows[2][0].startswith("ball out of view")
+    metrics = {r.metric for r in comparison.records}
+    assert metrics >= {"search_time", "out_of_view", "searching", "time_to_ball", "goals"}
+    assert {"out_of_view_change_vs_none", "out_of_view_change_vs_memory"} <= metrics
+    change = next(r for r in comparison.records if r.metric == "out_of_view_change_vs_none")
+    track, none = comparison.out_of_view["ball track"], comparison.out_of_view["no ball model"]
+    assert change.value == pytest.approx(100 * (track - none).mean() / none.mean())
     with pytest.raises(InputError, match="duration"):
         compare_search(n_matches=1, duration=0.0)
 
@@ -283,7 +294,7 @@ def test_benchmark_episodes_cli_on_a_tiny_run(capsys, tmp_path):
 def test_match_condition_e_plays_with_the_ball_track():
     from linescan.evaluation.match import CONDITIONS, _conditions, play_matches
 
-    assert CONDITIONS == ("a", "b", "c", "d", "e")
+    assert CONDITIONS == ("a", "b", "c", "d", "e", "f")
     condition = _conditions("fuzzy-v2")["e"]
     assert condition.ball_track and not _conditions("fuzzy-v2")["a"].ball_track
     trackers = []
@@ -295,6 +306,24 @@ def test_match_condition_e_plays_with_the_ball_track():
         on_step=lambda platform, player, percept: trackers.append(player.tracker),
     )
     assert trackers and all(t is not None for t in trackers)
+
+
+def test_match_condition_f_plays_with_no_ball_model():
+    from linescan.evaluation.match import _conditions, play_matches
+
+    condition = _conditions("fuzzy-v2")["f"]
+    assert not condition.ball_memory and not condition.ball_track
+    assert _conditions("fuzzy-v2")["a"].ball_memory
+    memories = []
+    result = play_matches(
+        condition,
+        1,
+        0.2,
+        0,
+        on_step=lambda platform, player, percept: memories.append(player.ball_memory.keep),
+    )
+    assert memories and not any(memories)
+    assert result.out_of_view.shape == (1,) and 0 <= result.out_of_view[0] <= 1
 
 
 def test_sequence_benchmark_resolves_best():

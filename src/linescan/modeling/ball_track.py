@@ -120,6 +120,10 @@ class BallTrackConfig:
         A track is believed in view only while its bearing deviation is at most this (radians).
     max_bearing_sd : float
         A track whose bearing deviation grows beyond this (radians) is reset.
+    gate_bearing_sd : float
+        A track whose bearing deviation exceeds this (radians) takes in no measurement: the
+        next ball seen starts a new track (so wide a gate would take in false balls). It is
+        still predicted, and says on which side the ball left, until ``max_bearing_sd``.
     max_age : float
         A track not measured for this long (seconds) is reset.
     max_step_turn : float
@@ -152,7 +156,8 @@ class BallTrackConfig:
     coast_frames: int = 4
     view_margin: float = 0.0
     coast_bearing_sd: float = 0.04
-    max_bearing_sd: float = 0.3
+    max_bearing_sd: float = 0.8
+    gate_bearing_sd: float = 0.3
     max_age: float = 6.0
     max_step_turn: float = 1.5
     max_step_time: float = 0.5
@@ -173,6 +178,7 @@ class BallTrackConfig:
             "cut_distance_noise",
             "gate",
             "max_bearing_sd",
+            "gate_bearing_sd",
             "max_age",
             "max_step_turn",
             "max_step_time",
@@ -226,9 +232,11 @@ class BallTrack:
     confidence : numpy.ndarray of float, shape (B,)
         0 (no track) to 1: confirmation times how sharply the bearing is known.
     left_side : numpy.ndarray of int8, shape (B,)
-        :class:`Side` the ball left the view by, while it is out of view; NONE otherwise.
+        :class:`Side` the ball left the view by, while it is out of view, also after its track
+        was dropped as too vague or too old (until a new track starts, odd input or a
+        placement); NONE otherwise.
     since_left : numpy.ndarray of float, shape (B,)
-        Seconds since it left the view (0 while in view or without a track).
+        Seconds since it left the view, while ``left_side`` says where (0 otherwise).
     since_seen : numpy.ndarray of float, shape (B,)
         Seconds since the last measurement (0 without a track).
     reset : numpy.ndarray of bool, shape (B,)
@@ -327,6 +335,7 @@ _PARAM_NAMES = (
     "view_margin",
     "coast_bearing_sd",
     "max_bearing_sd",
+    "gate_bearing_sd",
     "max_age",
     "max_step_turn",
     "max_step_time",
@@ -362,6 +371,7 @@ _PARAM_NAMES = (
     P_MARGIN,
     P_COAST_SD,
     P_MAX_SD,
+    P_GATE_SD,
     P_MAX_AGE,
     P_MAX_TURN,
     P_MAX_DT,
@@ -542,7 +552,10 @@ def _track_kernel(
             too_vague = state[i, _PBB] > p[P_MAX_SD] ** 2
             if too_vague or now - state[i, _SEEN_AT] > p[P_MAX_AGE]:
                 reset = True
+                # Where the ball went outlives the track: the search still needs the side.
+                side = counts[i, _SIDE]
                 _clear_row(state, counts, i)
+                counts[i, _SIDE] = side
                 tracked = False
         if counts[i, _CANDIDATE] != 0:
             state[i, _CAND_B], state[i, _CAND_D] = _moved_point(
@@ -557,7 +570,7 @@ def _track_kernel(
             z_b, z_d, r_b, r_d = _measure_row(
                 int(first_pixel), int(end_pixel), edges, state[i, _D], tracked, turn_rate, p
             )
-            if tracked:
+            if tracked and state[i, _PBB] <= p[P_GATE_SD] ** 2:
                 s_b = state[i, _PBB] + r_b
                 s_d = state[i, _PDD] + r_d
                 nu_b = _wrap_scalar(z_b - state[i, _B])
@@ -605,12 +618,13 @@ def _track_kernel(
         # One refused ball leaves a confirmed track alone; `confirm_hits` in a row restart it.
         restart = valid and (
             not tracked
+            or not (gated or outside)
             or (outside and status == 1)
             or (outside and counts[i, _REFUSED] >= p[P_CONFIRM])
         )
         if restart:
             # A restart on agreeing refusals has seen the new ball that often: confirmed.
-            hits = counts[i, _REFUSED] if tracked and status == 2 else 1
+            hits = counts[i, _REFUSED] if outside and status == 2 else 1
             _clear_row(state, counts, i)
             state[i, _B], state[i, _D] = z_b, z_d
             state[i, _PBB], state[i, _PRR] = r_b, p[P_RATE_SD] ** 2
@@ -628,7 +642,7 @@ def _track_kernel(
         if tracked and not in_fov and counts[i, _SIDE] == 0:
             counts[i, _SIDE] = 1 if bearing > 0 else -1
             state[i, _LEFT_AT] = now
-        if in_fov or not tracked:
+        if tracked and in_fov:
             counts[i, _SIDE] = 0
         coasting = counts[i, _MISSES] <= p[P_COAST] and state[i, _PBB] <= p[P_COAST_SD] ** 2
         in_view = counts[i, _STATUS] == 2 and in_fov and (measured or coasting)

@@ -347,10 +347,11 @@ class TrackingRecogniser:
             # The filter's step: its gate refuses a false ball against a confirmed track.
             track = tracker.step(clock, counts, ball, extent)
             refused = ball & ~track.measured
-            # A ball is reported where a track confirmed before this frame takes it in, or at
-            # once where the robot turns too slowly for blur to make the single frame doubtful.
+            # A ball is reported where a track confirmed before this frame takes it in (and is
+            # still confirmed after it), or at once where the robot turns too slowly for blur
+            # to make the single frame doubtful.
             trusted = (
-                confirmed
+                (confirmed & (track.status == TrackStatus.CONFIRMED))
                 | found
                 | coast
                 | (np.abs(turn_rate) <= cfg.steady_turn_rate)
