@@ -125,8 +125,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         type=int,
         default=0,
         metavar="EPISODES",
-        help="with --episodes: also play EPISODES matches of 60 s with and without the ball "
-        "track (neuro-fuzzy) and print search time, time to the ball and goals side by side",
+        help="with --episodes: also play EPISODES paired matches of 60 s with no ball model "
+        "(each frame alone), the ball memory and the ball track (best recogniser), and print "
+        "search spells, time out of view and searching, time to the ball and goals side by side",
     )
     parser.add_argument("--quiet", "-q", action="store_true", help="no progress bar")
     parser.set_defaults(func=run)

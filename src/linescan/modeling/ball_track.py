@@ -6,8 +6,9 @@ to its camera, and its covariance. One step of :class:`BallTracker`:
 1. **Ego-motion.** The wheel encoders say how the robot moved since the last frame: it turned by
    ``Δθ = (d_r − d_l) / wheel_base`` and its centre moved along the chord of that arc. The ball's
    believed point is moved into the new camera frame exactly (a rigid transform; the camera sits
-   ``camera_offset`` ahead of the centre, so a turn also shifts near balls); the odometry's own
-   error (wheel slip) is added to the covariance.
+   ``camera_offset`` ahead of the centre, so a turn also shifts near balls), and a ball the robot
+   drives into is pushed ahead of its body, not passed through; the odometry's own error (wheel
+   slip) is added to the covariance.
 2. **The ball's own motion.** A constant-rate model: bearing and distance drift by their rates
    over the period, with white-acceleration process noise (the ball rolls and is pushed).
 3. **Measurement.** The percept's ball extent gives a bearing and a distance
@@ -15,12 +16,16 @@ to its camera, and its covariance. One step of :class:`BallTracker`:
    distance only as a bound, so it is trusted less, and so is a ball smeared by a fast turn).
 4. **Gating.** The measurement updates the track only when its Mahalanobis distance to the
    prediction lies inside a χ² gate. A measurement outside the gate of a confirmed track is
-   refused; only ``confirm_hits`` consecutive refusals restart the track on the new ball, so one
-   false ball does not capture it. A new track is *tentative* until ``confirm_hits`` gated
-   measurements confirm it.
+   refused and kept as a candidate (moved by odometry like the track); only ``confirm_hits``
+   consecutive refusals, each inside the gate of the one before, restart the track on the new
+   ball (confirmed at once), so neither one false ball nor a run of different ones captures it.
+   A new track is *tentative* until ``confirm_hits`` gated measurements confirm it. A track
+   whose bearing deviation exceeds ``gate_bearing_sd`` takes in no measurement (its gate would
+   take in false balls): the next ball seen starts a new track.
 5. **Bookkeeping.** A confirmed track whose prediction lies in the field of view but that has
    gone ``coast_frames`` frames without a measurement is no longer believed in view; one that
-   leaves the field of view remembers on which side and when; one that grows too uncertain, or
+   leaves the field of view remembers on which side and when (also after it is dropped as too
+   uncertain or too old); one that grows too uncertain, or
    meets odd input (a NaN, an encoder jump no wheel can make, time running backwards), is reset,
    and the reset is reported. The output is never NaN.
 
@@ -108,8 +113,8 @@ class BallTrackConfig:
     gate : float
         χ² threshold of the Mahalanobis gate on the two-dimensional innovation (13.8: 99.9 %).
     confirm_hits : int
-        Gated measurements that confirm a new track; also the consecutive refused measurements
-        that restart a confirmed one.
+        Gated measurements that confirm a new track; also the consecutive refused measurements,
+        each inside the gate of the one before, that restart a confirmed one.
     coast_frames : int
         Frames a confirmed track predicted in view is still believed in view without a
         measurement.

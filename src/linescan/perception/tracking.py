@@ -9,8 +9,10 @@ cases:
 * **a false ball** — the inner recogniser reports a ball outside the gate of a confirmed track:
   the track refuses it, and so does the percept (its pixels become wall), unless the refusals
   persist long enough to restart the track (:attr:`BallTrackConfig.confirm_hits`);
-* **a new ball** — a ball with no confirmed track behind it is reported only when
-  ``report_tentative`` is set (the default keeps it: a first sighting is usually right);
+* **a new ball** — a ball is reported at once while the robot turns at most
+  ``steady_turn_rate`` (by the encoders: little blur, the single frame is reliable); turning
+  faster, only where a track confirmed before the frame takes it in and stays confirmed
+  (``report_tentative`` reports every ball the track does not refuse);
 * **a missed ball** — no ball reported, but a confirmed track predicts it in view: the edge
   region under the predicted centre is taken as the ball when its width agrees with the
   predicted one and it is not as dark as the goal (a ball smeared by a fast turn, or a weak
