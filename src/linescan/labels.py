@@ -12,6 +12,7 @@ from enum import IntEnum
 import numpy as np
 
 from linescan._jit import HAVE_NUMBA, jit
+from linescan.cameras import K213
 
 __all__ = [
     "LETTERS",
@@ -27,8 +28,9 @@ __all__ = [
     "labels_to_letters",
 ]
 
-#: Pixels in one K213 scanline.
-N_PIXELS = 64
+#: Pixels in one K213 scanline (:data:`linescan.cameras.K213`); a scanline of another camera has
+#: that camera's ``n_pixels``, which every stage reads from the camera, not from here.
+N_PIXELS = K213.n_pixels
 
 
 class Label(IntEnum):

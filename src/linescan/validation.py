@@ -8,8 +8,9 @@ from pathlib import Path
 
 import numpy as np
 
+from linescan.cameras import LineCameraSpec, as_camera
 from linescan.errors import InputError
-from linescan.labels import N_PIXELS, Label
+from linescan.labels import Label
 from linescan.limits import LIMITS
 
 __all__ = [
@@ -26,9 +27,6 @@ __all__ = [
 ]
 
 _N_LABELS = len(Label)
-
-#: The largest grey level; scanlines as floats are levels divided by it.
-_MAX_LEVEL = 255
 
 
 def as_array(value: object, name: str, dtype: object = None) -> np.ndarray:
@@ -56,52 +54,61 @@ def as_array(value: object, name: str, dtype: object = None) -> np.ndarray:
         raise InputError(f"{name} is not a rectangular array of numbers ({reason})") from None
 
 
-def _check_shape(arr: np.ndarray, name: str) -> np.ndarray:
+def _check_shape(arr: np.ndarray, name: str, camera: LineCameraSpec) -> np.ndarray:
     if arr.ndim == 1:
         arr = arr[np.newaxis, :]
-    if arr.ndim != 2 or arr.shape[1] != N_PIXELS:
+    n = camera.n_pixels
+    if arr.ndim != 2 or arr.shape[1] != n:
         raise InputError(
-            f"{name} must have shape ({N_PIXELS},) or (N, {N_PIXELS}); got shape {arr.shape}"
+            f"{name} must have shape ({n},) or (N, {n}) for camera {camera.describe()};"
+            f" got shape {arr.shape}"
         )
     return arr
 
 
-def as_scanlines(scanlines: object, name: str = "scanlines") -> np.ndarray:
+def as_scanlines(
+    scanlines: object, name: str = "scanlines", camera: LineCameraSpec | None = None
+) -> np.ndarray:
     """Validate scanlines and return them as normalised floats.
 
     Parameters
     ----------
-    scanlines : array_like, shape (64,) or (N, 64)
-        Grey levels, either integers 0..255 (uint8 or any integer dtype) or floats in [0, 1].
-        One frame is a batch of one.
+    scanlines : array_like, shape (n_pixels,) or (N, n_pixels)
+        Grey levels, either integers 0..max_level (uint8 or any integer dtype) or floats in
+        [0, 1]. One frame is a batch of one.
     name : str
         What to call the argument in an error message.
+    camera : LineCameraSpec, optional
+        The camera that took them (:func:`linescan.cameras.as_camera`; default the K213: 64
+        pixels, levels 0..255).
 
     Returns
     -------
-    numpy.ndarray of float64, shape (N, 64)
-        Pixels on [0, 1] (integer input divided by 255). A float within
-        ``LIMITS.grey_snap`` grey steps of a step ``k / 255`` becomes exactly ``k / 255``, the
-        value the integer level ``k`` gives, so that the labels do not depend on how the grey
-        levels were written down (float32, or ``level * (1 / 255)``).
+    numpy.ndarray of float64, shape (N, n_pixels)
+        Pixels on [0, 1] (integer input divided by ``camera.max_level``). A float within
+        ``LIMITS.grey_snap`` grey steps of a step ``k / max_level`` becomes exactly that step,
+        the value the integer level ``k`` gives, so that the labels do not depend on how the
+        grey levels were written down (float32, or ``level * (1 / 255)``).
 
     Raises
     ------
     InputError
         On a wrong shape, a non-numeric or boolean dtype, NaN or infinity, or values out of range.
     """
+    camera = as_camera(camera)
+    top = camera.max_level
     arr = as_array(scanlines, name)
     if arr.dtype == bool or not (
         np.issubdtype(arr.dtype, np.integer) or np.issubdtype(arr.dtype, np.floating)
     ):
-        raise InputError(f"{name} must be uint8 0-255 or float 0-1; got dtype {arr.dtype}")
-    arr = _check_shape(arr, name)
+        raise InputError(f"{name} must be integers 0-{top} or floats 0-1; got dtype {arr.dtype}")
+    arr = _check_shape(arr, name, camera)
     if np.issubdtype(arr.dtype, np.integer):
-        if arr.dtype != np.uint8 and arr.size and (arr.min() < 0 or arr.max() > 255):
+        if (arr.dtype != np.uint8 or top < 255) and arr.size and (arr.min() < 0 or arr.max() > top):
             raise InputError(
-                f"{name} as integers must lie in 0..255; got values {arr.min()}..{arr.max()}"
+                f"{name} as integers must lie in 0..{top}; got values {arr.min()}..{arr.max()}"
             )
-        return np.divide(arr, float(_MAX_LEVEL), dtype=np.float64)
+        return np.divide(arr, float(top), dtype=np.float64)
     arr = arr.astype(np.float64, copy=False)
     if not np.all(np.isfinite(arr)):
         bad = int(np.argwhere(~np.isfinite(arr))[0, 0])
@@ -111,42 +118,55 @@ def as_scanlines(scanlines: object, name: str = "scanlines") -> np.ndarray:
             f"{name} as floats must lie in [0, 1]; got values {arr.min():.4g}..{arr.max():.4g}"
             " (integer grey levels should be passed as an integer array)"
         )
-    return _snap_to_grey_steps(arr)
+    return _snap_to_grey_steps(arr, top)
 
 
-def _snap_to_grey_steps(arr: np.ndarray) -> np.ndarray:
-    """Floats that are a grey step but for rounding, put exactly on the step (as uint8 gives)."""
-    levels = arr * _MAX_LEVEL
+def _snap_to_grey_steps(arr: np.ndarray, top: int) -> np.ndarray:
+    """Floats that are a grey step but for rounding, put exactly on the step (as integers give)."""
+    levels = arr * top
     steps = np.rint(levels)
     near = np.abs(levels - steps) <= LIMITS.grey_snap
     if not near.any():
         return arr
-    return np.where(near, np.divide(steps, float(_MAX_LEVEL)), arr)
+    return np.where(near, np.divide(steps, float(top)), arr)
 
 
-def as_uint8_scanlines(scanlines: object, name: str = "scanlines") -> np.ndarray:
-    """Validate scanlines and return them as grey levels, uint8 of shape (N, 64)."""
+def as_uint8_scanlines(
+    scanlines: object, name: str = "scanlines", camera: LineCameraSpec | None = None
+) -> np.ndarray:
+    """Validate scanlines and return them as grey levels, uint8 of shape (N, n_pixels).
+
+    ``camera`` is as for :func:`as_scanlines` (default the K213).
+    """
+    camera = as_camera(camera)
     arr = as_array(scanlines, name)
-    if arr.dtype == np.uint8:
-        return _check_shape(arr, name)
-    return np.rint(as_scanlines(arr, name) * _MAX_LEVEL).astype(np.uint8)
+    if arr.dtype == np.uint8 and camera.max_level == 255:
+        return _check_shape(arr, name, camera)
+    return np.rint(as_scanlines(arr, name, camera) * camera.max_level).astype(np.uint8)
 
 
-def as_labels(labels: object, n_frames: int | None = None, name: str = "labels") -> np.ndarray:
+def as_labels(
+    labels: object,
+    n_frames: int | None = None,
+    name: str = "labels",
+    camera: LineCameraSpec | None = None,
+) -> np.ndarray:
     """Validate per-pixel label codes.
 
     Parameters
     ----------
-    labels : array_like of int, shape (64,) or (N, 64)
+    labels : array_like of int, shape (n_pixels,) or (N, n_pixels)
         Codes of :class:`~linescan.labels.Label` (0..3).
     n_frames : int, optional
         The number of frames the labels must match.
     name : str
         What to call the argument in an error message.
+    camera : LineCameraSpec, optional
+        The camera whose pixels they label (default the K213: 64 pixels).
 
     Returns
     -------
-    numpy.ndarray of int8, shape (N, 64)
+    numpy.ndarray of int8, shape (N, n_pixels)
 
     Raises
     ------
@@ -163,7 +183,7 @@ def as_labels(labels: object, n_frames: int | None = None, name: str = "labels")
             arr = arr.astype(np.int64)
         else:
             raise InputError(f"{name} must be integer label codes 0..3; got dtype {arr.dtype}")
-    arr = _check_shape(arr, name)
+    arr = _check_shape(arr, name, as_camera(camera))
     if n_frames is not None and arr.shape[0] != n_frames:
         raise InputError(f"{name} has {arr.shape[0]} frames but the scanlines have {n_frames}")
     unknown = first_unknown_label(arr)
@@ -181,7 +201,7 @@ def first_unknown_label(labels: np.ndarray) -> tuple[int, int] | None:
 
     Parameters
     ----------
-    labels : numpy.ndarray of int, shape (N, 64)
+    labels : numpy.ndarray of int, shape (N, n_pixels)
     """
     bad = (labels < 0) | (labels >= _N_LABELS)
     if not bad.any():

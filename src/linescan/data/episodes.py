@@ -307,7 +307,7 @@ def episodes(
         "episode_kind": [kinds[m] for m in match[first_of]],
         "episode_opponent": [opponents[m] for m in match[first_of]],
     }
-    return FrameSet(**arrays, episode=episode, meta=meta)
+    return FrameSet(**arrays, episode=episode, meta=meta, camera=world.camera.line)
 
 
 def sequence_starts(frames: FrameSet, period: float | None = None) -> np.ndarray:

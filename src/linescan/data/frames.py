@@ -8,15 +8,19 @@ from typing import Any
 
 import numpy as np
 
+from linescan.cameras import K213, LineCameraSpec, as_camera
 from linescan.errors import InputError
-from linescan.labels import N_PIXELS
 from linescan.validation import as_array, first_unknown_label
 
 __all__ = ["OPTIONAL_ARRAYS", "SEQUENCE_ARRAYS", "FrameSet", "FrameSetProblem"]
 
-#: Per-frame arrays a frame set may carry beside ``scanlines``, with their trailing shape.
-OPTIONAL_ARRAYS: dict[str, tuple[int, ...]] = {
-    "labels": (N_PIXELS,),
+#: The trailing shape that stands for the camera's pixel count (``labels``: (n_pixels,)).
+PIXELS = "n_pixels"
+
+#: Per-frame arrays a frame set may carry beside ``scanlines``, with their trailing shape
+#: (:data:`PIXELS` is the camera's ``n_pixels``).
+OPTIONAL_ARRAYS: dict[str, tuple[int | str, ...]] = {
+    "labels": (PIXELS,),
     "ball_distance": (),
     "ball_extent": (2,),
     "goal_extent": (2,),
@@ -56,22 +60,28 @@ def _first_row(bad: np.ndarray) -> int:
     return int(np.argwhere(bad.reshape(bad.shape[0], -1).any(axis=1))[0, 0])
 
 
-def _check_scanlines(arr: np.ndarray) -> np.ndarray:
-    if arr.ndim != 2 or arr.shape[1] != N_PIXELS:
-        raise FrameSetProblem(f"scanlines must have shape (N, {N_PIXELS}); got {arr.shape}")
+def _check_scanlines(arr: np.ndarray, camera: LineCameraSpec) -> np.ndarray:
+    n = camera.n_pixels
+    if arr.ndim != 2 or arr.shape[1] != n:
+        raise FrameSetProblem(
+            f"scanlines must have shape (N, {n}) for camera {camera.describe()}; got {arr.shape}"
+        )
     if arr.dtype == bool or not np.issubdtype(arr.dtype, np.integer):
         raise FrameSetProblem(f"scanlines must be uint8 grey levels; got dtype {arr.dtype}")
-    bad = (arr < 0) | (arr > 255)
+    top = camera.max_level
+    bad = (arr < 0) | (arr > top)
     if bad.any():
         row = _first_row(bad)
         raise FrameSetProblem(
-            f"scanlines hold values outside 0..255 ({arr[row][bad[row]][0]})", row
+            f"scanlines hold values outside 0..{top} ({arr[row][bad[row]][0]})", row
         )
     return arr.astype(np.uint8, copy=False)
 
 
-def _check_optional(name: str, arr: np.ndarray, n_frames: int) -> np.ndarray:
-    trailing = OPTIONAL_ARRAYS[name]
+def _check_optional(
+    name: str, arr: np.ndarray, n_frames: int, camera: LineCameraSpec
+) -> np.ndarray:
+    trailing = tuple(camera.n_pixels if d == PIXELS else d for d in OPTIONAL_ARRAYS[name])
     expected = (n_frames, *trailing)
     if arr.shape != expected:
         if arr.ndim >= 1 and arr.shape[0] != n_frames and arr.shape[1:] == trailing:
@@ -96,12 +106,14 @@ def _check_optional(name: str, arr: np.ndarray, n_frames: int) -> np.ndarray:
         return arr.astype(np.int8)
     if name in ("ball_extent", "goal_extent"):
         unseen = (arr[:, 0] == -1) & (arr[:, 1] == -1)
-        valid = (arr[:, 0] >= 0) & (arr[:, 0] <= arr[:, 1]) & (arr[:, 1] < N_PIXELS)
+        last_pixel = camera.n_pixels - 1
+        valid = (arr[:, 0] >= 0) & (arr[:, 0] <= arr[:, 1]) & (arr[:, 1] <= last_pixel)
         bad = ~(unseen | valid)
         if bad.any():
             row = int(np.argmax(bad))
             raise FrameSetProblem(
-                f"{name} {arr[row].tolist()} is neither (-1, -1) nor 0 <= first <= last <= 63",
+                f"{name} {arr[row].tolist()} is neither (-1, -1) nor"
+                f" 0 <= first <= last <= {last_pixel}",
                 row,
             )
         return arr.astype(np.int16)
@@ -149,9 +161,9 @@ class FrameSet:
 
     Attributes
     ----------
-    scanlines : numpy.ndarray of uint8, shape (N, 64)
-        Grey levels 0..255; pixel 0 is the left end of the image.
-    labels : numpy.ndarray of int8, shape (N, 64), optional
+    scanlines : numpy.ndarray of uint8, shape (N, n_pixels)
+        Grey levels 0..camera.max_level; pixel 0 is the left end of the image.
+    labels : numpy.ndarray of int8, shape (N, n_pixels), optional
         Per-pixel classes (:class:`~linescan.labels.Label`).
     ball_distance : numpy.ndarray of float, shape (N,), optional
         Camera to ball centre in metres; NaN when the ball is not seen.
@@ -173,6 +185,9 @@ class FrameSet:
         The odometry as the robot reads it: left and right wheel counters, pulses.
     meta : dict
         Provenance (camera, generator, seed, version); stored as a JSON string in files.
+    camera : LineCameraSpec
+        The camera that took the scanlines (default the K213); shapes and pixel extents are
+        checked against it, and files record it.
 
     Raises
     ------
@@ -193,10 +208,12 @@ class FrameSet:
     episode: np.ndarray | None = None
     encoders: np.ndarray | None = None
     meta: dict[str, Any] = field(default_factory=dict)
+    camera: LineCameraSpec = K213
 
     def __post_init__(self) -> None:
+        object.__setattr__(self, "camera", as_camera(self.camera))
         try:
-            checked = self.checked_arrays(self.arrays())
+            checked = self.checked_arrays(self.arrays(), self.camera)
         except FrameSetProblem as exc:
             where = "" if exc.row is None else f" (frame {exc.row})"
             raise InputError(f"{exc.problem}{where}") from None
@@ -210,16 +227,19 @@ class FrameSet:
             raise InputError(f"meta must be JSON-serialisable: {exc}") from None
 
     @staticmethod
-    def checked_arrays(arrays: dict[str, Any]) -> dict[str, np.ndarray]:
-        """Validate raw arrays by name; raises :class:`FrameSetProblem` naming the frame."""
+    def checked_arrays(
+        arrays: dict[str, Any], camera: LineCameraSpec = K213
+    ) -> dict[str, np.ndarray]:
+        """Validate raw arrays by name against the camera; raises :class:`FrameSetProblem`
+        naming the frame."""
         if "scanlines" not in arrays or arrays["scanlines"] is None:
             raise FrameSetProblem("has no 'scanlines' array")
-        scanlines = _check_scanlines(_rectangular(arrays["scanlines"], "scanlines"))
+        scanlines = _check_scanlines(_rectangular(arrays["scanlines"], "scanlines"), camera)
         out = {"scanlines": scanlines}
         for name in OPTIONAL_ARRAYS:
             if arrays.get(name) is not None:
                 value = _rectangular(arrays[name], name)
-                out[name] = _check_optional(name, value, scanlines.shape[0])
+                out[name] = _check_optional(name, value, scanlines.shape[0], camera)
         _check_together(out)
         return out
 
@@ -246,12 +266,23 @@ class FrameSet:
 
     @classmethod
     def concat(cls, parts: list[FrameSet], meta: dict[str, Any] | None = None) -> FrameSet:
-        """Frames of several sets one after another; arrays missing from any part are dropped."""
+        """Frames of several sets one after another; arrays missing from any part are dropped.
+
+        Raises
+        ------
+        InputError
+            On no parts, or parts taken with different cameras.
+        """
         if not parts:
             raise InputError("concat needs at least one frame set")
-        names = [f.name for f in fields(cls) if f.name != "meta"]
+        cameras = {p.camera for p in parts}
+        if len(cameras) > 1:
+            shown = ", ".join(sorted(c.describe() for c in cameras))
+            raise InputError(f"concat needs frame sets of one camera; got {shown}")
+        names = [f.name for f in fields(cls) if f.name not in ("meta", "camera")]
         common = [n for n in names if all(getattr(p, n) is not None for p in parts)]
         return cls(
             **{n: np.concatenate([getattr(p, n) for p in parts]) for n in common},
             meta=dict(parts[0].meta if meta is None else meta),
+            camera=parts[0].camera,
         )

@@ -18,12 +18,13 @@ from pathlib import Path
 import numpy as np
 
 from linescan._files import atomic_write, parse_json, read_text
+from linescan.cameras import K213, LineCameraSpec, as_camera, camera_from_dict
 from linescan.data.frames import OPTIONAL_ARRAYS, FrameSet, FrameSetProblem
 from linescan.errors import DataFileError, InputError
-from linescan.labels import N_PIXELS
 from linescan.limits import LIMITS
 
 __all__ = [
+    "CSV_CAMERA_PREFIX",
     "load_frames",
     "load_labels_csv",
     "load_npz",
@@ -33,7 +34,11 @@ __all__ = [
     "save_npz",
 ]
 
-_KNOWN = {"scanlines", "meta", *OPTIONAL_ARRAYS}
+_KNOWN = {"scanlines", "meta", "camera", *OPTIONAL_ARRAYS}
+
+#: The comment line that records a CSV file's camera, followed by the camera as JSON
+#: (:meth:`~linescan.cameras.LineCameraSpec.to_dict`); a file without one is of the K213.
+CSV_CAMERA_PREFIX = "# linescan camera:"
 
 # The first bytes of a .npy file (numpy's format) and of a zip member (an .npz is a zip of them).
 _NPY_MAGIC = b"\x93NUMPY"
@@ -69,6 +74,7 @@ def save_npz(frames: FrameSet, path: str | Path) -> None:
     _refuse_empty(frames, path)
     arrays = dict(frames.arrays())
     arrays["meta"] = np.asarray(json.dumps(frames.meta, sort_keys=True))
+    arrays["camera"] = np.asarray(json.dumps(frames.camera.to_dict()))
     with atomic_write(path) as handle:
         np.savez_compressed(handle, **arrays)
 
@@ -79,9 +85,12 @@ def load_npz(path: str | Path) -> FrameSet:
     Parameters
     ----------
     path : str or pathlib.Path
-        An archive with ``scanlines`` (N × 64, uint8) and optionally ``labels``,
+        An archive with ``scanlines`` (N × n_pixels, uint8) and optionally ``labels``,
         ``ball_distance``, ``ball_extent``, ``goal_extent``, ``robot_pose``, ``ball_xy``,
-        ``turn_rate``, ``opponent_pose`` and ``meta`` (a JSON string).
+        ``turn_rate``, ``opponent_pose``, ``meta`` (a JSON string) and ``camera`` (a JSON
+        string: the camera's name, ``n_pixels``, ``fov`` in radians and ``grey_levels``).
+        Shapes and values are checked against the recorded camera; an archive without one is
+        of the K213 (64 pixels), as every file written before cameras were recorded.
 
     Returns
     -------
@@ -128,13 +137,20 @@ def load_npz(path: str | Path) -> FrameSet:
             raise DataFileError(path, f"meta {exc.problem}") from None
         if not isinstance(meta, dict):
             raise DataFileError(path, "meta must be a JSON object")
+    camera = K213
+    if "camera" in raw:
+        try:
+            described = parse_json(str(raw.pop("camera")), path)
+        except DataFileError as exc:
+            raise DataFileError(path, f"camera {exc.problem}") from None
+        camera = camera_from_dict(described, str(path))
     try:
-        arrays = FrameSet.checked_arrays(raw)
+        arrays = FrameSet.checked_arrays(raw, camera)
     except FrameSetProblem as exc:
         raise DataFileError(path, exc.problem, exc.row) from None
     if arrays["scanlines"].shape[0] == 0:
         raise DataFileError(path, "holds no frames (scanlines has 0 rows)")
-    return FrameSet(**arrays, meta=meta)
+    return FrameSet(**arrays, meta=meta, camera=camera)
 
 
 def _check_zip(path: str | Path) -> None:
@@ -201,8 +217,36 @@ def _csv_fields(line: str, path: str | Path, number: int) -> list[str]:
     return fields
 
 
-def _read_csv_rows(path: str | Path, what: str, low: int, high: int) -> np.ndarray:
+def _csv_camera(text: str, path: str | Path) -> LineCameraSpec | None:
+    """The camera a CSV file's :data:`CSV_CAMERA_PREFIX` comment records, or None."""
+    lines = [line.strip() for line in text.splitlines()]
+    found = [line for line in lines if line.startswith(CSV_CAMERA_PREFIX)]
+    if not found:
+        return None
+    if len(found) > 1:
+        raise DataFileError(path, f"records its camera twice ({CSV_CAMERA_PREFIX!r} lines)")
+    number = lines.index(found[0]) + 1
+    try:
+        described = parse_json(found[0][len(CSV_CAMERA_PREFIX) :], path)
+    except DataFileError as exc:
+        raise DataFileError(path, f"camera {exc.problem}", number, "line") from None
+    return camera_from_dict(described, f"{path}, line {number}")
+
+
+def _read_csv_rows(
+    path: str | Path, what: str, low: int, high: int, camera: object = None
+) -> tuple[np.ndarray, LineCameraSpec]:
+    """The rows of a CSV file and its camera: the one it records, else ``camera``, else the
+    K213; a recorded camera that disagrees with a given one is refused."""
     text = read_text(path)
+    recorded = _csv_camera(text, path)
+    given = None if camera is None else as_camera(camera)
+    if recorded is not None and given is not None and recorded != given:
+        raise DataFileError(path, f"records camera {recorded.describe()}, not {given.describe()}")
+    camera = recorded or given or K213
+    n_pixels = camera.n_pixels
+    if what == "grey levels":
+        high = camera.max_level
     rows: list[list[int]] = []
     for number, line in enumerate(text.splitlines(), start=1):
         line = line.strip()
@@ -216,9 +260,13 @@ def _read_csv_rows(path: str | Path, what: str, low: int, high: int) -> np.ndarr
                 "line",
             )
         fields = _csv_fields(line, path, number)
-        if len(fields) != N_PIXELS:
+        if len(fields) != n_pixels:
             raise DataFileError(
-                path, f"has {len(fields)} values, expected {N_PIXELS} {what}", number, "line"
+                path,
+                f"has {len(fields)} values, expected {n_pixels} {what} (camera"
+                f" {camera.describe()})",
+                number,
+                "line",
             )
         bad = next((f for f in fields if not _INTEGER_FIELD.fullmatch(f)), None)
         if bad is not None:
@@ -245,39 +293,51 @@ def _read_csv_rows(path: str | Path, what: str, low: int, high: int) -> np.ndarr
             )
         rows.append(values)
     if not rows:
-        raise DataFileError(path, f"holds no frames (expected lines of {N_PIXELS} {what})")
-    return np.asarray(rows)
+        raise DataFileError(path, f"holds no frames (expected lines of {n_pixels} {what})")
+    return np.asarray(rows), camera
 
 
-def load_scanlines_csv(path: str | Path) -> np.ndarray:
-    """Read raw scanlines from a CSV file, one frame a line of 64 integers 0..255.
+def load_scanlines_csv(path: str | Path, camera: object = None) -> np.ndarray:
+    """Read raw scanlines from a CSV file, one frame a line of n_pixels integers 0..max_level.
 
     A line is the K213's answer to ``T,2,N`` as the robot sends it (``t,2,n,`` then 64 levels,
-    the prefix in either case) or the 64 levels alone. Fields are separated by ``,`` or by
+    the prefix in either case) or the levels alone. Fields are separated by ``,`` or by
     ``;`` (one of them per line), with optional spaces; a UTF-8 byte-order mark is skipped, and
-    so are blank lines and lines starting with ``#``.
+    so are blank lines and lines starting with ``#``. A comment line
+    ``# linescan camera: {...}`` (:data:`CSV_CAMERA_PREFIX`, then the camera as JSON) records the
+    camera; without one the file is of ``camera``, or of the K213 when that is None.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The file.
+    camera : LineCameraSpec or str, optional
+        The camera of a file that records none; a file recording another is refused.
 
     Returns
     -------
-    numpy.ndarray of uint8, shape (N, 64)
+    numpy.ndarray of uint8, shape (N, n_pixels)
+        The grey levels (:func:`load_frames` also gives the camera).
 
     Raises
     ------
     DataFileError
         Naming the line (1-based) of a row with the wrong count of values, a value that is not
-        an integer or one outside 0..255.
+        an integer or one outside 0..max_level, or a malformed or disagreeing camera line.
     """
-    return _read_csv_rows(path, "grey levels", 0, 255).astype(np.uint8)
+    return _read_csv_rows(path, "grey levels", 0, K213.max_level, camera)[0].astype(np.uint8)
 
 
-def load_labels_csv(path: str | Path) -> np.ndarray:
-    """Read per-pixel labels from a CSV file, one frame a line of 64 codes 0..3.
+def load_labels_csv(path: str | Path, camera: object = None) -> np.ndarray:
+    """Read per-pixel labels from a CSV file, one frame a line of n_pixels codes 0..3.
+
+    The camera (and so n_pixels) is found as by :func:`load_scanlines_csv`.
 
     Returns
     -------
-    numpy.ndarray of int8, shape (N, 64)
+    numpy.ndarray of int8, shape (N, n_pixels)
     """
-    return _read_csv_rows(path, "label codes", 0, 3).astype(np.int8)
+    return _read_csv_rows(path, "label codes", 0, 3, camera)[0].astype(np.int8)
 
 
 #: The columns of an odometry CSV, one frame a line, beside a CSV of scanlines.
@@ -348,6 +408,7 @@ def load_frames(
     path: str | Path,
     labels_path: str | Path | None = None,
     odometry_path: str | Path | None = None,
+    camera: object = None,
 ) -> FrameSet:
     """Read a frame set from an ``.npz`` archive or a CSV file of scanlines.
 
@@ -359,18 +420,23 @@ def load_frames(
         For a CSV of scanlines: a CSV of labels, one line per frame.
     odometry_path : str or pathlib.Path, optional
         For a CSV of scanlines of sequences: its odometry CSV (:func:`load_odometry_csv`).
+    camera : LineCameraSpec or str, optional
+        The camera the file must be of: for a CSV that records none, the camera it is read as
+        (default the K213); a file that records another camera is refused.
 
     Raises
     ------
     DataFileError
-        On any problem with either file, or frame counts that disagree.
+        On any problem with either file, frame counts that disagree, or a camera other than
+        ``camera``.
     """
     suffix = Path(path).suffix.lower()
     if suffix == ".csv":
-        scanlines = load_scanlines_csv(path)
+        scanlines, found = _read_csv_rows(path, "grey levels", 0, K213.max_level, camera)
+        scanlines = scanlines.astype(np.uint8)
         labels = None
         if labels_path is not None:
-            labels = load_labels_csv(labels_path)
+            labels = load_labels_csv(labels_path, found)
             if labels.shape[0] != scanlines.shape[0]:
                 raise DataFileError(
                     labels_path,
@@ -387,7 +453,9 @@ def load_frames(
                     f"{scanlines.shape[0]} scanlines",
                 )
         try:
-            return FrameSet(scanlines, labels=labels, **sequence, meta={"source": str(path)})
+            return FrameSet(
+                scanlines, labels=labels, **sequence, meta={"source": str(path)}, camera=found
+            )
         except InputError as exc:
             raise DataFileError(odometry_path or path, str(exc)) from None
     for extra in (labels_path, odometry_path):
@@ -395,7 +463,13 @@ def load_frames(
             raise DataFileError(extra, "labels and odometry files go only with a CSV of scanlines")
     if suffix != ".npz":
         raise DataFileError(path, f"has unknown extension {suffix!r}; expected .npz or .csv")
-    return load_npz(path)
+    frames = load_npz(path)
+    if camera is not None and frames.camera != as_camera(camera):
+        wanted = as_camera(camera).describe()
+        raise DataFileError(
+            path, f"holds frames of camera {frames.camera.describe()}, not {wanted}"
+        )
+    return frames
 
 
 def save_csv(
@@ -430,9 +504,11 @@ def save_csv(
     _refuse_empty(frames, path)
     if labels_path is not None and frames.labels is None:
         raise DataFileError(labels_path, "cannot be written: the frames carry no labels")
-    targets = [(Path(path), frames.scanlines, "%d", "")]
+    # The K213's files keep the bytes they had before cameras were recorded.
+    header = "" if frames.camera == K213 else _camera_comment(frames.camera)
+    targets = [(Path(path), frames.scanlines, "%d", header)]
     if labels_path is not None:
-        targets.append((Path(labels_path), frames.labels, "%d", ""))
+        targets.append((Path(labels_path), frames.labels, "%d", header))
     if odometry_path is not None:
         if frames.episode is None or frames.time is None or frames.encoders is None:
             raise DataFileError(
@@ -445,6 +521,11 @@ def save_csv(
         fmt = "%d,%.17g,%d,%d"
         targets.append((Path(odometry_path), table, fmt, ",".join(ODOMETRY_COLUMNS)))
     _write_texts_together(targets)
+
+
+def _camera_comment(camera: LineCameraSpec) -> str:
+    """The :data:`CSV_CAMERA_PREFIX` line, less the ``# `` that ``numpy.savetxt`` writes."""
+    return f"{CSV_CAMERA_PREFIX[2:]} {json.dumps(camera.to_dict())}"
 
 
 def _write_texts_together(targets: list[tuple[Path, np.ndarray, str, str]]) -> None:

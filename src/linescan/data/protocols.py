@@ -22,6 +22,7 @@ scene's cell asks for. Every draw comes from one :class:`numpy.random.Generator`
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, replace
 
@@ -246,7 +247,8 @@ class _Candidates:
     @property
     def third(self) -> np.ndarray:
         centre = np.where(self.ball_seen, self.ball_extent.sum(axis=1) / 2.0, np.nan)
-        return image_third(centre)
+        # The thirds of this camera's image: its width is the labels'.
+        return image_third(centre, replace(POSITION_WORDS, n_pixels=self.labels.shape[1]))
 
 
 Proposer = Callable[[np.random.Generator, int, WorldSpec], tuple[np.ndarray, np.ndarray]]
@@ -365,6 +367,7 @@ def _frames(
         turn_rate=shot.turn_rate,
         opponent_pose=opponent_pose,
         meta=meta,
+        camera=world.camera.line,
     )
 
 
@@ -373,7 +376,20 @@ def _frames(
 _OPPONENT_FIELDS = ("opponents", "opponent_distance", "opponent_spread")
 
 
-def _meta(name: str, seed: int, camera_seed: int, categories: list[str], spec: object) -> dict:
+def camera_text(world: WorldSpec) -> str:
+    """How ``meta["camera"]`` names the world's camera, e.g. ``"K213 (64 px, 36 deg, 256 grey
+    levels), linescan.world"`` (the text sets made before other cameras carried)."""
+    line = world.camera.line
+    degrees = round(math.degrees(line.fov), 1)
+    return (
+        f"{line.name.upper()} ({line.n_pixels} px, {degrees:g} deg, {line.grey_levels} grey"
+        " levels), linescan.world"
+    )
+
+
+def _meta(
+    name: str, seed: int, camera_seed: int, categories: list[str], spec: object, world: WorldSpec
+) -> dict:
     from linescan import __version__
 
     protocol = asdict(spec)
@@ -384,7 +400,7 @@ def _meta(name: str, seed: int, camera_seed: int, categories: list[str], spec: o
         "generator": name,
         "seed": seed,
         "camera_seed": camera_seed,
-        "camera": "K213 (64 px, 36 deg, 256 grey levels), linescan.world",
+        "camera": camera_text(world),
         "version": __version__,
         "protocol": protocol,
         "categories": categories,
@@ -479,7 +495,7 @@ def paper_train(
         balls.append(ball_xy)
         categories += [name] * count
     pose, ball_xy = np.concatenate(poses), np.concatenate(balls)
-    meta = _meta("paper-train", seed, camera_seed, categories, spec)
+    meta = _meta("paper-train", seed, camera_seed, categories, spec, world)
     return _frames(pose, ball_xy, np.zeros(len(pose)), rng, camera_seed, world, meta)
 
 
@@ -565,7 +581,8 @@ def _test_set(
         return pose, np.stack([gx, gy], axis=1)
 
     def cut(c: _Candidates) -> np.ndarray:
-        return c.ball_seen & ((c.ball_extent[:, 0] == 0) | (c.ball_extent[:, 1] == 63))
+        last_pixel = c.labels.shape[1] - 1
+        return c.ball_seen & ((c.ball_extent[:, 0] == 0) | (c.ball_extent[:, 1] == last_pixel))
 
     def goal_both_sides(c: _Candidates) -> np.ndarray:
         goal = c.labels == Label.GOAL
@@ -607,7 +624,7 @@ def _test_set(
         return ok
 
     opponent = _place_opponents(seed, pose, ball_xy, kind_ok, mix, world)
-    meta = _meta(name, seed, camera_seed, categories, mix)
+    meta = _meta(name, seed, camera_seed, categories, mix, world)
     return _frames(pose, ball_xy, turn_rate, rng, camera_seed, world, meta, opponent)
 
 

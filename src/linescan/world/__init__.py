@@ -24,6 +24,7 @@ from linescan.world.config import (
     SensorSpec,
     ShadingSpec,
     WorldSpec,
+    world_with_camera,
 )
 from linescan.world.geometry import (
     Trace,
@@ -80,4 +81,5 @@ __all__ = [
     "sample_robot_poses",
     "surface_term",
     "trace",
+    "world_with_camera",
 ]

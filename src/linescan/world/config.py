@@ -12,13 +12,14 @@ another world, build a spec with
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, fields, replace
 from dataclasses import field as _field
 from functools import cached_property
 
 import numpy as np
 
-from linescan.labels import N_PIXELS, Label
+from linescan.cameras import K213, LineCameraSpec, as_camera
+from linescan.labels import Label
 
 __all__ = [
     "DEFAULT_WORLD",
@@ -36,6 +37,7 @@ __all__ = [
     "SensorSpec",
     "ShadingSpec",
     "WorldSpec",
+    "world_with_camera",
 ]
 
 
@@ -161,7 +163,11 @@ class RobotSpec:
 
 @dataclass(frozen=True)
 class CameraSpec:
-    """The K213 linear camera as mounted on the robot.
+    """The line camera as mounted on the robot (by default the K213).
+
+    The scanline's own numbers (``n_pixels``, ``grey_levels``, ``fov``) default to those of
+    :data:`linescan.cameras.K213` and are checked as a :class:`~linescan.cameras.LineCameraSpec`
+    (:attr:`line`); :func:`world_with_camera` puts another line camera on the robot.
 
     Attributes
     ----------
@@ -179,22 +185,45 @@ class CameraSpec:
         Exposure in seconds; a robot turning at ω smears the image over ``|ω|·exposure_time`` rad.
     max_blur_turn_rate : float
         Fastest |ω| (rad/s) the motion-blur model takes; ``render`` refuses faster turns. 45 rad/s
-        smears 0.9 rad, which the blur's 64 guard rays a side still cover, and is far above what
-        a Khepera can do (``RobotSpec.max_turn_rate``, ~11.5 rad/s).
+        smears 0.9 rad, which the blur's guard rays (at most one image width a side; the K213
+        needs all 64) still cover, and is far above what a Khepera can do
+        (``RobotSpec.max_turn_rate``, ~11.5 rad/s).
+
+    Raises
+    ------
+    InputError
+        On a pixel count, grey depth or field of view no line camera may have.
     """
 
-    n_pixels: int = N_PIXELS
-    grey_levels: int = 256
-    fov: float = math.radians(36.0)
+    n_pixels: int = K213.n_pixels
+    grey_levels: int = K213.grey_levels
+    fov: float = K213.fov
     height: float = 0.040
     forward_offset: float = 0.013
     exposure_time: float = 0.020
     max_blur_turn_rate: float = 45.0
 
+    def __post_init__(self) -> None:
+        self.line  # noqa: B018 - builds the LineCameraSpec, whose checks raise
+
+    @property
+    def line(self) -> LineCameraSpec:
+        """The scanline's camera (named after the preset with the same numbers, if any)."""
+        return as_camera(_LineNumbers(self.n_pixels, self.fov, self.grey_levels))
+
     @property
     def max_level(self) -> int:
         """Highest grey level."""
         return self.grey_levels - 1
+
+
+@dataclass(frozen=True)
+class _LineNumbers:
+    """What :func:`linescan.cameras.as_camera` reads of a camera: the three numbers."""
+
+    n_pixels: int
+    fov: float
+    grey_levels: int
 
 
 @dataclass(frozen=True)
@@ -505,6 +534,29 @@ class WorldSpec:
     def max_sight_distance(self) -> float:
         """No ray travels further than this: the field's diagonal plus a goal box's depth."""
         return self.field.diagonal_length + self.field.goal_depth
+
+
+def world_with_camera(camera: object, world: WorldSpec | None = None) -> WorldSpec:
+    """The world with another line camera on the robot (its height, offset and exposure kept).
+
+    Parameters
+    ----------
+    camera : LineCameraSpec or str
+        The camera, or a preset's name (:data:`linescan.cameras.CAMERAS`).
+    world : WorldSpec, optional
+        The world to change (default :data:`DEFAULT_WORLD`).
+
+    Raises
+    ------
+    InputError
+        On an unknown camera name.
+    """
+    line = as_camera(camera)
+    world = DEFAULT_WORLD if world is None else world
+    mounted = replace(
+        world.camera, n_pixels=line.n_pixels, fov=line.fov, grey_levels=line.grey_levels
+    )
+    return replace(world, camera=mounted)
 
 
 #: The default world (``docs/world.md``, "The world in numbers"; ``docs/physics.md``).

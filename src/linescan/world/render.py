@@ -33,7 +33,7 @@ from linescan.world.geometry import (
 
 __all__ = [
     "CAMERA_STREAM",
-    "MAX_BLUR_GUARD",
+    "MAX_BLUR_GUARD_WIDTHS",
     "Rendering",
     "clamp_to_contact",
     "fixed_pattern",
@@ -42,10 +42,11 @@ __all__ = [
     "surface_term",
 ]
 
-#: Most guard rays cast beyond each image border for the blur: enough for the default camera's
-#: fastest turn (``CameraSpec.max_blur_turn_rate``, 45 rad/s); a camera whose bound needs more
-#: repeats the outermost guard ray's radiance beyond them.
-MAX_BLUR_GUARD = 64
+#: Most guard rays cast beyond each image border for the blur, in image widths (the camera's
+#: ``n_pixels`` each): enough for the fastest turn (``CameraSpec.max_blur_turn_rate``, 45 rad/s)
+#: of the K213 (all 64) and of the other presets; a camera whose bound needs more repeats the
+#: outermost guard ray's radiance beyond them.
+MAX_BLUR_GUARD_WIDTHS = 1
 
 #: Spawn key that sets the camera's fixed-pattern stream apart from every frame-noise stream:
 #: the pattern of camera seed c is drawn from ``SeedSequence(c, spawn_key=(CAMERA_STREAM,))``,
@@ -225,7 +226,8 @@ def _radiance(
 def _blur_guard(width: float, camera: CameraSpec) -> int:
     """Guard rays needed on each side for a smear of ``width`` radians."""
     reach = min(camera.fov / 2.0 + width / 2.0, _MAX_REACH)  # stay clear of tan's pole
-    return int(min(math.ceil(-angle_to_pixel(reach, camera)) + 1, MAX_BLUR_GUARD))
+    most = MAX_BLUR_GUARD_WIDTHS * camera.n_pixels
+    return int(min(math.ceil(-angle_to_pixel(reach, camera)) + 1, most))
 
 
 @lru_cache(maxsize=256)
