@@ -164,8 +164,13 @@ def score_set(frames: FrameSet, percept: Percept) -> FrameScores:
     Raises
     ------
     InputError
-        When the frames have no labels.
+        When the frames have no labels, or the percept is of another camera's pixels.
     """
+    if percept.camera != frames.camera:
+        raise InputError(
+            f"the percept counts the pixels of camera {percept.camera.describe()}, the frames"
+            f" are of {frames.camera.describe()}"
+        )
     return score_frames(percept=percept, **_truth(frames))
 
 

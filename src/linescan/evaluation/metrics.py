@@ -254,8 +254,8 @@ def score_frames(
 
     Parameters
     ----------
-    true_labels : array_like of int, shape (N, 64)
-        True per-pixel label codes.
+    true_labels : array_like of int, shape (N, n_pixels)
+        True per-pixel label codes, of the percept's camera (``percept.camera``).
     percept : Percept
         The method's answer for the same N frames.
     true_ball_extent, true_goal_extent : array_like of int, shape (N, 2), optional
@@ -277,7 +277,7 @@ def score_frames(
     InputError
         On labels or arrays of the wrong shape, or a percept of another length.
     """
-    labels = as_labels(true_labels, name="true_labels")
+    labels = as_labels(true_labels, name="true_labels", camera=percept.camera)
     n_frames = labels.shape[0]
     if len(percept) != n_frames:
         raise InputError(f"the percept has {len(percept)} frame(s) but true_labels has {n_frames}")
@@ -331,7 +331,9 @@ def score_frames(
 
     confusion = None
     if percept.labels is not None:
-        predicted_labels = as_labels(percept.labels, n_frames=n_frames, name="percept.labels")
+        predicted_labels = as_labels(
+            percept.labels, n_frames=n_frames, name="percept.labels", camera=percept.camera
+        )
         frame = np.arange(n_frames)[:, np.newaxis]
         cell = (frame * _N_CLASSES + labels) * _N_CLASSES + predicted_labels
         counts = np.bincount(cell.ravel(), minlength=n_frames * _N_CLASSES * _N_CLASSES)

@@ -5,19 +5,37 @@ attributes ending with ``_``; ``predict`` returns a :class:`~linescan.perception
 A recogniser saves to and loads from JSON, never pickle; loading treats the file as data: only
 the learned attributes a class declares in :attr:`Recogniser.state_fields` are accepted, each
 with its type, shape and bounds.
+
+Every recogniser knows its camera (:attr:`Recogniser.camera`, a
+:class:`~linescan.cameras.LineCameraSpec`): the one it was fitted on, which its model file
+records. ``predict(scanlines, camera=...)`` reads another camera's frames as its
+:attr:`~Recogniser.camera_rule` says: methods whose parameters are physical (angles, fractions
+of the field of view, normalised grey levels) convert them for the camera at hand; a method
+fitted at one camera's angular pitch may resample the frames onto it
+(:data:`CAMERA_RESAMPLE`); one with an input per pixel refuses another pixel count.
 """
 
 from __future__ import annotations
 
 import inspect
 import json
-from dataclasses import dataclass
+import math
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any, ClassVar
 
 import numpy as np
 
 from linescan._files import atomic_write
+from linescan.cameras import (
+    K213,
+    LineCameraSpec,
+    as_camera,
+    camera_from_dict,
+    pixel_map,
+    resample_scanlines,
+    same_geometry,
+)
 from linescan.errors import DataFileError, InputError, NotFittedError
 from linescan.limits import LIMITS
 from linescan.perception.distance import (
@@ -28,14 +46,37 @@ from linescan.perception.distance import (
 from linescan.perception.percept import Percept
 from linescan.validation import as_array, as_labels, as_number, as_scanlines
 
-__all__ = ["FORMAT", "READABLE_FORMATS", "Recogniser", "StateField", "check_number"]
+__all__ = [
+    "CAMERA_ANY",
+    "CAMERA_FITTED",
+    "CAMERA_RESAMPLE",
+    "CAMERA_RULES",
+    "FORMAT",
+    "READABLE_FORMATS",
+    "Recogniser",
+    "StateField",
+    "check_number",
+    "resampling_camera",
+]
 
 #: The ``format`` tag written into every saved recogniser (its number is the format version).
-FORMAT = "linescan-recogniser/2"
-#: Tags that load: version 1 files (before the package version was recorded) read as well.
-READABLE_FORMATS = ("linescan-recogniser/1", FORMAT)
+FORMAT = "linescan-recogniser/3"
+#: Tags that load: version 1 files (before the package version was recorded) and version 2
+#: files (before the camera was recorded: they are of the K213) read as well.
+READABLE_FORMATS = ("linescan-recogniser/1", "linescan-recogniser/2", FORMAT)
 #: The top-level keys of a model file.
-_FILE_KEYS = {"format", "linescan_version", "method", "params", "state"}
+_FILE_KEYS = {"format", "linescan_version", "method", "params", "state", "camera"}
+
+#: Camera rule: the method's parameters are physical, so it reads any camera's frames.
+CAMERA_ANY = "any"
+#: Camera rule: the method reads the frames of the camera it was fitted on only.
+CAMERA_FITTED = "fitted"
+#: Camera rule: another camera's frames are resampled onto the fitted camera's angular pitch
+#: (:func:`resampling_camera`), read in windows of the fitted camera's width, and the labels
+#: mapped back to the camera's pixels.
+CAMERA_RESAMPLE = "resample"
+#: The rules a recogniser class may declare.
+CAMERA_RULES = (CAMERA_ANY, CAMERA_FITTED, CAMERA_RESAMPLE)
 
 #: The dtypes an array of a model file may say it has (what ``str(array.dtype)`` writes).
 _JSON_DTYPES = ("float64", "float32", "int64", "int32", "int16", "int8", "uint8")
@@ -146,13 +187,39 @@ def check_number(
     return as_number(value, f"{owner}: {name}", minimum=minimum, strict=strict)
 
 
+def resampling_camera(camera: LineCameraSpec, model: LineCameraSpec) -> LineCameraSpec:
+    """The camera at ``model``'s angular pitch that covers ``camera``'s field of view.
+
+    Its pixels have the image-plane width of ``model``'s (the same pinhole pitch); it has as
+    many as it takes to span ``camera``'s field (at least ``model.n_pixels``, so that a window of
+    the model's width fits; a narrower camera's frame is then widened by its border pixels).
+    """
+    plane_pitch = math.tan(model.fov / 2.0) / (model.n_pixels / 2.0)
+    n_pixels = max(model.n_pixels, math.ceil(2.0 * math.tan(camera.fov / 2.0) / plane_pitch))
+    fov = 2.0 * math.atan(n_pixels * plane_pitch / 2.0)
+    return LineCameraSpec(n_pixels, fov, model.grey_levels, name=f"{model.name}-pitch")
+
+
+def _window_starts(n_pixels: int, width: int) -> np.ndarray:
+    """First pixels of windows of ``width`` over ``n_pixels`` (≥ width), overlapping by half."""
+    if n_pixels == width:
+        return np.zeros(1, dtype=np.int64)
+    count = math.ceil((n_pixels - width) / (width / 2.0)) + 1
+    return np.rint(np.linspace(0, n_pixels - width, count)).astype(np.int64)
+
+
 class Recogniser:
     """Base class of the recognisers.
 
     Subclasses set ``name`` (the name used on the command line and in results; a property where
     it depends on the hyper-parameters, as for the fuzzy versions), implement
-    :meth:`_predict` on validated float scanlines of shape (N, 64), and, if they learn,
-    :meth:`_fit`, which stores what it learns in attributes ending with ``_``.
+    :meth:`_predict` on validated float scanlines of shape (N, camera.n_pixels) and the camera
+    that took them, and, if they learn, :meth:`_fit`, which stores what it learns in attributes
+    ending with ``_`` (reading the camera of the frames from :attr:`camera`).
+
+    :attr:`camera_rule` says how the class reads frames of a camera other than :attr:`camera`
+    (:data:`CAMERA_ANY`, :data:`CAMERA_FITTED` with :attr:`camera_refusal` saying why,
+    :data:`CAMERA_RESAMPLE`).
 
     A recogniser that learns declares those attributes in :attr:`state_fields`, one
     :class:`StateField` each (type, shape, bounds); named sizes in a shape come from
@@ -177,8 +244,16 @@ class Recogniser:
     learns: ClassVar[bool] = False
     #: The learned attributes a model file may hold (all of them, for a recogniser that learns).
     state_fields: ClassVar[dict[str, StateField]] = {}
-    #: The ball and camera the distance of a predicted ball extent is read with.
+    #: The ball and camera the distance of a predicted ball extent is read with (the camera's
+    #: numbers are replaced by those of the frames' camera).
     ball_distance: ClassVar[BallDistanceSpec] = DEFAULT_BALL_DISTANCE
+    #: How frames of a camera other than :attr:`camera` are read (:data:`CAMERA_RULES`).
+    camera_rule: ClassVar[str] = CAMERA_ANY
+    #: For :data:`CAMERA_FITTED`: why another camera's frames cannot be read.
+    camera_refusal: ClassVar[str] = ""
+    #: The camera the recogniser was fitted on (or, for one that learns nothing, last fitted
+    #: for); set by :meth:`fit` and by loading, the default of :meth:`predict`.
+    camera: LineCameraSpec = K213
 
     # -- hyper-parameters -------------------------------------------------------------------
     @classmethod
@@ -246,15 +321,19 @@ class Recogniser:
         return not self.learns or bool(self.learned_state())
 
     # -- the contract -----------------------------------------------------------------------
-    def fit(self, scanlines: object, labels: object = None) -> Recogniser:
+    def fit(self, scanlines: object, labels: object = None, camera: object = None) -> Recogniser:
         """Learn from labelled frames (a no-op but for validation where nothing is learned).
 
         Parameters
         ----------
-        scanlines : array_like, shape (N, 64)
-            uint8 grey levels 0..255 or floats on [0, 1].
-        labels : array_like of int, shape (N, 64), optional
+        scanlines : array_like, shape (N, n_pixels)
+            Integer grey levels 0..max_level or floats on [0, 1].
+        labels : array_like of int, shape (N, n_pixels), optional
             Per-pixel label codes; required by recognisers that learn.
+        camera : LineCameraSpec or str, optional
+            The camera of the frames (default the K213); it becomes :attr:`camera`, except for
+            a recogniser that learns nothing and keeps its model's camera (the shipped pixel
+            network).
 
         Returns
         -------
@@ -262,45 +341,93 @@ class Recogniser:
             ``self``.
         """
         self.check_params()
-        x = as_scanlines(scanlines)
-        y = None if labels is None else as_labels(labels, n_frames=x.shape[0])
-        if self.learns:
-            if y is None:
-                raise InputError(f"{self.name} learns from labels; fit needs labels")
-            before = self.learned_state()
-            try:
-                self._fit(x, y)
-            except BaseException:
-                # Not half-fitted: what an earlier fit learned, or nothing, as before the call.
-                for key in self.learned_state():
-                    delattr(self, key)
-                vars(self).update(before)
-                raise
+        camera = as_camera(camera)
+        x = as_scanlines(scanlines, camera=camera)
+        y = None if labels is None else as_labels(labels, n_frames=x.shape[0], camera=camera)
+        if not self.learns:
+            if self.camera_rule == CAMERA_ANY:
+                self.camera = camera
+            return self
+        if y is None:
+            raise InputError(f"{self.name} learns from labels; fit needs labels")
+        before = self.learned_state()
+        camera_before = vars(self).get("camera")
+        try:
+            self.camera = camera
+            self._fit(x, y)
+        except BaseException:
+            # Not half-fitted: what an earlier fit learned, or nothing, as before the call.
+            for key in self.learned_state():
+                delattr(self, key)
+            vars(self).update(before)
+            vars(self).pop("camera")
+            if camera_before is not None:
+                self.camera = camera_before
+            raise
         return self
 
-    def predict(self, scanlines: object) -> Percept:
+    def predict(self, scanlines: object, camera: object = None) -> Percept:
         """Recognise the objects in a batch of frames.
 
         Parameters
         ----------
-        scanlines : array_like, shape (64,) or (N, 64)
-            uint8 grey levels 0..255 or floats on [0, 1]; one frame is a batch of one.
+        scanlines : array_like, shape (n_pixels,) or (N, n_pixels)
+            Integer grey levels 0..max_level or floats on [0, 1]; one frame is a batch of one.
+        camera : LineCameraSpec or str, optional
+            The camera that took them (default :attr:`camera`, the one fitted on).
 
         Returns
         -------
         Percept
-            The answer for each of the N frames; where it gives a ball extent, with the ball's
-            distance and distance class read from it (:mod:`linescan.perception.distance`).
+            The answer for each of the N frames, in ``camera``'s pixels; where it gives a ball
+            extent, with the ball's distance and distance class read from it
+            (:mod:`linescan.perception.distance`).
+
+        Raises
+        ------
+        InputError
+            On scanlines that are not of ``camera``, or a camera this method cannot read
+            (:attr:`camera_rule`), saying why.
         """
         if not self.is_fitted():
             raise NotFittedError(f"{self.name} must be fitted before predict")
         self.check_params()
-        return attach_ball_distance(self._predict(as_scanlines(scanlines)), self.ball_distance)
+        camera = self.camera if camera is None else as_camera(camera)
+        x = as_scanlines(scanlines, camera=camera)
+        if self.camera_rule == CAMERA_ANY or same_geometry(camera, self.camera):
+            percept = self._predict(x, camera)
+        elif self.camera_rule == CAMERA_RESAMPLE:
+            percept = self._predict_resampled(x, camera)
+        else:
+            raise InputError(
+                f"{self.name} was fitted on camera {self.camera.describe()} and cannot read"
+                f" {camera.describe()}: {self.camera_refusal}; fit it on frames of that camera"
+            )
+        percept = replace(percept, camera=camera)
+        return attach_ball_distance(percept, self.ball_distance.for_camera(camera))
+
+    def _predict_resampled(self, scanlines: np.ndarray, camera: LineCameraSpec) -> Percept:
+        """:data:`CAMERA_RESAMPLE`: the frames at the fitted camera's pitch, read window by
+        window, the labels of each pixel from the window it lies deepest in, mapped back."""
+        model = self.camera
+        virtual = resampling_camera(camera, model)
+        wide = resample_scanlines(scanlines, camera, virtual)  # (N, V)
+        width = model.n_pixels
+        starts = _window_starts(virtual.n_pixels, width)  # (W,)
+        windows = wide[:, starts[:, np.newaxis] + np.arange(width)]  # (N, W, width)
+        labels = self._predict(windows.reshape(-1, width), model).labels
+        if labels is None:
+            raise InputError(f"{self.name} gives no labels, so it cannot resample a camera")
+        pixel = np.arange(virtual.n_pixels)
+        depth = np.minimum(pixel - starts[:, np.newaxis], starts[:, np.newaxis] + width - 1 - pixel)
+        owner = np.argmax(depth, axis=0)  # (V,): the window each virtual pixel lies deepest in
+        stitched = labels.reshape(-1, starts.size, width)[:, owner, pixel - starts[owner]]
+        return Percept.from_labels(stitched[:, pixel_map(virtual, camera)], camera=camera)
 
     def _fit(self, scanlines: np.ndarray, labels: np.ndarray) -> None:
         raise NotImplementedError
 
-    def _predict(self, scanlines: np.ndarray) -> Percept:
+    def _predict(self, scanlines: np.ndarray, camera: LineCameraSpec) -> Percept:
         raise NotImplementedError
 
     # -- files ------------------------------------------------------------------------------
@@ -312,6 +439,7 @@ class Recogniser:
             "format": FORMAT,
             "linescan_version": __version__,
             "method": self.name,
+            "camera": self.camera.to_dict(),
             "params": {k: _to_json_value(v) for k, v in self.get_params().items()},
             "state": {k: _to_json_value(v) for k, v in self.learned_state().items()},
         }
@@ -326,10 +454,13 @@ class Recogniser:
     def from_dict(cls, data: dict[str, Any], source: str = "<dict>") -> Recogniser:
         """Rebuild a recogniser of this class from :meth:`to_dict` output.
 
+        A file without a ``camera`` (format 1 and 2) is of the K213.
+
         Raises
         ------
         DataFileError
-            Naming ``source``, when the parameters or the learned state are malformed.
+            Naming ``source``, when the parameters, the camera or the learned state are
+            malformed.
         """
         unknown = sorted(set(data) - _FILE_KEYS)
         if unknown:
@@ -346,6 +477,8 @@ class Recogniser:
             raise DataFileError(source, f"bad parameters: {exc}") from None
         if data.get("method") != obj.name:
             raise DataFileError(source, f"holds method {data.get('method')!r}, not {obj.name!r}")
+        if "camera" in data:
+            obj.camera = camera_from_dict(data["camera"], source)
         declared = cls.state_fields
         unknown = sorted(set(state) - set(declared))
         if unknown:

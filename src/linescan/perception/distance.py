@@ -28,8 +28,9 @@ from functools import lru_cache
 
 import numpy as np
 
+from linescan.cameras import K213, LineCameraSpec
 from linescan.errors import InputError
-from linescan.labels import N_PIXELS, POSITION_WORDS, DistanceClass, PositionWords
+from linescan.labels import POSITION_WORDS, DistanceClass, PositionWords
 from linescan.optics import pixel_edges
 from linescan.perception.percept import Percept
 from linescan.validation import as_count, as_number
@@ -72,8 +73,8 @@ class BallDistanceSpec:
     ball_diameter: float = 0.066
     ball_centre_height: float = 0.033
     camera_height: float = 0.040
-    n_pixels: int = N_PIXELS
-    fov: float = math.radians(36.0)
+    n_pixels: int = K213.n_pixels
+    fov: float = K213.fov
     words: PositionWords = field(default=POSITION_WORDS)
 
     def __post_init__(self) -> None:
@@ -91,6 +92,12 @@ class BallDistanceSpec:
                 f" ({self.ball_centre_height:g} ± {self.ball_diameter / 2.0:g} m), or its rays"
                 " miss the ball"
             )
+
+    def for_camera(self, camera: LineCameraSpec) -> BallDistanceSpec:
+        """The same ball and camera height, read through ``camera``'s pixels."""
+        if (camera.n_pixels, camera.fov) == (self.n_pixels, self.fov):
+            return self
+        return replace(self, n_pixels=camera.n_pixels, fov=camera.fov)
 
     @property
     def slice_radius(self) -> float:

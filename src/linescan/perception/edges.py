@@ -20,8 +20,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from linescan._jit import BACKENDS, HAVE_NUMBA, jit, kernel, resolve_backend
+from linescan.cameras import K213, LineCameraSpec, as_camera
 from linescan.errors import InputError
-from linescan.labels import N_PIXELS
 from linescan.perception.base import Recogniser, check_number
 from linescan.perception.percept import Percept
 from linescan.validation import as_scanlines
@@ -174,11 +174,11 @@ class EdgeResponses:
 
     Attributes
     ----------
-    rising : numpy.ndarray of float, shape (N, 64)
+    rising : numpy.ndarray of float, shape (N, n_pixels)
         Response of the rising mask at each pixel ``i`` (window ``i-1 .. i+2``).
-    falling : numpy.ndarray of float, shape (N, 64)
+    falling : numpy.ndarray of float, shape (N, n_pixels)
         Response of the falling mask (``-rising``).
-    rising_edges, falling_edges : numpy.ndarray of bool, shape (N, 64)
+    rising_edges, falling_edges : numpy.ndarray of bool, shape (N, n_pixels)
         True at ``i`` where an accepted edge lies between pixels ``i`` and ``i + 1``.
     """
 
@@ -189,25 +189,30 @@ class EdgeResponses:
 
 
 def edge_responses(
-    scanlines: object, edge_threshold: float = DEFAULT_EDGE_THRESHOLD, backend: str = "auto"
+    scanlines: object,
+    edge_threshold: float = DEFAULT_EDGE_THRESHOLD,
+    backend: str = "auto",
+    camera: object = None,
 ) -> EdgeResponses:
     """Filter responses and accepted edges of a batch of frames (what Figure 5 plots).
 
     Parameters
     ----------
-    scanlines : array_like, shape (64,) or (N, 64)
-        uint8 grey levels 0..255 or floats on [0, 1].
+    scanlines : array_like, shape (n_pixels,) or (N, n_pixels)
+        Integer grey levels 0..max_level or floats on [0, 1].
     edge_threshold : float
         Least peak height accepted as an edge; 0 accepts every peak (Figure 5 "before
         thresholding").
     backend : {"auto", "numba", "python"}
         Whether the kernel runs compiled or interpreted (:data:`~linescan._jit.BACKENDS`).
+    camera : LineCameraSpec or str, optional
+        The camera of the frames (default the K213).
 
     Returns
     -------
     EdgeResponses
     """
-    x = np.ascontiguousarray(as_scanlines(scanlines))
+    x = np.ascontiguousarray(as_scanlines(scanlines, camera=camera))
     edges = kernel(_edges_kernel, backend)
     rising, rising_edges, falling_edges = edges(x, _check_threshold(edge_threshold))
     return EdgeResponses(rising, -rising, rising_edges, falling_edges)
@@ -232,6 +237,8 @@ class Regions:
         Mean and (population) standard deviation of the region's pixels, on [0, 1].
     n_rising, n_falling : numpy.ndarray of int64, shape (N,)
         Accepted rising and falling edges of each frame.
+    camera : LineCameraSpec
+        The camera of the frames (``n_pixels`` wide); features in physical terms read it.
     """
 
     frame_start: np.ndarray
@@ -242,16 +249,17 @@ class Regions:
     std: np.ndarray
     n_rising: np.ndarray
     n_falling: np.ndarray
+    camera: LineCameraSpec = K213
 
     @property
     def pixel_region(self) -> np.ndarray:
-        """Index (into the flat arrays) of the region each pixel belongs to, shape (N, 64)."""
+        """Index (into the flat arrays) of the region each pixel belongs to, shape (N, n_pixels)."""
         return self.paint(np.arange(self.first.shape[0]))
 
     def paint(self, values: np.ndarray) -> np.ndarray:
-        """Spread one value per region over the region's pixels: shape (R,) to (N, 64)."""
+        """Spread one value per region over the region's pixels: shape (R,) to (N, n_pixels)."""
         # Regions tile each frame left to right, so repeating by width fills the rows in order.
-        return np.repeat(np.asarray(values), self.width).reshape(-1, N_PIXELS)
+        return np.repeat(np.asarray(values), self.width).reshape(-1, self.camera.n_pixels)
 
     @property
     def width(self) -> np.ndarray:
@@ -281,28 +289,43 @@ class Regions:
 
 
 def find_regions(
-    scanlines: np.ndarray, edge_threshold: float = DEFAULT_EDGE_THRESHOLD, backend: str = "auto"
+    scanlines: np.ndarray,
+    edge_threshold: float = DEFAULT_EDGE_THRESHOLD,
+    backend: str = "auto",
+    camera: LineCameraSpec = K213,
 ) -> Regions:
     """Edges, then the regions between them and their statistics.
 
+    The masks span four pixels whatever the camera: a step between two surfaces in focus is
+    sharp at any pitch, so the filter's peak, twice the step's height, does not depend on the
+    pixel count, and the thresholds are fractions of the grey range. (A turn's motion blur
+    spreads a step over an angle, so over more pixels of a finer camera, where its peak is
+    lower; ``docs/cameras.md`` gives what that costs.)
+
     Parameters
     ----------
-    scanlines : numpy.ndarray of float, shape (N, 64)
+    scanlines : numpy.ndarray of float, shape (N, camera.n_pixels)
         Validated pixels on [0, 1] (see :func:`linescan.validation.as_scanlines`).
     edge_threshold : float
         Least peak height of a filter response accepted as an edge.
     backend : {"auto", "numba", "python"}
         Whether the kernel runs compiled or interpreted (:data:`~linescan._jit.BACKENDS`).
+    camera : LineCameraSpec
+        The camera of the frames (default the K213).
 
     Returns
     -------
     Regions
     """
     x = np.asarray(scanlines, dtype=np.float64)
-    if x.ndim != 2 or x.shape[1] != N_PIXELS:
-        raise InputError(f"scanlines must have shape (N, {N_PIXELS}); got {x.shape}")
+    n = camera.n_pixels
+    if x.ndim != 2 or x.shape[1] != n:
+        raise InputError(
+            f"scanlines must have shape (N, {n}) for camera {camera.describe()}; got {x.shape}"
+        )
     regions = kernel(_regions_kernel, backend)
-    return Regions(*regions(np.ascontiguousarray(x), _check_threshold(edge_threshold)))
+    found = regions(np.ascontiguousarray(x), _check_threshold(edge_threshold))
+    return Regions(*found, camera=camera)
 
 
 def paint_regions(regions: Regions, region_labels: np.ndarray) -> np.ndarray:
@@ -317,7 +340,7 @@ def paint_regions(regions: Regions, region_labels: np.ndarray) -> np.ndarray:
 
     Returns
     -------
-    numpy.ndarray of int8, shape (N, 64)
+    numpy.ndarray of int8, shape (N, n_pixels)
     """
     return regions.paint(np.asarray(region_labels, dtype=np.int8))
 
@@ -365,14 +388,19 @@ class RegionRecogniser(Recogniser):
         check_number(self.name, "edge_threshold", self.edge_threshold, minimum=0.0)
         resolve_backend(self.backend)
 
-    def regions(self, scanlines: object) -> Regions:
-        """The regions that :meth:`predict` labels, for validated or raw scanlines."""
-        return find_regions(as_scanlines(scanlines), self.edge_threshold, self.backend)
+    def regions(self, scanlines: object, camera: object = None) -> Regions:
+        """The regions that :meth:`predict` labels, for validated or raw scanlines of
+        ``camera`` (default :attr:`camera`)."""
+        camera = self.camera if camera is None else as_camera(camera)
+        x = as_scanlines(scanlines, camera=camera)
+        return find_regions(x, self.edge_threshold, self.backend, camera)
 
     def label_regions(self, regions: Regions) -> np.ndarray:
         """One label code per region, shape (R,) (implemented by subclasses)."""
         raise NotImplementedError
 
-    def _predict(self, scanlines: np.ndarray) -> Percept:
-        regions = find_regions(scanlines, self.edge_threshold, self.backend)
-        return Percept.from_labels(paint_regions(regions, self.label_regions(regions)))
+    def _predict(self, scanlines: np.ndarray, camera: LineCameraSpec) -> Percept:
+        regions = find_regions(scanlines, self.edge_threshold, self.backend, camera)
+        return Percept.from_labels(
+            paint_regions(regions, self.label_regions(regions)), camera=camera
+        )

@@ -3,9 +3,10 @@
 A 65-4-2 multilayer perceptron trained by back-propagation with momentum. Its two outputs are
 
 - output 1, *presence*: 1 when the ball is in view, 0 when not (decided at ``presence_threshold``);
-- output 2, *position*: the ball's centre pixel ``(first + last) / 2`` divided by 63, so 0 is the
-  left end of the image and 1 the right; its error is back-propagated only on frames with a ball
-  (on the others the target does not exist, and the output is ignored at prediction).
+- output 2, *position*: the ball's centre pixel ``(first + last) / 2`` divided by the last
+  pixel's index (63 on the K213), so 0 is the left end of the image and 1 the right; its
+  error is back-propagated only on frames with a ball (on the others the target does not exist,
+  and the output is ignored at prediction).
 
 The paper's *near / medium / far* are the cells its training set is drawn from (``paper-train``
 puts 10 frames in each distance × third cell); with two outputs, both spent on presence and
@@ -16,6 +17,10 @@ Training is full batch: one update per epoch, ``v ← momentum · v − learning
 full batch, and why the mean rather than the sum, with the measurements behind both:
 ``docs/paper.md``, "Measurements behind the defaults"). Several seeds train at once as one
 wider network with a block-diagonal output layer (:meth:`NeuralRecogniser.fit_many`).
+
+The network has one input per pixel, so it reads only the frames of the camera it was fitted
+on: fitted on another camera's frames it has that camera's pixels and a bias as inputs (129 on
+a 128-pixel camera), and a model file records which.
 """
 
 from __future__ import annotations
@@ -27,10 +32,11 @@ from typing import ClassVar
 import numpy as np
 from scipy.special import expit
 
+from linescan.cameras import LineCameraSpec, as_camera
 from linescan.errors import InputError, NotFittedError
-from linescan.labels import N_PIXELS, Label, label_runs_extent
+from linescan.labels import Label, label_runs_extent
 from linescan.paper import TABLE_1
-from linescan.perception.base import Recogniser, StateField, check_number
+from linescan.perception.base import CAMERA_FITTED, Recogniser, StateField, check_number
 from linescan.perception.percept import Percept
 from linescan.validation import as_count, as_labels, as_scanlines, as_seed
 
@@ -42,8 +48,6 @@ ACTIVATIONS = ("logistic", "tanh")
 #: Number of network outputs: presence and position.
 N_OUTPUTS = TABLE_1.n_outputs
 _PRESENCE, _POSITION = 0, 1
-#: Divisor that puts a centre pixel 0..63 on [0, 1].
-_LAST_PIXEL = N_PIXELS - 1
 
 
 def ball_targets(labels: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -51,14 +55,15 @@ def ball_targets(labels: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
     Parameters
     ----------
-    labels : numpy.ndarray of int, shape (N, 64)
+    labels : numpy.ndarray of int, shape (N, n_pixels)
         Per-pixel label codes.
 
     Returns
     -------
     targets : numpy.ndarray of float64, shape (N, 2)
         Column 0: 1.0 where any pixel is BALL, else 0.0. Column 1: the centre
-        ``(first + last) / 2`` of the BALL pixels divided by 63; 0.0 where there is no ball.
+        ``(first + last) / 2`` of the BALL pixels divided by ``n_pixels - 1`` (63 on the
+        K213); 0.0 where there is no ball.
     error_mask : numpy.ndarray of float64, shape (N, 2)
         1.0 where an output's error is trained, 0.0 where not (position on frames without a ball).
     """
@@ -66,14 +71,15 @@ def ball_targets(labels: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     seen = extent[:, 0] >= 0
     targets = np.zeros((labels.shape[0], N_OUTPUTS))
     targets[:, _PRESENCE] = seen
-    targets[seen, _POSITION] = extent[seen].sum(axis=1) / (2.0 * _LAST_PIXEL)
+    last_pixel = labels.shape[1] - 1
+    targets[seen, _POSITION] = extent[seen].sum(axis=1) / (2.0 * last_pixel)
     error_mask = np.ones_like(targets)
     error_mask[:, _POSITION] = seen
     return targets, error_mask
 
 
 def _with_bias(x: np.ndarray) -> np.ndarray:
-    """Append the bias input: shape (N, 64) -> (N, 65), last column 1."""
+    """Append the bias input: shape (N, P) -> (N, P + 1), last column 1."""
     return np.concatenate([x, np.ones((x.shape[0], 1))], axis=1)
 
 
@@ -311,8 +317,9 @@ class NeuralRecogniser(Recogniser):
 
     Attributes
     ----------
-    hidden_weights_ : numpy.ndarray of float64, shape (65, n_hidden)
-        Input-to-hidden weights; row 64 is the bias.
+    hidden_weights_ : numpy.ndarray of float64, shape (n_pixels + 1, n_hidden)
+        Input-to-hidden weights, one row per pixel of :attr:`camera` (65 rows on the K213); the
+        last row is the bias.
     output_weights_ : numpy.ndarray of float64, shape (n_hidden + 1, 2)
         Hidden-to-output weights; the last row is the bias. Column 0 presence, column 1 position.
     training_error_ : float
@@ -321,6 +328,10 @@ class NeuralRecogniser(Recogniser):
 
     name: ClassVar[str] = "neural"
     learns: ClassVar[bool] = True
+    camera_rule: ClassVar[str] = CAMERA_FITTED
+    camera_refusal: ClassVar[str] = (
+        "the paper's 65-4-2 network has one input per pixel of the camera it was fitted on"
+    )
 
     def __init__(
         self,
@@ -360,21 +371,26 @@ class NeuralRecogniser(Recogniser):
             )
         as_seed(self.seed, f"{self.name}: seed")
 
-    #: The two weight matrices, (65, H) and (H + 1, 2), and the training error.
+    #: The two weight matrices, (P + 1, H) and (H + 1, 2) for P pixels, and the training error.
     state_fields: ClassVar[dict[str, StateField]] = {
-        "hidden_weights_": StateField(shape=(N_PIXELS + 1, "n_hidden")),
+        "hidden_weights_": StateField(shape=("n_inputs", "n_hidden")),
         "output_weights_": StateField(shape=("n_hidden_bias", N_OUTPUTS)),
         "training_error_": StateField(low=0.0),
     }
 
     def state_sizes(self) -> dict[str, int]:
-        """``n_hidden`` and ``n_hidden_bias`` (H + 1) of the weight shapes."""
-        return {"n_hidden": int(self.n_hidden), "n_hidden_bias": int(self.n_hidden) + 1}
+        """``n_inputs`` (the camera's pixels and a bias), ``n_hidden`` and ``n_hidden_bias``
+        (H + 1) of the weight shapes."""
+        return {
+            "n_inputs": self.camera.n_pixels + 1,
+            "n_hidden": int(self.n_hidden),
+            "n_hidden_bias": int(self.n_hidden) + 1,
+        }
 
     def _initial_weights(self, seed: int) -> tuple[np.ndarray, np.ndarray]:
         rng = np.random.default_rng(seed)
         scale = self.init_scale
-        hidden = rng.uniform(-scale, scale, size=(N_PIXELS + 1, self.n_hidden))
+        hidden = rng.uniform(-scale, scale, size=(self.camera.n_pixels + 1, self.n_hidden))
         output = rng.uniform(-scale, scale, size=(self.n_hidden + 1, N_OUTPUTS))
         return hidden, output
 
@@ -416,7 +432,7 @@ class NeuralRecogniser(Recogniser):
         vars(self).update(state)
 
     def fit_many(
-        self, seeds: Sequence[int], scanlines: object, labels: object
+        self, seeds: Sequence[int], scanlines: object, labels: object, camera: object = None
     ) -> list[NeuralRecogniser]:
         """Fit one network per seed in a single batched training run.
 
@@ -424,10 +440,12 @@ class NeuralRecogniser(Recogniser):
         ----------
         seeds : sequence of int
             One seed per network.
-        scanlines : array_like, shape (N, 64)
-            uint8 grey levels 0..255 or floats on [0, 1].
-        labels : array_like of int, shape (N, 64)
+        scanlines : array_like, shape (N, n_pixels)
+            Integer grey levels 0..max_level or floats on [0, 1].
+        labels : array_like of int, shape (N, n_pixels)
             Per-pixel label codes.
+        camera : LineCameraSpec or str, optional
+            The camera of the frames (default the K213).
 
         Returns
         -------
@@ -439,11 +457,15 @@ class NeuralRecogniser(Recogniser):
         seeds = list(seeds)
         if not seeds:
             raise InputError(f"{self.name}: fit_many needs at least one seed")
-        x = as_scanlines(scanlines)
-        y = as_labels(labels, n_frames=x.shape[0])
+        camera = as_camera(camera)
+        x = as_scanlines(scanlines, camera=camera)
+        y = as_labels(labels, n_frames=x.shape[0], camera=camera)
+        trainer = type(self)(**self.get_params())
+        trainer.camera = camera
         fitted = []
-        for seed, state in zip(seeds, self._train(x, y, seeds), strict=True):
+        for seed, state in zip(seeds, trainer._train(x, y, seeds), strict=True):
             model = type(self)(**{**self.get_params(), "seed": int(seed)})
+            model.camera = camera
             vars(model).update(state)
             fitted.append(model)
         return fitted
@@ -452,7 +474,7 @@ class NeuralRecogniser(Recogniser):
     def _forward(
         self, inputs: np.ndarray, hidden_weights: np.ndarray, output_weights: np.ndarray
     ) -> np.ndarray:
-        # (N, 65) @ (65, H) -> (N, H); append bias -> (N, H + 1) @ (H + 1, 2) -> (N, 2)
+        # (N, P + 1) @ (P + 1, H) -> (N, H); append bias -> (N, H + 1) @ (H + 1, 2) -> (N, 2)
         hidden = _hidden_activation(inputs @ hidden_weights, self.activation)
         return expit(_with_bias(hidden) @ output_weights)
 
@@ -461,21 +483,22 @@ class NeuralRecogniser(Recogniser):
 
         Parameters
         ----------
-        scanlines : array_like, shape (64,) or (N, 64)
-            uint8 grey levels 0..255 or floats on [0, 1].
+        scanlines : array_like, shape (n_pixels,) or (N, n_pixels)
+            Frames of :attr:`camera`: integer grey levels 0..max_level or floats on [0, 1].
 
         Returns
         -------
         numpy.ndarray of float64, shape (N, 2)
-            Column 0 presence on (0, 1), column 1 position (centre pixel / 63) on (0, 1).
+            Column 0 presence on (0, 1), column 1 position (centre pixel / (n_pixels - 1)) on
+            (0, 1).
         """
         if not self.is_fitted():
             raise NotFittedError(f"{self.name} must be fitted before network_outputs")
-        x = as_scanlines(scanlines)
+        x = as_scanlines(scanlines, camera=self.camera)
         return self._forward(_with_bias(x), self.hidden_weights_, self.output_weights_)
 
-    def _predict(self, scanlines: np.ndarray) -> Percept:
+    def _predict(self, scanlines: np.ndarray, camera: LineCameraSpec) -> Percept:
         outputs = self._forward(_with_bias(scanlines), self.hidden_weights_, self.output_weights_)
         seen = outputs[:, _PRESENCE] >= self.presence_threshold
-        centre = outputs[:, _POSITION] * _LAST_PIXEL
-        return Percept(ball_seen=seen, ball_centre=np.where(seen, centre, np.nan))
+        centre = outputs[:, _POSITION] * (camera.n_pixels - 1)
+        return Percept(ball_seen=seen, ball_centre=np.where(seen, centre, np.nan), camera=camera)

@@ -33,8 +33,9 @@ from typing import ClassVar
 import numpy as np
 
 from linescan._jit import jit, kernel
+from linescan.cameras import K213
 from linescan.errors import InputError
-from linescan.labels import N_PIXELS, Label
+from linescan.labels import Label
 from linescan.perception.base import StateField, check_number
 from linescan.perception.edges import RegionRecogniser, Regions, find_regions, per_frame
 from linescan.perception.optim import Adam
@@ -92,18 +93,21 @@ def region_features(regions: Regions, names: tuple[str, ...]) -> np.ndarray:
         The regions of N frames (R in all).
     names : tuple of str
         Which features, in order, from ``FEATURE_SETS["context"]``:
-        ``mean``, ``std`` (pixels on [0, 1]); ``width`` (pixels / 64); ``left_contrast`` and
+        ``mean``, ``std`` (pixels on [0, 1]); ``width`` (the angle the region spans, its
+        pixels times the camera's mean pitch, as a fraction of the K213's 36° field: pixels /
+        64 on the K213, the same angle on any camera); ``left_contrast`` and
         ``right_contrast`` (own mean minus the neighbour's, 0 where there is no neighbour);
-        ``at_border`` (1.0 where the region touches pixel 0 or 63); ``below_brightest`` (the
-        frame's brightest region mean minus this one's).
+        ``at_border`` (1.0 where the region touches the image's first or last pixel);
+        ``below_brightest`` (the frame's brightest region mean minus this one's).
 
     Returns
     -------
     numpy.ndarray of float64, shape (R, len(names))
     """
     mean = regions.mean
+    camera = regions.camera
     first_of_frame = regions.first == 0
-    last_of_frame = regions.last == N_PIXELS - 1
+    last_of_frame = regions.last == camera.n_pixels - 1
     columns = {}
     for name in names:
         if name == "mean":
@@ -111,7 +115,8 @@ def region_features(regions: Regions, names: tuple[str, ...]) -> np.ndarray:
         elif name == "std":
             columns[name] = regions.std
         elif name == "width":
-            columns[name] = regions.width / N_PIXELS
+            # (pixels / n) · (fov / 36°): exactly pixels / 64 on the K213, whose factor is 1
+            columns[name] = (regions.width / camera.n_pixels) * (camera.fov / K213.fov)
         elif name == "left_contrast":
             left = np.concatenate((mean[:1], mean[:-1]))  # region r-1; masked where r opens a frame
             columns[name] = np.where(first_of_frame, 0.0, mean - left)
@@ -461,7 +466,7 @@ class NeuroFuzzyRecogniser(RegionRecogniser):
         if scanlines.shape[0] == 0:
             raise InputError(f"{self.name}: fit needs at least one frame")
         rng = np.random.default_rng(self.seed)
-        regions = find_regions(scanlines, self.edge_threshold, self.backend)
+        regions = find_regions(scanlines, self.edge_threshold, self.backend, self.camera)
         features = region_features(regions, self.feature_names)
         target = region_targets(regions, labels, self.classes)
         self.feature_mean_ = features.mean(axis=0)

@@ -2,11 +2,12 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
-from linescan.labels import Label, image_third, label_runs_extent
+from linescan.cameras import K213, LineCameraSpec
+from linescan.labels import POSITION_WORDS, Label, image_third, label_runs_extent
 
 __all__ = ["Percept"]
 
@@ -33,7 +34,7 @@ class Percept:
         Whether the goal is in view; None for methods that do not say.
     goal_extent : numpy.ndarray of int, shape (N, 2) or None
         First and last goal pixel, ``(-1, -1)`` when not seen.
-    labels : numpy.ndarray of int8, shape (N, 64) or None
+    labels : numpy.ndarray of int8, shape (N, n_pixels) or None
         Per-pixel labels, for methods that label pixels.
     distance_class : numpy.ndarray of int8, shape (N,) or None
         :class:`~linescan.labels.DistanceClass` of the ball, for methods that estimate it.
@@ -44,6 +45,9 @@ class Percept:
         Camera-to-ball-centre distance in metres, NaN where the ball is not seen or its
         distance cannot be told (see :mod:`linescan.perception.distance`); None for methods
         that give no ball extent.
+    camera : LineCameraSpec
+        The camera whose pixels the centres, extents and labels count (``labels`` has its
+        ``n_pixels`` columns); :meth:`~linescan.perception.base.Recogniser.predict` sets it.
     """
 
     ball_seen: np.ndarray
@@ -55,14 +59,18 @@ class Percept:
     distance_class: np.ndarray | None = None
     robot_extent: np.ndarray | None = None
     ball_distance: np.ndarray | None = None
+    camera: LineCameraSpec = K213
 
     def __len__(self) -> int:
         return int(self.ball_seen.shape[0])
 
     @property
     def ball_third(self) -> np.ndarray:
-        """Image third of the ball (:class:`~linescan.labels.Third` codes), shape (N,)."""
-        return image_third(self.ball_centre)
+        """Image third of the ball (:class:`~linescan.labels.Third` codes), shape (N,).
+
+        The thirds are those of :attr:`camera`'s image.
+        """
+        return image_third(self.ball_centre, replace(POSITION_WORDS, n_pixels=self.camera.n_pixels))
 
     @property
     def robot_seen(self) -> np.ndarray | None:
@@ -70,7 +78,12 @@ class Percept:
         return None if self.robot_extent is None else self.robot_extent[:, 0] >= 0
 
     @classmethod
-    def from_labels(cls, labels: np.ndarray, distance_class: np.ndarray | None = None) -> Percept:
+    def from_labels(
+        cls,
+        labels: np.ndarray,
+        distance_class: np.ndarray | None = None,
+        camera: LineCameraSpec = K213,
+    ) -> Percept:
         """Build the percept of per-pixel labels.
 
         The ball, the goal and a robot are each the widest contiguous run of their label (a
@@ -78,10 +91,12 @@ class Percept:
 
         Parameters
         ----------
-        labels : numpy.ndarray of int, shape (N, 64)
+        labels : numpy.ndarray of int, shape (N, n_pixels)
             Per-pixel label codes.
         distance_class : numpy.ndarray of int8, shape (N,), optional
             A distance class estimate to carry along.
+        camera : LineCameraSpec
+            The camera of the labels' pixels (default the K213).
         """
         labels = np.asarray(labels, dtype=np.int8)
         ball_extent = label_runs_extent(labels, Label.BALL)
@@ -96,4 +111,5 @@ class Percept:
             labels=labels,
             distance_class=distance_class,
             robot_extent=robot_extent,
+            camera=camera,
         )

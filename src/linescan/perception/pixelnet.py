@@ -38,9 +38,10 @@ from typing import ClassVar, cast
 
 import numpy as np
 
+from linescan.cameras import LineCameraSpec
 from linescan.errors import DataFileError, InputError
-from linescan.labels import N_PIXELS, Label
-from linescan.perception.base import Recogniser, StateField, check_number
+from linescan.labels import Label
+from linescan.perception.base import CAMERA_RESAMPLE, Recogniser, StateField, check_number
 from linescan.perception.optim import Adam
 from linescan.perception.percept import Percept
 from linescan.progress import Progress
@@ -524,6 +525,8 @@ class PixelNetRecogniser(Recogniser):
 
     name: ClassVar[str] = "pixelnet"
     learns: ClassVar[bool] = True
+    #: Trained at one camera's angular pitch, it reads another's frames resampled onto it.
+    camera_rule: ClassVar[str] = CAMERA_RESAMPLE
 
     def __init__(
         self,
@@ -597,9 +600,10 @@ class PixelNetRecogniser(Recogniser):
     def check_state(self) -> None:
         """Declared keys; pixel count and label set those of this library; weights finite."""
         super().check_state()
-        if self.n_pixels_ != N_PIXELS or isinstance(self.n_pixels_, bool):
+        if self.n_pixels_ != self.camera.n_pixels or isinstance(self.n_pixels_, bool):
             raise InputError(
-                f"{self.name}: the model was trained for {self.n_pixels_!r} pixels, not {N_PIXELS}"
+                f"{self.name}: the model was trained for {self.n_pixels_!r} pixels, not the"
+                f" {self.camera.n_pixels} of its camera {self.camera.describe()}"
             )
         if self.label_set_ != LABEL_SET:
             raise InputError(
@@ -697,8 +701,8 @@ class PixelNetRecogniser(Recogniser):
         scores, _ = network_forward(frame_features(scanlines), self.parameters_, self.layers)
         return scores
 
-    def _predict(self, scanlines: np.ndarray) -> Percept:
-        return Percept.from_labels(one_ball(self.scores(scanlines)))
+    def _predict(self, scanlines: np.ndarray, camera: LineCameraSpec | None = None) -> Percept:
+        return Percept.from_labels(one_ball(self.scores(scanlines)), camera=camera or self.camera)
 
 
 # -- the shipped model ---------------------------------------------------------------------------
