@@ -421,9 +421,14 @@ def test_model_file_records_the_versions(files: dict[str, Path]) -> None:
     from linescan import __version__
 
     data = json.loads(files["model"].read_text())
-    assert data["format"] == "linescan-recogniser/2"
+    assert data["format"] == "linescan-recogniser/3"
     assert data["linescan_version"] == __version__
-    version_1 = {k: v for k, v in data.items() if k != "linescan_version"}
+    assert data["camera"] == {"name": "k213", "n_pixels": 64, "fov": math.radians(36), "grey_levels": 256}
+    version_2 = {k: v for k, v in data.items() if k != "camera"}
+    version_2["format"] = "linescan-recogniser/2"
+    files["model"].write_text(json.dumps(version_2))
+    assert load_recogniser(files["model"]).camera == K213
+    version_1 = {k: v for k, v in version_2.items() if k != "linescan_version"}
     version_1["format"] = "linescan-recogniser/1"
     files["model"].write_text(json.dumps(version_1))
     assert load_recogniser(files["model"]).name == "threshold"

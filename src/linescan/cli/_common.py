@@ -4,10 +4,14 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from linescan.data.frames import FrameSet
 from linescan.perception.base import Recogniser
 from linescan.perception.registry import DEFAULT_METHOD
+
+if TYPE_CHECKING:
+    from linescan.world import WorldSpec
 
 
 def add_frames_command(
@@ -17,7 +21,30 @@ def add_frames_command(
     parser = sub.add_parser(name, help=summary, description=description)
     parser.add_argument("data", type=Path, metavar="DATA", help=data_help)
     add_recogniser_arguments(parser)
+    add_camera_argument(
+        parser,
+        "the camera DATA is of: a CSV that records none is read as NAME; a file recording "
+        "another camera is refused (default: the file's own, k213 if it records none)",
+    )
     return parser
+
+
+def add_camera_argument(parser: argparse.ArgumentParser, what: str) -> None:
+    """``--camera NAME``: a preset of :data:`linescan.cameras.CAMERAS`, checked when run (an
+    unknown name is one line and exit 2)."""
+    from linescan.cameras import CAMERAS
+
+    parser.add_argument(
+        "--camera", default=None, metavar="NAME", help=f"{what}; one of: {', '.join(CAMERAS)}"
+    )
+
+
+def world_for(args: argparse.Namespace) -> WorldSpec:
+    """The default world with the ``--camera`` of the arguments on the robot."""
+    from linescan.world import DEFAULT_WORLD, world_with_camera
+
+    camera = getattr(args, "camera", None)
+    return DEFAULT_WORLD if camera is None else world_with_camera(camera)
 
 
 def add_recogniser_arguments(parser: argparse.ArgumentParser, data_files: bool = True) -> None:
@@ -71,20 +98,24 @@ def input_files(args: argparse.Namespace) -> list[Path]:
 
 def read_frames(args: argparse.Namespace) -> FrameSet:
     """The DATA file of the command (``.npz`` or ``.csv`` with optional ``--labels``)."""
+    from linescan.cameras import as_camera
     from linescan.data.io import load_frames
 
+    camera = getattr(args, "camera", None)
     return load_frames(
         args.data,
         labels_path=getattr(args, "labels", None),
         odometry_path=getattr(args, "odometry", None),
+        camera=None if camera is None else as_camera(camera),
     )
 
 
-def recogniser_for(args: argparse.Namespace) -> Recogniser:
+def recogniser_for(args: argparse.Namespace, camera: object = None) -> Recogniser:
     """The recogniser the arguments ask for, fitted.
 
     ``--model`` loads a saved one (its method must match ``--method`` where that is given);
-    otherwise ``--method`` is fitted on ``--train`` or on paper-train seed 0.
+    otherwise ``--method`` is fitted on ``--train`` or on paper-train seed 0 rendered with
+    ``camera`` (the DATA file's; default the K213).
     """
     from linescan.data.io import load_frames
     from linescan.data.protocols import paper_train
@@ -104,7 +135,14 @@ def recogniser_for(args: argparse.Namespace) -> Recogniser:
     recogniser = make_recogniser(method)
     if not recogniser.learns and args.train is None:
         return recogniser
-    train = paper_train(0) if args.train is None else load_frames(args.train)
+    if args.train is not None:
+        train = load_frames(args.train)
+    elif camera is None:
+        train = paper_train(0)
+    else:
+        from linescan.world import world_with_camera
+
+        train = paper_train(0, world=world_with_camera(camera))
     if recogniser.learns and train.labels is None:
         raise InputError(f"{args.train} has no labels to fit {method} on")
-    return recogniser.fit(train.scanlines, train.labels)
+    return recogniser.fit(train.scanlines, train.labels, camera=train.camera)

@@ -101,10 +101,11 @@ def run(args: argparse.Namespace) -> int:
     if args.png is not None:
         check_output(args.png, "--png", (".png",), inputs=[*input_files(args), args.json])
     frames = read_frames(args)
-    recogniser = recogniser_for(args)
+    recogniser = recogniser_for(args, frames.camera)
     if args.track:
         return _run_tracked(args, frames, recogniser)
-    metrics = summarise(score_set(frames, recogniser.predict(frames.scanlines)))
+    percept = recogniser.predict(frames.scanlines, camera=frames.camera)
+    metrics = summarise(score_set(frames, percept))
     dataset = args.data.name
     seed = frames.meta.get("seed") if isinstance(frames.meta.get("seed"), int) else None
     table = Table(title=f"{recogniser.name} on {args.data} ({len(frames)} frames)")

@@ -9,6 +9,7 @@ import numpy as np
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
+    from linescan.cli._common import add_camera_argument
     from linescan.data.protocols import PROTOCOLS
 
     parser = sub.add_parser(
@@ -48,11 +49,13 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         help="fraction of frames with an opponent robot ahead of the camera (test protocols; "
         "default 0, and 0.5 for opponent-test)",
     )
+    add_camera_argument(parser, "the line camera the set is rendered with (default k213)")
     parser.add_argument("--quiet", "-q", action="store_true", help="print nothing")
     parser.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
+    from linescan.cli._common import world_for
     from linescan.data import save_csv, save_npz
     from linescan.data.protocols import generate
     from linescan.errors import InputError
@@ -67,7 +70,8 @@ def run(args: argparse.Namespace) -> int:
         if args.protocol == "episodes":
             odometry_path = args.out.with_suffix(".odometry.csv")
             check_output(odometry_path, "--out's odometry file", (".csv",))
-    kwargs: dict[str, object] = {"camera_seed": args.camera_seed}
+    world = world_for(args)
+    kwargs: dict[str, object] = {"camera_seed": args.camera_seed, "world": world}
     if args.frames is not None:
         if args.protocol == "paper-train":
             raise InputError("--frames does not apply to paper-train (always 110 frames)")
@@ -83,7 +87,8 @@ def run(args: argparse.Namespace) -> int:
         turning = int(np.count_nonzero(frames.turn_rate))
         robots = int((frames.labels == Label.ROBOT).any(axis=1).sum())
         print(
-            f"wrote {args.out}: {len(frames)} frames of {args.protocol} (seed {args.seed}), "
+            f"wrote {args.out}: {len(frames)} frames of {args.protocol} (seed {args.seed}, camera"
+            f" {frames.camera.describe()}), "
             f"{balls} with the ball in view, {turning} while turning, {robots} with an opponent"
             " in view"
         )

@@ -89,8 +89,8 @@ def run(args: argparse.Namespace) -> int:
     if args.out is not None:
         check_output(args.out, "--out", (".csv", ".npz"), inputs=input_files(args))
     frames = read_frames(args)
-    recogniser = recogniser_for(args)
-    percept = recogniser.predict(frames.scanlines)
+    recogniser = recogniser_for(args, frames.camera)
+    percept = recogniser.predict(frames.scanlines, camera=frames.camera)
     if args.out is None:
         # Line by line, so that a reader that goes away (``| head``) is noticed at once.
         sys.stdout.writelines(f"{line}\n" for line in format_percept(percept))

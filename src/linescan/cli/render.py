@@ -12,6 +12,7 @@ import math
 
 import numpy as np
 
+from linescan.cli._common import add_camera_argument, world_for
 from linescan.errors import InputError
 from linescan.figures.scene import draw_figure, format_rendering
 from linescan.validation import as_seed, check_output
@@ -69,6 +70,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--png", default=None, metavar="FILE", help="also draw the scene to FILE (a .png)"
     )
+    add_camera_argument(parser, "the line camera on the robot (default k213)")
     parser.set_defaults(func=run)
 
 
@@ -102,6 +104,7 @@ def run(args: argparse.Namespace) -> int:
     as_seed(args.camera_seed, "--camera-seed")
     if args.png:
         check_output(args.png, "--png", (".png",))
+    world = world_for(args)
     out = render(
         np.array(pose),
         np.array(ball),
@@ -110,9 +113,10 @@ def run(args: argparse.Namespace) -> int:
         rng=args.seed,
         camera_seed=args.camera_seed,
         noiseless=args.noiseless,
+        world=world,
     )
     print(format_rendering(out))
     if args.png:
-        draw_figure(out, args.png)
+        draw_figure(out, args.png, world=world)
         print(f"wrote {args.png}")
     return 0
