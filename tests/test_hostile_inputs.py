@@ -9,6 +9,7 @@ the same words.
 from __future__ import annotations
 
 import json
+import math
 import os
 import re
 import signal
@@ -22,6 +23,7 @@ import numpy as np
 import pytest
 
 from linescan._files import Terminated, atomic_write, read_json
+from linescan.cameras import K213, TSL1401, LineCameraSpec, camera_by_name
 from linescan.cli import main
 from linescan.data import FrameSet, load_frames, save_csv, save_npz
 from linescan.data.protocols import paper_test
@@ -30,7 +32,7 @@ from linescan.evaluation.benchmark import BenchmarkConfig
 from linescan.limits import LIMITS
 from linescan.perception import load_recogniser, make_recogniser
 from linescan.validation import as_labels, as_scanlines
-from linescan.world import render
+from linescan.world import CameraSpec, render, world_with_camera
 from recogniser_scenes import BALL_BEFORE_WALL, GOAL_BETWEEN_WALLS
 
 FRAMES = np.stack([BALL_BEFORE_WALL[0], GOAL_BETWEEN_WALLS[0]])
@@ -77,6 +79,27 @@ def _deep_json(depth: int) -> str:
 
 
 CSV_ROW = ",".join(["100"] * 64)
+
+
+def _camera_csv(**numbers: object) -> str:
+    """A CSV of one 64-level row whose camera line says ``numbers`` (over the K213's)."""
+    camera = {**K213.to_dict(), **numbers}
+    return f"# linescan camera: {json.dumps(camera)}\n{CSV_ROW}\n"
+
+
+def _tsl1401_npz(path: Path) -> None:
+    """Frames of the K213's 64 pixels whose archive says they are of the 128-pixel TSL1401."""
+    save_npz(FrameSet(FRAMES), path)
+    with np.load(path) as archive:
+        arrays = dict(archive)
+    arrays["camera"] = np.asarray(json.dumps(TSL1401.to_dict()))
+    np.savez(path, **arrays)
+
+
+def _tsl1401_csv(path: Path) -> None:
+    """Two frames of the 128-pixel TSL1401, as a CSV recording its camera."""
+    save_csv(FrameSet(np.repeat(FRAMES, 2, axis=1), camera=TSL1401), path)
+
 
 #: name -> (files to write: name -> text, or a callable writing the path; argv template with
 #: {name} for a path in tmp_path; words stderr must hold; whether stdout must stay empty).
@@ -237,6 +260,63 @@ CLI_ROWS: dict[str, tuple[dict, list[str], str]] = {
         ["predict", "{npz}", "--model", "{m.json}"],
         "malformed dtype",
     ),
+    "render --camera of an unknown name": (
+        {},
+        ["render", "--camera", "tsl9999"],
+        "unknown camera 'tsl9999'; known cameras: k213, tsl1401, tsl3301",
+    ),
+    "generate --camera of an unknown name": (
+        {},
+        ["generate", "paper-test", "--camera", "e-puck", "--out", "{x.npz}"],
+        "unknown camera 'e-puck'",
+    ),
+    "predict --camera of an unknown name": (
+        {},
+        ["predict", "{npz}", "--camera", "K-213"],
+        "unknown camera 'K-213'",
+    ),
+    "predict --camera other than the file's": (
+        {},
+        ["predict", "{npz}", "--camera", "tsl1401"],
+        "holds frames of camera k213 (64 px, 36.0°, 256 grey levels), not tsl1401",
+    ),
+    "a CSV camera of 0 pixels": (
+        {"c.csv": _camera_csv(n_pixels=0)},
+        ["predict", "{c.csv}"],
+        "camera n_pixels must be an integer in 3..4096; got 0",
+    ),
+    "a CSV camera of NaN fov": (
+        {"c.csv": _camera_csv(fov=math.nan)},
+        ["predict", "{c.csv}"],
+        "camera fov must lie in (0, π) radians; got nan",
+    ),
+    "a CSV camera of 1 grey level": (
+        {"c.csv": _camera_csv(grey_levels=1)},
+        ["predict", "{c.csv}"],
+        "camera grey_levels must be an integer in 2..256; got 1",
+    ),
+    "a CSV camera of an unknown key": (
+        {"c.csv": _camera_csv(lens="8mm")},
+        ["predict", "{c.csv}"],
+        "camera must be an object of ['name', 'n_pixels', 'fov', 'grey_levels']",
+    ),
+    "an .npz whose camera disagrees with its scanlines": (
+        {"c.npz": _tsl1401_npz},
+        ["predict", "{c.npz}"],
+        "scanlines must have shape (N, 128) for camera tsl1401",
+    ),
+    "a model of another camera's pixel count": (
+        {"m.json": _neural_text(lambda d: d.update(camera=TSL1401.to_dict()))},
+        ["predict", "{npz}", "--model", "{m.json}"],
+        "hidden_weights_ must have shape (129, 4); got (65, 4)",
+    ),
+    "a K213 network asked to read a TSL1401": (
+        {"m.json": _neural_text(lambda d: None), "t.csv": _tsl1401_csv},
+        ["predict", "{t.csv}", "--model", "{m.json}"],
+        "neural was fitted on camera k213 (64 px, 36.0°, 256 grey levels) and cannot read"
+        " tsl1401 (128 px, 53.9°, 256 grey levels): the paper's 65-4-2 network has one input per"
+        " pixel",
+    ),
 }
 
 
@@ -306,6 +386,40 @@ API_ROWS: dict[str, tuple[Callable[[], object], type[LinescanError], str]] = {
         "number of seeds must be at most",
     ),
     "a seed beyond int64": (lambda: render(np.zeros(3), rng=2**64), InputError, "rng"),
+    "a camera of 0 pixels": (lambda: LineCameraSpec(0, 0.6), InputError, "n_pixels"),
+    "a camera of NaN fov": (lambda: LineCameraSpec(64, math.nan), InputError, "fov must lie"),
+    "a camera of a straight angle": (lambda: LineCameraSpec(64, math.pi), InputError, "fov"),
+    "a camera of 1 grey level": (lambda: LineCameraSpec(64, 0.6, 1), InputError, "grey_levels"),
+    "a camera of 10-bit grey levels": (
+        lambda: LineCameraSpec(64, 0.6, 1024),
+        InputError,
+        "grey_levels must be an integer in 2..256",
+    ),
+    "a camera of a float pixel count": (lambda: LineCameraSpec(64.0, 0.6), InputError, "n_pixels"),
+    "an unknown camera name": (lambda: camera_by_name("tsl1402"), InputError, "unknown camera"),
+    "a world of an unknown camera": (
+        lambda: world_with_camera("tsl1402"),
+        InputError,
+        "unknown camera",
+    ),
+    "a world camera of 0 pixels": (lambda: CameraSpec(n_pixels=0), InputError, "n_pixels"),
+    "K213 scanlines said to be a TSL1401's": (
+        lambda: as_scanlines(FRAMES, camera=TSL1401),
+        InputError,
+        "must have shape \\(128,\\) or \\(N, 128\\) for camera tsl1401",
+    ),
+    "grey levels above a 6-bit camera's": (
+        lambda: as_scanlines(FRAMES, camera=LineCameraSpec(64, 0.6, 64)),
+        InputError,
+        "as integers must lie in 0..63",
+    ),
+    "frame sets of two cameras joined": (
+        lambda: FrameSet.concat(
+            [FrameSet(FRAMES), FrameSet(np.repeat(FRAMES, 2, axis=1), camera=TSL1401)]
+        ),
+        InputError,
+        "one camera",
+    ),
     "unknown state key via from_dict": (
         lambda: type(make_recogniser("neural")).from_dict(
             {**make_recogniser("neural").to_dict(), "state": {"__dict__": {}}}
@@ -341,6 +455,12 @@ API_FILE_ROWS: dict[str, tuple[Callable[[Path], object], type[LinescanError]]] =
     "a model with a nested parameter": (load_recogniser, DataFileError),
     "a model with huge weights": (load_recogniser, DataFileError),
     "a model with an object dtype": (load_recogniser, DataFileError),
+    "a CSV camera of 0 pixels": (load_frames, DataFileError),
+    "a CSV camera of NaN fov": (load_frames, DataFileError),
+    "a CSV camera of 1 grey level": (load_frames, DataFileError),
+    "a CSV camera of an unknown key": (load_frames, DataFileError),
+    "an .npz whose camera disagrees with its scanlines": (load_frames, DataFileError),
+    "a model of another camera's pixel count": (load_recogniser, DataFileError),
 }
 
 
@@ -423,7 +543,12 @@ def test_model_file_records_the_versions(files: dict[str, Path]) -> None:
     data = json.loads(files["model"].read_text())
     assert data["format"] == "linescan-recogniser/3"
     assert data["linescan_version"] == __version__
-    assert data["camera"] == {"name": "k213", "n_pixels": 64, "fov": math.radians(36), "grey_levels": 256}
+    assert data["camera"] == {
+        "name": "k213",
+        "n_pixels": 64,
+        "fov": math.radians(36),
+        "grey_levels": 256,
+    }
     version_2 = {k: v for k, v in data.items() if k != "camera"}
     version_2["format"] = "linescan-recogniser/2"
     files["model"].write_text(json.dumps(version_2))
