@@ -5,8 +5,8 @@ before the code was reorganised (the paper's protocol: paper-test and large-test
 that time) are picked out of it and compared with their SHA-256 and each method's share recorded
 then; a few cells are pinned as literal numbers so that a failure says what moved. Records that
 later features added (the ball's distance, the robot, opponent-test, the true extents' distance,
-methods registered since) are left out of that comparison and pinned in their own tests. A fix
-that is meant to change a label must update these values and say why in its commit.
+methods registered since, the other line cameras) are left out of that comparison and pinned in
+their own tests. A fix that is meant to change a label must update these values and say why in its commit.
 """
 
 from __future__ import annotations
@@ -26,7 +26,7 @@ RECORDS_SHA256 = "ae66a9a12293bc3b0b48d319b8b58e09d62288bc4ebbaf36aeed25ada3d684
 
 #: Metrics, data-set prefixes and methods that the benchmark gained after the pin was taken.
 LATER_METRICS = {"distance_class", "ball_distance_error", "ball_distance_given", "robot_presence"}
-LATER_DATASETS = ("opponent-test",)
+LATER_DATASETS = ("opponent-test", "camera:")
 LATER_METHODS = {"true-extents"}
 
 #: Per method: (number of records, first 16 hex digits of the SHA-256 of its records as

@@ -69,6 +69,16 @@ def parse_methods(text: str) -> tuple[str, ...]:
     return tuple(dict.fromkeys(ALIASES.get(n, n) for n in given))
 
 
+def parse_cameras(text: str) -> tuple[str, ...]:
+    """A comma-separated list of camera names, or ``none``; unknown names are refused."""
+    from linescan.cameras import camera_by_name
+
+    if text.strip().lower() == "none":
+        return ()
+    given = [n.strip() for n in text.split(",") if n.strip()]
+    return tuple(dict.fromkeys(camera_by_name(n).name for n in given))
+
+
 def add_parser(sub: argparse._SubParsersAction) -> None:
     parser = sub.add_parser(
         "benchmark",
@@ -104,6 +114,13 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     )
     parser.add_argument(
         "--methods", default="all", help="comma-separated method names, 'paper' or 'all' (default)"
+    )
+    parser.add_argument(
+        "--cameras",
+        default=",".join(defaults.cameras),
+        metavar="NAMES",
+        help="other line cameras to score the paper's methods and the recommended ones on, "
+        f"comma-separated, or 'none' (default {','.join(defaults.cameras)})",
     )
     parser.add_argument("--json", type=Path, metavar="FILE", help="write every figure as JSON")
     parser.add_argument("--png", type=Path, metavar="FILE", help="draw bars and a Figure-5 plot")
@@ -153,6 +170,7 @@ def run(args: argparse.Namespace) -> int:
     config = BenchmarkConfig(
         seeds=parse_seeds(args.seeds),
         methods=parse_methods(args.methods),
+        cameras=parse_cameras(args.cameras),
         **{k: v for k, v in given.items() if v is not None},
     )
     result = run_benchmark(config, quiet=args.quiet)

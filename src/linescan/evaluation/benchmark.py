@@ -3,6 +3,9 @@
 :func:`run_benchmark` generates ``paper-train`` and ``paper-test`` for each seed and one
 ``large-test``, fits every recogniser on ``paper-train``, scores it, and returns every figure as
 a :class:`Record` (``method``, ``metric``, ``dataset``, ``seed``, ``value``, ``low``, ``high``).
+Then, for each other line camera of :attr:`BenchmarkConfig.cameras`, the paper's methods and the
+recommended ones are fitted on ``paper-train`` and scored on a ``large-test`` both rendered with
+that camera (datasets ``camera:NAME``).
 """
 
 from __future__ import annotations
@@ -12,6 +15,7 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
+from linescan.cameras import camera_by_name
 from linescan.data.frames import FrameSet
 from linescan.data.protocols import large_test, opponent_test, paper_test, paper_train
 from linescan.errors import InputError
@@ -25,16 +29,25 @@ from linescan.evaluation.metrics import (
 from linescan.evaluation.stats import mean_sd, paired_loss
 from linescan.labels import DistanceClass, Label, distance_class
 from linescan.limits import LIMITS
-from linescan.paper import TABLE_2, TABLE_2_METRICS
+from linescan.paper import PAPER_METHODS, TABLE_2, TABLE_2_METRICS
 from linescan.perception.base import Recogniser
 from linescan.perception.distance import attach_ball_distance
 from linescan.perception.percept import Percept
-from linescan.perception.registry import RECOGNISERS, make_recogniser
+from linescan.perception.registry import BEST_METHOD, RECOGNISERS, make_recogniser
 from linescan.progress import Progress
 from linescan.validation import as_count, as_seed
-from linescan.world import DEFAULT_WORLD, WorldSpec, camera_position, pixel_angles, trace
+from linescan.world import (
+    DEFAULT_WORLD,
+    WorldSpec,
+    camera_position,
+    pixel_angles,
+    trace,
+    world_with_camera,
+)
 
 __all__ = [
+    "CAMERA_METHODS",
+    "CAMERA_SET_FRAMES",
     "PAPER_TABLE2",
     "TABLE2_METRICS",
     "BenchmarkConfig",
@@ -52,6 +65,13 @@ TABLE2_METRICS = TABLE_2_METRICS
 
 #: The paper's Table 2 (percent), by metric and method (:data:`linescan.paper.TABLE_2`).
 PAPER_TABLE2 = TABLE_2
+
+#: The methods scored on the other cameras: the paper's six, the neuro-fuzzy system and the
+#: recommended one (``best``).
+CAMERA_METHODS = (*PAPER_METHODS, "neuro-fuzzy", BEST_METHOD)
+
+#: Most frames of each other camera's large-test (fewer when ``large_n`` is smaller).
+CAMERA_SET_FRAMES = 3000
 
 
 @dataclass(frozen=True)
@@ -73,6 +93,11 @@ class BenchmarkConfig:
     opponents : bool
         Also score the seed-0 fits on ``opponent-test`` of large-test's seed and size: the same
         scenes with an opponent robot in half of them (needs ``large_n`` > 0).
+    cameras : tuple of str
+        Other line cameras (:data:`linescan.cameras.CAMERAS`) to score the methods of
+        :data:`CAMERA_METHODS` (those among ``methods``) on: each fitted on ``paper-train`` of
+        the first seed and scored on a large-test of ``min(large_n, CAMERA_SET_FRAMES)``
+        frames (large-test's seed), both rendered with the camera (needs ``large_n`` > 0).
     """
 
     seeds: tuple[int, ...] = tuple(range(10))
@@ -81,6 +106,7 @@ class BenchmarkConfig:
     methods: tuple[str, ...] = tuple(RECOGNISERS)
     camera_seed: int = 0
     opponents: bool = True
+    cameras: tuple[str, ...] = ("tsl1401", "tsl3301")
 
     def __post_init__(self) -> None:
         as_count(len(self.seeds), "the number of seeds", minimum=1, maximum=LIMITS.max_seeds)
@@ -94,6 +120,20 @@ class BenchmarkConfig:
             )
         if not self.methods:
             raise InputError("the benchmark needs at least one method")
+        for name in self.cameras:
+            camera_by_name(name)
+
+    @property
+    def camera_methods(self) -> tuple[str, ...]:
+        """The methods scored on the other cameras: those of :data:`CAMERA_METHODS` run."""
+        return tuple(m for m in self.methods if m in CAMERA_METHODS)
+
+    @property
+    def camera_frames(self) -> int:
+        """Frames of each other camera's large-test (0: no camera section)."""
+        if not (self.cameras and self.camera_methods):
+            return 0
+        return min(self.large_n, CAMERA_SET_FRAMES)
 
 
 @dataclass(frozen=True)
@@ -109,7 +149,9 @@ class Record:
         ball extents. ``dataset`` is also
         ``"opponent-test"`` (with ``METRIC_loss`` records: large-test minus opponent-test over
         the same scenes, in points, with the paired interval), ``"opponent-test:robot"`` for
-        its frames with a robot in view, and ``"paper"`` for the paper's own Table 2.
+        its frames with a robot in view, ``"camera:NAME"`` for the large-test rendered with
+        another line camera (:attr:`BenchmarkConfig.cameras`), and ``"paper"`` for the
+        paper's own Table 2.
     seed : int or None
         The data set's seed; None for a mean over seeds and for the paper's figures.
     value : float
@@ -175,10 +217,11 @@ def score_set(frames: FrameSet, percept: Percept) -> FrameScores:
 
 
 def fit_recogniser(method: str, train: FrameSet) -> Recogniser:
-    """A recogniser by name, fitted on ``train`` (those that learn nothing just validate it)."""
+    """A recogniser by name, fitted on ``train`` (those that learn nothing just validate it)
+    with its camera."""
     if train.labels is None:
         raise InputError("the training frames carry no labels")
-    return make_recogniser(method).fit(train.scanlines, train.labels)
+    return make_recogniser(method).fit(train.scanlines, train.labels, camera=train.camera)
 
 
 #: Scene groups of the large-test breakdown, in the order reports list them.
@@ -326,6 +369,29 @@ def _opponent_records(
     return records
 
 
+def camera_dataset(name: str) -> str:
+    """The ``dataset`` of the records of another line camera's large-test."""
+    return f"camera:{name}"
+
+
+def _camera_records(config: BenchmarkConfig, bar: Progress, task: int | None) -> list[Record]:
+    """Each other camera: its paper-train fits scored on its large-test."""
+    records = []
+    for name in config.cameras:
+        world = world_with_camera(name)
+        train = paper_train(config.seeds[0], camera_seed=config.camera_seed, world=world)
+        test = large_test(
+            config.large_seed, n=config.camera_frames, camera_seed=config.camera_seed, world=world
+        )
+        for method in config.camera_methods:
+            bar.describe(task, f"camera {name}: {method}")
+            recogniser = fit_recogniser(method, train)
+            scores = score_set(test, recogniser.predict(test.scanlines, camera=test.camera))
+            records += _records(summarise(scores), method, camera_dataset(name), config.large_seed)
+            bar.advance(task)
+    return records
+
+
 def run_benchmark(config: BenchmarkConfig | None = None, quiet: bool = False) -> BenchmarkResult:
     """Run the paper's protocol for every seed and method, and large-test.
 
@@ -345,6 +411,8 @@ def run_benchmark(config: BenchmarkConfig | None = None, quiet: bool = False) ->
     methods = config.methods
     with Progress(quiet=quiet) as bar:
         steps = len(config.seeds) * len(methods) + (len(methods) if config.large_n else 0)
+        if config.camera_frames:
+            steps += len(config.cameras) * len(config.camera_methods)
         task = bar.add_task("benchmark", steps)
         for seed in config.seeds:
             train = paper_train(seed, camera_seed=config.camera_seed)
@@ -385,6 +453,8 @@ def run_benchmark(config: BenchmarkConfig | None = None, quiet: bool = False) ->
                         method, scores, opponents, result.fitted[method], seed
                     )
                 bar.advance(task)
+        if config.camera_frames:
+            result.records += _camera_records(config, bar, task)
     for metric, row in PAPER_TABLE2.items():
         for method, value in row.items():
             result.records.append(Record(method, metric, "paper", None, float(value), None, None))

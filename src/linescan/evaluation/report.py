@@ -11,6 +11,7 @@ from typing import TextIO
 import numpy as np
 
 from linescan._files import atomic_write
+from linescan.cameras import K213, camera_by_name
 from linescan.evaluation.benchmark import (
     GROUPS,
     PAPER_TABLE2,
@@ -18,10 +19,11 @@ from linescan.evaluation.benchmark import (
     TRUE_EXTENTS,
     BenchmarkResult,
     Record,
+    camera_dataset,
 )
 from linescan.evaluation.robustness import ROBUSTNESS_METRICS, RobustnessResult
 from linescan.paper import TABLE_2_METHOD_TITLES, TABLE_2_METRIC_TITLES, TABLE_2_TITLE
-from linescan.perception.registry import PAPER_METHODS
+from linescan.perception.registry import BEST_METHOD, PAPER_METHODS
 
 __all__ = [
     "METHOD_TITLES",
@@ -120,7 +122,8 @@ def print_benchmark(result: BenchmarkResult, stream: TextIO | None = None) -> No
     """Print the paper's Table 2 side by side with ours, and the tables of everything else.
 
     Four tables, in order: Table 2 (the paper's methods, where any ran), every recogniser on
-    every metric, and with a large-test where each fails, by scene group and by failure mode.
+    every metric, and with a large-test where each fails, by scene group and by failure mode;
+    then the opponent table and, where other line cameras ran, the camera table.
 
     Parameters
     ----------
@@ -142,6 +145,47 @@ def print_benchmark(result: BenchmarkResult, stream: TextIO | None = None) -> No
         seed = result.config.large_seed
         if result.find(result.config.methods[0], "ball_location", "opponent-test", seed):
             _print_opponents(result, console)
+    if result.config.camera_frames:
+        console.print(_camera_table(result))
+
+
+#: The figures of the camera table, by camera.
+_CAMERA_METRICS = (("ball_presence", "pres."), ("ball_location", "loc."), ("rate", "rate"))
+
+
+def _camera_table(result: BenchmarkResult):
+    """The paper's methods and the recommended ones on each line camera: the K213's large-test
+    first, then each other camera's."""
+    from rich import box
+    from rich.table import Table
+
+    cfg = result.config
+    seed = cfg.large_seed
+    cameras = [(K213, "large-test"), *((camera_by_name(n), camera_dataset(n)) for n in cfg.cameras)]
+    table = Table(
+        title="Other line cameras: Table 2's figures on large-test rendered with each (percent)",
+        caption=(
+            f"k213: large-test ({cfg.large_n:,} frames); the others: large-test's mix and seed"
+            f" ({cfg.camera_frames:,} frames), every method fitted on paper-train seed"
+            f" {cfg.seeds[0]} rendered with the same camera; {BEST_METHOD} (best) reads the"
+            " other cameras resampled onto its K213 pitch"
+        ),
+        box=box.SIMPLE_HEAD,
+    )
+    table.add_column("method")
+    for camera, _ in cameras:
+        for _, heading in _CAMERA_METRICS:
+            degrees = math.degrees(camera.fov)
+            title = f"{camera.name}\n{camera.n_pixels} px {degrees:.0f}°\n{heading}"
+            table.add_column(title, justify="right")
+    for method in cfg.camera_methods:
+        row = [f"{method} (best)" if method == BEST_METHOD else method]
+        for _, dataset in cameras:
+            for metric, _ in _CAMERA_METRICS:
+                rec = result.find(method, metric, dataset, seed)
+                row.append(_fmt(None if rec is None else rec.value))
+        table.add_row(*row)
+    return table
 
 
 def _table_2(result: BenchmarkResult):
