@@ -6,7 +6,8 @@ that time) are picked out of it and compared with their SHA-256 and each method'
 then; a few cells are pinned as literal numbers so that a failure says what moved. Records that
 later features added (the ball's distance, the robot, opponent-test, the true extents' distance,
 methods registered since, the other line cameras) are left out of that comparison and pinned in
-their own tests. A fix that is meant to change a label must update these values and say why in its commit.
+their own tests. A fix that is meant to change a label must update these values and say why in
+its commit.
 """
 
 from __future__ import annotations
