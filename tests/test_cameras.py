@@ -1,0 +1,304 @@
+"""Any line camera: the presets, the world, data files, every method and the metrics, end to end.
+
+The 128-pixel TSL1401-like and the 102-pixel TSL3301-like cameras go through render → save →
+load → every method of the benchmark's camera section → metrics; files without a camera load
+as the K213; a model of one camera is refused (or resampled) on another.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from linescan.cameras import (
+    CAMERAS,
+    K213,
+    TSL1401,
+    TSL3301,
+    LineCameraSpec,
+    as_camera,
+    pixel_map,
+    resample_scanlines,
+)
+from linescan.cli import main
+from linescan.data import FrameSet, load_frames, load_npz, save_csv, save_npz
+from linescan.data.protocols import large_test, paper_train
+from linescan.errors import DataFileError, InputError
+from linescan.evaluation.benchmark import CAMERA_METHODS, BenchmarkConfig, score_set
+from linescan.evaluation.metrics import summarise
+from linescan.labels import Label, Third
+from linescan.optics import angle_to_pixel, pixel_edges
+from linescan.perception import load_recogniser, make_recogniser
+from linescan.perception.base import resampling_camera
+from linescan.perception.edges import find_regions
+from linescan.perception.neurofuzzy import region_features
+from linescan.perception.percept import Percept
+from linescan.world import DEFAULT_WORLD, render, world_with_camera
+
+#: Hyper-parameters that keep the learned methods' fits short in the end-to-end test.
+QUICK = {"neural": {"n_epochs": 2000}, "neuro-fuzzy": {"n_steps": 100}}
+
+
+def test_the_presets_are_the_documented_numbers() -> None:
+    assert (K213.n_pixels, K213.fov, K213.grey_levels) == (64, math.radians(36.0), 256)
+    assert (TSL1401.n_pixels, TSL1401.grey_levels) == (128, 256)
+    assert TSL1401.fov == pytest.approx(0.940054215564121, abs=1e-15)  # 2·atan(4.064 / 8)
+    assert (TSL3301.n_pixels, TSL3301.grey_levels) == (102, 256)
+    assert TSL3301.fov == pytest.approx(0.6908160557834339, abs=1e-15)  # 2·atan(4.318 / 12)
+    assert list(CAMERAS) == ["k213", "tsl1401", "tsl3301"]
+    assert TSL1401.describe() == "tsl1401 (128 px, 53.9°, 256 grey levels)"
+
+
+def test_a_camera_is_its_numbers_not_its_name() -> None:
+    assert LineCameraSpec(64, math.radians(36.0), 256, name="mine") == K213
+    assert as_camera(None) is K213 and as_camera("TSL1401") is TSL1401
+    assert as_camera(DEFAULT_WORLD.camera).name == "k213"
+    assert as_camera(world_with_camera("tsl3301").camera) is TSL3301
+
+
+def test_the_world_takes_any_camera_and_keeps_its_mount() -> None:
+    world = world_with_camera(TSL1401)
+    assert world.camera.line == TSL1401
+    assert world.camera.height == DEFAULT_WORLD.camera.height
+    assert world.camera.exposure_time == DEFAULT_WORLD.camera.exposure_time
+    assert world.field == DEFAULT_WORLD.field
+
+
+@pytest.mark.parametrize("camera", [TSL1401, TSL3301], ids=lambda c: c.name)
+def test_render_of_another_camera_sees_the_same_ball_over_the_same_angle(
+    camera: LineCameraSpec,
+) -> None:
+    pose, ball = np.array([0.0, 0.0, 0.0]), np.array([0.30, 0.05])
+    k213 = render(pose, ball, rng=0)
+    other = render(pose, ball, rng=0, world=world_with_camera(camera))
+    turning = render(pose, ball, rng=0, world=world_with_camera(camera), turn_rate=40.0)
+    for out in (other, turning):
+        assert out.scanlines.shape == (1, camera.n_pixels) and out.scanlines.dtype == np.uint8
+    # The angle the ball's pixels span (pinhole cells), to within a K213 pixel.
+    widths = []
+    for out, cam in ((k213, K213), (other, camera)):
+        first, last = out.ball_extent[0]
+        widths.append(pixel_edges(cam)[first] - pixel_edges(cam)[last + 1])
+    assert widths[1] == pytest.approx(widths[0], abs=K213.mean_pitch)
+
+
+def test_resampling_onto_the_same_camera_changes_nothing() -> None:
+    x = np.random.default_rng(0).random((3, 64))
+    np.testing.assert_allclose(resample_scanlines(x, K213, K213), x, atol=1e-12)
+    np.testing.assert_array_equal(pixel_map(TSL1401, TSL1401), np.arange(128))
+
+
+def test_resampling_is_the_mean_over_each_target_cell() -> None:
+    rng = np.random.default_rng(1)
+    x = rng.random((2, TSL1401.n_pixels))
+    out = resample_scanlines(x, TSL1401, TSL3301)
+    # Oracle: many points evenly over each target cell, in the source's pixel coordinate, each
+    # reading the source pixel it falls in.
+    cell = angle_to_pixel(pixel_edges(TSL3301), TSL1401)
+    for j in (0, 17, 50, 101):
+        points = np.linspace(cell[j], cell[j + 1], 100_001)
+        middles = 0.5 * (points[1:] + points[:-1])
+        expected = x[:, np.clip(np.floor(middles).astype(int), 0, 127)].mean(axis=1)
+        np.testing.assert_allclose(out[:, j], expected, atol=1e-4)
+
+
+def test_a_constant_frame_resamples_to_the_same_constant() -> None:
+    flat = np.full((1, 102), 0.25)
+    for target in (K213, TSL1401, resampling_camera(TSL3301, K213)):
+        np.testing.assert_allclose(resample_scanlines(flat, TSL3301, target), 0.25)
+
+
+def test_the_resampling_camera_has_the_model_s_pitch_and_covers_the_field() -> None:
+    assert resampling_camera(K213, K213) == K213
+    wide = resampling_camera(TSL1401, K213)
+    assert wide.n_pixels == 101  # ceil(2·tan(26.9°) / (tan(18°) / 32)) = ceil(100.07)
+    assert wide.fov >= TSL1401.fov
+    assert math.tan(wide.fov / 2) / (wide.n_pixels / 2) == pytest.approx(
+        math.tan(K213.fov / 2) / 32, rel=1e-12
+    )
+    assert resampling_camera(LineCameraSpec(32, 0.3), K213).n_pixels == 64
+
+
+def test_a_k213_file_keeps_its_bytes_and_an_old_one_loads_as_k213(tmp_path: Path) -> None:
+    frames = FrameSet(np.full((2, 64), 100, dtype=np.uint8))
+    save_csv(frames, tmp_path / "k.csv")
+    assert (tmp_path / "k.csv").read_text().splitlines()[0] == ",".join(["100"] * 64)
+    np.savez(tmp_path / "old.npz", scanlines=frames.scanlines)  # no camera key: before cameras
+    assert load_npz(tmp_path / "old.npz").camera is K213
+    assert load_frames(tmp_path / "k.csv").camera is K213
+
+
+def test_another_camera_s_files_record_it(tmp_path: Path) -> None:
+    frames = paper_train(0, world=world_with_camera("tsl3301"))
+    save_npz(frames, tmp_path / "t.npz")
+    save_csv(frames, tmp_path / "t.csv", labels_path=tmp_path / "t.labels.csv")
+    first = (tmp_path / "t.csv").read_text().splitlines()[0]
+    assert first.startswith("# linescan camera: ") and json.loads(first[19:])["n_pixels"] == 102
+    for back in (
+        load_npz(tmp_path / "t.npz"),
+        load_frames(tmp_path / "t.csv", tmp_path / "t.labels.csv"),
+    ):
+        assert back.camera == TSL3301 and back.camera.name == "tsl3301"
+        np.testing.assert_array_equal(back.scanlines, frames.scanlines)
+        np.testing.assert_array_equal(back.labels, frames.labels)
+    assert frames.meta["camera"] == "TSL3301 (102 px, 39.6 deg, 256 grey levels), linescan.world"
+
+
+def test_a_headerless_csv_of_another_camera_is_read_as_told(tmp_path: Path) -> None:
+    (tmp_path / "raw.csv").write_text(",".join(["7"] * 128) + "\n")
+    with pytest.raises(DataFileError, match="has 128 values, expected 64 grey levels"):
+        load_frames(tmp_path / "raw.csv")
+    assert load_frames(tmp_path / "raw.csv", camera="tsl1401").camera == TSL1401
+
+
+def test_extents_are_checked_against_the_camera() -> None:
+    scan = np.zeros((1, 102), dtype=np.uint8)
+    FrameSet(scan, ball_extent=[[90, 101]], camera=TSL3301)
+    with pytest.raises(InputError, match="0 <= first <= last <= 101"):
+        FrameSet(scan, ball_extent=[[90, 102]], camera=TSL3301)
+
+
+def test_a_shallower_grey_depth_scales_the_levels() -> None:
+    six_bit = LineCameraSpec(64, K213.fov, 64)
+    from linescan.validation import as_scanlines
+
+    np.testing.assert_array_equal(as_scanlines(np.full((1, 64), 63), camera=six_bit), 1.0)
+    k213 = make_recogniser("fuzzy-v2").predict(np.full((1, 64), 204))
+    coarse = make_recogniser("fuzzy-v2").predict(np.full((1, 64), 51), camera=six_bit)
+    np.testing.assert_array_equal(k213.labels, coarse.labels)  # 204/255 = 0.80, 51/63 = 0.81
+
+
+def test_the_thirds_are_those_of_the_camera() -> None:
+    centre = np.array([40.0, 50.0, 90.0])
+    percept = Percept(ball_seen=np.ones(3, bool), ball_centre=centre, camera=TSL1401)
+    assert percept.ball_third.tolist() == [Third.LEFT, Third.CENTRE, Third.RIGHT]
+
+
+def test_the_width_feature_is_an_angle() -> None:
+    # A ball region of 16 K213 pixels spans the same angle as 16·pitch_k213 / pitch_tsl1401.
+    k213 = np.full((1, 64), 200, dtype=np.uint8)
+    k213[0, 24:40] = 100
+    tsl = np.full((1, 128), 200, dtype=np.uint8)
+    n = round(16 * K213.mean_pitch / TSL1401.mean_pitch)
+    tsl[0, 56 : 56 + n] = 100
+    widths = []
+    for scan, camera in ((k213, K213), (tsl, TSL1401)):
+        regions = find_regions(scan / 255.0, 0.15, camera=camera)
+        widths.append(region_features(regions, ("width",))[1, 0])
+    assert widths[0] == 16 / 64
+    assert widths[1] == pytest.approx(widths[0], rel=0.05)
+
+
+@pytest.fixture(scope="module", params=["tsl1401", "tsl3301"])
+def camera_sets(request: pytest.FixtureRequest, tmp_path_factory) -> tuple[FrameSet, FrameSet]:
+    """paper-train and a 200-frame large-test of the camera, through an .npz file each."""
+    world = world_with_camera(request.param)
+    folder = tmp_path_factory.mktemp(request.param)
+    sets = []
+    for name, frames in (
+        ("train", paper_train(0, world=world)),
+        ("test", large_test(7, n=200, world=world)),
+    ):
+        save_npz(frames, folder / f"{name}.npz")
+        sets.append(load_npz(folder / f"{name}.npz"))
+    return sets[0], sets[1]
+
+
+#: (camera, method) -> frames of the 200 with the ball's location right: pinned, so that a
+#: change in how a method reads another camera shows.
+LOCATION_COUNTS = {
+    ("tsl1401", "threshold"): 104,
+    ("tsl1401", "threshold-std"): 116,
+    ("tsl1401", "neural"): 50,
+    ("tsl1401", "fuzzy-v1"): 78,
+    ("tsl1401", "fuzzy-v2"): 129,
+    ("tsl1401", "fuzzy-v3"): 48,
+    ("tsl1401", "neuro-fuzzy"): 153,
+    ("tsl1401", "pixelnet-sim"): 195,
+    ("tsl3301", "threshold"): 104,
+    ("tsl3301", "threshold-std"): 112,
+    ("tsl3301", "neural"): 66,
+    ("tsl3301", "fuzzy-v1"): 90,
+    ("tsl3301", "fuzzy-v2"): 143,
+    ("tsl3301", "fuzzy-v3"): 64,
+    ("tsl3301", "neuro-fuzzy"): 162,
+    ("tsl3301", "pixelnet-sim"): 194,
+}
+
+
+@pytest.mark.parametrize("method", CAMERA_METHODS)
+def test_every_method_reads_another_camera_end_to_end(
+    method: str, camera_sets: tuple[FrameSet, FrameSet]
+) -> None:
+    train, test = camera_sets
+    recogniser = make_recogniser(method, **QUICK.get(method, {}))
+    recogniser.fit(train.scanlines, train.labels, camera=train.camera)
+    percept = recogniser.predict(test.scanlines, camera=test.camera)
+    assert percept.camera == test.camera
+    if percept.labels is not None:
+        assert percept.labels.shape == (200, test.camera.n_pixels)
+    metrics = {m.name: m for m in summarise(score_set(test, percept))}
+    location = metrics["ball_location"]
+    assert location.n == 200
+    assert location.k == LOCATION_COUNTS[test.camera.name, method]
+
+
+def test_a_network_fitted_on_one_camera_refuses_another(tmp_path: Path) -> None:
+    train = paper_train(0, world=world_with_camera("tsl3301"))
+    network = make_recogniser("neural", n_epochs=20).fit(
+        train.scanlines, train.labels, camera="tsl3301"
+    )
+    assert network.hidden_weights_.shape == (103, 4)
+    network.save(tmp_path / "n.json")
+    back = load_recogniser(tmp_path / "n.json")
+    assert back.camera == TSL3301
+    np.testing.assert_array_equal(back.hidden_weights_, network.hidden_weights_)
+    with pytest.raises(InputError, match="one input per pixel"):
+        back.predict(np.zeros((1, 64), dtype=np.uint8), camera=K213)
+    with pytest.raises(InputError, match=r"shape \(102,\) or \(N, 102\)"):
+        back.predict(np.zeros((1, 64), dtype=np.uint8))
+
+
+def test_the_shipped_network_resamples_other_cameras() -> None:
+    shipped = make_recogniser("pixelnet-sim")
+    assert shipped.camera == K213
+    shipped.fit(np.zeros((1, 128), dtype=np.uint8), camera=TSL1401)
+    assert shipped.camera == K213  # it learns nothing: its camera is its model's
+    frames = large_test(3, n=50, world=world_with_camera("tsl1401"))
+    percept = shipped.predict(frames.scanlines, camera="tsl1401")
+    assert percept.labels.shape == (50, 128) and percept.camera == TSL1401
+    ball = (percept.labels == Label.BALL).any(axis=1) == (frames.labels == Label.BALL).any(axis=1)
+    assert ball.mean() > 0.9
+
+
+def test_a_pixel_network_of_one_camera_is_refused_on_another_pixel_count() -> None:
+    from linescan.perception.pixelnet import PixelNetRecogniser, _shipped_data
+
+    data = {**_shipped_data(), "camera": TSL1401.to_dict()}
+    with pytest.raises(DataFileError, match="trained for 64 pixels, not the 128 of its camera"):
+        PixelNetRecogniser.from_dict(data)
+
+
+def test_the_benchmark_camera_section_follows_the_config() -> None:
+    config = BenchmarkConfig(large_n=500, methods=("fuzzy-v2", "pixelnet"))
+    assert config.camera_methods == ("fuzzy-v2",) and config.camera_frames == 500
+    assert BenchmarkConfig(cameras=()).camera_frames == 0
+    assert BenchmarkConfig().camera_frames == 3000
+    with pytest.raises(InputError, match="unknown camera"):
+        BenchmarkConfig(cameras=("k214",))
+
+
+def test_cli_generates_and_evaluates_another_camera(tmp_path: Path, capsys) -> None:
+    out = tmp_path / "t.npz"
+    assert (
+        main(["generate", "paper-test", "--camera", "tsl1401", "--frames", "20", "--out", str(out)])
+        == 0
+    )
+    assert "camera tsl1401 (128 px" in capsys.readouterr().out
+    assert load_npz(out).camera == TSL1401
+    assert main(["evaluate", str(out), "--method", "fuzzy-v2"]) == 0
+    assert "ball_location" in capsys.readouterr().out
