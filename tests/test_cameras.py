@@ -13,6 +13,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from linescan.cameras import (
     CAMERAS,
@@ -302,3 +304,36 @@ def test_cli_generates_and_evaluates_another_camera(tmp_path: Path, capsys) -> N
     assert load_npz(out).camera == TSL1401
     assert main(["evaluate", str(out), "--method", "fuzzy-v2"]) == 0
     assert "ball_location" in capsys.readouterr().out
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    source=st.tuples(st.integers(3, 300), st.floats(0.05, 2.8)),
+    target=st.tuples(st.integers(3, 300), st.floats(0.05, 2.8)),
+    seed=st.integers(0, 2**16),
+)
+def test_resampling_stays_within_the_source_s_grey_levels(source, target, seed) -> None:
+    a, b = LineCameraSpec(*source), LineCameraSpec(*target)
+    x = np.random.default_rng(seed).random((2, a.n_pixels))
+    out = resample_scanlines(x, a, b)
+    assert out.shape == (2, b.n_pixels) and np.all(np.isfinite(out))
+    assert np.all(out >= x.min(axis=1, keepdims=True) - 1e-12)
+    assert np.all(out <= x.max(axis=1, keepdims=True) + 1e-12)
+    np.testing.assert_allclose(resample_scanlines(np.full((1, a.n_pixels), 0.5), a, b), 0.5)
+    assert pixel_map(a, b).min() >= 0 and pixel_map(a, b).max() < a.n_pixels
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    n_pixels=st.one_of(st.integers(-5, 5000), st.floats(allow_nan=True), st.none()),
+    fov=st.one_of(st.floats(allow_nan=True, allow_infinity=True), st.integers(-3, 4)),
+    grey_levels=st.one_of(st.integers(-2, 1000), st.booleans()),
+)
+def test_a_camera_is_valid_or_one_input_error(n_pixels, fov, grey_levels) -> None:
+    try:
+        camera = LineCameraSpec(n_pixels, fov, grey_levels)
+    except InputError as exc:
+        assert str(exc).startswith("camera ")
+        return
+    assert 3 <= camera.n_pixels <= 4096 and 0 < camera.fov < math.pi
+    assert 2 <= camera.grey_levels <= 256
