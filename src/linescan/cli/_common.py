@@ -79,7 +79,7 @@ def add_recogniser_arguments(parser: argparse.ArgumentParser, data_files: bool =
         "--labels",
         type=Path,
         metavar="LABELS.csv",
-        help="for a CSV of scanlines: a CSV of its labels, 64 codes a line",
+        help="for a CSV of scanlines: a CSV of its labels, one code a pixel, a frame a line",
     )
     parser.add_argument(
         "--odometry",

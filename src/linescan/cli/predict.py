@@ -1,13 +1,14 @@
 """``linescan predict DATA --method NAME [--model FILE.json] [--out FILE]``: label frames.
 
-Reads a ``.npz`` frame set (array ``scanlines``, N × 64 uint8) or a CSV of raw scanlines (one
-frame per line, 64 integers 0–255) with :func:`linescan.data.load_frames`, runs one recogniser
+Reads a ``.npz`` frame set (array ``scanlines``, N × 64 uint8 on the K213) or a CSV of raw
+scanlines (one frame per line, 64 integers 0–255 on the K213; a file of another camera records
+it, or is named with ``--camera``) with :func:`linescan.data.load_frames`, runs one recogniser
 and prints each frame's labels as Figure 4's letters ('o' wall, '*' ball, '+' goal, 'r' robot)
 with the ball's centre and image third; or writes them to ``--out`` (a CSV of label codes, one
 frame per line, or an ``.npz`` with the labels and the percept's per-frame arrays).
 
-The recogniser is fitted on ``--train`` or on ``paper-train`` (seed 0), or loaded from a saved
-``--model``.
+The recogniser is fitted on ``--train`` or on ``paper-train`` (seed 0, rendered with the data's
+camera), or loaded from a saved ``--model``.
 """
 
 from __future__ import annotations

@@ -34,7 +34,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     """Register ``linescan render``."""
     parser = subparsers.add_parser(
         "render",
-        help="render one simulated K213 scanline (the paper's Figures 3 and 4)",
+        help="render one simulated scanline of the K213, or of --camera (the paper's Figures 3"
+        " and 4)",
         description=(
             "Render one scanline of the simulated K213 camera and print its labels and grey"
             " levels. Coordinates are metres on the field (origin at the centre spot, x towards"
