@@ -10,8 +10,10 @@ frames) reads the frames
 
 and the script prints ball presence, ball location, rate and pixel accuracy of each, with the
 K213's own figures on its large-test of the same size as the anchor, and the time per frame of
-each way beside the K213's (the ratio). A script that prints, not a test; run it on an otherwise
-idle machine for the times.
+each way beside the K213's (the ratio). With ``--breakdown`` it prints instead where the region
+methods lose on the other cameras: ball location on still and turning frames and on near, far
+and border balls, each method fitted on the camera's paper-train. A script that prints, not a
+test; run it on an otherwise idle machine for the times.
 """
 
 from __future__ import annotations
@@ -20,8 +22,8 @@ import argparse
 import time
 
 from linescan.cameras import K213, TSL1401, TSL3301, LineCameraSpec, pixel_map, resample_scanlines
-from linescan.data.protocols import large_test
-from linescan.evaluation.benchmark import score_set
+from linescan.data.protocols import large_test, paper_train
+from linescan.evaluation.benchmark import breakdown, fit_recogniser, score_set
 from linescan.evaluation.metrics import summarise
 from linescan.perception.percept import Percept
 from linescan.perception.registry import make_recogniser
@@ -29,6 +31,27 @@ from linescan.validation import as_scanlines
 from linescan.world import world_with_camera
 
 FIGURES = ("ball_presence", "ball_location", "rate", "pixel_accuracy")
+#: The region methods and the scene groups of ``--breakdown``.
+REGION_METHODS = ("threshold", "threshold-std", "fuzzy-v1", "fuzzy-v2", "neuro-fuzzy")
+GROUPS = ("stationary", "turning", "near", "far", "border")
+
+
+def print_breakdown(frames_n: int, seed: int) -> None:
+    """Ball location (percent) by scene group, each region method on each camera."""
+    print(f"{'':24s} " + "  ".join(f"{g:>10s}" for g in GROUPS))
+    for camera in (K213, TSL1401, TSL3301):
+        world = world_with_camera(camera)
+        train = paper_train(0, world=world)
+        test = large_test(seed, n=frames_n, world=world)
+        groups = breakdown(test)
+        for method in REGION_METHODS:
+            percept = fit_recogniser(method, train).predict(test.scanlines, camera=camera)
+            scores = score_set(test, percept)
+            cells = []
+            for group in GROUPS:
+                figures = {m.name: m.value for m in summarise(scores.subset(groups[group]))}
+                cells.append(f"{figures['ball_location']:10.1f}")
+            print(f"{camera.name + ' ' + method:24s} " + "  ".join(cells))
 
 
 def squeezed(recogniser, scanlines, camera: LineCameraSpec) -> Percept:
@@ -57,7 +80,11 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--frames", type=int, default=3000)
     parser.add_argument("--seed", type=int, default=1000)
+    parser.add_argument("--breakdown", action="store_true", help="where the region methods lose")
     args = parser.parse_args()
+    if args.breakdown:
+        print_breakdown(args.frames, args.seed)
+        return
     network = make_recogniser("pixelnet-sim")
     network.predict(large_test(args.seed, n=10).scanlines)  # first call: imports, caches
     print(f"{'':38s} {'  '.join(f[:6].rjust(6) for f in FIGURES)}")
