@@ -9,19 +9,26 @@ from __future__ import annotations
 
 import numpy as np
 
-from linescan.labels import N_PIXELS
 from linescan.perception.fuzzy import NO_RULE_LABEL, RULE_OUTPUTS
 from linescan.perception.membership import fuzzy_and, fuzzy_not, fuzzy_or, small_medium_big
 
 
-def rising_response(x: np.ndarray) -> np.ndarray:
-    """Rising-mask response, (N, 64); out-of-image pixels repeat the border pixel."""
-    padded = np.pad(x, ((0, 0), (1, 2)), mode="edge")  # padded[:, k] = x[:, k - 1]
-    return (padded[:, 2:-1] + padded[:, 3:]) - (padded[:, :-3] + padded[:, 1:-2])
+def rising_response(x: np.ndarray, half: int = 2) -> np.ndarray:
+    """Rising-mask response, (N, P): ``half`` pixels a side, scaled by ``2 / half`` (the K213's
+    ``[-1 -1 1 1]`` for 2); out-of-image pixels repeat the border pixel. The sums run in the
+    kernel's order, so the two agree to the bit."""
+    n = x.shape[1]
+    padded = np.pad(x, ((0, 0), (half - 1, half)), mode="edge")  # [:, k] = x[:, k - half + 1]
+    right = np.zeros_like(x)
+    left = np.zeros_like(x)
+    for j in range(half):
+        right = right + padded[:, half + j : half + j + n]  # x[:, i + 1 + j]
+        left = left + padded[:, half - 1 - j : half - 1 - j + n]  # x[:, i - j]
+    return (right - left) * (2.0 / half)
 
 
 def peaks(response: np.ndarray, threshold: float) -> np.ndarray:
-    """Peaks of a response that reach ``threshold``: bool (N, 64), never at the last pixel."""
+    """Peaks of a response that reach ``threshold``: bool (N, P), never at the last pixel."""
     before = np.pad(response[:, :-1], ((0, 0), (1, 0)), constant_values=-np.inf)
     after = np.pad(response[:, 1:], ((0, 0), (0, 1)), constant_values=-np.inf)
     peak = (response >= threshold) & (response > 0.0) & (response > before) & (response >= after)
@@ -29,23 +36,25 @@ def peaks(response: np.ndarray, threshold: float) -> np.ndarray:
     return peak
 
 
-def edges(x: np.ndarray, threshold: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(rising response, rising edges, falling edges), each (N, 64)."""
-    rising = rising_response(x)
+def edges(
+    x: np.ndarray, threshold: float, half: int = 2
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(rising response, rising edges, falling edges), each (N, P)."""
+    rising = rising_response(x, half)
     return rising, peaks(rising, threshold), peaks(-rising, threshold)
 
 
-def regions(x: np.ndarray, threshold: float) -> dict[str, np.ndarray]:
+def regions(x: np.ndarray, threshold: float, half: int = 2) -> dict[str, np.ndarray]:
     """The fields of :class:`~linescan.perception.edges.Regions`, by name, and ``pixel_region``."""
-    _, rising_edges, falling_edges = edges(x, threshold)
+    _, rising_edges, falling_edges = edges(x, threshold, half)
     boundary = rising_edges | falling_edges  # a region ends at pixel i
-    n = x.shape[0]
-    local = np.zeros((n, N_PIXELS), dtype=np.int64)
+    n, width = x.shape
+    local = np.zeros((n, width), dtype=np.int64)
     np.cumsum(boundary[:, :-1], axis=1, out=local[:, 1:])
     frame_start = np.zeros(n + 1, dtype=np.int64)
     np.cumsum(local[:, -1] + 1, out=frame_start[1:])
     pixel_region = local + frame_start[:-1, np.newaxis]
-    starts = np.ones((n, N_PIXELS), dtype=bool)
+    starts = np.ones((n, width), dtype=bool)
     starts[:, 1:] = boundary[:, :-1]
     frame, first = np.nonzero(starts)
     ends = boundary.copy()

@@ -16,6 +16,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+import oracles
 from linescan.cameras import (
     CAMERAS,
     K213,
@@ -36,7 +37,7 @@ from linescan.labels import Label, Third
 from linescan.optics import angle_to_pixel, pixel_edges
 from linescan.perception import load_recogniser, make_recogniser
 from linescan.perception.base import resampling_camera
-from linescan.perception.edges import find_regions
+from linescan.perception.edges import BACKENDS, edge_responses, find_regions, mask_half_width
 from linescan.perception.neurofuzzy import region_features
 from linescan.perception.percept import Percept
 from linescan.world import DEFAULT_WORLD, render, world_with_camera
@@ -180,6 +181,30 @@ def test_the_thirds_are_those_of_the_camera() -> None:
     assert percept.ball_third.tolist() == [Third.LEFT, Third.CENTRE, Third.RIGHT]
 
 
+def test_the_edge_masks_span_the_k213_s_angle() -> None:
+    assert [mask_half_width(c) for c in (K213, TSL1401, TSL3301)] == [2, 3, 3]
+    assert mask_half_width(LineCameraSpec(16, K213.fov)) == 1
+    # A step of h peaks at 2h whatever the mask's width: the thresholds keep their meaning.
+    step = np.r_[np.full(60, 0.2), np.full(68, 0.7)]
+    found = edge_responses(step, 0.2, camera=TSL1401)
+    assert found.rising.max() == pytest.approx(1.0)
+    assert np.flatnonzero(found.rising_edges[0]).tolist() == [59]
+
+
+@settings(max_examples=30, deadline=None)
+@given(seed=st.integers(0, 2**16), threshold=st.floats(0.0, 1.0))
+def test_wider_masks_agree_exactly_with_the_numpy_oracle(seed: int, threshold: float) -> None:
+    levels = np.random.default_rng(seed).integers(0, 256, (4, TSL1401.n_pixels))
+    x = levels / 255.0
+    expected = oracles.regions(x, threshold, half=3)
+    for backend in BACKENDS:
+        found = find_regions(x, threshold, backend, camera=TSL1401)
+        for field, value in expected.items():
+            np.testing.assert_array_equal(getattr(found, field), value, err_msg=field)
+        responses = edge_responses(x, threshold, backend, camera=TSL1401)
+        np.testing.assert_array_equal(responses.rising, oracles.rising_response(x, 3))
+
+
 def test_the_width_feature_is_an_angle() -> None:
     # A ball region of 16 K213 pixels spans the same angle as 16·pitch_k213 / pitch_tsl1401.
     k213 = np.full((1, 64), 200, dtype=np.uint8)
@@ -213,21 +238,21 @@ def camera_sets(request: pytest.FixtureRequest, tmp_path_factory) -> tuple[Frame
 #: (camera, method) -> frames of the 200 with the ball's location right: pinned, so that a
 #: change in how a method reads another camera shows.
 LOCATION_COUNTS = {
-    ("tsl1401", "threshold"): 104,
-    ("tsl1401", "threshold-std"): 116,
+    ("tsl1401", "threshold"): 91,
+    ("tsl1401", "threshold-std"): 110,
     ("tsl1401", "neural"): 50,
-    ("tsl1401", "fuzzy-v1"): 78,
-    ("tsl1401", "fuzzy-v2"): 129,
-    ("tsl1401", "fuzzy-v3"): 48,
-    ("tsl1401", "neuro-fuzzy"): 153,
+    ("tsl1401", "fuzzy-v1"): 82,
+    ("tsl1401", "fuzzy-v2"): 138,
+    ("tsl1401", "fuzzy-v3"): 54,
+    ("tsl1401", "neuro-fuzzy"): 173,
     ("tsl1401", "pixelnet-sim"): 195,
-    ("tsl3301", "threshold"): 104,
-    ("tsl3301", "threshold-std"): 112,
+    ("tsl3301", "threshold"): 98,
+    ("tsl3301", "threshold-std"): 110,
     ("tsl3301", "neural"): 66,
-    ("tsl3301", "fuzzy-v1"): 90,
-    ("tsl3301", "fuzzy-v2"): 143,
-    ("tsl3301", "fuzzy-v3"): 64,
-    ("tsl3301", "neuro-fuzzy"): 162,
+    ("tsl3301", "fuzzy-v1"): 89,
+    ("tsl3301", "fuzzy-v2"): 145,
+    ("tsl3301", "fuzzy-v3"): 67,
+    ("tsl3301", "neuro-fuzzy"): 170,
     ("tsl3301", "pixelnet-sim"): 194,
 }
 

@@ -7,6 +7,12 @@ is what is used here). A peak of a response at ``i`` that reaches ``edge_thresho
 between pixel ``i`` and pixel ``i + 1``. The accepted edges, rising or falling, cut the image into
 *regions*; each region has a mean, a standard deviation, a width and a centre.
 
+On another line camera the masks keep the K213's angle: each half spans
+:data:`MASK_HALF_ANGLE` (two K213 pixels) at the camera's pitch, :func:`mask_half_width` pixels
+(3 on the 128- and 102-pixel presets), and the response is scaled by ``2 / half`` so that a step
+of height h still peaks at 2h and the thresholds keep their meaning. On the K213 it is the
+paper's ``[-1 -1 1 1]``, to the bit.
+
 Regions are kept flat (all the regions of all frames in one array, frame by frame), so that the
 classifiers of :mod:`linescan.perception.threshold` and :mod:`linescan.perception.fuzzy` work on
 them without a loop over frames. The edges and regions themselves are one loop kernel each,
@@ -31,6 +37,7 @@ __all__ = [
     "DEFAULT_EDGE_THRESHOLD",
     "FALLING_MASK",
     "HAVE_NUMBA",
+    "MASK_HALF_ANGLE",
     "MASK_OFFSETS",
     "RISING_MASK",
     "EdgeResponses",
@@ -38,6 +45,7 @@ __all__ = [
     "Regions",
     "edge_responses",
     "find_regions",
+    "mask_half_width",
     "paint_regions",
     "per_frame",
     "resolve_backend",
@@ -56,6 +64,16 @@ MASK_OFFSETS = (-1, 0, 1, 2)
 DEFAULT_EDGE_THRESHOLD = 0.2
 
 
+#: The angle each half of the masks spans: two K213 pixels (the paper's ``[-1 -1 1 1]``).
+MASK_HALF_ANGLE = 2 * K213.mean_pitch
+
+
+def mask_half_width(camera: LineCameraSpec) -> int:
+    """Pixels each half of the masks spans on ``camera``: :data:`MASK_HALF_ANGLE` at its mean
+    pitch, rounded (2 on the K213, 3 on the TSL1401-like and the TSL3301-like cameras)."""
+    return max(1, round(MASK_HALF_ANGLE / camera.mean_pitch))
+
+
 def _check_threshold(edge_threshold: float) -> float:
     return check_number("edges", "edge_threshold", edge_threshold, minimum=0.0)
 
@@ -64,11 +82,18 @@ def _check_threshold(edge_threshold: float) -> float:
 # One implementation of each step, compiled by numba where it is installed (see linescan._jit);
 # tests/oracles.py holds vectorised numpy versions that the tests compare them with.
 @jit
-def _rising_row(row, out):  # pragma: no cover - compiled
-    """The rising mask over one row; out-of-image pixels repeat the border pixel."""
+def _rising_row(row, out, half):  # pragma: no cover - compiled
+    """The rising mask over one row, ``half`` pixels a side of each edge, scaled to the K213's
+    two; out-of-image pixels repeat the border pixel. ``half = 2`` is ``[-1 -1 1 1]`` exactly."""
     last = row.shape[0] - 1
+    scale = 2.0 / half
     for i in range(last + 1):
-        out[i] = (row[min(i + 1, last)] + row[min(i + 2, last)]) - (row[max(i - 1, 0)] + row[i])
+        right = 0.0
+        left = 0.0
+        for j in range(half):
+            right += row[min(i + 1 + j, last)]
+            left += row[max(i - j, 0)]
+        out[i] = (right - left) * scale
 
 
 @jit(inline=True)
@@ -91,14 +116,14 @@ def _edge_kind(r, i, threshold):  # pragma: no cover - compiled
 
 
 @jit
-def _edges_kernel(x, threshold):  # pragma: no cover - compiled
+def _edges_kernel(x, threshold, half):  # pragma: no cover - compiled
     n, width = x.shape
     rising = np.empty((n, width))
     rising_edges = np.zeros((n, width), dtype=np.bool_)
     falling_edges = np.zeros((n, width), dtype=np.bool_)
     for f in range(n):
         r = rising[f]
-        _rising_row(x[f], r)
+        _rising_row(x[f], r, half)
         for i in range(width - 1):  # an edge after the last pixel would bound nothing
             kind = _edge_kind(r, i, threshold)
             if kind == 1:
@@ -109,7 +134,7 @@ def _edges_kernel(x, threshold):  # pragma: no cover - compiled
 
 
 @jit
-def _regions_kernel(x, threshold):  # pragma: no cover - compiled
+def _regions_kernel(x, threshold, half):  # pragma: no cover - compiled
     # Pass 1: the edges of each frame (where a region ends) and the region counts, so that
     # pass 2 can write the flat region arrays in place.
     n, width = x.shape
@@ -119,7 +144,7 @@ def _regions_kernel(x, threshold):  # pragma: no cover - compiled
     frame_start = np.zeros(n + 1, dtype=np.int64)
     r = np.empty(width)
     for f in range(n):
-        _rising_row(x[f], r)
+        _rising_row(x[f], r, half)
         row_ends = ends[f]
         rising_count = 0
         falling_count = 0
@@ -175,7 +200,8 @@ class EdgeResponses:
     Attributes
     ----------
     rising : numpy.ndarray of float, shape (N, n_pixels)
-        Response of the rising mask at each pixel ``i`` (window ``i-1 .. i+2``).
+        Response of the rising mask at each pixel ``i`` (window ``i-1 .. i+2`` on the K213,
+        ``i-half+1 .. i+half`` for :func:`mask_half_width` ``half``).
     falling : numpy.ndarray of float, shape (N, n_pixels)
         Response of the falling mask (``-rising``).
     rising_edges, falling_edges : numpy.ndarray of bool, shape (N, n_pixels)
@@ -212,9 +238,11 @@ def edge_responses(
     -------
     EdgeResponses
     """
+    camera = as_camera(camera)
     x = np.ascontiguousarray(as_scanlines(scanlines, camera=camera))
     edges = kernel(_edges_kernel, backend)
-    rising, rising_edges, falling_edges = edges(x, _check_threshold(edge_threshold))
+    threshold = _check_threshold(edge_threshold)
+    rising, rising_edges, falling_edges = edges(x, threshold, mask_half_width(camera))
     return EdgeResponses(rising, -rising, rising_edges, falling_edges)
 
 
@@ -296,11 +324,8 @@ def find_regions(
 ) -> Regions:
     """Edges, then the regions between them and their statistics.
 
-    The masks span four pixels whatever the camera: a step between two surfaces in focus is
-    sharp at any pitch, so the filter's peak, twice the step's height, does not depend on the
-    pixel count, and the thresholds are fractions of the grey range. (A turn's motion blur
-    spreads a step over an angle, so over more pixels of a finer camera, where its peak is
-    lower; ``docs/cameras.md`` gives what that costs.)
+    The masks span the K213's angle on any camera (:func:`mask_half_width`), scaled so that a
+    step of height h peaks at 2h; the thresholds are fractions of the grey range.
 
     Parameters
     ----------
@@ -324,7 +349,8 @@ def find_regions(
             f"scanlines must have shape (N, {n}) for camera {camera.describe()}; got {x.shape}"
         )
     regions = kernel(_regions_kernel, backend)
-    found = regions(np.ascontiguousarray(x), _check_threshold(edge_threshold))
+    threshold = _check_threshold(edge_threshold)
+    found = regions(np.ascontiguousarray(x), threshold, mask_half_width(camera))
     return Regions(*found, camera=camera)
 
 
