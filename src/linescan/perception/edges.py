@@ -7,6 +7,12 @@ is what is used here). A peak of a response at ``i`` that reaches ``edge_thresho
 between pixel ``i`` and pixel ``i + 1``. The accepted edges, rising or falling, cut the image into
 *regions*; each region has a mean, a standard deviation, a width and a centre.
 
+On another line camera the masks keep the K213's angle: each half spans
+:data:`MASK_HALF_ANGLE` (two K213 pixels) at the camera's pitch, :func:`mask_half_width` pixels
+(3 on the 128- and 102-pixel presets), and the response is scaled by ``2 / half`` so that a step
+of height h still peaks at 2h and the thresholds keep their meaning. On the K213 it is the
+paper's ``[-1 -1 1 1]``, to the bit.
+
 Regions are kept flat (all the regions of all frames in one array, frame by frame), so that the
 classifiers of :mod:`linescan.perception.threshold` and :mod:`linescan.perception.fuzzy` work on
 them without a loop over frames. The edges and regions themselves are one loop kernel each,
@@ -20,8 +26,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from linescan._jit import BACKENDS, HAVE_NUMBA, jit, kernel, resolve_backend
+from linescan.cameras import K213, LineCameraSpec, as_camera
 from linescan.errors import InputError
-from linescan.labels import N_PIXELS
 from linescan.perception.base import Recogniser, check_number
 from linescan.perception.percept import Percept
 from linescan.validation import as_scanlines
@@ -31,6 +37,7 @@ __all__ = [
     "DEFAULT_EDGE_THRESHOLD",
     "FALLING_MASK",
     "HAVE_NUMBA",
+    "MASK_HALF_ANGLE",
     "MASK_OFFSETS",
     "RISING_MASK",
     "EdgeResponses",
@@ -38,6 +45,7 @@ __all__ = [
     "Regions",
     "edge_responses",
     "find_regions",
+    "mask_half_width",
     "paint_regions",
     "per_frame",
     "resolve_backend",
@@ -56,6 +64,16 @@ MASK_OFFSETS = (-1, 0, 1, 2)
 DEFAULT_EDGE_THRESHOLD = 0.2
 
 
+#: The angle each half of the masks spans: two K213 pixels (the paper's ``[-1 -1 1 1]``).
+MASK_HALF_ANGLE = 2 * K213.mean_pitch
+
+
+def mask_half_width(camera: LineCameraSpec) -> int:
+    """Pixels each half of the masks spans on ``camera``: :data:`MASK_HALF_ANGLE` at its mean
+    pitch, rounded (2 on the K213, 3 on the TSL1401-like and the TSL3301-like cameras)."""
+    return max(1, round(MASK_HALF_ANGLE / camera.mean_pitch))
+
+
 def _check_threshold(edge_threshold: float) -> float:
     return check_number("edges", "edge_threshold", edge_threshold, minimum=0.0)
 
@@ -64,11 +82,18 @@ def _check_threshold(edge_threshold: float) -> float:
 # One implementation of each step, compiled by numba where it is installed (see linescan._jit);
 # tests/oracles.py holds vectorised numpy versions that the tests compare them with.
 @jit
-def _rising_row(row, out):  # pragma: no cover - compiled
-    """The rising mask over one row; out-of-image pixels repeat the border pixel."""
+def _rising_row(row, out, half):  # pragma: no cover - compiled
+    """The rising mask over one row, ``half`` pixels a side of each edge, scaled to the K213's
+    two; out-of-image pixels repeat the border pixel. ``half = 2`` is ``[-1 -1 1 1]`` exactly."""
     last = row.shape[0] - 1
+    scale = 2.0 / half
     for i in range(last + 1):
-        out[i] = (row[min(i + 1, last)] + row[min(i + 2, last)]) - (row[max(i - 1, 0)] + row[i])
+        right = 0.0
+        left = 0.0
+        for j in range(half):
+            right += row[min(i + 1 + j, last)]
+            left += row[max(i - j, 0)]
+        out[i] = (right - left) * scale
 
 
 @jit(inline=True)
@@ -91,14 +116,14 @@ def _edge_kind(r, i, threshold):  # pragma: no cover - compiled
 
 
 @jit
-def _edges_kernel(x, threshold):  # pragma: no cover - compiled
+def _edges_kernel(x, threshold, half):  # pragma: no cover - compiled
     n, width = x.shape
     rising = np.empty((n, width))
     rising_edges = np.zeros((n, width), dtype=np.bool_)
     falling_edges = np.zeros((n, width), dtype=np.bool_)
     for f in range(n):
         r = rising[f]
-        _rising_row(x[f], r)
+        _rising_row(x[f], r, half)
         for i in range(width - 1):  # an edge after the last pixel would bound nothing
             kind = _edge_kind(r, i, threshold)
             if kind == 1:
@@ -109,7 +134,7 @@ def _edges_kernel(x, threshold):  # pragma: no cover - compiled
 
 
 @jit
-def _regions_kernel(x, threshold):  # pragma: no cover - compiled
+def _regions_kernel(x, threshold, half):  # pragma: no cover - compiled
     # Pass 1: the edges of each frame (where a region ends) and the region counts, so that
     # pass 2 can write the flat region arrays in place.
     n, width = x.shape
@@ -119,7 +144,7 @@ def _regions_kernel(x, threshold):  # pragma: no cover - compiled
     frame_start = np.zeros(n + 1, dtype=np.int64)
     r = np.empty(width)
     for f in range(n):
-        _rising_row(x[f], r)
+        _rising_row(x[f], r, half)
         row_ends = ends[f]
         rising_count = 0
         falling_count = 0
@@ -174,11 +199,12 @@ class EdgeResponses:
 
     Attributes
     ----------
-    rising : numpy.ndarray of float, shape (N, 64)
-        Response of the rising mask at each pixel ``i`` (window ``i-1 .. i+2``).
-    falling : numpy.ndarray of float, shape (N, 64)
+    rising : numpy.ndarray of float, shape (N, n_pixels)
+        Response of the rising mask at each pixel ``i`` (window ``i-1 .. i+2`` on the K213,
+        ``i-half+1 .. i+half`` for :func:`mask_half_width` ``half``).
+    falling : numpy.ndarray of float, shape (N, n_pixels)
         Response of the falling mask (``-rising``).
-    rising_edges, falling_edges : numpy.ndarray of bool, shape (N, 64)
+    rising_edges, falling_edges : numpy.ndarray of bool, shape (N, n_pixels)
         True at ``i`` where an accepted edge lies between pixels ``i`` and ``i + 1``.
     """
 
@@ -189,27 +215,34 @@ class EdgeResponses:
 
 
 def edge_responses(
-    scanlines: object, edge_threshold: float = DEFAULT_EDGE_THRESHOLD, backend: str = "auto"
+    scanlines: object,
+    edge_threshold: float = DEFAULT_EDGE_THRESHOLD,
+    backend: str = "auto",
+    camera: object = None,
 ) -> EdgeResponses:
     """Filter responses and accepted edges of a batch of frames (what Figure 5 plots).
 
     Parameters
     ----------
-    scanlines : array_like, shape (64,) or (N, 64)
-        uint8 grey levels 0..255 or floats on [0, 1].
+    scanlines : array_like, shape (n_pixels,) or (N, n_pixels)
+        Integer grey levels 0..max_level or floats on [0, 1].
     edge_threshold : float
         Least peak height accepted as an edge; 0 accepts every peak (Figure 5 "before
         thresholding").
     backend : {"auto", "numba", "python"}
         Whether the kernel runs compiled or interpreted (:data:`~linescan._jit.BACKENDS`).
+    camera : LineCameraSpec or str, optional
+        The camera of the frames (default the K213).
 
     Returns
     -------
     EdgeResponses
     """
-    x = np.ascontiguousarray(as_scanlines(scanlines))
+    camera = as_camera(camera)
+    x = np.ascontiguousarray(as_scanlines(scanlines, camera=camera))
     edges = kernel(_edges_kernel, backend)
-    rising, rising_edges, falling_edges = edges(x, _check_threshold(edge_threshold))
+    threshold = _check_threshold(edge_threshold)
+    rising, rising_edges, falling_edges = edges(x, threshold, mask_half_width(camera))
     return EdgeResponses(rising, -rising, rising_edges, falling_edges)
 
 
@@ -232,6 +265,8 @@ class Regions:
         Mean and (population) standard deviation of the region's pixels, on [0, 1].
     n_rising, n_falling : numpy.ndarray of int64, shape (N,)
         Accepted rising and falling edges of each frame.
+    camera : LineCameraSpec
+        The camera of the frames (``n_pixels`` wide); features in physical terms read it.
     """
 
     frame_start: np.ndarray
@@ -242,16 +277,17 @@ class Regions:
     std: np.ndarray
     n_rising: np.ndarray
     n_falling: np.ndarray
+    camera: LineCameraSpec = K213
 
     @property
     def pixel_region(self) -> np.ndarray:
-        """Index (into the flat arrays) of the region each pixel belongs to, shape (N, 64)."""
+        """Index (into the flat arrays) of the region each pixel belongs to, shape (N, n_pixels)."""
         return self.paint(np.arange(self.first.shape[0]))
 
     def paint(self, values: np.ndarray) -> np.ndarray:
-        """Spread one value per region over the region's pixels: shape (R,) to (N, 64)."""
+        """Spread one value per region over the region's pixels: shape (R,) to (N, n_pixels)."""
         # Regions tile each frame left to right, so repeating by width fills the rows in order.
-        return np.repeat(np.asarray(values), self.width).reshape(-1, N_PIXELS)
+        return np.repeat(np.asarray(values), self.width).reshape(-1, self.camera.n_pixels)
 
     @property
     def width(self) -> np.ndarray:
@@ -281,28 +317,41 @@ class Regions:
 
 
 def find_regions(
-    scanlines: np.ndarray, edge_threshold: float = DEFAULT_EDGE_THRESHOLD, backend: str = "auto"
+    scanlines: np.ndarray,
+    edge_threshold: float = DEFAULT_EDGE_THRESHOLD,
+    backend: str = "auto",
+    camera: LineCameraSpec = K213,
 ) -> Regions:
     """Edges, then the regions between them and their statistics.
 
+    The masks span the K213's angle on any camera (:func:`mask_half_width`), scaled so that a
+    step of height h peaks at 2h; the thresholds are fractions of the grey range.
+
     Parameters
     ----------
-    scanlines : numpy.ndarray of float, shape (N, 64)
+    scanlines : numpy.ndarray of float, shape (N, camera.n_pixels)
         Validated pixels on [0, 1] (see :func:`linescan.validation.as_scanlines`).
     edge_threshold : float
         Least peak height of a filter response accepted as an edge.
     backend : {"auto", "numba", "python"}
         Whether the kernel runs compiled or interpreted (:data:`~linescan._jit.BACKENDS`).
+    camera : LineCameraSpec
+        The camera of the frames (default the K213).
 
     Returns
     -------
     Regions
     """
     x = np.asarray(scanlines, dtype=np.float64)
-    if x.ndim != 2 or x.shape[1] != N_PIXELS:
-        raise InputError(f"scanlines must have shape (N, {N_PIXELS}); got {x.shape}")
+    n = camera.n_pixels
+    if x.ndim != 2 or x.shape[1] != n:
+        raise InputError(
+            f"scanlines must have shape (N, {n}) for camera {camera.describe()}; got {x.shape}"
+        )
     regions = kernel(_regions_kernel, backend)
-    return Regions(*regions(np.ascontiguousarray(x), _check_threshold(edge_threshold)))
+    threshold = _check_threshold(edge_threshold)
+    found = regions(np.ascontiguousarray(x), threshold, mask_half_width(camera))
+    return Regions(*found, camera=camera)
 
 
 def paint_regions(regions: Regions, region_labels: np.ndarray) -> np.ndarray:
@@ -317,7 +366,7 @@ def paint_regions(regions: Regions, region_labels: np.ndarray) -> np.ndarray:
 
     Returns
     -------
-    numpy.ndarray of int8, shape (N, 64)
+    numpy.ndarray of int8, shape (N, n_pixels)
     """
     return regions.paint(np.asarray(region_labels, dtype=np.int8))
 
@@ -365,14 +414,19 @@ class RegionRecogniser(Recogniser):
         check_number(self.name, "edge_threshold", self.edge_threshold, minimum=0.0)
         resolve_backend(self.backend)
 
-    def regions(self, scanlines: object) -> Regions:
-        """The regions that :meth:`predict` labels, for validated or raw scanlines."""
-        return find_regions(as_scanlines(scanlines), self.edge_threshold, self.backend)
+    def regions(self, scanlines: object, camera: object = None) -> Regions:
+        """The regions that :meth:`predict` labels, for validated or raw scanlines of
+        ``camera`` (default :attr:`camera`)."""
+        camera = self.camera if camera is None else as_camera(camera)
+        x = as_scanlines(scanlines, camera=camera)
+        return find_regions(x, self.edge_threshold, self.backend, camera)
 
     def label_regions(self, regions: Regions) -> np.ndarray:
         """One label code per region, shape (R,) (implemented by subclasses)."""
         raise NotImplementedError
 
-    def _predict(self, scanlines: np.ndarray) -> Percept:
-        regions = find_regions(scanlines, self.edge_threshold, self.backend)
-        return Percept.from_labels(paint_regions(regions, self.label_regions(regions)))
+    def _predict(self, scanlines: np.ndarray, camera: LineCameraSpec) -> Percept:
+        regions = find_regions(scanlines, self.edge_threshold, self.backend, camera)
+        return Percept.from_labels(
+            paint_regions(regions, self.label_regions(regions)), camera=camera
+        )
