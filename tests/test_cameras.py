@@ -362,3 +362,24 @@ def test_a_camera_is_valid_or_one_input_error(n_pixels, fov, grey_levels) -> Non
         return
     assert 3 <= camera.n_pixels <= 4096 and 0 < camera.fov < math.pi
     assert 2 <= camera.grey_levels <= 256
+
+
+# -- the closed loop -------------------------------------------------------------------------
+def test_a_match_plays_on_the_128_pixel_camera_from_its_own_frames() -> None:
+    from linescan.evaluation.match import Condition, record_match
+
+    world = world_with_camera(TSL1401)
+    condition = Condition("play", "neuro-fuzzy", "neuro-fuzzy")
+    result, trace = record_match(condition, 4.0, 1, quiet=True, world=world)
+    assert trace.scanlines.shape[1:] == (1, 128)
+    assert trace.labels.shape[1:] == (1, 128)
+    # The recogniser read the robot's own 128 pixels: the ball it reported lies on them.
+    assert np.any(trace.labels == Label.BALL)
+    assert result.goals.shape == (1,)
+
+
+def test_the_cli_plays_on_another_camera_and_refuses_an_unknown_one(capsys) -> None:
+    assert main(["play", "--seed", "1", "--duration", "2", "--camera", "tsl3301", "-q"]) == 0
+    assert "camera tsl3301" in capsys.readouterr().out
+    assert main(["play", "--camera", "k999", "-q"]) == 2
+    assert "unknown camera 'k999'" in capsys.readouterr().err

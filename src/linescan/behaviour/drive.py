@@ -211,7 +211,7 @@ def drive(
     try:
         step = 0
         while (steps is None or step < steps) and (duration is None or observation.time < duration):
-            percept = recogniser.predict(observation.scanline)
+            percept = recogniser.predict(observation.scanline, camera=platform.description)
             request = player.step(observation, percept)
             speeds = request.checked(1, platform.description.max_wheel_speed)
             row = {

@@ -5,7 +5,8 @@ The control loop of a platform becomes::
     player = Player(platform.description, platform.pitch)
     observation = platform.observe()
     while running:
-        request = player.step(observation, recogniser.predict(observation.scanline))
+        percept = recogniser.predict(observation.scanline, camera=platform.description)
+        request = player.step(observation, percept)
         observation = platform.step(request)
 """
 

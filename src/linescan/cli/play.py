@@ -9,6 +9,7 @@ from linescan.errors import InputError
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
     """Register ``linescan play``."""
+    from linescan.cli._common import add_camera_argument
     from linescan.perception.registry import RECOGNISERS
 
     parser = subparsers.add_parser(
@@ -44,6 +45,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--out", default=None, metavar="FILE", help="draw the match to FILE (.gif, or .mp4)"
     )
+    add_camera_argument(parser, "the robots' line camera (default k213)")
     parser.add_argument("--quiet", "-q", action="store_true", help="no progress bar")
     parser.set_defaults(func=run)
 
@@ -52,6 +54,7 @@ def run(args: argparse.Namespace) -> int:
     """Play the match the arguments describe and print its figures."""
     import math
 
+    from linescan.cli._common import world_for
     from linescan.evaluation.match import TRUTH, Condition, record_match
     from linescan.evaluation.match_report import format_episode
     from linescan.figures.match import check_video_path, write_match_video
@@ -59,15 +62,21 @@ def run(args: argparse.Namespace) -> int:
     from linescan.validation import as_seed
 
     as_seed(args.seed, "--seed")
+    world = world_for(args)
     if not (math.isfinite(args.duration) and args.duration > 0):
         raise InputError(f"--duration must be a positive number of seconds; got {args.duration}")
     method = TRUTH if args.method == TRUTH else resolve_method(args.method)
     out = None if args.out is None else check_video_path(args.out)
     condition = Condition("play", method, method, opponent=args.opponent)
     result, trace = record_match(
-        condition, args.duration, args.seed, kickoff=args.kickoff, quiet=args.quiet
+        condition, args.duration, args.seed, kickoff=args.kickoff, quiet=args.quiet, world=world
     )
-    print(f"{method}, {args.duration:g} s, seed {args.seed}" + (", 1 v 1" if args.opponent else ""))
+    camera = "" if args.camera is None else f", camera {args.camera}"
+    print(
+        f"{method}, {args.duration:g} s, seed {args.seed}"
+        + (", 1 v 1" if args.opponent else "")
+        + camera
+    )
     print(format_episode(result))
     if out is not None:
         pictures = write_match_video(trace, out)

@@ -39,6 +39,7 @@ from linescan.perception.registry import make_recogniser, resolve_method
 from linescan.platform.simulated import KICKOFFS, SimulatedPlatform
 from linescan.progress import Progress
 from linescan.validation import as_count, as_number, as_seed
+from linescan.world.config import DEFAULT_WORLD, WorldSpec
 
 __all__ = [
     "CONDITIONS",
@@ -252,16 +253,17 @@ class EpisodeResults:
         return cls(condition=first.condition, duration=first.duration, **arrays)
 
 
-def fitted_recogniser(method: str) -> Recogniser | None:
-    """The recogniser a condition plays with, fitted on paper-train seed 0; None for truth."""
+def fitted_recogniser(method: str, world: WorldSpec = DEFAULT_WORLD) -> Recogniser | None:
+    """The recogniser a condition plays with, fitted on paper-train seed 0 rendered in ``world``
+    (with its camera); None for truth."""
     if method == TRUTH:
         return None
     from linescan.data.protocols import paper_train
 
     recogniser = make_recogniser(resolve_method(method))
     if recogniser.learns:
-        train = paper_train(0)
-        recogniser.fit(train.scanlines, train.labels)
+        train = paper_train(0, world=world)
+        recogniser.fit(train.scanlines, train.labels, camera=train.camera)
     return recogniser
 
 
@@ -300,6 +302,7 @@ def play_matches(
     recogniser: Recogniser | None = None,
     on_step: Callable[[SimulatedPlatform, Player, Percept], None] | None = None,
     ball_track: BallTrackConfig | None = None,
+    world: WorldSpec = DEFAULT_WORLD,
 ) -> EpisodeResults:
     """Play ``n_matches`` episodes of one condition as one batch.
 
@@ -325,15 +328,19 @@ def play_matches(
     ball_track : BallTrackConfig, optional
         Run the ball filter in the player (its track steers the search); default: the default
         filter for a condition with ``ball_track``, none otherwise.
+    world : WorldSpec
+        The simulated world, its camera included (:func:`linescan.world.world_with_camera`).
 
     Returns
     -------
     EpisodeResults
     """
     if recogniser is None and condition.method != TRUTH:
-        recogniser = fitted_recogniser(condition.method)
+        recogniser = fitted_recogniser(condition.method, world)
     k = condition.robots_per_match
-    platform = SimulatedPlatform(n_matches, k, seed=seed, kickoff=kickoff, camera_seed=camera_seed)
+    platform = SimulatedPlatform(
+        n_matches, k, seed=seed, kickoff=kickoff, camera_seed=camera_seed, world=world
+    )
     if ball_track is None and condition.ball_track:
         ball_track = DEFAULT_BALL_TRACK
     player = Player(
@@ -352,7 +359,7 @@ def play_matches(
         percept = (
             Percept.from_labels(truth_labels)
             if recogniser is None
-            else recogniser.predict(observation.scanline)
+            else recogniser.predict(observation.scanline, camera=platform.description)
         )
         request = player.step(observation, percept)
         if on_step is not None:
@@ -392,6 +399,7 @@ def record_match(
     camera_seed: int = 0,
     behaviour: BehaviourConfig = DEFAULT_BEHAVIOUR,
     quiet: bool = False,
+    world: WorldSpec = DEFAULT_WORLD,
 ) -> tuple[EpisodeResults, MatchTrace]:
     """Play one match and record it step by step for the match view.
 
@@ -403,7 +411,7 @@ def record_match(
         Simulated seconds.
     seed : int
         The platform's seed.
-    kickoff, camera_seed, behaviour
+    kickoff, camera_seed, behaviour, world
         As :func:`play_matches`.
     quiet : bool
         No progress bar (it counts simulated seconds).
@@ -446,6 +454,7 @@ def record_match(
             camera_seed=camera_seed,
             behaviour=behaviour,
             on_step=on_step,
+            world=world,
         )
     trace = MatchTrace(
         time=np.array(steps["t"]),

@@ -694,7 +694,8 @@ class BallTracker:
     In a control loop::
 
         tracker = BallTracker(platform.description)
-        track = tracker.update(observation, recogniser.predict(observation.scanline))
+        percept = recogniser.predict(observation.scanline, camera=platform.description)
+        track = tracker.update(observation, percept)
     """
 
     def __init__(

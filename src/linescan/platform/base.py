@@ -179,7 +179,7 @@ class Platform(ABC):
 
         observation = platform.observe()
         while running:
-            percept = recogniser.predict(observation.scanline)
+            percept = recogniser.predict(observation.scanline, camera=platform.description)
             request = controller.step(observation, percept)
             observation = platform.step(request)
 

@@ -118,7 +118,7 @@ class VirtualMatch:
         )
         if recogniser is not None:
             # Compile the recogniser's kernels now, not while a client waits for an answer.
-            recogniser.predict(self.platform.observe().scanline)
+            recogniser.predict(self.platform.observe().scanline, camera=self.platform.description)
         self.recorder = MatchRecorder(self.platform)
         self.stop_time: float | None = None
         self.virtual = VirtualKhepera(
@@ -146,7 +146,8 @@ class VirtualMatch:
             encoders=observation.encoders[1:],
             placement=observation.placement[1:],
         )
-        request = self.player.step(own, self.recogniser.predict(own.scanline))
+        percept = self.recogniser.predict(own.scanline, camera=self.platform.description)
+        request = self.player.step(own, percept)
         self.recorder.rows.setdefault("opponent_behaviour", []).append(self.player.active[0])
         return request.checked(1, self.platform.description.max_wheel_speed)
 
