@@ -43,6 +43,7 @@ from linescan.labels import N_PIXELS, Label
 from linescan.perception.base import Recogniser, StateField, check_number
 from linescan.perception.optim import Adam
 from linescan.perception.percept import Percept
+from linescan.perception.splice import NO_SPLICE, SpliceSpec, splice
 from linescan.progress import Progress
 from linescan.validation import as_count, as_seed
 
@@ -118,6 +119,9 @@ class AugmentSpec:
         Standard deviation of a fresh per-pixel gain ``1 + std · N(0, 1)`` (another camera).
     read_noise_std : tuple of float
         Extra additive Gaussian noise, full scale (the camera's own is 4/255).
+    splice : SpliceSpec
+        Balls painted out of frames and pasted into others (:mod:`linescan.perception.splice`),
+        after the zoom and before the camera's variations.
     """
 
     mirror: float = 0.5
@@ -130,6 +134,7 @@ class AugmentSpec:
     gain: tuple[float, float] = (0.75, 1.33)
     fixed_pattern_std: tuple[float, float] = (0.0, 0.04)
     read_noise_std: tuple[float, float] = (0.0, 10.0 / 255.0)
+    splice: SpliceSpec = NO_SPLICE
 
 
 #: The augmentation of a fit on a few frames (``augment="camera"``).
@@ -458,6 +463,8 @@ def augment(
     if zoomed.any():
         factor = rng.uniform(*spec.zoom_factor, size=int(zoomed.sum()))
         x[zoomed], y[zoomed] = _zoom(x[zoomed], y[zoomed], factor, rng)
+    if spec.splice.active:
+        x, y = splice(x, y, rng, spec.splice)
     scale = np.ones((n, p), dtype=np.float32)
     ball_scale = rng.uniform(*spec.ball_scale, size=(n, 1)).astype(np.float32)
     wall_scale = rng.uniform(*spec.wall_scale, size=(n, 1)).astype(np.float32)
