@@ -19,6 +19,7 @@ from linescan.labels import Label
 from linescan.perception.optim import ADAM, Adam
 from linescan.perception.pixelnet import (
     AUGMENT,
+    AUGMENTATIONS,
     LABEL_SET,
     N_CLASSES,
     SHIPPED_MODEL,
@@ -73,6 +74,31 @@ def test_layer_shapes_are_pinned() -> None:
     assert LABEL_SET == "WALL,BALL,GOAL,ROBOT" and N_CLASSES == 4
     assert (ADAM.beta1, ADAM.beta2, ADAM.eps) == (0.9, 0.999, 1e-8)
     assert AUGMENT.gain == (0.75, 1.33) and AUGMENT.mirror == 0.5 and AUGMENT.zoom == 0.3
+
+
+def test_regime_one_defaults_are_pinned() -> None:
+    params = PixelNetRecogniser().get_params()
+    assert params == {
+        "window": 5,
+        "kernel": 3,
+        "dilations": (1, 2, 4, 8),
+        "channels": 12,
+        "n_epochs": 150,
+        "batch_size": 32,
+        "learning_rate": 0.01,
+        "copies": 2,
+        "ball_weight": 0.7,
+        "augment": "splice",
+        "seed": 0,
+    }
+    spec = AUGMENTATIONS["splice"]
+    assert spec.zoom == 0.0 and spec.wall_scale == (0.88, 1.4) and spec.blur_width == (1.0, 10.0)
+    s = spec.splice
+    assert (s.remove, s.paste, s.join, s.wall_view) == (0.5, 0.5, 0.0, 0.15)
+    assert (s.width_factor, s.brightness, s.brightness_exponent) == ((0.4, 2.5), (0.9, 1.1), 0.3)
+    assert (s.context, s.min_width, s.min_visible, s.min_wall_run) == (4, 2.0, 2, 8)
+    # the camera and mirror augmentations splice nothing
+    assert not AUGMENT.splice.active and not AUGMENTATIONS["mirror"].splice.active
 
 
 @pytest.mark.parametrize("arch", [(5, 3, (1, 2, 4)), (7, 1, (1,)), (3, 3, (8, 16, 32))], ids=str)
@@ -172,8 +198,8 @@ def test_tiny_seeded_fit_golden() -> None:
     assert int(percept.ball_seen.sum()) == GOLDEN_BALLS
 
 
-GOLDEN_COUNTS = [905, 3446, 2689, 0]
-GOLDEN_BALLS = 108
+GOLDEN_COUNTS = [4239, 58, 2743, 0]
+GOLDEN_BALLS = 57
 
 
 def test_shipped_model_loads_and_scores() -> None:

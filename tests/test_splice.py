@@ -176,7 +176,7 @@ def test_spliced_batch_is_pinned() -> None:
     assert int((y == B).any(axis=1).sum()) == SPLICED_BALL_FRAMES
 
 
-SPLICED_COUNTS = [2554, 1413, 3073]
+SPLICED_COUNTS = [2619, 1380, 3041]
 SPLICED_BALL_FRAMES = 67
 
 BAD_SPECS = {

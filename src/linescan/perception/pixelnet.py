@@ -18,6 +18,10 @@ What makes it hold when the world changes:
   as a turn smears them during the exposure, multiplied by a gain and by a fresh fixed pattern
   (another camera's), given extra read noise, quantised to grey levels and clipped as the sensor
   does. A fit on rendered frames whose worlds already vary mirrors only (``augment="mirror"``).
+- **Cut-and-paste between the frames** (``augment="splice"``, the default, for the paper's 110
+  frames; :mod:`linescan.perception.splice`): balls painted out (no-ball frames), pasted at
+  other widths and places (far, near, cut by the border, before a goal mouth), views of walls
+  alone, before the camera's variations.
 
 From the labels to the :class:`~linescan.perception.percept.Percept`, the one-ball clean-up keeps
 the run of BALL pixels with the largest summed ball probability and gives the other BALL pixels
@@ -37,6 +41,7 @@ from importlib import resources
 from typing import ClassVar, cast
 
 import numpy as np
+from threadpoolctl import threadpool_limits
 
 from linescan.errors import DataFileError, InputError
 from linescan.labels import N_PIXELS, Label
@@ -55,6 +60,7 @@ __all__ = [
     "N_CLASSES",
     "N_FEATURES",
     "SHIPPED_MODEL",
+    "SPLICE_AUGMENT",
     "AugmentSpec",
     "PixelNetRecogniser",
     "ShippedPixelNet",
@@ -148,8 +154,13 @@ MIRROR_ONLY = AugmentSpec(
     fixed_pattern_std=(0.0, 0.0),
     read_noise_std=(0.0, 0.0),
 )
+#: The augmentation of a fit on paper-train's 110 frames (``augment="splice"``, regime 1): the
+#: camera's variations with walls up to 40 % brighter (a wall seen from near), and cut-and-paste
+#: between the frames (:class:`~linescan.perception.splice.SpliceSpec`'s defaults: no-ball
+#: frames, balls at new widths and places, views of walls alone) instead of the zoom.
+SPLICE_AUGMENT = AugmentSpec(wall_scale=(0.88, 1.4), splice=SpliceSpec())
 #: ``augment`` keyword -> augmentation.
-AUGMENTATIONS = {"camera": AUGMENT, "mirror": MIRROR_ONLY}
+AUGMENTATIONS = {"camera": AUGMENT, "mirror": MIRROR_ONLY, "splice": SPLICE_AUGMENT}
 
 
 # -- the network ---------------------------------------------------------------------------------
@@ -509,11 +520,13 @@ class PixelNetRecogniser(Recogniser):
         Augmented copies of each training frame per epoch (a small training set is seen
         ``copies`` times each epoch, each time varied anew).
     ball_weight : float
-        Weight of a BALL pixel in the loss (the other classes weigh 1): the ball decides the
-        scene.
-    augment : {"camera", "mirror"}
-        How each batch is varied (:data:`AUGMENTATIONS`): the camera model's variations, or
-        mirroring alone.
+        Weight of a BALL pixel in the loss (the other classes weigh 1). Below 1 it makes a ball
+        dearer to report: fitted on few frames, false balls on views without one are the
+        commoner error.
+    augment : {"splice", "camera", "mirror"}
+        How each batch is varied (:data:`AUGMENTATIONS`): cut-and-paste between the frames and
+        the camera model's variations (:data:`SPLICE_AUGMENT`), the camera model's variations
+        with a zoom (:data:`AUGMENT`), or mirroring alone.
     seed : int
         Seeds the initial weights, the batch order and the augmentation.
 
@@ -539,12 +552,12 @@ class PixelNetRecogniser(Recogniser):
         kernel: int = 3,
         dilations: Sequence[int] = (1, 2, 4, 8),
         channels: int = 12,
-        n_epochs: int = 60,
+        n_epochs: int = 150,
         batch_size: int = 32,
         learning_rate: float = 0.01,
         copies: int = 2,
-        ball_weight: float = 1.0,
-        augment: str = "camera",
+        ball_weight: float = 0.7,
+        augment: str = "splice",
         seed: int = 0,
     ) -> None:
         self.window = window
@@ -635,7 +648,10 @@ class PixelNetRecogniser(Recogniser):
         return flat
 
     def _fit(self, scanlines: np.ndarray, labels: np.ndarray) -> None:
-        self.fit_frames(scanlines, labels, quiet=True)
+        # A step multiplies matrices of a few thousand rows: a second BLAS thread only waits on
+        # the first (a fit ran 8 times slower with two on the shared 2-core machine).
+        with threadpool_limits(limits=1, user_api="blas"):
+            self.fit_frames(scanlines, labels, quiet=True)
 
     def fit_frames(
         self, scanlines: np.ndarray, labels: np.ndarray, quiet: bool = True

@@ -79,17 +79,17 @@ class SpliceSpec:
         Shortest wall run a wall view is made from (≥ 3: a line and a spread are fitted to it).
     """
 
-    remove: float = 0.0
-    paste: float = 0.0
+    remove: float = 0.5
+    paste: float = 0.5
     width_factor: tuple[float, float] = (0.4, 2.5)
-    brightness: tuple[float, float] = (0.8, 1.2)
-    brightness_exponent: float = 0.0
+    brightness: tuple[float, float] = (0.9, 1.1)
+    brightness_exponent: float = 0.3
     context: int = 4
     min_width: float = 2.0
     min_visible: int = 2
     texture: tuple[float, float] = (0.02, 0.3)
     join: float = 0.0
-    wall_view: float = 0.0
+    wall_view: float = 0.15
     min_wall_run: int = 8
 
     def __post_init__(self) -> None:
@@ -122,7 +122,7 @@ class SpliceSpec:
 
 
 #: Splicing off.
-NO_SPLICE = SpliceSpec()
+NO_SPLICE = SpliceSpec(remove=0.0, paste=0.0, join=0.0, wall_view=0.0)
 
 
 def ball_span(labels: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -253,10 +253,11 @@ def _ball_profiles(
     pixel = np.arange(p)[None, :]
     inside = (pixel >= first[:, None]) & (pixel <= last[:, None])
     masked = np.where(inside, x, 0.0)
-    padded = np.pad(masked, ((0, 0), (1, 1)))
-    weight = np.pad(inside.astype(np.float32), ((0, 0), (1, 1)))
-    total = padded[:, :-2] + padded[:, 1:-1] + padded[:, 2:]
-    n = weight[:, :-2] + weight[:, 1:-1] + weight[:, 2:]
+    weight = inside.astype(np.float32)
+    total, n = masked.copy(), weight.copy()
+    for part, source in ((total, masked), (n, weight)):
+        part[:, 1:] += source[:, :-1]
+        part[:, :-1] += source[:, 1:]
     profile = np.where(inside, total / np.maximum(n, 1.0), 0.0)
     ratio = np.where(inside, x / np.maximum(profile, 1e-3) - 1.0, 0.0)
     width = last - first + 1
@@ -297,16 +298,31 @@ def paste_balls(
     labels : numpy.ndarray of int8, shape (N, P)
         Copies; every receiving frame's BALL pixels are exactly those the pasted ball covers.
     """
-    x0 = np.asarray(scanlines, dtype=np.float32)
-    y0 = np.asarray(labels, dtype=np.int8)
+    x, y = remove_balls(scanlines, labels, rows, rng, spec.context)
+    return _set_balls(x, y, scanlines, labels, rows, rng, spec)
+
+
+def _set_balls(
+    x: np.ndarray,
+    y: np.ndarray,
+    donor_x: np.ndarray,
+    donor_y: np.ndarray,
+    rows: np.ndarray,
+    rng: np.random.Generator,
+    spec: SpliceSpec,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Set balls into frames already painted out (``x``, ``y``, changed in place).
+
+    The balls are cut from ``donor_x``, ``donor_y``: the same frames before painting.
+    """
+    x0 = np.asarray(donor_x, dtype=np.float32)
+    y0 = np.asarray(donor_y, dtype=np.int8)
     p = x0.shape[1]
     first, last = ball_span(y0)
     whole = np.nonzero((first > 0) & (last < p - 1))[0]
     donors = whole if whole.size else np.nonzero(first >= 0)[0]
-    rows = np.asarray(rows, dtype=bool)
     fills_view = (first == 0) & (last == p - 1)
-    x, y = remove_balls(x0, y0, rows, rng, spec.context)
-    chosen = np.nonzero(rows & ~fills_view)[0]
+    chosen = np.nonzero(np.asarray(rows, dtype=bool) & ~fills_view)[0]
     if chosen.size == 0 or donors.size == 0:
         return x, y
     m = chosen.size
@@ -510,6 +526,7 @@ def splice(
     removed = rng.random(n) < spec.remove
     pasted = rng.random(n) < spec.paste
     x, y = join_frames(x, y, joined, rng, spec.context)
-    x, y = paste_balls(x, y, pasted & ~walls, rng, spec)
-    x, y = remove_balls(x, y, removed & ~pasted & ~walls, rng, spec.context)
+    # One painting-out for the frames that lose their ball and those that receive another.
+    painted = remove_balls(x, y, (removed | pasted) & ~walls, rng, spec.context)
+    x, y = _set_balls(*painted, x, y, pasted & ~walls, rng, spec)
     return wall_views(x, y, walls, rng, spec.min_wall_run)

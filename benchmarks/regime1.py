@@ -1,0 +1,119 @@
+"""Regime 1: the pixel network fitted on paper-train's 110 frames; which augmentation (measured).
+
+Run on one thread (the machine is shared)::
+
+    OPENBLAS_NUM_THREADS=1 python benchmarks/regime1.py            # every candidate
+    OPENBLAS_NUM_THREADS=1 python benchmarks/regime1.py --only splice --train-seeds 0,1,2,3,4
+
+Every candidate is a ``PixelNetRecogniser`` (its hyper-parameters beside the constructor's
+defaults) with an augmentation; each is fitted on ``paper-train`` of each training seed and
+scored on a validation set of the large-test mix drawn from seed 2,000,000 (no test set's
+seed), never on large-test or paper-test: those are reported once, by ``linescan benchmark``.
+The table gives the mean over the training seeds of ball presence, ball location and pixel
+accuracy, ball location in each scene group, the spread of location across the seeds and the
+fit's seconds.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from dataclasses import replace
+from unittest import mock
+
+import numpy as np
+
+from linescan.data import large_test, paper_train
+from linescan.evaluation import score_set, summarise
+from linescan.evaluation.benchmark import breakdown
+from linescan.perception.pixelnet import AUGMENTATIONS, PixelNetRecogniser
+from linescan.perception.splice import NO_SPLICE
+
+VALIDATION_SEED = 2_000_000
+GROUPS = ("no-ball", "border", "goal-mouth", "turning", "far", "near", "corner")
+CHOSEN = AUGMENTATIONS["splice"]
+#: The first regime-1 network (before splicing): the camera augmentation, 60 epochs, ball weight 1.
+BEFORE = {"augment": AUGMENTATIONS["camera"], "params": {"n_epochs": 60, "ball_weight": 1.0}}
+
+#: name -> augmentation and hyper-parameters beside the constructor's defaults.
+CANDIDATES = {
+    "camera, 60 epochs (before)": BEFORE,
+    "camera": {"augment": AUGMENTATIONS["camera"], "params": {}},
+    "splice, ball weight 1": {"augment": CHOSEN, "params": {"ball_weight": 1.0}},
+    "splice, 300 epochs": {"augment": CHOSEN, "params": {"n_epochs": 300}},
+    "splice, no wall views": {
+        "augment": replace(CHOSEN, splice=replace(CHOSEN.splice, wall_view=0.0)),
+        "params": {},
+    },
+    "splice, no paste": {
+        "augment": replace(CHOSEN, splice=replace(CHOSEN.splice, paste=0.0)),
+        "params": {},
+    },
+    "splice, with join 0.3": {
+        "augment": replace(CHOSEN, splice=replace(CHOSEN.splice, join=0.3)),
+        "params": {},
+    },
+    "splice off, zoom 0.3": {
+        "augment": replace(CHOSEN, zoom=0.3, splice=NO_SPLICE),
+        "params": {},
+    },
+    "splice": {"augment": CHOSEN, "params": {}},
+}
+
+
+def score(model: PixelNetRecogniser, frames, groups: dict[str, np.ndarray]) -> list[float]:
+    """Presence, location, pixel accuracy and location by group (percent)."""
+    scores = score_set(frames, model.predict(frames.scanlines))
+    figures = {m.name: m.value for m in summarise(scores)}
+    row = [figures["ball_presence"], figures["ball_location"], figures["pixel_accuracy"]]
+    row += [100.0 * float(scores.ball_location_ok[groups[g]].mean()) for g in GROUPS]
+    return row
+
+
+def run(names: list[str], train_seeds: list[int], n_val: int) -> None:
+    frames = large_test(VALIDATION_SEED, n=n_val)
+    groups = breakdown(frames)
+    trains = {s: paper_train(s) for s in train_seeds}
+    print(
+        f"pixelnet fitted on paper-train seeds {train_seeds}; validation: the large-test mix, "
+        f"seed {VALIDATION_SEED}, {n_val} frames (means over the training seeds, percent)"
+    )
+    head = "".join(f"{g[:6]:>7s}" for g in GROUPS)
+    print(f"  {'candidate':28s}{'pres':>6s}{'loc':>6s}{'pix':>6s}{head}{'loc sd':>8s}{'fit s':>7s}")
+    for name in names:
+        candidate = CANDIDATES[name]
+        rows, seconds = [], []
+        # The candidate's augmentation under a name of its own for the length of its fits.
+        with mock.patch.dict(AUGMENTATIONS, {"candidate": candidate["augment"]}):
+            for seed in train_seeds:
+                train = trains[seed]
+                model = PixelNetRecogniser(**{**candidate["params"], "augment": "candidate"})
+                start = time.perf_counter()
+                model.fit(train.scanlines, train.labels)
+                seconds.append(time.perf_counter() - start)
+                rows.append(score(model, frames, groups))
+        table = np.array(rows)
+        mean = "".join(f"{v:6.1f}" for v in table[:, :3].mean(axis=0))
+        mean += "".join(f"{v:7.1f}" for v in table[:, 3:].mean(axis=0))
+        print(
+            f"  {name:28s}{mean}{table[:, 1].std(ddof=1) if len(rows) > 1 else 0.0:8.1f}"
+            f"{np.mean(seconds):7.1f}",
+            flush=True,
+        )
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--only", help="comma-separated candidate names (default: all)")
+    parser.add_argument("--train-seeds", default="0,1,2", help="paper-train seeds")
+    parser.add_argument("--n", type=int, default=2_000, help="validation frames")
+    args = parser.parse_args()
+    names = args.only.split(",") if args.only else list(CANDIDATES)
+    unknown = [n for n in names if n not in CANDIDATES]
+    if unknown:
+        parser.error(f"unknown candidates {unknown}; known: {list(CANDIDATES)}")
+    run(names, [int(s) for s in args.train_seeds.split(",")], args.n)
+
+
+if __name__ == "__main__":
+    main()
