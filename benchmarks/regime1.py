@@ -3,7 +3,8 @@
 Run on one thread (the machine is shared)::
 
     OPENBLAS_NUM_THREADS=1 python benchmarks/regime1.py            # every candidate
-    OPENBLAS_NUM_THREADS=1 python benchmarks/regime1.py --only splice --train-seeds 0,1,2,3,4
+    OPENBLAS_NUM_THREADS=1 python benchmarks/regime1.py --only "splice;splice, no paste" \
+        --train-seeds 0,1,2,3,4
 
 Every candidate is a ``PixelNetRecogniser`` (its hyper-parameters beside the constructor's
 defaults) with an augmentation; each is fitted on ``paper-train`` of each training seed and
@@ -57,6 +58,11 @@ CANDIDATES = {
         "augment": replace(CHOSEN, zoom=0.3, splice=NO_SPLICE),
         "params": {},
     },
+    "splice, wall views 0.25": {
+        "augment": replace(CHOSEN, splice=replace(CHOSEN.splice, wall_view=0.25)),
+        "params": {},
+    },
+    "splice, ball weight 0.5": {"augment": CHOSEN, "params": {"ball_weight": 0.5}},
     "splice": {"augment": CHOSEN, "params": {}},
 }
 
@@ -104,11 +110,11 @@ def run(names: list[str], train_seeds: list[int], n_val: int) -> None:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--only", help="comma-separated candidate names (default: all)")
+    parser.add_argument("--only", help="candidate names separated by ; (default: all)")
     parser.add_argument("--train-seeds", default="0,1,2", help="paper-train seeds")
     parser.add_argument("--n", type=int, default=2_000, help="validation frames")
     args = parser.parse_args()
-    names = args.only.split(",") if args.only else list(CANDIDATES)
+    names = args.only.split(";") if args.only else list(CANDIDATES)
     unknown = [n for n in names if n not in CANDIDATES]
     if unknown:
         parser.error(f"unknown candidates {unknown}; known: {list(CANDIDATES)}")
