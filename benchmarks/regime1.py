@@ -63,6 +63,14 @@ CANDIDATES = {
         "params": {},
     },
     "splice, ball weight 0.5": {"augment": CHOSEN, "params": {"ball_weight": 0.5}},
+    "splice, min visible 4": {
+        "augment": replace(CHOSEN, splice=replace(CHOSEN.splice, min_visible=4)),
+        "params": {},
+    },
+    "splice, remove 0.7": {
+        "augment": replace(CHOSEN, splice=replace(CHOSEN.splice, remove=0.7)),
+        "params": {},
+    },
     "splice": {"augment": CHOSEN, "params": {}},
 }
 
