@@ -11,7 +11,8 @@ seed 7, apart from the shipped model's seed 0) for the same number of passes and
 validation set drawn from a seed no test set uses (large-test mix, seed 2,000,000, default world)
 and on the same scenes with an opponent in view. ``--robustness`` scores the shipped model and
 ``neuro-fuzzy`` (fitted on paper-train 0) on large-test (seed 1000) in worlds changed one number
-at a time. ``--speed`` times ``predict`` on 100,000 frames in one batch and on one frame.
+at a time. ``--speed`` times ``predict`` on 100,000 frames in one batch and on one frame,
+through the prediction kernel and through the numpy im2col path, side by side.
 """
 
 from __future__ import annotations
@@ -25,7 +26,14 @@ import numpy as np
 from linescan.data import large_test, paper_train
 from linescan.data.frames import FrameSet
 from linescan.evaluation import score_set, summarise
-from linescan.perception.pixelnet import PixelNetRecogniser, layer_shapes
+from linescan.perception.percept import Percept
+from linescan.perception.pixelnet import (
+    PixelNetRecogniser,
+    frame_features,
+    multiply_adds,
+    network_forward,
+    one_ball,
+)
 from linescan.perception.registry import make_recogniser
 from linescan.training import SHIPPED_PARAMS, TRAINING, opponents_in_view, simulated_training_set
 from linescan.world import DEFAULT_WORLD, render
@@ -35,11 +43,14 @@ VALIDATION_SEED = 2_000_000
 N_SPEED_FRAMES = 100_000
 
 #: The candidates: name -> hyper-parameters beside SHIPPED_PARAMS.
+WHOLE_LINE = (1, 2, 4, 8, 16, 32)
 CANDIDATES = {
     "window MLP 15-24-24": {"window": 15, "kernel": 1, "dilations": (1,), "channels": 24},
-    "CNN 12ch d1-8": {"dilations": (1, 2, 4, 8), "channels": 12},
-    "CNN 16ch d1-32": {"dilations": (1, 2, 4, 8, 16, 32), "channels": 16},
-    "CNN 24ch d1-32": {"dilations": (1, 2, 4, 8, 16, 32), "channels": 24},
+    "CNN 16ch d1-32": {"dilations": WHOLE_LINE, "channels": 16},
+    "CNN 24ch d1-32": {"dilations": WHOLE_LINE, "channels": 24},
+    "separable 16ch d1-32": {"dilations": WHOLE_LINE, "channels": 16, "separable": True},
+    "separable 24ch d1-32": {"dilations": WHOLE_LINE, "channels": 24, "separable": True},
+    "separable 32ch d1-32": {"dilations": WHOLE_LINE, "channels": 32, "separable": True},
 }
 
 
@@ -50,17 +61,32 @@ def figures(recogniser, frames) -> dict[str, float]:
 
 
 def macs_per_pixel(params: dict) -> int:
-    layers = layer_shapes(
-        params["window"], params["kernel"], params["dilations"], params["channels"]
-    )
-    return sum(w * ci * co for w, _, ci, co in layers)
+    return multiply_adds(PixelNetRecogniser(**params).layers)
 
 
-def frames_per_second(recogniser, n: int = 20_000) -> float:
-    x = large_test(VALIDATION_SEED + 1, n=n).scanlines
-    start = time.perf_counter()
-    recogniser.predict(x)
-    return n / (time.perf_counter() - start)
+def speed_frames(n: int) -> np.ndarray:
+    """``n`` scanlines to time on: 10,000 frames of the large-test mix, repeated."""
+    x = large_test(VALIDATION_SEED + 2, n=min(n, 10_000)).scanlines
+    return np.tile(x, (-(-n // x.shape[0]), 1))[:n]
+
+
+def speeds(recogniser, x: np.ndarray, repeats: int = 3) -> tuple[float, float]:
+    """Best batched frames/s over ``repeats`` runs on the frames ``x``, and the median
+    one-frame time in µs over 200 calls (the best of a loaded machine's runs is the figure it
+    can reach)."""
+    n = x.shape[0]
+    recogniser.predict(x[:10])  # compile (or load the compiled kernel) outside the timing
+    rate = 0.0
+    for _ in range(repeats):
+        start = time.perf_counter()
+        recogniser.predict(x)
+        rate = max(rate, n / (time.perf_counter() - start))
+    times = []
+    for _ in range(200):
+        start = time.perf_counter()
+        recogniser.predict(x[:1])
+        times.append(time.perf_counter() - start)
+    return rate, float(np.median(times)) * 1e6
 
 
 def paired_opponents(n: int, seed: int) -> tuple[object, object]:
@@ -100,13 +126,17 @@ def compare(n_frames: int, epochs: int, n_val: int) -> None:
     train = simulated_training_set(n_frames, seed=7)
     x, y = train.scanlines / 255.0, train.labels
     plain, crowded = paired_opponents(n_val, VALIDATION_SEED)
+    timing = speed_frames(20_000)
     print(
         f"architectures, each fitted on {n_frames} simulated frames x {epochs} epochs; "
         f"validation: the large-test mix, seed {VALIDATION_SEED}, {n_val} scenes without and "
         "with an opponent in view"
     )
     head = "".join(f"{f:>16s}" for f in FIGURES)
-    print(f"  {'candidate':22s}{'MAC/px':>8s}{head}{'opp. loc':>10s}{'fit s':>8s}{'frames/s':>10s}")
+    print(
+        f"  {'candidate':22s}{'MAC/px':>8s}{head}{'opp. loc':>10s}{'fit s':>8s}{'frames/s':>10s}"
+        f"{'1 frame us':>11s}"
+    )
     for name, extra in CANDIDATES.items():
         params = {**SHIPPED_PARAMS, **extra, "n_epochs": epochs}
         model = PixelNetRecogniser(**params)
@@ -117,10 +147,8 @@ def compare(n_frames: int, epochs: int, n_val: int) -> None:
         g = figures(model, crowded)
         row = "".join(f"{f.get(k, float('nan')):16.2f}" for k in FIGURES[:-1])
         row += f"{g['f1_robot']:16.2f}{g['ball_location']:10.2f}"
-        print(
-            f"  {name:22s}{macs_per_pixel(params):8d}{row}{fit_s:8.1f}"
-            f"{frames_per_second(model):10.0f}"
-        )
+        rate, one = speeds(model, timing)
+        print(f"  {name:22s}{macs_per_pixel(params):8d}{row}{fit_s:8.1f}{rate:10.0f}{one:11.0f}")
 
 
 def variants() -> dict[str, object]:
@@ -185,25 +213,38 @@ def robustness(n: int) -> None:
     )
 
 
+class NumpyPath:
+    """The shipped weights through the numpy im2col forward pass and numpy one-ball clean-up
+    (the training path, and the tests' oracle for the prediction kernel)."""
+
+    def __init__(self, model: PixelNetRecogniser) -> None:
+        self.model = model
+
+    def predict(self, scanlines: np.ndarray) -> Percept:
+        features = frame_features(np.asarray(scanlines) / 255.0)
+        scores, _ = network_forward(features, self.model.parameters_, self.model.layers)
+        return Percept.from_labels(one_ball(scores))
+
+
 def speed() -> None:
     model = make_recogniser("pixelnet-sim")
-    x = large_test(VALIDATION_SEED + 2, n=10_000).scanlines
-    batch = np.tile(x, (N_SPEED_FRAMES // x.shape[0], 1))
-    model.predict(batch[:100])
-    start = time.perf_counter()
-    model.predict(batch)
-    rate = batch.shape[0] / (time.perf_counter() - start)
-    one = x[:1]
-    times = []
-    for _ in range(200):
-        start = time.perf_counter()
-        model.predict(one)
-        times.append(time.perf_counter() - start)
     print(
-        f"pixelnet-sim: {rate:,.0f} frames/s batched ({batch.shape[0]:,} frames), "
-        f"one frame {np.median(times) * 1e6:.0f} us (median of 200)"
+        f"pixelnet-sim ({multiply_adds(model.layers):,} MAC/px), one core; batched: best of 3 on"
+        f" {N_SPEED_FRAMES:,} frames; one frame: median of 200"
     )
-    print(f"  targets: >= 50,000 frames/s, <= 300 us; ratio {rate / 50_000:.2f}x of the first")
+    print(f"  {'inference path':34s}{'frames/s':>10s}{'1 frame us':>12s}")
+    rates, x = {}, speed_frames(N_SPEED_FRAMES)
+    for name, path in (
+        ("numpy im2col (the oracle)", NumpyPath(model)),
+        (f"prediction kernel ({model.backend})", model),
+    ):
+        rates[name] = speeds(path, x)
+        print(f"  {name:34s}{rates[name][0]:10,.0f}{rates[name][1]:12.0f}")
+    (slow, slow_one), (fast, fast_one) = rates.values()
+    print(
+        f"  kernel / numpy: {fast / slow:.1f}x batched, {slow_one / fast_one:.1f}x one frame;"
+        f" targets >= 50,000 frames/s ({fast / 50_000:.2f}x of it), <= 300 us"
+    )
 
 
 def main() -> None:

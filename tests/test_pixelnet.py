@@ -22,12 +22,14 @@ from linescan.perception.pixelnet import (
     LABEL_SET,
     N_CLASSES,
     SHIPPED_MODEL,
+    Layer,
     PixelNetRecogniser,
     ShippedPixelNet,
     _zoom,
     augment,
     frame_features,
     layer_shapes,
+    multiply_adds,
     network_forward,
     network_gradients,
     one_ball,
@@ -44,7 +46,7 @@ W, B, G, R = Label.WALL, Label.BALL, Label.GOAL, Label.ROBOT
 
 def _random_net(layers, seed: int = 0, dtype=np.float64) -> np.ndarray:
     rng = np.random.default_rng(seed)
-    n = sum(w * ci * co + co for w, _, ci, co in layers)
+    n = sum(layer.n_weights + layer.c_out for layer in layers)
     return (rng.standard_normal(n) * 0.5).astype(dtype)
 
 
@@ -53,32 +55,52 @@ def reference_forward(features: np.ndarray, flat: np.ndarray, layers) -> np.ndar
     n, p, _ = features.shape
     x = features.astype(np.float64)
     at = 0
-    for index, (width, dilation, c_in, c_out) in enumerate(layers):
-        w = flat[at : at + width * c_in * c_out].reshape(width, c_in, c_out)
-        b = flat[at + width * c_in * c_out : at + width * c_in * c_out + c_out]
-        at += width * c_in * c_out + c_out
+    for index, (width, dilation, c_in, c_out, depthwise) in enumerate(layers):
+        n_w = width * c_in * (1 if depthwise else c_out)
+        w = flat[at : at + n_w].reshape((width, c_in) if depthwise else (width, c_in, c_out))
+        b = flat[at + n_w : at + n_w + c_out]
+        at += n_w + c_out
         out = np.zeros((n, p, c_out))
         for i in range(p):
             out[:, i] = b
             for tap in range(width):
                 j = i + (tap - (width - 1) // 2) * dilation
                 if 0 <= j < p:
-                    out[:, i] += x[:, j] @ w[tap]
-        x = out if index == len(layers) - 1 else np.maximum(out, 0.0)
+                    out[:, i] += x[:, j] * w[tap] if depthwise else x[:, j] @ w[tap]
+        last = index == len(layers) - 1
+        x = out if last or depthwise else np.maximum(out, 0.0)
     return x
 
 
 def test_layer_shapes_are_pinned() -> None:
-    assert layer_shapes(5, 3, (1, 2), 8) == [(5, 1, 5, 8), (3, 1, 8, 8), (3, 2, 8, 8), (1, 1, 8, 4)]
+    dense = layer_shapes(5, 3, (1, 2), 8)
+    assert dense == [Layer(5, 1, 5, 8), Layer(3, 1, 8, 8), Layer(3, 2, 8, 8), Layer(1, 1, 8, 4)]
+    assert multiply_adds(dense) == 200 + 2 * 192 + 32 == 616
+    separable = layer_shapes(5, 3, (4,), 8, separable=True)
+    assert separable == [
+        Layer(5, 1, 5, 8),
+        Layer(3, 4, 8, 8, depthwise=True),
+        Layer(1, 1, 8, 8),
+        Layer(1, 1, 8, 4),
+    ]
+    assert multiply_adds(separable) == 200 + 24 + 64 + 32
     assert LABEL_SET == "WALL,BALL,GOAL,ROBOT" and N_CLASSES == 4
     assert (ADAM.beta1, ADAM.beta2, ADAM.eps) == (0.9, 0.999, 1e-8)
     assert AUGMENT.gain == (0.75, 1.33) and AUGMENT.mirror == 0.5 and AUGMENT.zoom == 0.3
 
 
-@pytest.mark.parametrize("arch", [(5, 3, (1, 2, 4)), (7, 1, (1,)), (3, 3, (8, 16, 32))], ids=str)
+ARCHITECTURES = [
+    (5, 3, (1, 2, 4), False),
+    (7, 1, (1,), False),
+    (3, 3, (8, 16, 32), False),
+    (5, 3, (1, 4, 32), True),
+]
+
+
+@pytest.mark.parametrize("arch", ARCHITECTURES, ids=str)
 def test_forward_matches_a_direct_convolution(arch) -> None:
-    window, kernel, dilations = arch
-    layers = layer_shapes(window, kernel, dilations, 6)
+    window, kernel, dilations, separable = arch
+    layers = layer_shapes(window, kernel, dilations, 6, separable)
     rng = np.random.default_rng(1)
     features = frame_features(rng.uniform(0, 1, size=(3, 64)))
     flat = _random_net(layers, 2)
@@ -86,8 +108,9 @@ def test_forward_matches_a_direct_convolution(arch) -> None:
     np.testing.assert_allclose(ours, reference_forward(features, flat, layers), atol=1e-10)
 
 
-def test_gradients_match_finite_differences() -> None:
-    layers = layer_shapes(3, 3, (2,), 4)
+@pytest.mark.parametrize("separable", [False, True], ids=["dense", "separable"])
+def test_gradients_match_finite_differences(separable: bool) -> None:
+    layers = layer_shapes(3, 3, (2, 4), 4, separable)
     rng = np.random.default_rng(3)
     features = rng.standard_normal((2, 12, 5))
     labels = rng.integers(0, 4, size=(2, 12))
@@ -103,6 +126,34 @@ def test_gradients_match_finite_differences() -> None:
         down = network_gradients(features, labels, flat - e, layers, weight)[0]
         numeric[i] = (up - down) / (2 * step)
     np.testing.assert_allclose(grad, numeric, atol=1e-7)
+
+
+@pytest.mark.parametrize("arch", ARCHITECTURES, ids=str)
+def test_prediction_kernel_matches_the_numpy_forward(arch) -> None:
+    window, kernel, dilations, separable = arch
+    model = PixelNetRecogniser(
+        window=window, kernel=kernel, dilations=dilations, channels=6, separable=separable
+    )
+    model.parameters_ = _random_net(model.layers, 5, np.float32)
+    model.n_pixels_ = 64
+    x = large_test(4242, n=30).scanlines / 255.0
+    oracle, _ = network_forward(frame_features(x), model.parameters_, model.layers)
+    np.testing.assert_allclose(model.scores(x), oracle, rtol=1e-4, atol=1e-4)
+    model.backend = "python"  # the same kernel, interpreted
+    np.testing.assert_allclose(model.scores(x[:2]), oracle[:2], rtol=1e-4, atol=1e-4)
+
+
+@pytest.mark.parametrize("backend", ["numba", "python"])
+def test_one_ball_kernel_matches_one_ball(backend: str) -> None:
+    from linescan._jit import kernel
+    from linescan.perception.pixelnet import _one_ball_kernel
+
+    rng = np.random.default_rng(9)
+    # Coarse random scores: many frames with several ball runs, ties and no ball at all.
+    scores = rng.integers(0, 4, size=(300, 64, 4)).astype(np.float32)
+    labels = np.empty((300, 64), dtype=np.int8)
+    kernel(_one_ball_kernel, backend)(scores, labels)
+    np.testing.assert_array_equal(labels, one_ball(scores))
 
 
 def test_features_ignore_a_gain_and_stay_finite_on_black() -> None:

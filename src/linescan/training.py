@@ -15,19 +15,22 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from linescan.data.episodes import EPISODE_SPEC, episodes
 from linescan.data.frames import FrameSet
-from linescan.data.protocols import large_test
+from linescan.data.protocols import PaperTestMix, _frames, large_test
 from linescan.perception.pixelnet import PixelNetRecogniser
 from linescan.validation import as_count, as_seed
 from linescan.world import (
     DEFAULT_WORLD,
     WorldSpec,
+    camera_position,
     opponent_fits,
     points_ahead,
-    render,
 )
 
 __all__ = [
+    "FAST_TURNS",
+    "NEAR_BALLS",
     "SHIPPED_PARAMS",
     "TRAINING",
     "TrainingSpec",
@@ -70,6 +73,24 @@ class WorldVariation:
     fixed_pattern: tuple[float, float] = (0.5, 2.0)
 
 
+#: The robot's fastest turn on the spot, rad/s (wheels at ± top speed): the training frames' blur
+#: reaches it, where the test sets' turns stop at 4 rad/s.
+_FASTEST_TURN = DEFAULT_WORLD.robot.max_turn_rate
+
+#: The large-test scene mix with turns up to the robot's fastest, half of the frames turning.
+FAST_TURNS = PaperTestMix(turning=0.5, turn_rate=(0.5, _FASTEST_TURN))
+#: Near balls (up to 0.25 m: from about 10 pixels wide to filling the view), more of them cut by
+#: the border or before a goal mouth, with the same fast turns.
+NEAR_BALLS = PaperTestMix(
+    no_ball=0.1,
+    border=0.2,
+    goal_mouth=0.2,
+    turning=0.5,
+    turn_rate=(0.5, _FASTEST_TURN),
+    max_ball_distance=0.25,
+)
+
+
 @dataclass(frozen=True)
 class TrainingSpec:
     """The regime-2 training set.
@@ -80,13 +101,28 @@ class TrainingSpec:
         Frames rendered.
     chunk : int
         Frames per world (each chunk draws a world of its own).
+    mixes : tuple of (float, PaperTestMix)
+        The still-scene chunks' mixes and their shares; a chunk draws one.
+    episode_share : float
+        Share of chunks that are consecutive frames of the ``episodes`` protocol (robots playing
+        and sweeping: pushed balls, balls against walls and in the goal mouth, turns up to the
+        robot's fastest, a playing opponent) instead of still scenes.
     opponents : float
-        Share of frames with an opponent robot placed in view.
+        Share of still-scene frames with an opponent robot placed in view.
     opponent_distance : tuple of float
         Camera-to-opponent distance of those, metres.
     opponent_bearing : float
         Their bearing from the heading is uniform within ± this many fields of view (more than
         half of one, so that some are cut by the image border).
+    occluding : float
+        Share of those opponents placed between the camera and the ball instead, so that they
+        hide part of it (where the frame has a ball).
+    occluding_depth : tuple of float
+        Where on the camera-to-ball line such an opponent stands (a fraction of the ball's
+        distance)...
+    occluding_offset : float
+        ... and how far off that line at most, in body-plus-ball radii (beyond 1 it hides
+        nothing).
     opponent_rounds : int
         Proposals per frame before it is left without an opponent (no room in view).
     first_seed : int
@@ -94,6 +130,9 @@ class TrainingSpec:
         apart from paper-train and paper-test (0–9 in the benchmark) and large-test (1000).
     camera_seed_base : int
         ... and takes camera ``camera_seed_base + s · seed_stride + k`` (test sets use camera 0).
+    episode_seed_base : int
+        An episode chunk ``k`` is ``episodes(episode_seed_base + s · seed_stride + k)``: apart
+        from every ``episodes`` seed the benchmarks and tests use (100, 1000, 4242 and nearby).
     seed_stride : int
         Chunks a training seed may use before the next seed's.
     variation : WorldVariation
@@ -101,12 +140,18 @@ class TrainingSpec:
 
     n_frames: int = 100_000
     chunk: int = 1_000
-    opponents: float = 0.3
-    opponent_distance: tuple[float, float] = (0.08, 0.8)
+    mixes: tuple[tuple[float, PaperTestMix], ...] = ((0.6, FAST_TURNS), (0.4, NEAR_BALLS))
+    episode_share: float = 0.25
+    opponents: float = 0.5
+    opponent_distance: tuple[float, float] = (0.06, 0.6)
     opponent_bearing: float = 0.6
+    occluding: float = 0.4
+    occluding_depth: tuple[float, float] = (0.2, 0.8)
+    occluding_offset: float = 1.2
     opponent_rounds: int = 20
     first_seed: int = 1_000_000
     camera_seed_base: int = 1_000_000
+    episode_seed_base: int = 3_000_000
     seed_stride: int = 10_000
     variation: WorldVariation = WorldVariation()
 
@@ -183,30 +228,72 @@ def random_world(
     )
 
 
+def _between(
+    rng: np.random.Generator, pose: np.ndarray, ball_xy: np.ndarray, spec: TrainingSpec, world
+) -> np.ndarray:
+    """Points on or near the camera-to-ball line, short of the ball (NaN where there is none)."""
+    cam = camera_position(pose, world)
+    to_ball = ball_xy - cam
+    depth = rng.uniform(*spec.occluding_depth, size=(pose.shape[0], 1))
+    across = np.stack([-to_ball[:, 1], to_ball[:, 0]], axis=1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        across /= np.hypot(*across.T)[:, None]
+    reach = spec.occluding_offset * (world.robot.radius + world.ball.radius)
+    offset = rng.uniform(-reach, reach, size=(pose.shape[0], 1))
+    return cam + depth * to_ball + offset * across
+
+
 def opponents_in_view(
     rng: np.random.Generator,
     pose: np.ndarray,
     ball_xy: np.ndarray,
     spec: TrainingSpec,
     world: WorldSpec,
+    occluding: float = 0.0,
 ) -> np.ndarray:
     """An opponent pose ahead of each camera, clear of the walls, the robot and the ball.
 
+    A share ``occluding`` of the rows (those with a ball) is proposed between the camera and the
+    ball (:attr:`TrainingSpec.occluding_depth`, ``occluding_offset``), the rest anywhere ahead.
     Rows that found no room in ``rounds`` proposals stay NaN (no opponent).
     """
     n = pose.shape[0]
     out = np.full((n, 3), np.nan)
+    # Drawn only where occluders are asked for, so that ``occluding=0`` keeps the same stream.
+    hide = rng.random(n) < occluding if occluding > 0 else np.zeros(n, dtype=bool)
+    hide &= np.isfinite(ball_xy[:, 0])
     todo = np.arange(n)
     reach = spec.opponent_bearing * world.camera.fov
     for _ in range(spec.opponent_rounds):
         if todo.size == 0:
             break
         xy = points_ahead(rng, pose[todo], spec.opponent_distance, reach, world)
+        mine = hide[todo]
+        if mine.any():
+            xy[mine] = _between(rng, pose[todo[mine]], ball_xy[todo[mine]], spec, world)
         ok = opponent_fits(xy, pose[todo], ball_xy[todo], world, slack=_SLACK)
         heading = rng.uniform(-np.pi, np.pi, size=todo.size)
         out[todo[ok]] = np.column_stack([xy[ok], heading[ok]])
         todo = todo[~ok]
     return out
+
+
+def _still_chunk(
+    rng: np.random.Generator, chunk_seed: int, camera_seed: int, m: int, spec: TrainingSpec, world
+) -> FrameSet:
+    """``m`` still scenes of one of ``spec.mixes``, with opponents placed in view."""
+    shares = np.array([share for share, _ in spec.mixes], dtype=float)
+    mix = spec.mixes[int(rng.choice(len(spec.mixes), p=shares / shares.sum()))][1]
+    scenes = large_test(chunk_seed, n=m, camera_seed=0, mix=mix, world=world)
+    opponent = np.full((m, 3), np.nan)
+    chosen = rng.random(m) < spec.opponents
+    opponent[chosen] = opponents_in_view(
+        rng, scenes.robot_pose[chosen], scenes.ball_xy[chosen], spec, world, spec.occluding
+    )
+    # The protocols' own renderer of scenes into a frame set, now with the opponents.
+    return _frames(
+        scenes.robot_pose, scenes.ball_xy, scenes.turn_rate, rng, camera_seed, world, {}, opponent
+    )
 
 
 def simulated_training_set(
@@ -229,38 +316,27 @@ def simulated_training_set(
     """
     n_frames = as_count(spec.n_frames if n_frames is None else n_frames, "n_frames", minimum=1)
     seed = as_seed(seed, "seed")
-    scans, labels, poses, balls, turns = [], [], [], [], []
+    parts = []
     for k, start in enumerate(range(0, n_frames, spec.chunk)):
         m = min(spec.chunk, n_frames - start)
-        chunk_seed = spec.first_seed + seed * spec.seed_stride + k
-        rng = np.random.default_rng(chunk_seed)
+        shift = seed * spec.seed_stride + k
+        rng = np.random.default_rng(spec.first_seed + shift)
         world = random_world(rng, spec.variation)
-        scenes = large_test(chunk_seed, n=m, camera_seed=0, world=world)
-        opponent = np.full((m, 3), np.nan)
-        chosen = rng.random(m) < spec.opponents
-        opponent[chosen] = opponents_in_view(
-            rng, scenes.robot_pose[chosen], scenes.ball_xy[chosen], spec, world
-        )
-        shot = render(
-            scenes.robot_pose,
-            scenes.ball_xy,
-            opponent_pose=opponent,
-            turn_rate=scenes.turn_rate,
-            rng=rng,
-            camera_seed=spec.camera_seed_base + seed * spec.seed_stride + k,
-            world=world,
-        )
-        scans.append(shot.scanlines)
-        labels.append(shot.labels)
-        poses.append(shot.robot_pose)
-        balls.append(shot.ball_xy)
-        turns.append(shot.turn_rate)
+        camera_seed = spec.camera_seed_base + shift
+        # An episode chunk needs a whole episode; a shorter last chunk is still scenes.
+        if rng.random() < spec.episode_share and m >= EPISODE_SPEC.frames_per_episode:
+            part = episodes(
+                spec.episode_seed_base + shift, n=m, camera_seed=camera_seed, world=world
+            )
+        else:
+            part = _still_chunk(rng, spec.first_seed + shift, camera_seed, m, spec, world)
+        parts.append(part)
     return FrameSet(
-        scanlines=np.concatenate(scans),
-        labels=np.concatenate(labels),
-        robot_pose=np.concatenate(poses),
-        ball_xy=np.concatenate(balls),
-        turn_rate=np.concatenate(turns),
+        scanlines=np.concatenate([part.scanlines for part in parts]),
+        labels=np.concatenate([part.labels for part in parts]),
+        robot_pose=np.concatenate([part.robot_pose for part in parts]),
+        ball_xy=np.concatenate([part.ball_xy for part in parts]),
+        turn_rate=np.concatenate([part.turn_rate for part in parts]),
         meta={"generator": "pixelnet-training", "seed": seed, "n_frames": n_frames},
     )
 

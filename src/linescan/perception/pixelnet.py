@@ -24,7 +24,10 @@ the run of BALL pixels with the largest summed ball probability and gives the ot
 their next most likely class.
 
 Training is minibatch Adam (:class:`~linescan.perception.optim.Adam`) on the pixels'
-cross-entropy; inference is numpy alone (float32 matrix products over an im2col view).
+cross-entropy, with float32 numpy matrix products over an im2col view (:func:`network_forward`,
+:func:`network_gradients`). Prediction runs one fused loop kernel (``_predict_kernel``: every
+layer, the arg-max and the one-ball clean-up, float32, four pixels at a time), compiled by numba
+where it is installed (:mod:`linescan._jit`); the im2col forward pass is its oracle in the tests.
 """
 
 from __future__ import annotations
@@ -34,10 +37,11 @@ import json
 from collections.abc import Sequence
 from dataclasses import dataclass
 from importlib import resources
-from typing import ClassVar, cast
+from typing import ClassVar, NamedTuple, cast
 
 import numpy as np
 
+from linescan._jit import jit, kernel, resolve_backend
 from linescan.errors import DataFileError, InputError
 from linescan.labels import N_PIXELS, Label
 from linescan.perception.base import Recogniser, StateField, check_number
@@ -55,12 +59,14 @@ __all__ = [
     "N_FEATURES",
     "SHIPPED_MODEL",
     "AugmentSpec",
+    "Layer",
     "PixelNetRecogniser",
     "ShippedPixelNet",
     "augment",
     "frame_features",
     "layer_shapes",
     "load_shipped",
+    "multiply_adds",
     "network_forward",
     "network_gradients",
     "one_ball",
@@ -148,35 +154,77 @@ AUGMENTATIONS = {"camera": AUGMENT, "mirror": MIRROR_ONLY}
 
 
 # -- the network ---------------------------------------------------------------------------------
-def layer_shapes(
-    window: int, kernel: int, dilations: Sequence[int], channels: int
-) -> list[tuple[int, int, int, int]]:
-    """The layers of a network: ``(width, dilation, in_channels, out_channels)`` each.
+class Layer(NamedTuple):
+    """One convolution of the network.
 
-    The first layer is ``window`` wide, one per entry of ``dilations`` follows (``kernel`` wide),
-    and a 1 × 1 layer gives the :data:`N_CLASSES` scores.
+    Attributes
+    ----------
+    width : int
+        Taps (odd, centred on the pixel).
+    dilation : int
+        Pixels between taps.
+    c_in, c_out : int
+        Channels in and out.
+    depthwise : bool
+        Each channel convolved alone (``c_in == c_out``; weights (width, C), no ReLU after it: a
+        1 × 1 layer mixes the channels next, the two making a depthwise-separable convolution).
+        Otherwise every output channel sums over every input channel (weights
+        (width·C_in, C_out)) and a ReLU follows, except after the last layer.
     """
-    layers = [(window, 1, N_FEATURES, channels)]
-    layers += [(kernel, int(d), channels, channels) for d in dilations]
-    layers.append((1, 1, channels, N_CLASSES))
+
+    width: int
+    dilation: int
+    c_in: int
+    c_out: int
+    depthwise: bool = False
+
+    @property
+    def n_weights(self) -> int:
+        """Weights of the layer (biases not counted)."""
+        return self.width * self.c_in * (1 if self.depthwise else self.c_out)
+
+
+def layer_shapes(
+    window: int, kernel: int, dilations: Sequence[int], channels: int, separable: bool = False
+) -> list[Layer]:
+    """The layers of a network.
+
+    The first layer is ``window`` wide, one per entry of ``dilations`` follows (``kernel`` wide;
+    with ``separable`` a depthwise layer and a 1 × 1 layer each), and a 1 × 1 layer gives the
+    :data:`N_CLASSES` scores.
+    """
+    layers = [Layer(window, 1, N_FEATURES, channels)]
+    for d in dilations:
+        if separable:
+            layers += [
+                Layer(kernel, int(d), channels, channels, True),
+                Layer(1, 1, channels, channels),
+            ]
+        else:
+            layers.append(Layer(kernel, int(d), channels, channels))
+    layers.append(Layer(1, 1, channels, N_CLASSES))
     return layers
 
 
-def _n_parameters(layers: Sequence[tuple[int, int, int, int]]) -> int:
-    return sum(width * c_in * c_out + c_out for width, _, c_in, c_out in layers)
+def multiply_adds(layers: Sequence[Layer]) -> int:
+    """Multiply-adds of the network per pixel (one per weight)."""
+    return sum(layer.n_weights for layer in layers)
 
 
-def _unpack(
-    flat: np.ndarray, layers: Sequence[tuple[int, int, int, int]]
-) -> list[tuple[np.ndarray, np.ndarray]]:
-    """Views of the flat parameter vector: ``(weights (width·C_in, C_out), bias (C_out,))``."""
+def _n_parameters(layers: Sequence[Layer]) -> int:
+    return sum(layer.n_weights + layer.c_out for layer in layers)
+
+
+def _unpack(flat: np.ndarray, layers: Sequence[Layer]) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Views of the flat parameter vector: ``(weights, bias (C_out,))`` per layer, the weights
+    (width·C_in, C_out), or (width, C) for a depthwise layer."""
     out, at = [], 0
-    for width, _, c_in, c_out in layers:
-        n_w = width * c_in * c_out
-        weights = flat[at : at + n_w].reshape(width * c_in, c_out)
-        bias = flat[at + n_w : at + n_w + c_out]
-        out.append((weights, bias))
-        at += n_w + c_out
+    for layer in layers:
+        shape = (layer.width, layer.c_in) if layer.depthwise else (-1, layer.c_out)
+        weights = flat[at : at + layer.n_weights].reshape(shape)
+        at += layer.n_weights
+        out.append((weights, flat[at : at + layer.c_out]))
+        at += layer.c_out
     return out
 
 
@@ -236,21 +284,26 @@ def _uncolumns(
     return padded[:, pad : pad + p]
 
 
+def _activated(layers: Sequence[Layer], index: int) -> bool:
+    """Whether a ReLU follows layer ``index`` (not the last layer, not a depthwise one)."""
+    return index < len(layers) - 1 and not layers[index].depthwise
+
+
 def network_forward(
     features: np.ndarray,
     flat: np.ndarray,
-    layers: Sequence[tuple[int, int, int, int]],
+    layers: Sequence[Layer],
     keep: bool = False,
 ) -> tuple[np.ndarray, list[tuple[np.ndarray, np.ndarray]]]:
     """Class scores of every pixel.
 
     Parameters
     ----------
-    features : numpy.ndarray of float32, shape (N, P, 3)
+    features : numpy.ndarray of float32, shape (N, P, 5)
         :func:`frame_features` of the frames.
     flat : numpy.ndarray of float32, shape (n_parameters,)
-        Every weight and bias, layer after layer (weights row-major (width·C_in, C_out)).
-    layers : sequence of (width, dilation, C_in, C_out)
+        Every weight and bias, layer after layer (weights row-major, as :class:`Layer` says).
+    layers : sequence of Layer
         :func:`layer_shapes`.
     keep : bool
         Keep each layer's columns and pre-activation for :func:`network_gradients`.
@@ -265,17 +318,19 @@ def network_forward(
     n, p, _ = features.shape
     x = features
     cache = []
-    params = _unpack(flat, layers)
-    last = len(layers) - 1
-    for index, ((width, dilation, _, c_out), (weights, bias)) in enumerate(
-        zip(layers, params, strict=True)
+    for index, (layer, (weights, bias)) in enumerate(
+        zip(layers, _unpack(flat, layers), strict=True)
     ):
-        cols = _columns(x, width, dilation)
-        pre = cols @ weights
+        cols = _columns(x, layer.width, layer.dilation)
+        if layer.depthwise:
+            # (N·P, width, C) taps times each channel's own weights, summed over the taps.
+            pre = np.einsum("rtc,tc->rc", cols.reshape(n * p, layer.width, -1), weights)
+        else:
+            pre = cols @ weights
         pre += bias
         if keep:
             cache.append((cols, pre))
-        x = (pre if index == last else np.maximum(pre, 0.0)).reshape(n, p, c_out)
+        x = (np.maximum(pre, 0.0) if _activated(layers, index) else pre).reshape(n, p, layer.c_out)
     return x, cache
 
 
@@ -283,18 +338,18 @@ def network_gradients(
     features: np.ndarray,
     labels: np.ndarray,
     flat: np.ndarray,
-    layers: Sequence[tuple[int, int, int, int]],
+    layers: Sequence[Layer],
     class_weight: np.ndarray | None = None,
 ) -> tuple[float, np.ndarray]:
     """Mean pixel cross-entropy and its gradient with respect to every parameter.
 
     Parameters
     ----------
-    features : numpy.ndarray of float32, shape (N, P, 3)
+    features : numpy.ndarray of float32, shape (N, P, 5)
     labels : numpy.ndarray of int, shape (N, P)
         True label codes.
     flat : numpy.ndarray of float32, shape (n_parameters,)
-    layers : sequence of (width, dilation, C_in, C_out)
+    layers : sequence of Layer
     class_weight : numpy.ndarray of float, shape (4,), optional
         Weight of a pixel of each class in the loss (default all 1).
 
@@ -323,18 +378,29 @@ def network_gradients(
     delta[rows, target] -= 1.0
     delta *= (weight / total)[:, None]
     grad = np.empty_like(flat)
+    params = _unpack(flat, layers)
     grads = _unpack(grad, layers)
     for index in range(len(layers) - 1, -1, -1):
-        width, dilation, c_in, _ = layers[index]
+        layer = layers[index]
         cols, _ = cache[index]
+        weights, _ = params[index]
         g_weights, g_bias = grads[index]
-        np.dot(cols.T, delta, out=g_weights)
         g_bias[...] = delta.sum(axis=0)
+        if layer.depthwise:
+            taps = cols.reshape(n * p, layer.width, layer.c_in)
+            g_weights[...] = np.einsum("rtc,rc->tc", taps, delta)
+        else:
+            np.dot(cols.T, delta, out=g_weights)
         if index == 0:
             break
-        weights, _ = _unpack(flat, layers)[index]
-        grad_x = _uncolumns(delta @ weights.T, (n, p, c_in), width, dilation)
-        delta = grad_x.reshape(n * p, c_in) * (cache[index - 1][1] > 0.0)
+        if layer.depthwise:
+            grad_cols = (delta[:, None, :] * weights[None]).reshape(n * p, -1)
+        else:
+            grad_cols = delta @ weights.T
+        grad_x = _uncolumns(grad_cols, (n, p, layer.c_in), layer.width, layer.dilation)
+        delta = grad_x.reshape(n * p, layer.c_in)
+        if _activated(layers, index - 1):
+            delta = delta * (cache[index - 1][1] > 0.0)
     return loss, grad
 
 
@@ -380,6 +446,126 @@ def one_ball(scores: np.ndarray) -> np.ndarray:
         runner_up[:, :, Label.BALL] = -np.inf
         labels[drop] = runner_up.argmax(axis=2).astype(np.int8)[drop]
     return labels
+
+
+# -- the prediction kernel -----------------------------------------------------------------------
+#: Output pixels a pass of the prediction kernel computes together, sharing each weight it loads.
+_PIXEL_BLOCK = 4
+
+
+def _layer_table(layers: Sequence[Layer]) -> np.ndarray:
+    """``(width, dilation, C_in, C_out, offset, depthwise)`` per layer, where ``offset`` is where
+    its weights start in the flat parameter vector (its biases follow them)."""
+    rows, at = [], 0
+    for layer in layers:
+        rows.append((*layer[:4], at, int(layer.depthwise)))
+        at += layer.n_weights + layer.c_out
+    return np.array(rows, dtype=np.int64).reshape(-1, 6)
+
+
+@jit
+def _forward_kernel(features, flat, table, scores):  # pragma: no cover - compiled
+    """Every layer of every frame: features (N, P, F) float32 -> scores (N, P, K) float32.
+
+    Activations are (padded pixels, channels) rows, zero beyond the image as the im2col path's
+    padding is; four output pixels accumulate together so that each weight row loaded serves
+    four pixels (the inner loop over output channels is what the compiler vectorises).
+    """
+    n, p, n_features = features.shape
+    n_layers = table.shape[0]
+    widest, pad = n_features, 0
+    for layer in range(n_layers):
+        widest = max(widest, table[layer, 3])
+        pad = max(pad, table[layer, 1] * (table[layer, 0] - 1) // 2)
+    blocks = -(-p // 4)
+    rows = blocks * 4 + 2 * pad
+    src = np.zeros((rows, widest), dtype=np.float32)
+    dst = np.zeros((rows, widest), dtype=np.float32)
+    acc = np.zeros((4, widest), dtype=np.float32)
+    zero = np.float32(0.0)
+    for frame in range(n):
+        for q in range(p):
+            for c in range(n_features):
+                src[pad + q, c] = features[frame, q, c]
+        for layer in range(n_layers):
+            width, dilation, c_in, c_out, at, depthwise = table[layer]
+            half = dilation * (width - 1) // 2
+            bias = at + width * c_in * (1 if depthwise else c_out)
+            relu = layer < n_layers - 1 and not depthwise
+            for block in range(blocks):
+                q0 = block * 4
+                for k in range(4):
+                    for co in range(c_out):
+                        acc[k, co] = flat[bias + co]
+                for tap in range(width):
+                    r = pad + q0 + tap * dilation - half
+                    if depthwise:
+                        row = at + tap * c_in
+                        for c in range(c_in):
+                            w = flat[row + c]
+                            acc[0, c] += src[r, c] * w
+                            acc[1, c] += src[r + 1, c] * w
+                            acc[2, c] += src[r + 2, c] * w
+                            acc[3, c] += src[r + 3, c] * w
+                        continue
+                    for ci in range(c_in):
+                        row = at + (tap * c_in + ci) * c_out
+                        v0, v1 = src[r, ci], src[r + 1, ci]
+                        v2, v3 = src[r + 2, ci], src[r + 3, ci]
+                        for co in range(c_out):
+                            w = flat[row + co]
+                            acc[0, co] += v0 * w
+                            acc[1, co] += v1 * w
+                            acc[2, co] += v2 * w
+                            acc[3, co] += v3 * w
+                for k in range(min(4, p - q0)):
+                    if layer == n_layers - 1:
+                        for co in range(c_out):
+                            scores[frame, q0 + k, co] = acc[k, co]
+                    elif relu:
+                        for co in range(c_out):
+                            dst[pad + q0 + k, co] = max(acc[k, co], zero)
+                    else:
+                        for co in range(c_out):
+                            dst[pad + q0 + k, co] = acc[k, co]
+            # Rows outside the image are never written: they stay the zero padding.
+            src, dst = dst, src
+
+
+@jit
+def _one_ball_kernel(scores, labels):  # pragma: no cover - compiled
+    """:func:`one_ball` frame by frame: arg-max labels, one run of BALL pixels kept."""
+    n, p, n_classes = scores.shape
+    ball = 1  # Label.BALL
+    for frame in range(n):
+        best_mass, best_start, best_end = -1.0, -1, -1
+        start, mass = -1, 0.0
+        for q in range(p + 1):
+            top = 0
+            if q < p:
+                for c in range(1, n_classes):
+                    if scores[frame, q, c] > scores[frame, q, top]:
+                        top = c
+                labels[frame, q] = top
+            if q < p and top == ball:
+                if start < 0:
+                    start, mass = q, 0.0
+                total = 0.0
+                for c in range(n_classes):
+                    total += np.exp(scores[frame, q, c] - scores[frame, q, ball])
+                mass += 1.0 / total
+            elif start >= 0:
+                # Ties go to the later run, as in the numpy version's stable sort.
+                if mass >= best_mass:
+                    best_mass, best_start, best_end = mass, start, q
+                start = -1
+        for q in range(p):
+            if labels[frame, q] == ball and not best_start <= q < best_end:
+                top = -1
+                for c in range(n_classes):
+                    if c != ball and (top < 0 or scores[frame, q, c] > scores[frame, q, top]):
+                        top = c
+                labels[frame, q] = top
 
 
 # -- augmentation --------------------------------------------------------------------------------
@@ -491,6 +677,10 @@ class PixelNetRecogniser(Recogniser):
         Dilation of each hidden layer.
     channels : int
         Channels of every hidden layer.
+    separable : bool
+        Each dilated layer depthwise-separable: a ``kernel``-wide convolution of each channel
+        alone, then a 1 × 1 layer mixing the channels (``kernel + channels`` multiply-adds a
+        channel instead of ``kernel · channels``).
     n_epochs : int
         Passes over the (augmented) training frames.
     batch_size : int
@@ -509,6 +699,9 @@ class PixelNetRecogniser(Recogniser):
         mirroring alone.
     seed : int
         Seeds the initial weights, the batch order and the augmentation.
+    backend : {"auto", "numba", "python"}
+        Whether the prediction kernel runs compiled or interpreted
+        (:data:`~linescan._jit.BACKENDS`); training is numpy either way.
 
     Attributes
     ----------
@@ -532,6 +725,7 @@ class PixelNetRecogniser(Recogniser):
         kernel: int = 3,
         dilations: Sequence[int] = (1, 2, 4, 8),
         channels: int = 12,
+        separable: bool = False,
         n_epochs: int = 60,
         batch_size: int = 32,
         learning_rate: float = 0.01,
@@ -539,12 +733,14 @@ class PixelNetRecogniser(Recogniser):
         ball_weight: float = 1.0,
         augment: str = "camera",
         seed: int = 0,
+        backend: str = "auto",
     ) -> None:
         self.window = window
         self.kernel = kernel
         # A JSON file gives a list: kept as a tuple so that a loaded model equals the saved one.
         self.dilations = tuple(dilations) if isinstance(dilations, list) else dilations
         self.channels = channels
+        self.separable = separable
         self.n_epochs = n_epochs
         self.batch_size = batch_size
         self.learning_rate = learning_rate
@@ -552,6 +748,7 @@ class PixelNetRecogniser(Recogniser):
         self.ball_weight = ball_weight
         self.augment = augment
         self.seed = seed
+        self.backend = backend
 
     # -- hyper-parameters -------------------------------------------------------------------
     def check_params(self) -> None:
@@ -566,6 +763,10 @@ class PixelNetRecogniser(Recogniser):
             )
         for d in self.dilations:
             as_count(d, f"{self.name}: dilation", minimum=1)
+        if not isinstance(self.separable, bool):
+            raise InputError(
+                f"{self.name}: separable must be true or false; got {self.separable!r}"
+            )
         for name in ("channels", "n_epochs", "batch_size", "copies"):
             as_count(getattr(self, name), f"{self.name}: {name}", minimum=1)
         check_number(self.name, "learning_rate", self.learning_rate, minimum=0.0, strict=True)
@@ -575,11 +776,14 @@ class PixelNetRecogniser(Recogniser):
                 f"{self.name}: augment must be one of {sorted(AUGMENTATIONS)}; got {self.augment!r}"
             )
         as_seed(self.seed, f"{self.name}: seed")
+        resolve_backend(self.backend)
 
     @property
-    def layers(self) -> list[tuple[int, int, int, int]]:
-        """The network's layers, ``(width, dilation, C_in, C_out)`` each."""
-        return layer_shapes(int(self.window), int(self.kernel), self.dilations, int(self.channels))
+    def layers(self) -> list[Layer]:
+        """The network's layers (:func:`layer_shapes`)."""
+        return layer_shapes(
+            int(self.window), int(self.kernel), self.dilations, int(self.channels), self.separable
+        )
 
     #: The learned state a model file may hold: the flat weight vector (its length set by the
     #: architecture), the pixel count and label set it was trained for, and the last loss.
@@ -622,8 +826,8 @@ class PixelNetRecogniser(Recogniser):
         """He-normal weights (ReLU layers), zero biases."""
         layers = self.layers
         flat = np.zeros(_n_parameters(layers), dtype=np.float32)
-        for (width, _, c_in, _), (weights, _) in zip(layers, _unpack(flat, layers), strict=True):
-            fan_in = width * c_in
+        for layer, (weights, _) in zip(layers, _unpack(flat, layers), strict=True):
+            fan_in = layer.width * (1 if layer.depthwise else layer.c_in)
             weights[...] = rng.standard_normal(weights.shape) * np.sqrt(2.0 / fan_in)
         return flat
 
@@ -694,11 +898,17 @@ class PixelNetRecogniser(Recogniser):
             raise InputError(
                 f"{self.name}: the model takes {self.n_pixels_} pixels; got {scanlines.shape[1]}"
             )
-        scores, _ = network_forward(frame_features(scanlines), self.parameters_, self.layers)
+        features = frame_features(scanlines)
+        scores = np.empty((*scanlines.shape, N_CLASSES), dtype=np.float32)
+        table = _layer_table(self.layers)
+        kernel(_forward_kernel, self.backend)(features, self.parameters_, table, scores)
         return scores
 
     def _predict(self, scanlines: np.ndarray) -> Percept:
-        return Percept.from_labels(one_ball(self.scores(scanlines)))
+        scores = self.scores(scanlines)
+        labels = np.empty(scanlines.shape, dtype=np.int8)
+        kernel(_one_ball_kernel, self.backend)(scores, labels)
+        return Percept.from_labels(labels)
 
 
 # -- the shipped model ---------------------------------------------------------------------------
