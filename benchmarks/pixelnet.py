@@ -35,12 +35,20 @@ from linescan.perception.pixelnet import (
     one_ball,
 )
 from linescan.perception.registry import make_recogniser
-from linescan.training import SHIPPED_PARAMS, TRAINING, opponents_in_view, simulated_training_set
+from linescan.training import (
+    SHIPPED_PARAMS,
+    TrainingSpec,
+    opponents_in_view,
+    simulated_training_set,
+)
 from linescan.world import DEFAULT_WORLD, render
 
 FIGURES = ("ball_presence", "ball_location", "pixel_accuracy", "goal_presence", "f1_robot")
 VALIDATION_SEED = 2_000_000
 N_SPEED_FRAMES = 100_000
+#: Where the opponent of the paired scenes stands: 0.08-0.8 m ahead, bearing within ±0.6 fields
+#: of view (fixed here, so that the figures stay comparable when the training set changes).
+OPPONENT_PLACEMENT = TrainingSpec(opponent_distance=(0.08, 0.8), opponent_bearing=0.6)
 
 #: The candidates: name -> hyper-parameters beside SHIPPED_PARAMS.
 WHOLE_LINE = (1, 2, 4, 8, 16, 32)
@@ -98,7 +106,9 @@ def paired_opponents(n: int, seed: int) -> tuple[object, object]:
     """
     scenes = large_test(seed, n=n)
     rng = np.random.default_rng(seed)
-    opponent = opponents_in_view(rng, scenes.robot_pose, scenes.ball_xy, TRAINING, DEFAULT_WORLD)
+    opponent = opponents_in_view(
+        rng, scenes.robot_pose, scenes.ball_xy, OPPONENT_PLACEMENT, DEFAULT_WORLD
+    )
     keep = np.isfinite(opponent[:, 0])
     sets = []
     for opp in (None, opponent[keep]):

@@ -350,12 +350,14 @@ def test_benchmark_and_model_options_take_best(tmp_path: Path, capsys) -> None:
 
 def test_shipped_model_labels_the_opponent() -> None:
     from linescan.data.frames import FrameSet
-    from linescan.training import TRAINING, opponents_in_view
+    from linescan.training import TrainingSpec, opponents_in_view
     from linescan.world import DEFAULT_WORLD, render
 
     scenes = large_test(4243, n=200)
     rng = np.random.default_rng(4243)
-    opponent = opponents_in_view(rng, scenes.robot_pose, scenes.ball_xy, TRAINING, DEFAULT_WORLD)
+    # the placement the shipped models were first measured with: 0.08-0.8 m, ±0.6 fields of view
+    placement = TrainingSpec(opponent_distance=(0.08, 0.8), opponent_bearing=0.6)
+    opponent = opponents_in_view(rng, scenes.robot_pose, scenes.ball_xy, placement, DEFAULT_WORLD)
     assert int(np.isfinite(opponent[:, 0]).sum()) == 188
     shot = render(
         scenes.robot_pose,

@@ -1,8 +1,10 @@
 """Training the pixel network on simulated frames (regime 2), seeded and reproducible.
 
-:func:`simulated_training_set` renders the ``large-test`` scene mix from training seeds far from
-every test set's, in worlds that differ from the default (illumination, reflectances, noise,
-exposure control, camera), with an opponent robot in view in a share of the frames.
+:func:`simulated_training_set` renders still scenes (the ``large-test`` mix, the same with turns
+up to the robot's fastest, and near balls) and chunks of consecutive ``episodes`` frames (robots
+playing and sweeping), from training seeds far from every test set's, in worlds that differ from
+the default (illumination, reflectances, noise, exposure control, camera), with an opponent
+robot in view in a share of the still frames, some of them in front of the ball.
 :func:`train_pixelnet` fits :class:`~linescan.perception.pixelnet.PixelNetRecogniser` on them;
 ``linescan train`` calls it and writes the model the package ships.
 
@@ -17,7 +19,7 @@ import numpy as np
 
 from linescan.data.episodes import EPISODE_SPEC, episodes
 from linescan.data.frames import FrameSet
-from linescan.data.protocols import PaperTestMix, _frames, large_test
+from linescan.data.protocols import PAPER_TEST_MIX, PaperTestMix, _frames, large_test
 from linescan.perception.pixelnet import PixelNetRecogniser
 from linescan.validation import as_count, as_seed
 from linescan.world import (
@@ -140,12 +142,16 @@ class TrainingSpec:
 
     n_frames: int = 100_000
     chunk: int = 1_000
-    mixes: tuple[tuple[float, PaperTestMix], ...] = ((0.6, FAST_TURNS), (0.4, NEAR_BALLS))
-    episode_share: float = 0.25
-    opponents: float = 0.5
-    opponent_distance: tuple[float, float] = (0.06, 0.6)
+    mixes: tuple[tuple[float, PaperTestMix], ...] = (
+        (0.4, PAPER_TEST_MIX),
+        (0.3, FAST_TURNS),
+        (0.3, NEAR_BALLS),
+    )
+    episode_share: float = 0.2
+    opponents: float = 0.4
+    opponent_distance: tuple[float, float] = (0.06, 0.8)
     opponent_bearing: float = 0.6
-    occluding: float = 0.4
+    occluding: float = 0.3
     occluding_depth: tuple[float, float] = (0.2, 0.8)
     occluding_offset: float = 1.2
     opponent_rounds: int = 20
