@@ -7,12 +7,13 @@ Run on one core (the machine is shared)::
     taskset -c 0 python benchmarks/pixelnet.py --speed        # frames/s and one-frame latency
 
 ``--compare`` trains each candidate on the same simulated frames (``simulated_training_set``,
-seed 7, apart from the shipped model's seed 0) for the same number of passes and scores it on a
-validation set drawn from a seed no test set uses (large-test mix, seed 2,000,000, default world)
-and on the same scenes with an opponent in view. ``--robustness`` scores the shipped model and
-``neuro-fuzzy`` (fitted on paper-train 0) on large-test (seed 1000) in worlds changed one number
-at a time. ``--speed`` times ``predict`` on 100,000 frames in one batch and on one frame,
-through the prediction kernel and through the numpy im2col path, side by side.
+seed 7, apart from the shipped model's seed 0; ``--set motion`` for the motion set) for the same
+number of passes and scores it on a validation set drawn from a seed no test set uses (large-test
+mix, seed 2,000,000, default world) and on the same scenes with an opponent in view.
+``--robustness`` scores the shipped model and ``neuro-fuzzy`` (fitted on paper-train 0) on
+large-test (seed 1000) in worlds changed one number at a time. ``--speed`` times ``predict`` on
+100,000 frames in one batch and on one frame, through the prediction kernel and through the
+numpy im2col path, side by side.
 """
 
 from __future__ import annotations
@@ -37,6 +38,7 @@ from linescan.perception.pixelnet import (
 from linescan.perception.registry import make_recogniser
 from linescan.training import (
     SHIPPED_PARAMS,
+    TRAINING_SETS,
     TrainingSpec,
     opponents_in_view,
     simulated_training_set,
@@ -132,13 +134,14 @@ def paired_opponents(n: int, seed: int) -> tuple[object, object]:
     return sets[0], sets[1]
 
 
-def compare(n_frames: int, epochs: int, n_val: int) -> None:
-    train = simulated_training_set(n_frames, seed=7)
+def compare(n_frames: int, epochs: int, n_val: int, training_set: str = "shipped") -> None:
+    train = simulated_training_set(n_frames, seed=7, spec=TRAINING_SETS[training_set])
     x, y = train.scanlines / 255.0, train.labels
     plain, crowded = paired_opponents(n_val, VALIDATION_SEED)
     timing = speed_frames(20_000)
     print(
-        f"architectures, each fitted on {n_frames} simulated frames x {epochs} epochs; "
+        f"architectures, each fitted on {n_frames} simulated frames ({training_set!r} set)"
+        f" x {epochs} epochs; "
         f"validation: the large-test mix, seed {VALIDATION_SEED}, {n_val} scenes without and "
         "with an opponent in view"
     )
@@ -265,11 +268,18 @@ def main() -> None:
     parser.add_argument("--frames", type=int, default=10_000, help="--compare training frames")
     parser.add_argument("--epochs", type=int, default=4, help="--compare epochs")
     parser.add_argument("--n", type=int, default=3_000, help="validation / robustness frames")
+    parser.add_argument(
+        "--set",
+        dest="training_set",
+        choices=sorted(TRAINING_SETS),
+        default="shipped",
+        help="--compare training set",
+    )
     args = parser.parse_args()
     if not (args.compare or args.robustness or args.speed):
         args.compare = args.robustness = args.speed = True
     if args.compare:
-        compare(args.frames, args.epochs, args.n)
+        compare(args.frames, args.epochs, args.n, args.training_set)
     if args.robustness:
         robustness(args.n)
     if args.speed:

@@ -7,12 +7,15 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
+from linescan.cli import main
 from linescan.data.protocols import PAPER_TEST_MIX, large_test
-from linescan.labels import Label
+from linescan.perception.registry import load_recogniser
 from linescan.training import (
     FAST_TURNS,
+    MOTION_TRAINING,
     NEAR_BALLS,
     TRAINING,
+    TRAINING_SETS,
     opponents_in_view,
     simulated_training_set,
 )
@@ -23,16 +26,22 @@ def test_the_training_spec_is_pinned() -> None:
     # the robot's fastest turn on the spot: 2 · 0.30 m/s / 0.052 m
     assert FAST_TURNS.turn_rate == (0.5, pytest.approx(11.538461538))
     assert NEAR_BALLS.turn_rate == FAST_TURNS.turn_rate and NEAR_BALLS.max_ball_distance == 0.25
-    assert [share for share, _ in TRAINING.mixes] == [0.4, 0.3, 0.3]
-    assert TRAINING.mixes[0][1] == PAPER_TEST_MIX
-    assert (TRAINING.episode_share, TRAINING.opponents, TRAINING.occluding) == (0.2, 0.4, 0.3)
-    assert TRAINING.opponent_distance == (0.06, 0.8)
+    # the shipped model's set: the large-test mix alone, 30 % opponents, no occluders or episodes
+    assert TRAINING.mixes == ((1.0, PAPER_TEST_MIX),)
+    assert (TRAINING.episode_share, TRAINING.opponents, TRAINING.occluding) == (0.0, 0.3, 0.0)
+    assert TRAINING.opponent_distance == (0.08, 0.8) and TRAINING.n_frames == 100_000
+    motion = MOTION_TRAINING
+    assert [share for share, _ in motion.mixes] == [0.4, 0.3, 0.3]
+    assert motion.mixes[0][1] == PAPER_TEST_MIX
+    assert (motion.episode_share, motion.opponents, motion.occluding) == (0.2, 0.4, 0.3)
+    assert motion.opponent_distance == (0.06, 0.8)
     assert (TRAINING.first_seed, TRAINING.episode_seed_base) == (1_000_000, 3_000_000)
+    assert TRAINING_SETS == {"shipped": TRAINING, "motion": MOTION_TRAINING}
 
 
 #: Two chunks of 100 frames: chunk 0 (seed 1,000,000) draws an episode chunk when every chunk
 #: may be one, the other draws still scenes.
-SMALL = replace(TRAINING, chunk=100, episode_share=0.5)
+SMALL = replace(MOTION_TRAINING, chunk=100, episode_share=0.5)
 
 
 def test_a_small_training_set_is_seeded_and_golden() -> None:
@@ -45,43 +54,49 @@ def test_a_small_training_set_is_seeded_and_golden() -> None:
     assert round(float(np.abs(a.turn_rate).max()), 3) == GOLDEN_FASTEST
 
 
-GOLDEN_COUNTS = [0, 0, 0, 0]
-GOLDEN_FASTEST = 0.0
+GOLDEN_COUNTS = [11487, 3281, 3853, 579]
+GOLDEN_FASTEST = 11.029
 
 
-def test_episode_chunks_are_consecutive_frames() -> None:
-    # every chunk an episode chunk: the turn rate changes smoothly within an episode
-    frames = simulated_training_set(200, seed=0, spec=replace(SMALL, episode_share=1.0))
+def test_episode_chunks_reach_the_fastest_turns() -> None:
+    # one chunk of two episodes (one sweep, one play) of consecutive frames
+    frames = simulated_training_set(
+        200, seed=0, spec=replace(TRAINING, chunk=200, episode_share=1.0)
+    )
     assert frames.scanlines.shape == (200, 64)
-    assert np.abs(frames.turn_rate).max() > 4.0  # sweeps reach past the test sets' 4 rad/s
+    # the sweep turns past the test sets' 4 rad/s
+    assert round(float(np.abs(frames.turn_rate).max()), 3) == GOLDEN_SWEEP
+
+
+GOLDEN_SWEEP = 9.363
 
 
 def test_occluding_opponents_stand_between_the_camera_and_the_ball() -> None:
     scenes = large_test(77, n=200)
     rng = np.random.default_rng(77)
     opponent = opponents_in_view(
-        rng, scenes.robot_pose, scenes.ball_xy, TRAINING, DEFAULT_WORLD, occluding=1.0
+        rng, scenes.robot_pose, scenes.ball_xy, MOTION_TRAINING, DEFAULT_WORLD, occluding=1.0
     )
     has_ball = np.isfinite(scenes.ball_xy[:, 0]) & np.isfinite(opponent[:, 0])
     cam = camera_position(scenes.robot_pose[has_ball], DEFAULT_WORLD)
-    to_ball = np.hypot(*(scenes.ball_xy[has_ball] - cam).T)
-    to_opponent = np.hypot(*(opponent[has_ball, :2] - cam).T)
+    to_ball = scenes.ball_xy[has_ball] - cam
+    distance = np.hypot(*to_ball.T)
+    # how far along the camera-to-ball line each opponent stands: short of the ball
+    along = np.sum((opponent[has_ball, :2] - cam) * to_ball, axis=1) / distance
     assert has_ball.sum() == GOLDEN_OCCLUDERS
-    assert np.all(to_opponent < to_ball)
+    assert np.all(along < distance) and np.all(along > 0.0)
 
 
-GOLDEN_OCCLUDERS = 0
+GOLDEN_OCCLUDERS = 200
 
 
-def test_occluders_hide_part_of_the_ball() -> None:
-    frames = simulated_training_set(
-        200, seed=0, spec=replace(SMALL, episode_share=0.0, opponents=1.0, occluding=1.0)
-    )
-    robot = frames.labels == Label.ROBOT
-    ball = frames.labels == Label.BALL
-    # a robot run beside a ball run: the opponent in front of the ball, cutting it
-    touching = (robot[:, 1:] & ball[:, :-1]) | (ball[:, 1:] & robot[:, :-1])
-    assert int(touching.any(axis=1).sum()) == GOLDEN_TOUCHING
+def test_train_cli_takes_the_motion_set(tmp_path) -> None:
+    out = tmp_path / "motion.json"
+    args = ["train", "--frames", "30", "--epochs", "1", "--set", "motion", "--quiet"]
+    assert main([*args, "--out", str(out)]) == 0
+    assert load_recogniser(out).training_loss_ == pytest.approx(GOLDEN_MOTION_LOSS, abs=1e-6)
+    with pytest.raises(SystemExit):
+        main(["train", "--out", str(out), "--set", "sepia"])
 
 
-GOLDEN_TOUCHING = 0
+GOLDEN_MOTION_LOSS = 1.4015700

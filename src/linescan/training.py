@@ -32,9 +32,11 @@ from linescan.world import (
 
 __all__ = [
     "FAST_TURNS",
+    "MOTION_TRAINING",
     "NEAR_BALLS",
     "SHIPPED_PARAMS",
     "TRAINING",
+    "TRAINING_SETS",
     "TrainingSpec",
     "WorldVariation",
     "opponents_in_view",
@@ -142,16 +144,12 @@ class TrainingSpec:
 
     n_frames: int = 100_000
     chunk: int = 1_000
-    mixes: tuple[tuple[float, PaperTestMix], ...] = (
-        (0.4, PAPER_TEST_MIX),
-        (0.3, FAST_TURNS),
-        (0.3, NEAR_BALLS),
-    )
-    episode_share: float = 0.2
-    opponents: float = 0.4
-    opponent_distance: tuple[float, float] = (0.06, 0.8)
+    mixes: tuple[tuple[float, PaperTestMix], ...] = ((1.0, PAPER_TEST_MIX),)
+    episode_share: float = 0.0
+    opponents: float = 0.3
+    opponent_distance: tuple[float, float] = (0.08, 0.8)
     opponent_bearing: float = 0.6
-    occluding: float = 0.3
+    occluding: float = 0.0
     occluding_depth: tuple[float, float] = (0.2, 0.8)
     occluding_offset: float = 1.2
     opponent_rounds: int = 20
@@ -162,8 +160,23 @@ class TrainingSpec:
     variation: WorldVariation = WorldVariation()
 
 
-#: The regime-2 set the shipped model was trained on.
+#: The regime-2 set the shipped model was trained on: the large-test mix in varied worlds, an
+#: opponent in view in 30 % of the frames.
 TRAINING = TrainingSpec()
+#: A set that covers more of what a playing robot sees: a third of the still scenes with turns up
+#: to the robot's fastest, another third of near balls, a fifth of the chunks from ``episodes``,
+#: opponents in 40 % of the still frames and nearer, 30 % of them in front of the ball
+#: (``linescan train --set motion``; measured in docs/pixelnet.md, not shipped).
+MOTION_TRAINING = replace(
+    TRAINING,
+    mixes=((0.4, PAPER_TEST_MIX), (0.3, FAST_TURNS), (0.3, NEAR_BALLS)),
+    episode_share=0.2,
+    opponents=0.4,
+    opponent_distance=(0.06, 0.8),
+    occluding=0.3,
+)
+#: ``linescan train --set`` names.
+TRAINING_SETS = {"shipped": TRAINING, "motion": MOTION_TRAINING}
 
 #: Hyper-parameters of the shipped model (regime 2).
 SHIPPED_PARAMS: dict[str, object] = {
@@ -289,7 +302,9 @@ def _still_chunk(
 ) -> FrameSet:
     """``m`` still scenes of one of ``spec.mixes``, with opponents placed in view."""
     shares = np.array([share for share, _ in spec.mixes], dtype=float)
-    mix = spec.mixes[int(rng.choice(len(spec.mixes), p=shares / shares.sum()))][1]
+    # Drawn only where there is a choice, so that one mix keeps the stream of a set without any.
+    pick = int(rng.choice(len(shares), p=shares / shares.sum())) if len(shares) > 1 else 0
+    mix = spec.mixes[pick][1]
     scenes = large_test(chunk_seed, n=m, camera_seed=0, mix=mix, world=world)
     opponent = np.full((m, 3), np.nan)
     chosen = rng.random(m) < spec.opponents
@@ -330,7 +345,9 @@ def simulated_training_set(
         world = random_world(rng, spec.variation)
         camera_seed = spec.camera_seed_base + shift
         # An episode chunk needs a whole episode; a shorter last chunk is still scenes.
-        if rng.random() < spec.episode_share and m >= EPISODE_SPEC.frames_per_episode:
+        # Drawn only where episodes are asked for (the same stream as a set without them).
+        whole = m >= EPISODE_SPEC.frames_per_episode
+        if spec.episode_share > 0 and whole and rng.random() < spec.episode_share:
             part = episodes(
                 spec.episode_seed_base + shift, n=m, camera_seed=camera_seed, world=world
             )

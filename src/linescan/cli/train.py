@@ -13,12 +13,13 @@ from linescan.errors import InputError
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
-    from linescan.training import TRAINING
+    from linescan.training import TRAINING, TRAINING_SETS
 
     parser = sub.add_parser(
         "train",
         help="train the pixel network on simulated frames (the shipped model)",
-        description="Render the training frames (the large-test scene mix in worlds that vary, "
+        description="Render the training frames (still scenes of the large-test mix, with turns "
+        "up to the robot's fastest and near balls, and chunks of episodes, in worlds that vary, "
         "an opponent in a share of them, from seeds apart from every test set) and fit the "
         "pixel network on them; the defaults re-create the shipped model (pixelnet-sim).",
     )
@@ -34,12 +35,20 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--epochs", type=int, default=None, metavar="N", help="passes over the frames"
     )
+    parser.add_argument(
+        "--set",
+        dest="training_set",
+        choices=sorted(TRAINING_SETS),
+        default="shipped",
+        help="training set: the shipped model's, or 'motion' (fast turns, near balls, episodes, "
+        "more and nearer opponents; docs/pixelnet.md)",
+    )
     parser.add_argument("--quiet", "-q", action="store_true", help="no progress bar")
     parser.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
-    from linescan.training import train_pixelnet
+    from linescan.training import TRAINING_SETS, train_pixelnet
 
     if not args.out.parent.exists():
         raise InputError(f"cannot write {args.out}: folder {args.out.parent} does not exist")
@@ -48,7 +57,13 @@ def run(args: argparse.Namespace) -> int:
     if args.frames < 1:
         raise InputError(f"--frames must be >= 1; got {args.frames}")
     params = None if args.epochs is None else {"n_epochs": args.epochs}
-    model = train_pixelnet(seed=args.seed, n_frames=args.frames, params=params, quiet=args.quiet)
+    model = train_pixelnet(
+        seed=args.seed,
+        n_frames=args.frames,
+        spec=TRAINING_SETS[args.training_set],
+        params=params,
+        quiet=args.quiet,
+    )
     model.save(args.out)
     print(f"wrote {args.out}: {model.name}, training loss {model.training_loss_:.4f}")
     return 0

@@ -453,14 +453,18 @@ def one_ball(scores: np.ndarray) -> np.ndarray:
 _PIXEL_BLOCK = 4
 
 
-def _layer_table(layers: Sequence[Layer]) -> np.ndarray:
+@functools.lru_cache(maxsize=16)
+def _layer_table(layers: tuple[Layer, ...]) -> np.ndarray:
     """``(width, dilation, C_in, C_out, offset, depthwise)`` per layer, where ``offset`` is where
-    its weights start in the flat parameter vector (its biases follow them)."""
+    its weights start in the flat parameter vector (its biases follow them); built once per
+    architecture, not on every call (a one-frame prediction is mostly such overheads)."""
     rows, at = [], 0
     for layer in layers:
         rows.append((*layer[:4], at, int(layer.depthwise)))
         at += layer.n_weights + layer.c_out
-    return np.array(rows, dtype=np.int64).reshape(-1, 6)
+    table = np.array(rows, dtype=np.int64).reshape(-1, 6)
+    table.setflags(write=False)
+    return table
 
 
 @jit
@@ -900,7 +904,7 @@ class PixelNetRecogniser(Recogniser):
             )
         features = frame_features(scanlines)
         scores = np.empty((*scanlines.shape, N_CLASSES), dtype=np.float32)
-        table = _layer_table(self.layers)
+        table = _layer_table(tuple(self.layers))
         kernel(_forward_kernel, self.backend)(features, self.parameters_, table, scores)
         return scores
 
