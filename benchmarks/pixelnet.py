@@ -30,6 +30,7 @@ from linescan.evaluation import score_set, summarise
 from linescan.perception.percept import Percept
 from linescan.perception.pixelnet import (
     PixelNetRecogniser,
+    ShippedPixelNet,
     frame_features,
     multiply_adds,
     network_forward,
@@ -226,16 +227,13 @@ def robustness(n: int) -> None:
     )
 
 
-class NumpyPath:
-    """The shipped weights through the numpy im2col forward pass and numpy one-ball clean-up
-    (the training path, and the tests' oracle for the prediction kernel)."""
+class NumpyPath(ShippedPixelNet):
+    """The shipped model predicting through the numpy im2col forward pass and the numpy one-ball
+    clean-up (the training path, and the tests' oracle for the prediction kernel), behind the
+    same ``predict`` (input checks, percept, distance) as the kernel path."""
 
-    def __init__(self, model: PixelNetRecogniser) -> None:
-        self.model = model
-
-    def predict(self, scanlines: np.ndarray) -> Percept:
-        features = frame_features(np.asarray(scanlines) / 255.0)
-        scores, _ = network_forward(features, self.model.parameters_, self.model.layers)
+    def _predict(self, scanlines: np.ndarray) -> Percept:
+        scores, _ = network_forward(frame_features(scanlines), self.parameters_, self.layers)
         return Percept.from_labels(one_ball(scores))
 
 
@@ -248,7 +246,7 @@ def speed() -> None:
     print(f"  {'inference path':34s}{'frames/s':>10s}{'1 frame us':>12s}")
     rates, x = {}, speed_frames(N_SPEED_FRAMES)
     for name, path in (
-        ("numpy im2col (the oracle)", NumpyPath(model)),
+        ("numpy im2col (the oracle)", NumpyPath()),
         (f"prediction kernel ({model.backend})", model),
     ):
         rates[name] = speeds(path, x)
