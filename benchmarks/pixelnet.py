@@ -12,8 +12,8 @@ number of passes and scores it on a validation set drawn from a seed no test set
 mix, seed 2,000,000, default world) and on the same scenes with an opponent in view.
 ``--robustness`` scores the shipped model and ``neuro-fuzzy`` (fitted on paper-train 0) on
 large-test (seed 1000) in worlds changed one number at a time. ``--speed`` times ``predict`` on
-100,000 frames in one batch and on one frame, through the prediction kernel and through the
-numpy im2col path, side by side.
+100,000 frames in one batch and on one frame, through the shipped path (numpy passes of 64
+frames, the one-ball kernel) and through one numpy pass over the whole batch, side by side.
 """
 
 from __future__ import annotations
@@ -29,6 +29,7 @@ from linescan.data.frames import FrameSet
 from linescan.evaluation import score_set, summarise
 from linescan.perception.percept import Percept
 from linescan.perception.pixelnet import (
+    SCORE_CHUNK,
     PixelNetRecogniser,
     ShippedPixelNet,
     frame_features,
@@ -228,9 +229,9 @@ def robustness(n: int) -> None:
 
 
 class NumpyPath(ShippedPixelNet):
-    """The shipped model predicting through the numpy im2col forward pass and the numpy one-ball
-    clean-up (the training path, and the tests' oracle for the prediction kernel), behind the
-    same ``predict`` (input checks, percept, distance) as the kernel path."""
+    """The shipped model predicting all frames in one numpy im2col pass, with the numpy one-ball
+    clean-up (the earlier prediction path, and the tests' oracle), behind the same ``predict``
+    (input checks, percept, distance) as the shipped path."""
 
     def _predict(self, scanlines: np.ndarray) -> Percept:
         scores, _ = network_forward(frame_features(scanlines), self.parameters_, self.layers)
@@ -241,19 +242,35 @@ def speed() -> None:
     model = make_recogniser("pixelnet-sim")
     print(
         f"pixelnet-sim ({multiply_adds(model.layers):,} MAC/px), one core; batched: best of 3 on"
-        f" {N_SPEED_FRAMES:,} frames; one frame: median of 200"
+        f" {N_SPEED_FRAMES:,} frames; one frame: median of 400 (the two paths taken in turn, so"
+        " that a loaded machine's swings fall on both)"
     )
+    paths = {
+        "one numpy pass, numpy one-ball": NumpyPath(),
+        f"{SCORE_CHUNK}-frame passes, one-ball kernel": model,
+    }
+    x = speed_frames(N_SPEED_FRAMES)
+    rate = dict.fromkeys(paths, 0.0)
+    times: dict[str, list[float]] = {name: [] for name in paths}
+    for path in paths.values():
+        path.predict(x[:10])  # compile (or load the compiled kernel) outside the timing
+    for _ in range(3):
+        for name, path in paths.items():
+            start = time.perf_counter()
+            path.predict(x)
+            rate[name] = max(rate[name], x.shape[0] / (time.perf_counter() - start))
+    for _ in range(400):
+        for name, path in paths.items():
+            start = time.perf_counter()
+            path.predict(x[:1])
+            times[name].append(time.perf_counter() - start)
+    one = {name: float(np.median(t)) * 1e6 for name, t in times.items()}
     print(f"  {'inference path':34s}{'frames/s':>10s}{'1 frame us':>12s}")
-    rates, x = {}, speed_frames(N_SPEED_FRAMES)
-    for name, path in (
-        ("numpy im2col (the oracle)", NumpyPath()),
-        (f"prediction kernel ({model.backend})", model),
-    ):
-        rates[name] = speeds(path, x)
-        print(f"  {name:34s}{rates[name][0]:10,.0f}{rates[name][1]:12.0f}")
-    (slow, slow_one), (fast, fast_one) = rates.values()
+    for name in paths:
+        print(f"  {name:34s}{rate[name]:10,.0f}{one[name]:12.0f}")
+    (slow, fast), (slow_one, fast_one) = rate.values(), one.values()
     print(
-        f"  kernel / numpy: {fast / slow:.1f}x batched, {slow_one / fast_one:.1f}x one frame;"
+        f"  shipped / one pass: {fast / slow:.1f}x batched, {slow_one / fast_one:.2f}x one frame;"
         f" targets >= 50,000 frames/s ({fast / 50_000:.2f}x of it), <= 300 us"
     )
 

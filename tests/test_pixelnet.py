@@ -21,6 +21,7 @@ from linescan.perception.pixelnet import (
     AUGMENT,
     LABEL_SET,
     N_CLASSES,
+    SCORE_CHUNK,
     SHIPPED_MODEL,
     Layer,
     PixelNetRecogniser,
@@ -128,19 +129,15 @@ def test_gradients_match_finite_differences(separable: bool) -> None:
     np.testing.assert_allclose(grad, numeric, atol=1e-7)
 
 
-@pytest.mark.parametrize("arch", ARCHITECTURES, ids=str)
-def test_prediction_kernel_matches_the_numpy_forward(arch) -> None:
-    window, kernel, dilations, separable = arch
-    model = PixelNetRecogniser(
-        window=window, kernel=kernel, dilations=dilations, channels=6, separable=separable
-    )
+@pytest.mark.parametrize("separable", [False, True], ids=["dense", "separable"])
+def test_scores_in_chunks_are_one_forward_pass(separable: bool) -> None:
+    assert SCORE_CHUNK == 64
+    model = PixelNetRecogniser(channels=6, dilations=(1, 4, 16), separable=separable)
     model.parameters_ = _random_net(model.layers, 5, np.float32)
     model.n_pixels_ = 64
-    x = large_test(4242, n=30).scanlines / 255.0
-    oracle, _ = network_forward(frame_features(x), model.parameters_, model.layers)
-    np.testing.assert_allclose(model.scores(x), oracle, rtol=1e-4, atol=1e-4)
-    model.backend = "python"  # the same kernel, interpreted
-    np.testing.assert_allclose(model.scores(x[:2]), oracle[:2], rtol=1e-4, atol=1e-4)
+    x = large_test(4242, n=150).scanlines / 255.0  # two whole chunks and a part
+    whole, _ = network_forward(frame_features(x), model.parameters_, model.layers)
+    np.testing.assert_allclose(model.scores(x), whole, rtol=1e-5, atol=1e-5)
 
 
 @pytest.mark.parametrize("backend", ["numba", "python"])

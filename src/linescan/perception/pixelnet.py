@@ -25,9 +25,10 @@ their next most likely class.
 
 Training is minibatch Adam (:class:`~linescan.perception.optim.Adam`) on the pixels'
 cross-entropy, with float32 numpy matrix products over an im2col view (:func:`network_forward`,
-:func:`network_gradients`). Prediction runs one fused loop kernel (``_predict_kernel``: every
-layer, the arg-max and the one-ball clean-up, float32, four pixels at a time), compiled by numba
-where it is installed (:mod:`linescan._jit`); the im2col forward pass is its oracle in the tests.
+:func:`network_gradients`). Prediction runs the same forward pass on chunks of
+:data:`SCORE_CHUNK` frames (so that each layer's matrices stay in cache), then the arg-max and
+the one-ball clean-up in one loop kernel, compiled by numba where it is installed
+(:mod:`linescan._jit`); the numpy :func:`one_ball` is its oracle in the tests.
 """
 
 from __future__ import annotations
@@ -57,6 +58,7 @@ __all__ = [
     "MIRROR_ONLY",
     "N_CLASSES",
     "N_FEATURES",
+    "SCORE_CHUNK",
     "SHIPPED_MODEL",
     "AugmentSpec",
     "Layer",
@@ -448,92 +450,12 @@ def one_ball(scores: np.ndarray) -> np.ndarray:
     return labels
 
 
-# -- the prediction kernel -----------------------------------------------------------------------
-#: Output pixels a pass of the prediction kernel computes together, sharing each weight it loads.
-_PIXEL_BLOCK = 4
-
-
-@functools.lru_cache(maxsize=16)
-def _layer_table(layers: tuple[Layer, ...]) -> np.ndarray:
-    """``(width, dilation, C_in, C_out, offset, depthwise)`` per layer, where ``offset`` is where
-    its weights start in the flat parameter vector (its biases follow them); built once per
-    architecture, not on every call (a one-frame prediction is mostly such overheads)."""
-    rows, at = [], 0
-    for layer in layers:
-        rows.append((*layer[:4], at, int(layer.depthwise)))
-        at += layer.n_weights + layer.c_out
-    table = np.array(rows, dtype=np.int64).reshape(-1, 6)
-    table.setflags(write=False)
-    return table
-
-
-@jit
-def _forward_kernel(features, flat, table, scores):  # pragma: no cover - compiled
-    """Every layer of every frame: features (N, P, F) float32 -> scores (N, P, K) float32.
-
-    Activations are (padded pixels, channels) rows, zero beyond the image as the im2col path's
-    padding is; four output pixels accumulate together so that each weight row loaded serves
-    four pixels (the inner loop over output channels is what the compiler vectorises).
-    """
-    n, p, n_features = features.shape
-    n_layers = table.shape[0]
-    widest, pad = n_features, 0
-    for layer in range(n_layers):
-        widest = max(widest, table[layer, 3])
-        pad = max(pad, table[layer, 1] * (table[layer, 0] - 1) // 2)
-    blocks = -(-p // 4)
-    rows = blocks * 4 + 2 * pad
-    src = np.zeros((rows, widest), dtype=np.float32)
-    dst = np.zeros((rows, widest), dtype=np.float32)
-    acc = np.zeros((4, widest), dtype=np.float32)
-    zero = np.float32(0.0)
-    for frame in range(n):
-        for q in range(p):
-            for c in range(n_features):
-                src[pad + q, c] = features[frame, q, c]
-        for layer in range(n_layers):
-            width, dilation, c_in, c_out, at, depthwise = table[layer]
-            half = dilation * (width - 1) // 2
-            bias = at + width * c_in * (1 if depthwise else c_out)
-            relu = layer < n_layers - 1 and not depthwise
-            for block in range(blocks):
-                q0 = block * 4
-                for k in range(4):
-                    for co in range(c_out):
-                        acc[k, co] = flat[bias + co]
-                for tap in range(width):
-                    r = pad + q0 + tap * dilation - half
-                    if depthwise:
-                        row = at + tap * c_in
-                        for c in range(c_in):
-                            w = flat[row + c]
-                            acc[0, c] += src[r, c] * w
-                            acc[1, c] += src[r + 1, c] * w
-                            acc[2, c] += src[r + 2, c] * w
-                            acc[3, c] += src[r + 3, c] * w
-                        continue
-                    for ci in range(c_in):
-                        row = at + (tap * c_in + ci) * c_out
-                        v0, v1 = src[r, ci], src[r + 1, ci]
-                        v2, v3 = src[r + 2, ci], src[r + 3, ci]
-                        for co in range(c_out):
-                            w = flat[row + co]
-                            acc[0, co] += v0 * w
-                            acc[1, co] += v1 * w
-                            acc[2, co] += v2 * w
-                            acc[3, co] += v3 * w
-                for k in range(min(4, p - q0)):
-                    if layer == n_layers - 1:
-                        for co in range(c_out):
-                            scores[frame, q0 + k, co] = acc[k, co]
-                    elif relu:
-                        for co in range(c_out):
-                            dst[pad + q0 + k, co] = max(acc[k, co], zero)
-                    else:
-                        for co in range(c_out):
-                            dst[pad + q0 + k, co] = acc[k, co]
-            # Rows outside the image are never written: they stay the zero padding.
-            src, dst = dst, src
+# -- the one-ball kernel -------------------------------------------------------------------------
+#: Frames per numpy pass in prediction: each layer's im2col matrix of 64 frames (4,096 rows of up
+#: to 72 floats) stays in the core's cache, where one pass over a large batch spends its time
+#: moving memory (measured in docs/pixelnet.md: 64 frames a pass ran 2 to 4 times as fast as one
+#: pass over 100,000).
+SCORE_CHUNK = 64
 
 
 @jit
@@ -704,8 +626,8 @@ class PixelNetRecogniser(Recogniser):
     seed : int
         Seeds the initial weights, the batch order and the augmentation.
     backend : {"auto", "numba", "python"}
-        Whether the prediction kernel runs compiled or interpreted
-        (:data:`~linescan._jit.BACKENDS`); training is numpy either way.
+        Whether the one-ball kernel of prediction runs compiled or interpreted
+        (:data:`~linescan._jit.BACKENDS`); the network itself is numpy either way.
 
     Attributes
     ----------
@@ -897,15 +819,19 @@ class PixelNetRecogniser(Recogniser):
 
     # -- prediction -------------------------------------------------------------------------
     def scores(self, scanlines: np.ndarray) -> np.ndarray:
-        """Class scores of every pixel, shape (N, 64, 4), of validated float scanlines."""
+        """Class scores of every pixel, shape (N, 64, 4), of validated float scanlines.
+
+        The frames go through :func:`network_forward` :data:`SCORE_CHUNK` at a time.
+        """
         if scanlines.shape[1] != self.n_pixels_:
             raise InputError(
                 f"{self.name}: the model takes {self.n_pixels_} pixels; got {scanlines.shape[1]}"
             )
-        features = frame_features(scanlines)
         scores = np.empty((*scanlines.shape, N_CLASSES), dtype=np.float32)
-        table = _layer_table(tuple(self.layers))
-        kernel(_forward_kernel, self.backend)(features, self.parameters_, table, scores)
+        layers = self.layers
+        for start in range(0, scanlines.shape[0], SCORE_CHUNK):
+            part = frame_features(scanlines[start : start + SCORE_CHUNK])
+            scores[start : start + SCORE_CHUNK], _ = network_forward(part, self.parameters_, layers)
         return scores
 
     def _predict(self, scanlines: np.ndarray) -> Percept:
