@@ -450,7 +450,7 @@ def one_ball(scores: np.ndarray) -> np.ndarray:
     return labels
 
 
-# -- the one-ball kernel -------------------------------------------------------------------------
+# -- prediction: chunks and the one-ball kernel ---------------------------------------------------
 #: Frames per numpy pass in prediction: each layer's im2col matrix of 64 frames (4,096 rows of up
 #: to 72 floats) stays in the core's cache, where one pass over a large batch spends its time
 #: moving memory (measured in docs/pixelnet.md: 64 frames a pass ran 2 to 4 times as fast as one
