@@ -288,6 +288,8 @@ BAD_FILES = {
     "even window": (lambda d: d["params"].update(window=4), "window must be odd"),
     "bad augment": (lambda d: d["params"].update(augment="sepia"), "augment must be one of"),
     "bad dilations": (lambda d: d["params"].update(dilations="12"), "dilations must be"),
+    "bad separable": (lambda d: d["params"].update(separable=1), "separable must be true or false"),
+    "bad backend": (lambda d: d["params"].update(backend="gpu"), "backend must be one of"),
     "another method": (lambda d: d.update(method="pixelnet-sim"), "unexpected keyword"),
 }
 
