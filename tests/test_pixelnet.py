@@ -22,13 +22,16 @@ from linescan.perception.pixelnet import (
     AUGMENTATIONS,
     LABEL_SET,
     N_CLASSES,
+    SCORE_CHUNK,
     SHIPPED_MODEL,
+    Layer,
     PixelNetRecogniser,
     ShippedPixelNet,
     _zoom,
     augment,
     frame_features,
     layer_shapes,
+    multiply_adds,
     network_forward,
     network_gradients,
     one_ball,
@@ -45,7 +48,7 @@ W, B, G, R = Label.WALL, Label.BALL, Label.GOAL, Label.ROBOT
 
 def _random_net(layers, seed: int = 0, dtype=np.float64) -> np.ndarray:
     rng = np.random.default_rng(seed)
-    n = sum(w * ci * co + co for w, _, ci, co in layers)
+    n = sum(layer.n_weights + layer.c_out for layer in layers)
     return (rng.standard_normal(n) * 0.5).astype(dtype)
 
 
@@ -54,23 +57,35 @@ def reference_forward(features: np.ndarray, flat: np.ndarray, layers) -> np.ndar
     n, p, _ = features.shape
     x = features.astype(np.float64)
     at = 0
-    for index, (width, dilation, c_in, c_out) in enumerate(layers):
-        w = flat[at : at + width * c_in * c_out].reshape(width, c_in, c_out)
-        b = flat[at + width * c_in * c_out : at + width * c_in * c_out + c_out]
-        at += width * c_in * c_out + c_out
+    for index, (width, dilation, c_in, c_out, depthwise) in enumerate(layers):
+        n_w = width * c_in * (1 if depthwise else c_out)
+        w = flat[at : at + n_w].reshape((width, c_in) if depthwise else (width, c_in, c_out))
+        b = flat[at + n_w : at + n_w + c_out]
+        at += n_w + c_out
         out = np.zeros((n, p, c_out))
         for i in range(p):
             out[:, i] = b
             for tap in range(width):
                 j = i + (tap - (width - 1) // 2) * dilation
                 if 0 <= j < p:
-                    out[:, i] += x[:, j] @ w[tap]
-        x = out if index == len(layers) - 1 else np.maximum(out, 0.0)
+                    out[:, i] += x[:, j] * w[tap] if depthwise else x[:, j] @ w[tap]
+        last = index == len(layers) - 1
+        x = out if last or depthwise else np.maximum(out, 0.0)
     return x
 
 
 def test_layer_shapes_are_pinned() -> None:
-    assert layer_shapes(5, 3, (1, 2), 8) == [(5, 1, 5, 8), (3, 1, 8, 8), (3, 2, 8, 8), (1, 1, 8, 4)]
+    dense = layer_shapes(5, 3, (1, 2), 8)
+    assert dense == [Layer(5, 1, 5, 8), Layer(3, 1, 8, 8), Layer(3, 2, 8, 8), Layer(1, 1, 8, 4)]
+    assert multiply_adds(dense) == 200 + 2 * 192 + 32 == 616
+    separable = layer_shapes(5, 3, (4,), 8, separable=True)
+    assert separable == [
+        Layer(5, 1, 5, 8),
+        Layer(3, 4, 8, 8, depthwise=True),
+        Layer(1, 1, 8, 8),
+        Layer(1, 1, 8, 4),
+    ]
+    assert multiply_adds(separable) == 200 + 24 + 64 + 32
     assert LABEL_SET == "WALL,BALL,GOAL,ROBOT" and N_CLASSES == 4
     assert (ADAM.beta1, ADAM.beta2, ADAM.eps) == (0.9, 0.999, 1e-8)
     assert AUGMENT.gain == (0.75, 1.33) and AUGMENT.mirror == 0.5 and AUGMENT.zoom == 0.3
@@ -83,6 +98,7 @@ def test_regime_one_defaults_are_pinned() -> None:
         "kernel": 3,
         "dilations": (1, 2, 4, 8),
         "channels": 12,
+        "separable": False,
         "n_epochs": 150,
         "batch_size": 32,
         "learning_rate": 0.01,
@@ -90,6 +106,7 @@ def test_regime_one_defaults_are_pinned() -> None:
         "ball_weight": 0.7,
         "augment": "splice",
         "seed": 0,
+        "backend": "auto",
     }
     spec = AUGMENTATIONS["splice"]
     assert spec.zoom == 0.0 and spec.wall_scale == (0.88, 1.4) and spec.blur_width == (1.0, 10.0)
@@ -101,10 +118,18 @@ def test_regime_one_defaults_are_pinned() -> None:
     assert not AUGMENT.splice.active and not AUGMENTATIONS["mirror"].splice.active
 
 
-@pytest.mark.parametrize("arch", [(5, 3, (1, 2, 4)), (7, 1, (1,)), (3, 3, (8, 16, 32))], ids=str)
+ARCHITECTURES = [
+    (5, 3, (1, 2, 4), False),
+    (7, 1, (1,), False),
+    (3, 3, (8, 16, 32), False),
+    (5, 3, (1, 4, 32), True),
+]
+
+
+@pytest.mark.parametrize("arch", ARCHITECTURES, ids=str)
 def test_forward_matches_a_direct_convolution(arch) -> None:
-    window, kernel, dilations = arch
-    layers = layer_shapes(window, kernel, dilations, 6)
+    window, kernel, dilations, separable = arch
+    layers = layer_shapes(window, kernel, dilations, 6, separable)
     rng = np.random.default_rng(1)
     features = frame_features(rng.uniform(0, 1, size=(3, 64)))
     flat = _random_net(layers, 2)
@@ -112,8 +137,9 @@ def test_forward_matches_a_direct_convolution(arch) -> None:
     np.testing.assert_allclose(ours, reference_forward(features, flat, layers), atol=1e-10)
 
 
-def test_gradients_match_finite_differences() -> None:
-    layers = layer_shapes(3, 3, (2,), 4)
+@pytest.mark.parametrize("separable", [False, True], ids=["dense", "separable"])
+def test_gradients_match_finite_differences(separable: bool) -> None:
+    layers = layer_shapes(3, 3, (2, 4), 4, separable)
     rng = np.random.default_rng(3)
     features = rng.standard_normal((2, 12, 5))
     labels = rng.integers(0, 4, size=(2, 12))
@@ -129,6 +155,30 @@ def test_gradients_match_finite_differences() -> None:
         down = network_gradients(features, labels, flat - e, layers, weight)[0]
         numeric[i] = (up - down) / (2 * step)
     np.testing.assert_allclose(grad, numeric, atol=1e-7)
+
+
+@pytest.mark.parametrize("separable", [False, True], ids=["dense", "separable"])
+def test_scores_in_chunks_are_one_forward_pass(separable: bool) -> None:
+    assert SCORE_CHUNK == 64
+    model = PixelNetRecogniser(channels=6, dilations=(1, 4, 16), separable=separable)
+    model.parameters_ = _random_net(model.layers, 5, np.float32)
+    model.n_pixels_ = 64
+    x = large_test(4242, n=150).scanlines / 255.0  # two whole chunks and a part
+    whole, _ = network_forward(frame_features(x), model.parameters_, model.layers)
+    np.testing.assert_allclose(model.scores(x), whole, rtol=1e-5, atol=1e-5)
+
+
+@pytest.mark.parametrize("backend", ["numba", "python"])
+def test_one_ball_kernel_matches_one_ball(backend: str) -> None:
+    from linescan._jit import kernel
+    from linescan.perception.pixelnet import _one_ball_kernel
+
+    rng = np.random.default_rng(9)
+    # Coarse random scores: many frames with several ball runs, ties and no ball at all.
+    scores = rng.integers(0, 4, size=(300, 64, 4)).astype(np.float32)
+    labels = np.empty((300, 64), dtype=np.int8)
+    kernel(_one_ball_kernel, backend)(scores, labels)
+    np.testing.assert_array_equal(labels, one_ball(scores))
 
 
 def test_features_ignore_a_gain_and_stay_finite_on_black() -> None:
@@ -266,6 +316,8 @@ BAD_FILES = {
     "even window": (lambda d: d["params"].update(window=4), "window must be odd"),
     "bad augment": (lambda d: d["params"].update(augment="sepia"), "augment must be one of"),
     "bad dilations": (lambda d: d["params"].update(dilations="12"), "dilations must be"),
+    "bad separable": (lambda d: d["params"].update(separable=1), "separable must be true or false"),
+    "bad backend": (lambda d: d["params"].update(backend="gpu"), "backend must be one of"),
     "another method": (lambda d: d.update(method="pixelnet-sim"), "unexpected keyword"),
 }
 
@@ -325,12 +377,14 @@ def test_benchmark_and_model_options_take_best(tmp_path: Path, capsys) -> None:
 
 def test_shipped_model_labels_the_opponent() -> None:
     from linescan.data.frames import FrameSet
-    from linescan.training import TRAINING, opponents_in_view
+    from linescan.training import TrainingSpec, opponents_in_view
     from linescan.world import DEFAULT_WORLD, render
 
     scenes = large_test(4243, n=200)
     rng = np.random.default_rng(4243)
-    opponent = opponents_in_view(rng, scenes.robot_pose, scenes.ball_xy, TRAINING, DEFAULT_WORLD)
+    # the placement the shipped models were first measured with: 0.08-0.8 m, ±0.6 fields of view
+    placement = TrainingSpec(opponent_distance=(0.08, 0.8), opponent_bearing=0.6)
+    opponent = opponents_in_view(rng, scenes.robot_pose, scenes.ball_xy, placement, DEFAULT_WORLD)
     assert int(np.isfinite(opponent[:, 0]).sum()) == 188
     shot = render(
         scenes.robot_pose,

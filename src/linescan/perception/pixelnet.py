@@ -28,7 +28,11 @@ the run of BALL pixels with the largest summed ball probability and gives the ot
 their next most likely class.
 
 Training is minibatch Adam (:class:`~linescan.perception.optim.Adam`) on the pixels'
-cross-entropy; inference is numpy alone (float32 matrix products over an im2col view).
+cross-entropy, with float32 numpy matrix products over an im2col view (:func:`network_forward`,
+:func:`network_gradients`). Prediction runs the same forward pass on chunks of
+:data:`SCORE_CHUNK` frames (so that each layer's matrices stay in cache), then the arg-max and
+the one-ball clean-up in one loop kernel, compiled by numba where it is installed
+(:mod:`linescan._jit`); the numpy :func:`one_ball` is its oracle in the tests.
 """
 
 from __future__ import annotations
@@ -38,11 +42,12 @@ import json
 from collections.abc import Sequence
 from dataclasses import dataclass
 from importlib import resources
-from typing import ClassVar, cast
+from typing import ClassVar, NamedTuple, cast
 
 import numpy as np
 from threadpoolctl import threadpool_limits
 
+from linescan._jit import jit, kernel, resolve_backend
 from linescan.cameras import LineCameraSpec
 from linescan.errors import DataFileError, InputError
 from linescan.labels import Label
@@ -60,15 +65,18 @@ __all__ = [
     "MIRROR_ONLY",
     "N_CLASSES",
     "N_FEATURES",
+    "SCORE_CHUNK",
     "SHIPPED_MODEL",
     "SPLICE_AUGMENT",
     "AugmentSpec",
+    "Layer",
     "PixelNetRecogniser",
     "ShippedPixelNet",
     "augment",
     "frame_features",
     "layer_shapes",
     "load_shipped",
+    "multiply_adds",
     "network_forward",
     "network_gradients",
     "one_ball",
@@ -165,35 +173,77 @@ AUGMENTATIONS = {"camera": AUGMENT, "mirror": MIRROR_ONLY, "splice": SPLICE_AUGM
 
 
 # -- the network ---------------------------------------------------------------------------------
-def layer_shapes(
-    window: int, kernel: int, dilations: Sequence[int], channels: int
-) -> list[tuple[int, int, int, int]]:
-    """The layers of a network: ``(width, dilation, in_channels, out_channels)`` each.
+class Layer(NamedTuple):
+    """One convolution of the network.
 
-    The first layer is ``window`` wide, one per entry of ``dilations`` follows (``kernel`` wide),
-    and a 1 × 1 layer gives the :data:`N_CLASSES` scores.
+    Attributes
+    ----------
+    width : int
+        Taps (odd, centred on the pixel).
+    dilation : int
+        Pixels between taps.
+    c_in, c_out : int
+        Channels in and out.
+    depthwise : bool
+        Each channel convolved alone (``c_in == c_out``; weights (width, C), no ReLU after it: a
+        1 × 1 layer mixes the channels next, the two making a depthwise-separable convolution).
+        Otherwise every output channel sums over every input channel (weights
+        (width·C_in, C_out)) and a ReLU follows, except after the last layer.
     """
-    layers = [(window, 1, N_FEATURES, channels)]
-    layers += [(kernel, int(d), channels, channels) for d in dilations]
-    layers.append((1, 1, channels, N_CLASSES))
+
+    width: int
+    dilation: int
+    c_in: int
+    c_out: int
+    depthwise: bool = False
+
+    @property
+    def n_weights(self) -> int:
+        """Weights of the layer (biases not counted)."""
+        return self.width * self.c_in * (1 if self.depthwise else self.c_out)
+
+
+def layer_shapes(
+    window: int, kernel: int, dilations: Sequence[int], channels: int, separable: bool = False
+) -> list[Layer]:
+    """The layers of a network.
+
+    The first layer is ``window`` wide, one per entry of ``dilations`` follows (``kernel`` wide;
+    with ``separable`` a depthwise layer and a 1 × 1 layer each), and a 1 × 1 layer gives the
+    :data:`N_CLASSES` scores.
+    """
+    layers = [Layer(window, 1, N_FEATURES, channels)]
+    for d in dilations:
+        if separable:
+            layers += [
+                Layer(kernel, int(d), channels, channels, True),
+                Layer(1, 1, channels, channels),
+            ]
+        else:
+            layers.append(Layer(kernel, int(d), channels, channels))
+    layers.append(Layer(1, 1, channels, N_CLASSES))
     return layers
 
 
-def _n_parameters(layers: Sequence[tuple[int, int, int, int]]) -> int:
-    return sum(width * c_in * c_out + c_out for width, _, c_in, c_out in layers)
+def multiply_adds(layers: Sequence[Layer]) -> int:
+    """Multiply-adds of the network per pixel (one per weight)."""
+    return sum(layer.n_weights for layer in layers)
 
 
-def _unpack(
-    flat: np.ndarray, layers: Sequence[tuple[int, int, int, int]]
-) -> list[tuple[np.ndarray, np.ndarray]]:
-    """Views of the flat parameter vector: ``(weights (width·C_in, C_out), bias (C_out,))``."""
+def _n_parameters(layers: Sequence[Layer]) -> int:
+    return sum(layer.n_weights + layer.c_out for layer in layers)
+
+
+def _unpack(flat: np.ndarray, layers: Sequence[Layer]) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Views of the flat parameter vector: ``(weights, bias (C_out,))`` per layer, the weights
+    (width·C_in, C_out), or (width, C) for a depthwise layer."""
     out, at = [], 0
-    for width, _, c_in, c_out in layers:
-        n_w = width * c_in * c_out
-        weights = flat[at : at + n_w].reshape(width * c_in, c_out)
-        bias = flat[at + n_w : at + n_w + c_out]
-        out.append((weights, bias))
-        at += n_w + c_out
+    for layer in layers:
+        shape = (layer.width, layer.c_in) if layer.depthwise else (-1, layer.c_out)
+        weights = flat[at : at + layer.n_weights].reshape(shape)
+        at += layer.n_weights
+        out.append((weights, flat[at : at + layer.c_out]))
+        at += layer.c_out
     return out
 
 
@@ -253,21 +303,26 @@ def _uncolumns(
     return padded[:, pad : pad + p]
 
 
+def _activated(layers: Sequence[Layer], index: int) -> bool:
+    """Whether a ReLU follows layer ``index`` (not the last layer, not a depthwise one)."""
+    return index < len(layers) - 1 and not layers[index].depthwise
+
+
 def network_forward(
     features: np.ndarray,
     flat: np.ndarray,
-    layers: Sequence[tuple[int, int, int, int]],
+    layers: Sequence[Layer],
     keep: bool = False,
 ) -> tuple[np.ndarray, list[tuple[np.ndarray, np.ndarray]]]:
     """Class scores of every pixel.
 
     Parameters
     ----------
-    features : numpy.ndarray of float32, shape (N, P, 3)
+    features : numpy.ndarray of float32, shape (N, P, 5)
         :func:`frame_features` of the frames.
     flat : numpy.ndarray of float32, shape (n_parameters,)
-        Every weight and bias, layer after layer (weights row-major (width·C_in, C_out)).
-    layers : sequence of (width, dilation, C_in, C_out)
+        Every weight and bias, layer after layer (weights row-major, as :class:`Layer` says).
+    layers : sequence of Layer
         :func:`layer_shapes`.
     keep : bool
         Keep each layer's columns and pre-activation for :func:`network_gradients`.
@@ -282,17 +337,19 @@ def network_forward(
     n, p, _ = features.shape
     x = features
     cache = []
-    params = _unpack(flat, layers)
-    last = len(layers) - 1
-    for index, ((width, dilation, _, c_out), (weights, bias)) in enumerate(
-        zip(layers, params, strict=True)
+    for index, (layer, (weights, bias)) in enumerate(
+        zip(layers, _unpack(flat, layers), strict=True)
     ):
-        cols = _columns(x, width, dilation)
-        pre = cols @ weights
+        cols = _columns(x, layer.width, layer.dilation)
+        if layer.depthwise:
+            # (N·P, width, C) taps times each channel's own weights, summed over the taps.
+            pre = np.einsum("rtc,tc->rc", cols.reshape(n * p, layer.width, -1), weights)
+        else:
+            pre = cols @ weights
         pre += bias
         if keep:
             cache.append((cols, pre))
-        x = (pre if index == last else np.maximum(pre, 0.0)).reshape(n, p, c_out)
+        x = (np.maximum(pre, 0.0) if _activated(layers, index) else pre).reshape(n, p, layer.c_out)
     return x, cache
 
 
@@ -300,18 +357,18 @@ def network_gradients(
     features: np.ndarray,
     labels: np.ndarray,
     flat: np.ndarray,
-    layers: Sequence[tuple[int, int, int, int]],
+    layers: Sequence[Layer],
     class_weight: np.ndarray | None = None,
 ) -> tuple[float, np.ndarray]:
     """Mean pixel cross-entropy and its gradient with respect to every parameter.
 
     Parameters
     ----------
-    features : numpy.ndarray of float32, shape (N, P, 3)
+    features : numpy.ndarray of float32, shape (N, P, 5)
     labels : numpy.ndarray of int, shape (N, P)
         True label codes.
     flat : numpy.ndarray of float32, shape (n_parameters,)
-    layers : sequence of (width, dilation, C_in, C_out)
+    layers : sequence of Layer
     class_weight : numpy.ndarray of float, shape (4,), optional
         Weight of a pixel of each class in the loss (default all 1).
 
@@ -340,18 +397,29 @@ def network_gradients(
     delta[rows, target] -= 1.0
     delta *= (weight / total)[:, None]
     grad = np.empty_like(flat)
+    params = _unpack(flat, layers)
     grads = _unpack(grad, layers)
     for index in range(len(layers) - 1, -1, -1):
-        width, dilation, c_in, _ = layers[index]
+        layer = layers[index]
         cols, _ = cache[index]
+        weights, _ = params[index]
         g_weights, g_bias = grads[index]
-        np.dot(cols.T, delta, out=g_weights)
         g_bias[...] = delta.sum(axis=0)
+        if layer.depthwise:
+            taps = cols.reshape(n * p, layer.width, layer.c_in)
+            g_weights[...] = np.einsum("rtc,rc->tc", taps, delta)
+        else:
+            np.dot(cols.T, delta, out=g_weights)
         if index == 0:
             break
-        weights, _ = _unpack(flat, layers)[index]
-        grad_x = _uncolumns(delta @ weights.T, (n, p, c_in), width, dilation)
-        delta = grad_x.reshape(n * p, c_in) * (cache[index - 1][1] > 0.0)
+        if layer.depthwise:
+            grad_cols = (delta[:, None, :] * weights[None]).reshape(n * p, -1)
+        else:
+            grad_cols = delta @ weights.T
+        grad_x = _uncolumns(grad_cols, (n, p, layer.c_in), layer.width, layer.dilation)
+        delta = grad_x.reshape(n * p, layer.c_in)
+        if _activated(layers, index - 1):
+            delta = delta * (cache[index - 1][1] > 0.0)
     return loss, grad
 
 
@@ -397,6 +465,50 @@ def one_ball(scores: np.ndarray) -> np.ndarray:
         runner_up[:, :, Label.BALL] = -np.inf
         labels[drop] = runner_up.argmax(axis=2).astype(np.int8)[drop]
     return labels
+
+
+# -- prediction: chunks and the one-ball kernel ---------------------------------------------------
+#: Frames per numpy pass in prediction: each layer's im2col matrix of 64 frames (4,096 rows of up
+#: to 72 floats) stays in the core's cache, where one pass over a large batch spends its time
+#: moving memory (measured in docs/pixelnet.md: 64 frames a pass ran 2 to 4 times as fast as one
+#: pass over 100,000).
+SCORE_CHUNK = 64
+
+
+@jit
+def _one_ball_kernel(scores, labels):  # pragma: no cover - compiled
+    """:func:`one_ball` frame by frame: arg-max labels, one run of BALL pixels kept."""
+    n, p, n_classes = scores.shape
+    ball = 1  # Label.BALL
+    for frame in range(n):
+        best_mass, best_start, best_end = -1.0, -1, -1
+        start, mass = -1, 0.0
+        for q in range(p + 1):
+            top = 0
+            if q < p:
+                for c in range(1, n_classes):
+                    if scores[frame, q, c] > scores[frame, q, top]:
+                        top = c
+                labels[frame, q] = top
+            if q < p and top == ball:
+                if start < 0:
+                    start, mass = q, 0.0
+                total = 0.0
+                for c in range(n_classes):
+                    total += np.exp(scores[frame, q, c] - scores[frame, q, ball])
+                mass += 1.0 / total
+            elif start >= 0:
+                # Ties go to the later run, as in the numpy version's stable sort.
+                if mass >= best_mass:
+                    best_mass, best_start, best_end = mass, start, q
+                start = -1
+        for q in range(p):
+            if labels[frame, q] == ball and not best_start <= q < best_end:
+                top = -1
+                for c in range(n_classes):
+                    if c != ball and (top < 0 or scores[frame, q, c] > scores[frame, q, top]):
+                        top = c
+                labels[frame, q] = top
 
 
 # -- augmentation --------------------------------------------------------------------------------
@@ -510,6 +622,10 @@ class PixelNetRecogniser(Recogniser):
         Dilation of each hidden layer.
     channels : int
         Channels of every hidden layer.
+    separable : bool
+        Each dilated layer depthwise-separable: a ``kernel``-wide convolution of each channel
+        alone, then a 1 × 1 layer mixing the channels (``kernel + channels`` multiply-adds a
+        channel instead of ``kernel · channels``).
     n_epochs : int
         Passes over the (augmented) training frames.
     batch_size : int
@@ -530,6 +646,9 @@ class PixelNetRecogniser(Recogniser):
         with a zoom (:data:`AUGMENT`), or mirroring alone.
     seed : int
         Seeds the initial weights, the batch order and the augmentation.
+    backend : {"auto", "numba", "python"}
+        Whether the one-ball kernel of prediction runs compiled or interpreted
+        (:data:`~linescan._jit.BACKENDS`); the network itself is numpy either way.
 
     Attributes
     ----------
@@ -555,6 +674,7 @@ class PixelNetRecogniser(Recogniser):
         kernel: int = 3,
         dilations: Sequence[int] = (1, 2, 4, 8),
         channels: int = 12,
+        separable: bool = False,
         n_epochs: int = 150,
         batch_size: int = 32,
         learning_rate: float = 0.01,
@@ -562,12 +682,14 @@ class PixelNetRecogniser(Recogniser):
         ball_weight: float = 0.7,
         augment: str = "splice",
         seed: int = 0,
+        backend: str = "auto",
     ) -> None:
         self.window = window
         self.kernel = kernel
         # A JSON file gives a list: kept as a tuple so that a loaded model equals the saved one.
         self.dilations = tuple(dilations) if isinstance(dilations, list) else dilations
         self.channels = channels
+        self.separable = separable
         self.n_epochs = n_epochs
         self.batch_size = batch_size
         self.learning_rate = learning_rate
@@ -575,6 +697,7 @@ class PixelNetRecogniser(Recogniser):
         self.ball_weight = ball_weight
         self.augment = augment
         self.seed = seed
+        self.backend = backend
 
     # -- hyper-parameters -------------------------------------------------------------------
     def check_params(self) -> None:
@@ -589,6 +712,10 @@ class PixelNetRecogniser(Recogniser):
             )
         for d in self.dilations:
             as_count(d, f"{self.name}: dilation", minimum=1)
+        if not isinstance(self.separable, bool):
+            raise InputError(
+                f"{self.name}: separable must be true or false; got {self.separable!r}"
+            )
         for name in ("channels", "n_epochs", "batch_size", "copies"):
             as_count(getattr(self, name), f"{self.name}: {name}", minimum=1)
         check_number(self.name, "learning_rate", self.learning_rate, minimum=0.0, strict=True)
@@ -598,11 +725,14 @@ class PixelNetRecogniser(Recogniser):
                 f"{self.name}: augment must be one of {sorted(AUGMENTATIONS)}; got {self.augment!r}"
             )
         as_seed(self.seed, f"{self.name}: seed")
+        resolve_backend(self.backend)
 
     @property
-    def layers(self) -> list[tuple[int, int, int, int]]:
-        """The network's layers, ``(width, dilation, C_in, C_out)`` each."""
-        return layer_shapes(int(self.window), int(self.kernel), self.dilations, int(self.channels))
+    def layers(self) -> list[Layer]:
+        """The network's layers (:func:`layer_shapes`)."""
+        return layer_shapes(
+            int(self.window), int(self.kernel), self.dilations, int(self.channels), self.separable
+        )
 
     #: The learned state a model file may hold: the flat weight vector (its length set by the
     #: architecture), the pixel count and label set it was trained for, and the last loss.
@@ -646,8 +776,8 @@ class PixelNetRecogniser(Recogniser):
         """He-normal weights (ReLU layers), zero biases."""
         layers = self.layers
         flat = np.zeros(_n_parameters(layers), dtype=np.float32)
-        for (width, _, c_in, _), (weights, _) in zip(layers, _unpack(flat, layers), strict=True):
-            fan_in = width * c_in
+        for layer, (weights, _) in zip(layers, _unpack(flat, layers), strict=True):
+            fan_in = layer.width * (1 if layer.depthwise else layer.c_in)
             weights[...] = rng.standard_normal(weights.shape) * np.sqrt(2.0 / fan_in)
         return flat
 
@@ -716,16 +846,26 @@ class PixelNetRecogniser(Recogniser):
 
     # -- prediction -------------------------------------------------------------------------
     def scores(self, scanlines: np.ndarray) -> np.ndarray:
-        """Class scores of every pixel, shape (N, 64, 4), of validated float scanlines."""
+        """Class scores of every pixel, shape (N, 64, 4), of validated float scanlines.
+
+        The frames go through :func:`network_forward` :data:`SCORE_CHUNK` at a time.
+        """
         if scanlines.shape[1] != self.n_pixels_:
             raise InputError(
                 f"{self.name}: the model takes {self.n_pixels_} pixels; got {scanlines.shape[1]}"
             )
-        scores, _ = network_forward(frame_features(scanlines), self.parameters_, self.layers)
+        scores = np.empty((*scanlines.shape, N_CLASSES), dtype=np.float32)
+        layers = self.layers
+        for start in range(0, scanlines.shape[0], SCORE_CHUNK):
+            part = frame_features(scanlines[start : start + SCORE_CHUNK])
+            scores[start : start + SCORE_CHUNK], _ = network_forward(part, self.parameters_, layers)
         return scores
 
     def _predict(self, scanlines: np.ndarray, camera: LineCameraSpec | None = None) -> Percept:
-        return Percept.from_labels(one_ball(self.scores(scanlines)), camera=camera or self.camera)
+        scores = self.scores(scanlines)
+        labels = np.empty(scanlines.shape, dtype=np.int8)
+        kernel(_one_ball_kernel, self.backend)(scores, labels)
+        return Percept.from_labels(labels, camera=camera or self.camera)
 
 
 # -- the shipped model ---------------------------------------------------------------------------
