@@ -97,6 +97,14 @@ def _fmt(value: float | None, digits: int = 1) -> str:
     return f"{value:.{digits}f}"
 
 
+def _value_cell(
+    result: BenchmarkResult, method: str, metric: str, dataset: str, seed: int | None = None
+) -> str:
+    """One table cell: the record's value, or a dash where there is none."""
+    rec = result.find(method, metric, dataset, seed)
+    return _fmt(None if rec is None else rec.value)
+
+
 def _cell(result: BenchmarkResult, method: str, metric: str) -> str:
     lines = []
     mean = result.find(method, metric, "paper-test")
@@ -182,8 +190,7 @@ def _camera_table(result: BenchmarkResult):
         row = [f"{method} (best)" if method == BEST_METHOD else method]
         for _, dataset in cameras:
             for metric, _ in _CAMERA_METRICS:
-                rec = result.find(method, metric, dataset, seed)
-                row.append(_fmt(None if rec is None else rec.value))
+                row.append(_value_cell(result, method, metric, dataset, seed))
         table.add_row(*row)
     return table
 
@@ -243,8 +250,7 @@ def _every_metric_table(result: BenchmarkResult):
     for method in cfg.methods:
         row = [method]
         for metric in _SECOND_TABLE:
-            rec = result.find(method, metric, dataset, seed)
-            row.append(_fmt(None if rec is None else rec.value))
+            row.append(_value_cell(result, method, metric, dataset, seed))
         table.add_row(*row)
     return table
 
@@ -276,8 +282,7 @@ def _by_scene_table(result: BenchmarkResult):
     for method in cfg.methods:
         row = [method]
         for group in groups:
-            rec = result.find(method, "ball_location", f"large-test:{group}", seed)
-            row.append(_fmt(None if rec is None else rec.value))
+            row.append(_value_cell(result, method, "ball_location", f"large-test:{group}", seed))
         table.add_row(*row)
     return table
 
@@ -329,8 +334,7 @@ def _column_table(
     for method in result.config.methods:
         row = [method]
         for metric, dataset, _ in columns:
-            rec = result.find(method, metric, dataset, seed)
-            row.append(_fmt(None if rec is None else rec.value))
+            row.append(_value_cell(result, method, metric, dataset, seed))
         table.add_row(*row)
     return table
 
