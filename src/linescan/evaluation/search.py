@@ -25,13 +25,27 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from linescan.behaviour import BEHAVIOURS
+from linescan.behaviour import BEHAVIOURS, Player
+from linescan.behaviour.behaviours import wheel_speeds
 from linescan.errors import InputError
 from linescan.evaluation.benchmark import Record
-from linescan.evaluation.match import EpisodeResults, _conditions, fitted_recogniser, play_matches
+from linescan.evaluation.match import (
+    TRUTH,
+    Condition,
+    EpisodeResults,
+    _conditions,
+    fitted_recogniser,
+    play_matches,
+)
 from linescan.evaluation.stats import mean_sd, paired_loss
 from linescan.modeling.ball_track import DEFAULT_BALL_TRACK, BallTrackConfig
+from linescan.labels import Label
+from linescan.modeling.odometry import wrap_angle
+from linescan.perception.base import Recogniser
+from linescan.perception.percept import Percept
 from linescan.perception.registry import resolve_method
+from linescan.platform.base import MotionRequest
+from linescan.platform.simulated import SimulatedPlatform
 from linescan.validation import as_count, as_number, as_seed
 
 __all__ = [
@@ -249,3 +263,296 @@ def print_search(comparison: SearchComparison, stream=None) -> None:
     for row in rows[1:]:
         table.add_row(*row)
     Console(file=stream, highlight=False, width=200).print(table)
+
+
+# --- Search trials: the same lost-ball scenes for every arm ------------------------------------
+
+#: How the ball leaves the view in a trial: the robot turns away, or the ball rolls away.
+TRIAL_KINDS = ("turn", "roll")
+
+#: The recognisers the trials run by default: the shipped one, and the true labels (to tell the
+#: model's share of the search from recognition's).
+TRIAL_METHODS = ("best", TRUTH)
+
+
+@dataclass(frozen=True)
+class SearchTrialConfig:
+    """The scenes and clock of :func:`run_search_trials`.
+
+    A trial puts the robot on the field with the ball in view in front of it, lets the player
+    watch it for ``watch_time`` (standing still, so that its model takes the ball in), then
+    makes the ball leave the view: the robot turns away on the spot (``turn``), on past the
+    ball's leaving by ``overturn``, or the ball rolls away sideways (``roll``). From then (the
+    ball out of view, by the simulator's truth) the player runs on its own percepts until the
+    ball is in view again, or ``cap`` seconds pass.
+
+    Attributes
+    ----------
+    cap : float
+        Seconds of search after which a trial counts as not found (> 0).
+    watch_time : float
+        Seconds the robot stands and watches the ball before it leaves the view.
+    leave_limit : float
+        Seconds the scripted leaving may take; a trial whose ball is still in view then is left
+        out (counted).
+    roll_share : float
+        Share of the trials where the ball rolls away (the others: the robot turns away), 0..1.
+    ball_box : tuple of float
+        Half length and half width (m) of the central box the ball is placed in.
+    distance : tuple of float
+        Range of the robot's centre to the ball's centre, m.
+    bearing : float
+        The ball's bearing at the start is drawn in ``±bearing``, radians (inside the view).
+    turn_rate : tuple of float
+        Range of the scripted turn's rate, rad/s (its side is drawn, half each way).
+    overturn : tuple of float
+        Range of the angle the scripted turn goes on past the ball's leaving the view, radians.
+    roll_speed : tuple of float
+        Range of the rolled ball's speed, m/s, across the line of sight (its side drawn).
+    """
+
+    cap: float = 10.0
+    watch_time: float = 0.15
+    leave_limit: float = 3.0
+    roll_share: float = 0.5
+    ball_box: tuple[float, float] = (0.3, 0.1)
+    distance: tuple[float, float] = (0.1, 0.18)
+    bearing: float = 0.15
+    turn_rate: tuple[float, float] = (1.0, 3.0)
+    overturn: tuple[float, float] = (0.3, 1.5)
+    roll_speed: tuple[float, float] = (0.25, 0.45)
+
+    def __post_init__(self) -> None:
+        as_number(self.cap, "cap", minimum=0.0, strict=True)
+        as_number(self.watch_time, "watch_time", minimum=0.0)
+        as_number(self.leave_limit, "leave_limit", minimum=0.0, strict=True)
+        share = as_number(self.roll_share, "roll_share", minimum=0.0)
+        if share > 1.0:
+            raise InputError(f"roll_share must be <= 1; got {self.roll_share!r}")
+        as_number(self.bearing, "bearing", minimum=0.0)
+        for name in ("ball_box", "distance", "turn_rate", "overturn", "roll_speed"):
+            pair = getattr(self, name)
+            if len(pair) != 2:
+                raise InputError(f"{name} must be a pair of numbers; got {pair!r}")
+            low, high = (as_number(v, name, minimum=0.0) for v in pair)
+            if name != "ball_box" and low > high:
+                raise InputError(f"{name} must be (low, high) with low <= high; got {pair!r}")
+
+
+DEFAULT_SEARCH_TRIALS = SearchTrialConfig()
+
+
+@dataclass(frozen=True)
+class TrialScenes:
+    """N seeded lost-ball scenes (the same for every arm).
+
+    Attributes
+    ----------
+    robot_pose : numpy.ndarray of float, shape (N, 1, 3)
+        Field-frame ``(x, y, θ)`` of the robot.
+    ball_xy : numpy.ndarray of float, shape (N, 2)
+    kind : numpy.ndarray of int, shape (N,)
+        Index into :data:`TRIAL_KINDS`.
+    side : numpy.ndarray of float, shape (N,)
+        +1 or −1: the turn's sense (counter-clockwise +1), or the side the ball rolls to (left +1).
+    turn_rate : numpy.ndarray of float, shape (N,)
+        Signed scripted turn rate, rad/s (0 for a roll).
+    overturn : numpy.ndarray of float, shape (N,)
+        Seconds the scripted turn goes on after the ball left the view (0 for a roll).
+    ball_velocity : numpy.ndarray of float, shape (N, 2)
+        The ball's start velocity, m/s (0 for a turn).
+    """
+
+    robot_pose: np.ndarray
+    ball_xy: np.ndarray
+    kind: np.ndarray
+    side: np.ndarray
+    turn_rate: np.ndarray
+    ball_velocity: np.ndarray
+    overturn: np.ndarray
+
+
+def trial_scenes(
+    n_trials: int, seed: int, config: SearchTrialConfig = DEFAULT_SEARCH_TRIALS
+) -> TrialScenes:
+    """Draw ``n_trials`` lost-ball scenes from ``seed`` (same seed, same scenes).
+
+    Returns
+    -------
+    TrialScenes
+    """
+    n = as_count(n_trials, "n_trials", minimum=1)
+    rng = np.random.default_rng(as_seed(seed))
+    half_length, half_width = config.ball_box
+    ball = rng.uniform((-half_length, -half_width), (half_length, half_width), size=(n, 2))
+    # The robot looks at the ball from a random direction, the ball a little off its axis.
+    approach = rng.uniform(-np.pi, np.pi, n)
+    distance = rng.uniform(*config.distance, n)
+    bearing = rng.uniform(-config.bearing, config.bearing, n)
+    robot_xy = ball - distance[:, np.newaxis] * np.column_stack(
+        (np.cos(approach), np.sin(approach))
+    )
+    heading = approach - bearing
+    kind = (rng.random(n) < config.roll_share).astype(np.int64)
+    side = np.where(rng.random(n) < 0.5, -1.0, 1.0)
+    rolls = kind == TRIAL_KINDS.index("roll")
+    # A rolled ball starts on the far side of the view, so that it crosses it while watched.
+    bearing = np.where(rolls, -side * np.abs(bearing), bearing)
+    rate = rng.uniform(*config.turn_rate, n)
+    turn_rate = np.where(rolls, 0.0, side * rate)
+    overturn = np.where(rolls, 0.0, rng.uniform(*config.overturn, n) / rate)
+    # Across the line of sight, to the robot's left for side +1.
+    across = approach + 0.5 * np.pi
+    speed = np.where(rolls, side * rng.uniform(*config.roll_speed, n), 0.0)
+    velocity = speed[:, np.newaxis] * np.column_stack((np.cos(across), np.sin(across)))
+    return TrialScenes(
+        robot_pose=np.column_stack((robot_xy, heading))[:, np.newaxis, :],
+        ball_xy=ball,
+        kind=kind,
+        side=side,
+        turn_rate=turn_rate,
+        ball_velocity=velocity,
+        overturn=overturn,
+    )
+
+
+@dataclass(frozen=True, eq=False)
+class TrialResults:
+    """One arm's trials.
+
+    Attributes
+    ----------
+    search_time : numpy.ndarray of float, shape (N,)
+        Seconds from the ball leaving the view to its being in view again, at most the cap;
+        NaN for a trial left out (the ball not in view at the start, or never leaving it).
+    found : numpy.ndarray of bool, shape (N,)
+        The ball was back in view within the cap.
+    exit_side : numpy.ndarray of float, shape (N,)
+        Side of the view the ball left by (truth): +1 left, −1 right, NaN when left out.
+    first_turn : numpy.ndarray of float, shape (N,)
+        Sense of the robot's first turn after the ball left (+1 counter-clockwise, 0 none).
+    """
+
+    search_time: np.ndarray
+    found: np.ndarray
+    exit_side: np.ndarray
+    first_turn: np.ndarray
+
+    @property
+    def valid(self) -> np.ndarray:
+        """Trials that ran: the ball was in view and then left it."""
+        return np.isfinite(self.search_time)
+
+
+def play_search_trials(
+    condition: Condition,
+    scenes: TrialScenes,
+    seed: int,
+    *,
+    recogniser: Recogniser | None = None,
+    config: SearchTrialConfig = DEFAULT_SEARCH_TRIALS,
+    ball_track: BallTrackConfig | None = None,
+) -> TrialResults:
+    """Play the scenes as one batch with the player of ``condition``.
+
+    Parameters
+    ----------
+    condition : Condition
+        The player (its ball model) and its method (``truth``: the true labels).
+    scenes : TrialScenes
+        From :func:`trial_scenes`.
+    seed : int
+        The platform's seed (slip and sensor noise), shared by the arms.
+    recogniser : Recogniser, optional
+        Fitted recogniser for the condition's method (None with truth).
+    config : SearchTrialConfig
+    ball_track : BallTrackConfig, optional
+        The filter, for a condition with ``ball_track`` (default filter otherwise).
+
+    Returns
+    -------
+    TrialResults
+    """
+    n = scenes.kind.shape[0]
+    platform = SimulatedPlatform(n, 1, seed=seed)
+    if ball_track is None and condition.ball_track:
+        ball_track = DEFAULT_BALL_TRACK
+    player = Player(
+        platform.description,
+        platform.pitch,
+        ball_track=ball_track,
+        ball_memory=condition.ball_memory,
+    )
+    period = platform.description.control_period
+    observation = platform.place(
+        scenes.robot_pose, scenes.ball_xy, ball_velocity=scenes.ball_velocity
+    )
+    watch_steps = round(config.watch_time / period)
+    leave_steps = round(config.leave_limit / period)
+    cap_steps = round(config.cap / period)
+    scripted_turn = wheel_speeds(np.zeros(n), scenes.turn_rate, platform.description)
+    overturn_steps = np.round(scenes.overturn / period).astype(np.int64)
+    # Per trial: step the ball left the view, step the player took over, step it was found
+    # (−1: not yet).
+    exit_at = np.full(n, -1)
+    left_at = np.full(n, -1)
+    found_at = np.full(n, -1)
+    seen_at_start = np.zeros(n, dtype=bool)
+    exit_side = np.full(n, np.nan)
+    first_turn = np.zeros(n)
+    previous_bearing = np.zeros(n)
+    step = 0
+    while True:
+        labels = platform.truth.labels
+        in_view = (labels == Label.BALL).any(axis=1)
+        if step == watch_steps:
+            seen_at_start = in_view.copy()
+        bearing = _truth_bearing(platform)
+        leaving = step >= watch_steps
+        exiting = leaving & (exit_at < 0) & ~in_view & seen_at_start
+        exit_side[exiting] = np.sign(previous_bearing[exiting])
+        exit_at[exiting] = step
+        taking_over = (exit_at >= 0) & (left_at < 0) & (step - exit_at >= overturn_steps)
+        left_at[taking_over] = step
+        searching = left_at >= 0
+        found = searching & (found_at < 0) & in_view & (step > left_at)
+        found_at[found] = step
+        previous_bearing = bearing
+        over = searching & (found_at < 0) & (step - left_at >= cap_steps)
+        expired = (exit_at < 0) & (step > watch_steps + leave_steps)
+        done = (found_at >= 0) | over | expired | ((step >= watch_steps) & ~seen_at_start)
+        if done.all():
+            break
+        percept = (
+            Percept.from_labels(labels)
+            if recogniser is None
+            else recogniser.predict(observation.scanline, camera=platform.description)
+        )
+        speeds = player.step(observation, percept).wheel_speeds
+        scripted = left_at < 0
+        still = scripted & ((step < watch_steps) | (scenes.kind == TRIAL_KINDS.index("roll")))
+        turning = scripted & ~still
+        speeds = np.where(still[:, np.newaxis], 0.0, speeds)
+        speeds = np.where(turning[:, np.newaxis], scripted_turn, speeds)
+        # The player's first turn of its own: which way it went to look.
+        own = searching & (first_turn == 0)
+        turn = speeds[:, 1] - speeds[:, 0]
+        first_turn[own] = np.sign(turn[own])
+        observation = platform.step(MotionRequest(speeds))
+        step += 1
+    valid = seen_at_start & (left_at >= 0)
+    elapsed = np.where(found_at >= 0, found_at - left_at, cap_steps) * period
+    return TrialResults(
+        search_time=np.where(valid, elapsed, np.nan),
+        found=valid & (found_at >= 0),
+        exit_side=np.where(valid, exit_side, np.nan),
+        first_turn=np.where(valid, first_turn, 0.0),
+    )
+
+
+def _truth_bearing(platform: SimulatedPlatform) -> np.ndarray:
+    """The ball's true bearing from each robot, radians in (−π, π], shape (M,)."""
+    truth = platform.truth
+    pose = truth.robot_pose
+    offset = truth.ball_xy - pose[:, :2]
+    return wrap_angle(np.arctan2(offset[:, 1], offset[:, 0]) - pose[:, 2])
