@@ -146,6 +146,16 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "(each frame alone), the ball memory and the ball track (best recogniser), and print "
         "search spells, time out of view and searching, time to the ball and goals side by side",
     )
+    parser.add_argument(
+        "--search-trials",
+        type=int,
+        default=0,
+        metavar="TRIALS",
+        help="with --episodes: also play TRIALS paired lost-ball trials (the robot turns away "
+        "from the ball or the ball rolls away, then the player searches) with no ball model, "
+        "the ball memory and the ball track, on the best recogniser's percept and on the true "
+        "labels, and print search times, the share found within the cap and paired changes",
+    )
     parser.add_argument("--quiet", "-q", action="store_true", help="no progress bar")
     parser.set_defaults(func=run)
 
@@ -220,6 +230,8 @@ def _run_episodes(args: argparse.Namespace) -> int:
         kwargs["methods"] = tuple(m.strip() for m in args.methods.split(",") if m.strip())
     if args.search < 0:
         raise InputError(f"--search must be >= 0; got {args.search}")
+    if args.search_trials < 0:
+        raise InputError(f"--search-trials must be >= 0; got {args.search_trials}")
     result = run_sequence_benchmark(SequenceBenchmarkConfig(**kwargs), quiet=args.quiet)
     print_sequence_benchmark(result)
     if args.search:
@@ -228,6 +240,12 @@ def _run_episodes(args: argparse.Namespace) -> int:
         comparison = compare_search(n_matches=args.search)
         print_search(comparison)
         result = replace(result, records=[*result.records, *comparison.records])
+    if args.search_trials:
+        from linescan.evaluation.search import print_trials, run_search_trials
+
+        trials = run_search_trials(n_trials=args.search_trials)
+        print_trials(trials)
+        result = replace(result, records=[*result.records, *trials.records])
     _write(result, args, write_json, None)
     return 0
 

@@ -21,6 +21,7 @@ with the normal interval of the paired differences on the same scale.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -30,6 +31,8 @@ from linescan.behaviour.behaviours import wheel_speeds
 from linescan.errors import InputError
 from linescan.evaluation.benchmark import Record
 from linescan.evaluation.match import (
+    BOOTSTRAP_RESAMPLES,
+    BOOTSTRAP_SEED,
     TRUTH,
     Condition,
     EpisodeResults,
@@ -37,9 +40,9 @@ from linescan.evaluation.match import (
     fitted_recogniser,
     play_matches,
 )
-from linescan.evaluation.stats import mean_sd, paired_loss
-from linescan.modeling.ball_track import DEFAULT_BALL_TRACK, BallTrackConfig
+from linescan.evaluation.stats import CONFIDENCE, mean_sd, paired_loss, wilson_interval
 from linescan.labels import Label
+from linescan.modeling.ball_track import DEFAULT_BALL_TRACK, BallTrackConfig
 from linescan.modeling.odometry import wrap_angle
 from linescan.perception.base import Recogniser
 from linescan.perception.percept import Percept
@@ -49,13 +52,26 @@ from linescan.platform.simulated import SimulatedPlatform
 from linescan.validation import as_count, as_number, as_seed
 
 __all__ = [
+    "DEFAULT_SEARCH_TRIALS",
     "SEARCH_ARMS",
     "SEARCH_CHANGES",
     "SEARCH_MEASURES",
+    "TRIAL_ARMS",
+    "TRIAL_KINDS",
+    "TRIAL_METHODS",
     "SearchComparison",
+    "SearchTrialConfig",
+    "SearchTrials",
+    "TrialResults",
+    "TrialScenes",
     "compare_search",
+    "play_search_trials",
     "print_search",
+    "print_trials",
+    "run_search_trials",
     "search_table",
+    "trial_scenes",
+    "trials_table",
 ]
 
 #: The arms, as the table names them: no ball model, the last sighting kept, and the track.
@@ -556,3 +572,212 @@ def _truth_bearing(platform: SimulatedPlatform) -> np.ndarray:
     pose = truth.robot_pose
     offset = truth.ball_xy - pose[:, :2]
     return wrap_angle(np.arctan2(offset[:, 1], offset[:, 0]) - pose[:, 2])
+
+
+#: The arms of the trials, as :data:`SEARCH_ARMS` names them, and their conditions' letters.
+TRIAL_ARMS = dict(zip(SEARCH_ARMS, ("f", "a", "e"), strict=True))
+
+
+@dataclass(frozen=True)
+class SearchTrials:
+    """The trials of every method and arm, on the same scenes, and their summary.
+
+    Attributes
+    ----------
+    scenes : TrialScenes
+        The N scenes every arm played.
+    results : dict of (str, str) to TrialResults
+        By ``(method, arm)``.
+    cap : float
+        The cap, seconds (a trial not found counts as the cap in the means and medians).
+    records : list of Record
+        ``dataset`` ``"search-trials"``, ``method`` ``"ARM (METHOD)"``: ``search_time_mean``,
+        ``search_time_median`` (seconds), ``found`` (share within the cap, Wilson interval),
+        ``search_time_mean_far`` (the mean over trials where the ball left by the right-hand
+        side, away from the no-model search's fixed turn); for the memory and the track,
+        ``search_time_mean_change`` and ``search_time_median_change``: paired change in percent
+        against no ball model with a paired bootstrap interval, over the trials every arm ran.
+    """
+
+    scenes: TrialScenes
+    results: dict[tuple[str, str], TrialResults]
+    cap: float
+    records: list[Record]
+
+
+def _paired_bootstrap_change(
+    after: np.ndarray, before: np.ndarray, statistic: Callable[..., np.ndarray]
+) -> tuple[float, float, float]:
+    """``100 · (s(after) − s(before)) / s(before)`` and its paired bootstrap interval."""
+
+    def change(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        base = statistic(b, axis=-1)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return 100.0 * (statistic(a, axis=-1) - base) / base
+
+    rng = np.random.default_rng(BOOTSTRAP_SEED)
+    # The same resampled trials for both arms: the pairing survives the resampling.
+    index = rng.integers(0, after.size, size=(BOOTSTRAP_RESAMPLES, after.size))
+    resampled = change(after[index], before[index])
+    tail = 100.0 * (1.0 - CONFIDENCE) / 2.0
+    low, high = np.nanpercentile(resampled, [tail, 100.0 - tail])
+    return float(change(after, before)), float(low), float(high)
+
+
+def run_search_trials(
+    n_trials: int = 300,
+    seed: int = 7,
+    methods: tuple[str, ...] = TRIAL_METHODS,
+    config: SearchTrialConfig = DEFAULT_SEARCH_TRIALS,
+    ball_track: BallTrackConfig = DEFAULT_BALL_TRACK,
+) -> SearchTrials:
+    """Play the same lost-ball trials with no ball model, the ball memory and the ball track.
+
+    Parameters
+    ----------
+    n_trials : int
+        Scenes N, played as one batch per method and arm.
+    seed : int
+        Seed of the scenes and of the platform's slip and noise (shared by the arms: paired).
+    methods : tuple of str
+        Recognisers (``best`` resolves through the registry; ``truth`` feeds the true labels).
+    config : SearchTrialConfig
+        The scenes and the cap.
+    ball_track : BallTrackConfig
+        The filter of the tracked arm.
+
+    Returns
+    -------
+    SearchTrials
+    """
+    n_trials = as_count(n_trials, "n_trials", minimum=1)
+    seed = as_seed(seed)
+    if not isinstance(config, SearchTrialConfig):
+        raise InputError(f"config must be a SearchTrialConfig; got {type(config).__name__}")
+    if not isinstance(ball_track, BallTrackConfig):
+        raise InputError(f"ball_track must be a BallTrackConfig; got {type(ball_track).__name__}")
+    if isinstance(methods, str) or not methods:
+        raise InputError(f"methods must be a non-empty tuple of names; got {methods!r}")
+    resolved = [m if m == TRUTH else resolve_method(m) for m in methods]
+    scenes = trial_scenes(n_trials, seed, config)
+    results: dict[tuple[str, str], TrialResults] = {}
+    for method in resolved:
+        conditions = _conditions(method)
+        recogniser = fitted_recogniser(method)
+        for arm, letter in TRIAL_ARMS.items():
+            condition = conditions[letter]
+            results[method, arm] = play_search_trials(
+                condition,
+                scenes,
+                seed,
+                recogniser=recogniser,
+                config=config,
+                ball_track=ball_track if condition.ball_track else None,
+            )
+    records = [r for method in resolved for r in _trial_records(method, results, seed)]
+    return SearchTrials(scenes=scenes, results=results, cap=config.cap, records=records)
+
+
+def _trial_records(
+    method: str, results: dict[tuple[str, str], TrialResults], seed: int
+) -> list[Record]:
+    """The summary of one method's arms over the trials all of them ran."""
+    ran = np.logical_and.reduce([results[method, arm].valid for arm in SEARCH_ARMS])
+    times = {arm: results[method, arm].search_time[ran] for arm in SEARCH_ARMS}
+    # The no-model search turns counter-clockwise: a ball gone by the right is the far side.
+    far = results[method, SEARCH_ARMS[0]].exit_side[ran] < 0
+    records: list[Record] = []
+
+    def add(arm: str, metric: str, value: float, low=None, high=None, n: int = 0) -> None:
+        records.append(
+            Record(f"{arm} ({method})", metric, "search-trials", seed, value, low, high, n=n)
+        )
+
+    for arm in SEARCH_ARMS:
+        t, n = times[arm], int(ran.sum())
+        add(arm, "search_time_mean", float(t.mean()) if n else float("nan"), n=n)
+        add(arm, "search_time_median", float(np.median(t)) if n else float("nan"), n=n)
+        found = int(results[method, arm].found[ran].sum())
+        low, high = wilson_interval(found, n) if n else (float("nan"), float("nan"))
+        add(arm, "found", found / n if n else float("nan"), low, high, n=n)
+        add(
+            arm,
+            "search_time_mean_far",
+            float(t[far].mean()) if far.any() else float("nan"),
+            n=int(far.sum()),
+        )
+    if ran.sum() > 1:
+        for arm in SEARCH_ARMS[1:]:
+            for name, statistic in (("mean", np.mean), ("median", np.median)):
+                change = _paired_bootstrap_change(times[arm], times[SEARCH_ARMS[0]], statistic)
+                add(arm, f"search_time_{name}_change", *change, n=int(ran.sum()))
+    return records
+
+
+def trials_table(trials: SearchTrials) -> list[list[str]]:
+    """Rows of the trials' table: a header, then per method its measures and changes."""
+    methods = list(dict.fromkeys(method for method, _ in trials.results))
+
+    def find(arm: str, method: str, metric: str) -> Record | None:
+        name = f"{arm} ({method})"
+        return next((r for r in trials.records if r.method == name and r.metric == metric), None)
+
+    def cell(arm: str, method: str, metric: str, percent: bool = False) -> str:
+        record = find(arm, method, metric)
+        if record is None or np.isnan(record.value):
+            return "–"
+        if metric.endswith("_change"):
+            return f"{record.value:+.1f} [{record.low:+.1f}, {record.high:+.1f}]"
+        if percent:
+            return f"{100 * record.value:.1f} [{100 * record.low:.1f}, {100 * record.high:.1f}]"
+        return f"{record.value:.2f}"
+
+    rows = [["", *SEARCH_ARMS]]
+    for method in methods:
+        n = find(SEARCH_ARMS[0], method, "search_time_mean")
+        far = find(SEARCH_ARMS[0], method, "search_time_mean_far")
+        rows.append([f"{method}: {n.n if n else 0} trials", "", "", ""])
+        rows.append(
+            ["  search time, s (mean)", *(cell(a, method, "search_time_mean") for a in SEARCH_ARMS)]
+        )
+        rows.append(
+            [
+                "  search time, s (median)",
+                *(cell(a, method, "search_time_median") for a in SEARCH_ARMS),
+            ]
+        )
+        rows.append(
+            [
+                f"  search time, s (mean, ball gone right: {far.n if far else 0})",
+                *(cell(a, method, "search_time_mean_far") for a in SEARCH_ARMS),
+            ]
+        )
+        rows.append(
+            [
+                f"  found within {trials.cap:g} s, % (95 % CI)",
+                *(cell(a, method, "found", percent=True) for a in SEARCH_ARMS),
+            ]
+        )
+        for name in ("mean", "median"):
+            rows.append(
+                [
+                    f"  change of the {name} vs no ball model, % (paired bootstrap 95 % CI)",
+                    "",
+                    *(cell(a, method, f"search_time_{name}_change") for a in SEARCH_ARMS[1:]),
+                ]
+            )
+    return rows
+
+
+def print_trials(trials: SearchTrials, stream=None) -> None:
+    """Print :func:`trials_table` as a table."""
+    from rich.console import Console
+    from rich.table import Table
+
+    rows = trials_table(trials)
+    table = Table(title="search trials: the same lost-ball scenes for each arm")
+    for i, name in enumerate(rows[0]):
+        table.add_column(name, justify="left" if i == 0 else "right")
+    for row in rows[1:]:
+        table.add_row(*row)
+    Console(file=stream, highlight=False, width=200).print(table)
