@@ -204,6 +204,13 @@ class Approach(Behaviour):
     def commitment(self, situation: Situation) -> np.ndarray:
         return self.precondition(situation)
 
+    def start(self, situation: Situation, starting: np.ndarray) -> None:
+        super().start(situation, starting)
+        if not hasattr(self, "_sense") or self._sense.shape != (len(situation),):
+            self._sense = np.zeros(len(situation))
+        # A new approach has lost nothing yet.
+        self._sense[starting] = 0.0
+
     def targets(self, situation: Situation) -> tuple[np.ndarray, np.ndarray]:
         """Where each robot heads now and whether it has arrived (see :func:`approach_targets`)."""
         return situation.approach_target, situation.approach_arrived
@@ -213,8 +220,35 @@ class Approach(Behaviour):
         offset = target - situation.pose[:, :2]
         bearing = wrap_angle(np.arctan2(offset[:, 1], offset[:, 0]) - situation.pose[:, 2])
         drive = self._steer(bearing, self.config.cruise_speed)
-        face = self._steer(np.nan_to_num(situation.ball.bearing), 0.0)
-        return np.where(arrived[:, np.newaxis], face, drive)
+        ball_bearing = np.nan_to_num(situation.ball.bearing)
+        face = self._steer(ball_bearing, 0.0)
+        look = self._look(situation, ball_bearing)
+        # As fast as facing it would turn, and never slower than the search sweeps.
+        cfg = self.config
+        turn = np.maximum(
+            np.minimum(cfg.turn_gain * np.abs(ball_bearing), cfg.max_turn_rate),
+            cfg.search_turn_rate,
+        )
+        looking = wheel_speeds(np.zeros(len(situation)), look * turn, self.description)
+        return np.where(
+            (look != 0)[:, np.newaxis], looking, np.where(arrived[:, np.newaxis], face, drive)
+        )
+
+    def _look(self, situation: Situation, ball_bearing: np.ndarray) -> np.ndarray:
+        """The sense to turn on the spot in (+1, −1; 0: drive on), shape (B,).
+
+        A believed ball lost from view is looked for before the robot drives on: it turns
+        towards the believed bearing (or the side the ball track saw it leave by) until the ball
+        is seen, and keeps that sense, so that a ball rolling on is caught up with.
+        """
+        seen = situation.ball.seen
+        lost = ~seen & (np.abs(ball_bearing) > 0.5 * self.description.fov)
+        sense = np.where(ball_bearing < 0, -1.0, 1.0)
+        if situation.track is not None:
+            side = situation.track.left_side.astype(float)
+            sense = np.where(side != 0, side, sense)
+        self._sense = np.where(seen, 0.0, np.where(lost & (self._sense == 0), sense, self._sense))
+        return self._sense
 
 
 class Search(Behaviour):

@@ -480,7 +480,7 @@ def play_search_trials(
     seed : int
         The platform's seed (slip and sensor noise), shared by the arms.
     recogniser : Recogniser, optional
-        Fitted recogniser for the condition's method (None with truth).
+        Fitted recogniser for the condition's method (default: fitted here; none for truth).
     config : SearchTrialConfig
     ball_track : BallTrackConfig, optional
         The filter, for a condition with ``ball_track`` (default filter otherwise).
@@ -489,8 +489,14 @@ def play_search_trials(
     -------
     TrialResults
     """
+    if not isinstance(condition, Condition) or condition.opponent:
+        raise InputError("condition must be a Condition without an opponent")
+    if not isinstance(scenes, TrialScenes):
+        raise InputError(f"scenes must be TrialScenes; got {type(scenes).__name__}")
+    if recogniser is None and condition.method != TRUTH:
+        recogniser = fitted_recogniser(condition.method)
     n = scenes.kind.shape[0]
-    platform = SimulatedPlatform(n, 1, seed=seed)
+    platform = SimulatedPlatform(n, 1, seed=as_seed(seed))
     if ball_track is None and condition.ball_track:
         ball_track = DEFAULT_BALL_TRACK
     player = Player(
@@ -531,7 +537,8 @@ def play_search_trials(
         taking_over = (exit_at >= 0) & (left_at < 0) & (step - exit_at >= overturn_steps)
         left_at[taking_over] = step
         searching = left_at >= 0
-        found = searching & (found_at < 0) & in_view & (step > left_at)
+        within_cap = step - left_at <= cap_steps
+        found = searching & (found_at < 0) & in_view & (step > left_at) & within_cap
         found_at[found] = step
         previous_bearing = bearing
         over = searching & (found_at < 0) & (step - left_at >= cap_steps)
@@ -593,8 +600,9 @@ class SearchTrials:
     records : list of Record
         ``dataset`` ``"search-trials"``, ``method`` ``"ARM (METHOD)"``: ``search_time_mean``,
         ``search_time_median`` (seconds), ``found`` (share within the cap, Wilson interval),
-        ``search_time_mean_far`` (the mean over trials where the ball left by the right-hand
-        side, away from the no-model search's fixed turn); for the memory and the track,
+        ``search_time_mean_far`` and ``search_time_mean_near`` (the mean over trials where the
+        ball left by the right-hand side, away from the no-model search's fixed turn, and by the
+        left); for the memory and the track,
         ``search_time_mean_change`` and ``search_time_median_change``: paired change in percent
         against no ball model with a paired bootstrap interval, over the trials every arm ran.
     """
@@ -684,8 +692,10 @@ def _trial_records(
     """The summary of one method's arms over the trials all of them ran."""
     ran = np.logical_and.reduce([results[method, arm].valid for arm in SEARCH_ARMS])
     times = {arm: results[method, arm].search_time[ran] for arm in SEARCH_ARMS}
-    # The no-model search turns counter-clockwise: a ball gone by the right is the far side.
-    far = results[method, SEARCH_ARMS[0]].exit_side[ran] < 0
+    # The no-model search turns counter-clockwise: a ball gone by the right is on the far side
+    # of its turn, one gone by the left on the near side.
+    exit_side = results[method, SEARCH_ARMS[0]].exit_side[ran]
+    sides = {"far": exit_side < 0, "near": exit_side > 0}
     records: list[Record] = []
 
     def add(arm: str, metric: str, value: float, low=None, high=None, n: int = 0) -> None:
@@ -700,12 +710,9 @@ def _trial_records(
         found = int(results[method, arm].found[ran].sum())
         low, high = wilson_interval(found, n) if n else (float("nan"), float("nan"))
         add(arm, "found", found / n if n else float("nan"), low, high, n=n)
-        add(
-            arm,
-            "search_time_mean_far",
-            float(t[far].mean()) if far.any() else float("nan"),
-            n=int(far.sum()),
-        )
+        for side, chosen in sides.items():
+            value = float(t[chosen].mean()) if chosen.any() else float("nan")
+            add(arm, f"search_time_mean_{side}", value, n=int(chosen.sum()))
     if ran.sum() > 1:
         for arm in SEARCH_ARMS[1:]:
             for name, statistic in (("mean", np.mean), ("median", np.median)):
@@ -735,7 +742,6 @@ def trials_table(trials: SearchTrials) -> list[list[str]]:
     rows = [["", *SEARCH_ARMS]]
     for method in methods:
         n = find(SEARCH_ARMS[0], method, "search_time_mean")
-        far = find(SEARCH_ARMS[0], method, "search_time_mean_far")
         rows.append([f"{method}: {n.n if n else 0} trials", "", "", ""])
         rows.append(
             ["  search time, s (mean)", *(cell(a, method, "search_time_mean") for a in SEARCH_ARMS)]
@@ -746,12 +752,15 @@ def trials_table(trials: SearchTrials) -> list[list[str]]:
                 *(cell(a, method, "search_time_median") for a in SEARCH_ARMS),
             ]
         )
-        rows.append(
-            [
-                f"  search time, s (mean, ball gone right: {far.n if far else 0})",
-                *(cell(a, method, "search_time_mean_far") for a in SEARCH_ARMS),
-            ]
-        )
+        for side, words in (("far", "right, away from"), ("near", "left, the way of")):
+            record = find(SEARCH_ARMS[0], method, f"search_time_mean_{side}")
+            rows.append(
+                [
+                    f"  search time, s (mean; ball gone {words} the fixed turn: "
+                    f"{record.n if record else 0})",
+                    *(cell(a, method, f"search_time_mean_{side}") for a in SEARCH_ARMS),
+                ]
+            )
         rows.append(
             [
                 f"  found within {trials.cap:g} s, % (95 % CI)",
