@@ -235,6 +235,33 @@ def test_approach_faces_the_ball_at_the_point_and_forgets_an_old_ball():
     assert approach.commitment(recent)[0]
 
 
+def test_approach_looks_for_a_ball_lost_while_turning_not_while_driving():
+    for speed, looks in ((0.0, True), (0.1, False)):
+        approach = _make(Approach)
+        memory = BallMemory(KHEPERA, CFG.ball_diameter)
+        _situation([[0, 0, 0]], _percept(_labels_with_ball(0.0, 0.3)), memory=memory)
+        # Turned 1 rad to the right: the ball is believed 1 rad to the left, out of view.
+        lost = _situation([[0, 0, -1.0]], _percept(_empty()), time=0.1, memory=memory, speed=speed)
+        assert lost.ball.bearing[0] > 0.5 * KHEPERA.fov and not lost.ball.seen[0]
+        approach.start(lost, np.array([True]))
+        speeds = approach.act(lost)
+        if looks:
+            # On the spot, to the left, at the fastest turn facing a ball that far off allows.
+            turn = min(CFG.turn_gain * lost.ball.bearing[0], CFG.max_turn_rate)
+            np.testing.assert_allclose(speeds, wheel_speeds(np.zeros(1), np.array([turn]), KHEPERA))
+        else:
+            assert speeds[0].sum() > 0  # drives on towards the approach point
+    # Once looking, the sense holds while the ball is out of view, whatever the bearing says.
+    behind = _situation([[0, 0, 1.0]], _percept(_empty()), time=0.2, memory=memory, speed=0.0)
+    approach = _make(Approach)
+    approach.start(behind, np.array([True]))
+    first = approach.act(behind)
+    assert first[0, 0] > 0 > first[0, 1]  # the ball is to the right: turns right
+    seen = _situation([[0, 0, 0]], _percept(_labels_with_ball(0.0, 0.3)), time=0.3, memory=memory)
+    approach.act(seen)
+    assert approach._sense[0] == 0.0
+
+
 def test_search_always_may_start_never_holds_and_sweeps_then_drives():
     search = _make(Search)
     s = _situation([[0.3, 0.2, 0.0]], _percept(_empty()))

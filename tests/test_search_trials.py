@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from linescan.behaviour import DEFAULT_BEHAVIOUR
 from linescan.cli import main
 from linescan.errors import InputError
 from linescan.evaluation.match import TRUTH, _conditions
@@ -39,6 +40,7 @@ def _steps(seconds: np.ndarray) -> list[int]:
 
 
 def test_config_defaults_are_pinned():
+    assert DEFAULT_BEHAVIOUR.look_speed == 0.02
     cfg = DEFAULT_SEARCH_TRIALS
     assert (cfg.cap, cfg.watch_time, cfg.leave_limit, cfg.roll_share) == (10.0, 0.15, 3.0, 0.5)
     assert (cfg.ball_box, cfg.distance, cfg.bearing) == ((0.3, 0.1), (0.1, 0.18), 0.15)

@@ -192,8 +192,10 @@ class Approach(Behaviour):
     The approach point lies ``approach_offset`` behind the ball. When the straight way there
     passes nearer the ball than ``approach_clearance``, the robot first heads for a waypoint
     beside the ball on its own side, so that it curves round the ball instead of pushing it.
-    Once at the point it turns on the spot to face the ball (then dribble takes over).
-    Precondition and commitment: the ball is believed (seen within ``ball_memory`` seconds).
+    Once at the point it turns on the spot to face the ball (then dribble takes over). A ball
+    lost from view while the robot stood or turned on the spot is first looked for: the robot
+    turns towards it until it is in view again. Precondition and commitment: the ball is believed
+    (seen within ``ball_memory`` seconds).
     """
 
     name = "approach"
@@ -206,10 +208,14 @@ class Approach(Behaviour):
 
     def start(self, situation: Situation, starting: np.ndarray) -> None:
         super().start(situation, starting)
-        if not hasattr(self, "_sense") or self._sense.shape != (len(situation),):
-            self._sense = np.zeros(len(situation))
         # A new approach has lost nothing yet.
-        self._sense[starting] = 0.0
+        self._senses(len(situation))[starting] = 0.0
+
+    def _senses(self, n: int) -> np.ndarray:
+        """The robots' look senses (0: not looking), created for n robots when needed."""
+        if not hasattr(self, "_sense") or self._sense.shape != (n,):
+            self._sense = np.zeros(n)
+        return self._sense
 
     def targets(self, situation: Situation) -> tuple[np.ndarray, np.ndarray]:
         """Where each robot heads now and whether it has arrived (see :func:`approach_targets`)."""
@@ -237,17 +243,21 @@ class Approach(Behaviour):
     def _look(self, situation: Situation, ball_bearing: np.ndarray) -> np.ndarray:
         """The sense to turn on the spot in (+1, −1; 0: drive on), shape (B,).
 
-        A believed ball lost from view is looked for before the robot drives on: it turns
-        towards the believed bearing (or the side the ball track saw it leave by) until the ball
-        is seen, and keeps that sense, so that a ball rolling on is caught up with.
+        A believed ball lost from view while the robot stood or turned on the spot is looked
+        for before the robot drives on: it turns towards the believed bearing (or the side the
+        ball track saw it leave by) until the ball is seen, and keeps that sense, so that a ball
+        rolling on is caught up with.
         """
         seen = situation.ball.seen
-        lost = ~seen & (np.abs(ball_bearing) > 0.5 * self.description.fov)
+        # Only a ball lost while standing or turning: driving round it loses it on purpose.
+        standing = np.abs(situation.speed) < self.config.look_speed
+        lost = ~seen & (np.abs(ball_bearing) > 0.5 * self.description.fov) & standing
         sense = np.where(ball_bearing < 0, -1.0, 1.0)
         if situation.track is not None:
             side = situation.track.left_side.astype(float)
             sense = np.where(side != 0, side, sense)
-        self._sense = np.where(seen, 0.0, np.where(lost & (self._sense == 0), sense, self._sense))
+        current = self._senses(len(situation))
+        self._sense = np.where(seen, 0.0, np.where(lost & (current == 0), sense, current))
         return self._sense
 
 

@@ -100,6 +100,10 @@ class BehaviourConfig:
         Angle turned on the spot before the search drives off somewhere else, radians.
     search_drive_time : float
         Seconds the search drives towards the centre spot between two sweeps.
+    look_speed : float
+        A believed ball lost from view while the robot's forward speed is below this (m/s:
+        standing or turning on the spot) is looked for, turning towards it, before the approach
+        drives on; a robot driving round the ball loses it from view on purpose.
     """
 
     ball_diameter: float = 0.066
@@ -139,6 +143,7 @@ class BehaviourConfig:
     search_turn_rate: float = 1.5
     search_sweep: float = 2.0 * math.pi
     search_drive_time: float = 1.5
+    look_speed: float = 0.02
 
     def __post_init__(self) -> None:
         for item in fields(self):
