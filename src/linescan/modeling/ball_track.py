@@ -268,6 +268,14 @@ class BallTrack:
     def __len__(self) -> int:
         return int(self.status.shape[0])
 
+    @classmethod
+    def _unchecked(cls, **fields: np.ndarray) -> BallTrack:
+        """The track of these fields, without the frozen dataclass's ``object.__setattr__`` per
+        field: a robot's update is a hot path of the control loop."""
+        track = cls.__new__(cls)
+        track.__dict__.update(fields)
+        return track
+
 
 # Layout of the float state of a robot's track (one row of BallTracker._state).
 # The candidate (_CAND_*) is the last measurement a confirmed track refused, moved by odometry
@@ -745,7 +753,7 @@ class BallTracker:
         if len(percept) != len(observation):
             raise InputError(f"the percept has {len(percept)} frames for {len(observation)} robots")
         placement = np.asarray(observation.placement, dtype=np.float64)
-        placed = np.all(np.isfinite(placement), axis=1) if placement.ndim == 2 else None
+        placed = np.isfinite(placement).all(axis=1) if placement.ndim == 2 else None
         return self.step(
             observation.time,
             observation.encoders,
@@ -859,11 +867,12 @@ class BallTracker:
             self._params,
             out,
         )
-        in_view = out[:, _O_IN_VIEW] > 0
-        return BallTrack(
+        # The three flags in one comparison (they are neighbours in the output).
+        flags = out[:, _O_IN_VIEW : _O_RESET + 1] > 0
+        return BallTrack._unchecked(
             status=self._counts[:, _STATUS].astype(np.int8),
-            in_view=in_view,
-            measured=out[:, _O_MEASURED] > 0,
+            in_view=flags[:, _O_IN_VIEW - _O_IN_VIEW],
+            measured=flags[:, _O_MEASURED - _O_IN_VIEW],
             bearing=out[:, _O_BEARING],
             bearing_rate=out[:, _O_RATE],
             distance=out[:, _O_DISTANCE],
@@ -873,6 +882,6 @@ class BallTracker:
             left_side=self._counts[:, _SIDE].astype(np.int8),
             since_left=out[:, _O_SINCE_LEFT],
             since_seen=out[:, _O_SINCE_SEEN],
-            reset=out[:, _O_RESET] > 0,
+            reset=flags[:, _O_RESET - _O_IN_VIEW],
             bearing_sd=out[:, _O_BEARING_SD],
         )
