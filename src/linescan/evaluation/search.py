@@ -509,42 +509,14 @@ def play_search_trials(
     observation = platform.place(
         scenes.robot_pose, scenes.ball_xy, ball_velocity=scenes.ball_velocity
     )
-    watch_steps = round(config.watch_time / period)
-    leave_steps = round(config.leave_limit / period)
-    cap_steps = round(config.cap / period)
+    clock = _TrialClock(scenes, period, config)
     scripted_turn = wheel_speeds(np.zeros(n), scenes.turn_rate, platform.description)
-    overturn_steps = np.round(scenes.overturn / period).astype(np.int64)
-    # Per trial: step the ball left the view, step the player took over, step it was found
-    # (−1: not yet).
-    exit_at = np.full(n, -1)
-    left_at = np.full(n, -1)
-    found_at = np.full(n, -1)
-    seen_at_start = np.zeros(n, dtype=bool)
-    exit_side = np.full(n, np.nan)
+    rolls = scenes.kind == TRIAL_KINDS.index("roll")
     first_turn = np.zeros(n)
-    previous_bearing = np.zeros(n)
-    step = 0
     while True:
         labels = platform.truth.labels
-        in_view = (labels == Label.BALL).any(axis=1)
-        if step == watch_steps:
-            seen_at_start = in_view.copy()
-        bearing = _truth_bearing(platform)
-        leaving = step >= watch_steps
-        exiting = leaving & (exit_at < 0) & ~in_view & seen_at_start
-        exit_side[exiting] = np.sign(previous_bearing[exiting])
-        exit_at[exiting] = step
-        taking_over = (exit_at >= 0) & (left_at < 0) & (step - exit_at >= overturn_steps)
-        left_at[taking_over] = step
-        searching = left_at >= 0
-        within_cap = step - left_at <= cap_steps
-        found = searching & (found_at < 0) & in_view & (step > left_at) & within_cap
-        found_at[found] = step
-        previous_bearing = bearing
-        over = searching & (found_at < 0) & (step - left_at >= cap_steps)
-        expired = (exit_at < 0) & (step > watch_steps + leave_steps)
-        done = (found_at >= 0) | over | expired | ((step >= watch_steps) & ~seen_at_start)
-        if done.all():
+        clock.tick((labels == Label.BALL).any(axis=1), _truth_bearing(platform))
+        if clock.done.all():
             break
         percept = (
             Percept.from_labels(labels)
@@ -552,25 +524,84 @@ def play_search_trials(
             else recogniser.predict(observation.scanline, camera=platform.description)
         )
         speeds = player.step(observation, percept).wheel_speeds
-        scripted = left_at < 0
-        still = scripted & ((step < watch_steps) | (scenes.kind == TRIAL_KINDS.index("roll")))
-        turning = scripted & ~still
+        # Until the player takes over, the script drives: stand and watch, then turn away (or
+        # stand while the ball rolls away).
+        scripted = ~clock.searching
+        still = scripted & (clock.watching | rolls)
         speeds = np.where(still[:, np.newaxis], 0.0, speeds)
-        speeds = np.where(turning[:, np.newaxis], scripted_turn, speeds)
+        speeds = np.where((scripted & ~still)[:, np.newaxis], scripted_turn, speeds)
         # The player's first turn of its own: which way it went to look.
-        own = searching & (first_turn == 0)
-        turn = speeds[:, 1] - speeds[:, 0]
-        first_turn[own] = np.sign(turn[own])
+        own = clock.searching & (first_turn == 0)
+        first_turn[own] = np.sign(speeds[own, 1] - speeds[own, 0])
         observation = platform.step(MotionRequest(speeds))
-        step += 1
-    valid = seen_at_start & (left_at >= 0)
-    elapsed = np.where(found_at >= 0, found_at - left_at, cap_steps) * period
-    return TrialResults(
-        search_time=np.where(valid, elapsed, np.nan),
-        found=valid & (found_at >= 0),
-        exit_side=np.where(valid, exit_side, np.nan),
-        first_turn=np.where(valid, first_turn, 0.0),
-    )
+    return clock.results(first_turn)
+
+
+class _TrialClock:
+    """Per trial, in control steps: the ball leaving the view, the player taking over, the ball
+    found again (−1: not yet), all judged on the simulator's truth."""
+
+    def __init__(self, scenes: TrialScenes, period: float, config: SearchTrialConfig) -> None:
+        n = scenes.kind.shape[0]
+        self.period = period
+        self.watch_steps = round(config.watch_time / period)
+        self.leave_steps = round(config.leave_limit / period)
+        self.cap_steps = round(config.cap / period)
+        self.overturn_steps = np.round(scenes.overturn / period).astype(np.int64)
+        self.step = -1
+        self.exit_at = np.full(n, -1)
+        self.left_at = np.full(n, -1)
+        self.found_at = np.full(n, -1)
+        self.seen_at_start = np.zeros(n, dtype=bool)
+        self.exit_side = np.full(n, np.nan)
+        self.done = np.zeros(n, dtype=bool)
+        self._bearing = np.zeros(n)
+
+    @property
+    def watching(self) -> np.ndarray:
+        """Still in the watching time (every trial alike), shape (N,)."""
+        return np.full(self.exit_at.shape, self.step < self.watch_steps)
+
+    @property
+    def searching(self) -> np.ndarray:
+        """The player has taken over, shape (N,)."""
+        return self.left_at >= 0
+
+    def tick(self, in_view: np.ndarray, bearing: np.ndarray) -> None:
+        """Take in one frame's truth: the ball in view (N,) and its bearing (N,), radians."""
+        self.step += 1
+        step = self.step
+        if step == self.watch_steps:
+            self.seen_at_start = in_view.copy()
+        exiting = (step >= self.watch_steps) & (self.exit_at < 0) & ~in_view & self.seen_at_start
+        # It left by the side where it was last in view.
+        self.exit_side[exiting] = np.sign(self._bearing[exiting])
+        self.exit_at[exiting] = step
+        self._bearing = bearing
+        taking_over = (
+            (self.exit_at >= 0) & ~self.searching & (step - self.exit_at >= self.overturn_steps)
+        )
+        self.left_at[taking_over] = step
+        searched = step - self.left_at
+        waiting = self.searching & (self.found_at < 0)
+        found = waiting & in_view & (searched > 0) & (searched <= self.cap_steps)
+        self.found_at[found] = step
+        capped = waiting & ~found & (searched >= self.cap_steps)
+        never_left = (self.exit_at < 0) & (step > self.watch_steps + self.leave_steps)
+        unseen = (step >= self.watch_steps) & ~self.seen_at_start
+        self.done = (self.found_at >= 0) | capped | never_left | unseen
+
+    def results(self, first_turn: np.ndarray) -> TrialResults:
+        """The trials' figures; a trial whose ball was not in view, or never left it, is NaN."""
+        valid = self.seen_at_start & self.searching
+        found = valid & (self.found_at >= 0)
+        elapsed = np.where(found, self.found_at - self.left_at, self.cap_steps) * self.period
+        return TrialResults(
+            search_time=np.where(valid, elapsed, np.nan),
+            found=found,
+            exit_side=np.where(valid, self.exit_side, np.nan),
+            first_turn=np.where(valid, first_turn, 0.0),
+        )
 
 
 def _truth_bearing(platform: SimulatedPlatform) -> np.ndarray:
