@@ -169,6 +169,8 @@ def run(args: argparse.Namespace) -> int:
         as_count(args.large, "--large")
     if args.robustness and args.episodes:
         raise InputError("give --robustness or --episodes, not both")
+    if args.search_trials and not args.episodes:
+        raise InputError("--search-trials applies only with --episodes")
     if args.robustness:
         return _run_robustness(args)
     if args.episodes:

@@ -17,6 +17,14 @@ The search time of an episode is the mean spell of the ball out of the camera's 
 in view again (the simulator's truth). The paired change of the ball track against each of the
 other arms is ``100 · mean(track − other) / mean(other)`` over the episodes with a spell in both,
 with the normal interval of the paired differences on the same scale.
+
+Free-play spells are over different situations in each arm. The *search trials*
+(:func:`run_search_trials`) put every arm in the same ones instead: a seeded scene with the ball
+in view, a few frames for the player to take it in, then a scripted turn away from it (or the
+ball rolled out of view); from the first frame with the ball out of view the player searches on
+its own percepts, and the trial's search time runs until the ball is in view again (the
+simulator's truth), capped. The arms play the same scenes with the same platform seed, paired
+trial by trial, on the shipped recogniser and on the true labels.
 """
 
 from __future__ import annotations
