@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
 
@@ -93,6 +95,8 @@ def test_the_summary_names_its_figures(golden):
     assert change.low <= change.value <= change.high
     far, near = records[none, "search_time_mean_far"], records[none, "search_time_mean_near"]
     assert far.n + near.n == 16
+    # Plain numbers: the records go to JSON as they are.
+    json.dumps([r.to_dict() for r in golden.records])
     rows = trials_table(golden)
     assert rows[0] == ["", *SEARCH_ARMS]
     assert rows[1][0] == "truth: 16 trials"

@@ -747,8 +747,8 @@ def _trial_records(
         add(arm, "search_time_mean", float(t.mean()) if n else float("nan"), n=n)
         add(arm, "search_time_median", float(np.median(t)) if n else float("nan"), n=n)
         found = int(results[method, arm].found[ran].sum())
-        low, high = wilson_interval(found, n) if n else (float("nan"), float("nan"))
-        add(arm, "found", found / n if n else float("nan"), low, high, n=n)
+        low, high = wilson_interval(found, n) if n else (np.nan, np.nan)
+        add(arm, "found", found / n if n else float("nan"), float(low), float(high), n=n)
         for side, chosen in sides.items():
             value = float(t[chosen].mean()) if chosen.any() else float("nan")
             add(arm, f"search_time_mean_{side}", value, n=int(chosen.sum()))
