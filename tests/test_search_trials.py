@@ -136,6 +136,7 @@ def test_a_ball_that_never_leaves_is_left_out():
         {"roll_share": 1.5},
         {"distance": (0.2, 0.1)},
         {"turn_rate": (1.0,)},
+        {"overturn": 0.5},
         {"roll_speed": (-0.1, 0.2)},
         {"bearing": float("nan")},
     ],

@@ -356,7 +356,7 @@ class SearchTrialConfig:
         as_number(self.bearing, "bearing", minimum=0.0)
         for name in ("ball_box", "distance", "turn_rate", "overturn", "roll_speed"):
             pair = getattr(self, name)
-            if len(pair) != 2:
+            if not isinstance(pair, tuple | list) or len(pair) != 2:
                 raise InputError(f"{name} must be a pair of numbers; got {pair!r}")
             low, high = (as_number(v, name, minimum=0.0) for v in pair)
             if name != "ball_box" and low > high:
@@ -447,8 +447,9 @@ class TrialResults:
     Attributes
     ----------
     search_time : numpy.ndarray of float, shape (N,)
-        Seconds from the ball leaving the view to its being in view again, at most the cap;
-        NaN for a trial left out (the ball not in view at the start, or never leaving it).
+        Seconds from the player's taking over (the ball out of view, the scripted turn done) to
+        the ball's being in view again, at most the cap; NaN for a trial left out (the ball not
+        in view at the start, or never leaving it).
     found : numpy.ndarray of bool, shape (N,)
         The ball was back in view within the cap.
     exit_side : numpy.ndarray of float, shape (N,)
