@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -236,8 +237,9 @@ def test_approach_faces_the_ball_at_the_point_and_forgets_an_old_ball():
 
 
 def test_approach_looks_for_a_ball_lost_while_turning_not_while_driving():
-    for speed, looks in ((0.0, True), (0.1, False)):
-        approach = _make(Approach)
+    looking = replace(CFG, look_speed=0.02)
+    for config, speed, looks in ((looking, 0.0, True), (looking, 0.1, False), (CFG, 0.0, False)):
+        approach = Approach(config, KHEPERA, PITCH)
         memory = BallMemory(KHEPERA, CFG.ball_diameter)
         _situation([[0, 0, 0]], _percept(_labels_with_ball(0.0, 0.3)), memory=memory)
         # Turned 1 rad to the right: the ball is believed 1 rad to the left, out of view.
@@ -253,7 +255,7 @@ def test_approach_looks_for_a_ball_lost_while_turning_not_while_driving():
             assert speeds[0].sum() > 0  # drives on towards the approach point
     # Once looking, the sense holds while the ball is out of view, whatever the bearing says.
     behind = _situation([[0, 0, 1.0]], _percept(_empty()), time=0.2, memory=memory, speed=0.0)
-    approach = _make(Approach)
+    approach = Approach(looking, KHEPERA, PITCH)
     approach.start(behind, np.array([True]))
     first = approach.act(behind)
     assert first[0, 0] > 0 > first[0, 1]  # the ball is to the right: turns right

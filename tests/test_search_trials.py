@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -24,11 +25,19 @@ from linescan.evaluation.search import (
 from linescan.platform.simulated import robot_description
 
 #: Search times, in control steps, of the 16 trials of seed 3 on the true labels.
+NO_MODEL_STEPS = [9, 66, 70, 16, 16, 63, 4, 13, 19, 6, 10, 8, 13, 17, 61, 9]
 GOLDEN_STEPS = {
-    "no ball model": [9, 66, 70, 16, 16, 63, 4, 13, 19, 6, 10, 8, 13, 17, 61, 9],
+    "no ball model": NO_MODEL_STEPS,
+    "ball memory": [4, 39, 1, 30, 29, 25, 3, 33, 9, 3, 5, 2, 18, 8, 37, 38],
+    "ball track": [4, 39, 1, 30, 29, 25, 3, 33, 9, 3, 5, 2, 18, 8, 37, 38],
+}
+#: The same with the approach's look on (``look_speed`` 0.02 m/s).
+LOOK_STEPS = {
+    "no ball model": NO_MODEL_STEPS,
     "ball memory": [4, 2, 1, 8, 8, 5, 3, 7, 9, 5, 5, 7, 7, 8, 6, 5],
     "ball track": [4, 2, 1, 8, 8, 5, 3, 7, 9, 5, 5, 7, 7, 8, 6, 5],
 }
+LOOK = replace(DEFAULT_BEHAVIOUR, look_speed=0.02)
 GOLDEN_KINDS = [1, 1, 1, 0, 0, 0, 1, 0, 0, 1, 0, 1, 0, 0, 0, 0]
 
 
@@ -37,24 +46,30 @@ def golden():
     return run_search_trials(16, seed=3, methods=(TRUTH,))
 
 
+@pytest.fixture(scope="module")
+def looking():
+    return run_search_trials(16, seed=3, methods=(TRUTH,), behaviour=LOOK)
+
+
 def _steps(seconds: np.ndarray) -> list[int]:
     return np.round(seconds / robot_description().control_period).astype(int).tolist()
 
 
 def test_config_defaults_are_pinned():
-    assert DEFAULT_BEHAVIOUR.look_speed == 0.02
+    assert DEFAULT_BEHAVIOUR.look_speed == 0.0
     cfg = DEFAULT_SEARCH_TRIALS
     assert (cfg.cap, cfg.watch_time, cfg.leave_limit, cfg.roll_share) == (10.0, 0.15, 3.0, 0.5)
     assert (cfg.ball_box, cfg.distance, cfg.bearing) == ((0.3, 0.1), (0.1, 0.18), 0.15)
     assert (cfg.turn_rate, cfg.overturn, cfg.roll_speed) == ((1.0, 3.0), (0.3, 1.5), (0.25, 0.45))
 
 
-def test_golden_trials_are_pinned(golden):
+def test_golden_trials_are_pinned(golden, looking):
     assert golden.scenes.kind.tolist() == GOLDEN_KINDS
-    for arm in SEARCH_ARMS:
-        result = golden.results[TRUTH, arm]
-        assert result.valid.all() and result.found.all()
-        assert _steps(result.search_time) == GOLDEN_STEPS[arm]
+    for trials, steps in ((golden, GOLDEN_STEPS), (looking, LOOK_STEPS)):
+        for arm in SEARCH_ARMS:
+            result = trials.results[TRUTH, arm]
+            assert result.valid.all() and result.found.all()
+            assert _steps(result.search_time) == steps[arm]
 
 
 def test_the_arms_play_the_same_scenes(golden):
@@ -69,11 +84,14 @@ def test_the_arms_play_the_same_scenes(golden):
     assert not np.array_equal(trial_scenes(16, 4).ball_xy, golden.scenes.ball_xy)
 
 
-def test_the_models_turn_towards_the_ball_and_no_model_turns_one_way(golden):
+def test_the_models_turn_towards_the_ball_and_no_model_turns_one_way(golden, looking):
     none = golden.results[TRUTH, "no ball model"]
     assert (none.first_turn == 1.0).all()
     for arm in SEARCH_ARMS[1:]:
+        # Without the look the approach drives off towards the approach point at first.
         result = golden.results[TRUTH, arm]
+        assert int((result.first_turn == result.exit_side).sum()) == 13
+        result = looking.results[TRUTH, arm]
         np.testing.assert_array_equal(result.first_turn, result.exit_side)
 
 
@@ -88,10 +106,10 @@ def test_the_summary_names_its_figures(golden):
     records = {(r.method, r.metric): r for r in golden.records}
     none, memory = "no ball model (truth)", "ball memory (truth)"
     assert records[none, "search_time_mean"].value == pytest.approx(400 * 0.05 / 16)
-    assert records[memory, "search_time_mean"].value == pytest.approx(90 * 0.05 / 16)
+    assert records[memory, "search_time_mean"].value == pytest.approx(284 * 0.05 / 16)
     assert records[none, "found"].value == 1.0 and records[none, "found"].n == 16
     change = records[memory, "search_time_mean_change"]
-    assert change.value == pytest.approx(100 * (90 - 400) / 400)
+    assert change.value == pytest.approx(100 * (284 - 400) / 400)
     assert change.low <= change.value <= change.high
     far, near = records[none, "search_time_mean_far"], records[none, "search_time_mean_near"]
     assert far.n + near.n == 16
@@ -159,6 +177,8 @@ def test_bad_arguments():
         run_search_trials(2, methods=(TRUTH,), config=object())
     with pytest.raises(InputError, match="ball_track"):
         run_search_trials(2, methods=(TRUTH,), ball_track=object())
+    with pytest.raises(InputError, match="behaviour"):
+        run_search_trials(2, methods=(TRUTH,), behaviour=object())
     with pytest.raises(InputError, match="seed"):
         trial_scenes(2, -1)
     scenes = trial_scenes(2, 0)

@@ -103,7 +103,8 @@ class BehaviourConfig:
     look_speed : float
         A believed ball lost from view while the robot's forward speed is below this (m/s:
         standing or turning on the spot) is looked for, turning towards it, before the approach
-        drives on; a robot driving round the ball loses it from view on purpose.
+        drives on; a robot driving round the ball loses it from view on purpose. 0 (the
+        default) turns the look off: it shortens the search but costs goals in matches.
     """
 
     ball_diameter: float = 0.066
@@ -143,7 +144,7 @@ class BehaviourConfig:
     search_turn_rate: float = 1.5
     search_sweep: float = 2.0 * math.pi
     search_drive_time: float = 1.5
-    look_speed: float = 0.02
+    look_speed: float = 0.0
 
     def __post_init__(self) -> None:
         for item in fields(self):

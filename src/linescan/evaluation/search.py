@@ -34,7 +34,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from linescan.behaviour import BEHAVIOURS, Player
+from linescan.behaviour import BEHAVIOURS, DEFAULT_BEHAVIOUR, BehaviourConfig, Player
 from linescan.behaviour.behaviours import wheel_speeds
 from linescan.errors import InputError
 from linescan.evaluation.benchmark import Record
@@ -477,6 +477,7 @@ def play_search_trials(
     recogniser: Recogniser | None = None,
     config: SearchTrialConfig = DEFAULT_SEARCH_TRIALS,
     ball_track: BallTrackConfig | None = None,
+    behaviour: BehaviourConfig = DEFAULT_BEHAVIOUR,
 ) -> TrialResults:
     """Play the scenes as one batch with the player of ``condition``.
 
@@ -493,6 +494,8 @@ def play_search_trials(
     config : SearchTrialConfig
     ball_track : BallTrackConfig, optional
         The filter, for a condition with ``ball_track`` (default filter otherwise).
+    behaviour : BehaviourConfig
+        The player's tunables.
 
     Returns
     -------
@@ -511,6 +514,7 @@ def play_search_trials(
     player = Player(
         platform.description,
         platform.pitch,
+        behaviour,
         ball_track=ball_track,
         ball_memory=condition.ball_memory,
     )
@@ -678,6 +682,7 @@ def run_search_trials(
     methods: tuple[str, ...] = TRIAL_METHODS,
     config: SearchTrialConfig = DEFAULT_SEARCH_TRIALS,
     ball_track: BallTrackConfig = DEFAULT_BALL_TRACK,
+    behaviour: BehaviourConfig = DEFAULT_BEHAVIOUR,
 ) -> SearchTrials:
     """Play the same lost-ball trials with no ball model, the ball memory and the ball track.
 
@@ -693,6 +698,8 @@ def run_search_trials(
         The scenes and the cap.
     ball_track : BallTrackConfig
         The filter of the tracked arm.
+    behaviour : BehaviourConfig
+        The players' tunables (``look_speed`` > 0: the approach looks for a lost ball).
 
     Returns
     -------
@@ -704,6 +711,8 @@ def run_search_trials(
         raise InputError(f"config must be a SearchTrialConfig; got {type(config).__name__}")
     if not isinstance(ball_track, BallTrackConfig):
         raise InputError(f"ball_track must be a BallTrackConfig; got {type(ball_track).__name__}")
+    if not isinstance(behaviour, BehaviourConfig):
+        raise InputError(f"behaviour must be a BehaviourConfig; got {type(behaviour).__name__}")
     if isinstance(methods, str) or not methods:
         raise InputError(f"methods must be a non-empty tuple of names; got {methods!r}")
     resolved = [m if m == TRUTH else resolve_method(m) for m in methods]
@@ -721,6 +730,7 @@ def run_search_trials(
                 recogniser=recogniser,
                 config=config,
                 ball_track=ball_track if condition.ball_track else None,
+                behaviour=behaviour,
             )
     records = [r for method in resolved for r in _trial_records(method, results, seed)]
     return SearchTrials(scenes=scenes, results=results, cap=config.cap, records=records)
