@@ -192,10 +192,10 @@ class Approach(Behaviour):
     The approach point lies ``approach_offset`` behind the ball. When the straight way there
     passes nearer the ball than ``approach_clearance``, the robot first heads for a waypoint
     beside the ball on its own side, so that it curves round the ball instead of pushing it.
-    Once at the point it turns on the spot to face the ball (then dribble takes over). A ball
-    lost from view while the robot stood or turned on the spot is first looked for: the robot
-    turns towards it until it is in view again. Precondition and commitment: the ball is believed
-    (seen within ``ball_memory`` seconds).
+    Once at the point it turns on the spot to face the ball (then dribble takes over). With
+    ``look_speed`` > 0, a ball lost from view while the robot stood or turned on the spot is
+    first looked for: the robot turns towards it until it is in view again. Precondition and
+    commitment: the ball is believed (seen within ``ball_memory`` seconds).
     """
 
     name = "approach"
