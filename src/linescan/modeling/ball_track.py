@@ -436,7 +436,8 @@ def _measure_row(first, last, edges, distance_before, tracked, turn_rate, p):  #
         distance = min(width_distance, remembered)
     if cut_left and cut_right:
         distance = min(distance, radius / math.sin(p[P_HALF_FOV]))
-    distance = max(distance, radius)
+    # No nearer than a ball touching the body, as modeling.ball.ball_in_view has it.
+    distance = max(distance, p[P_BODY_RADIUS] + radius)
     inside = math.asin(min(radius / distance, 1.0))
     bearing = 0.5 * (left + right)
     if cut_left and not cut_right:
