@@ -233,9 +233,9 @@ class NumpyPath(ShippedPixelNet):
     clean-up (the earlier prediction path, and the tests' oracle), behind the same ``predict``
     (input checks, percept, distance) as the shipped path."""
 
-    def _predict(self, scanlines: np.ndarray) -> Percept:
+    def _predict(self, scanlines: np.ndarray, camera=None) -> Percept:
         scores, _ = network_forward(frame_features(scanlines), self.parameters_, self.layers)
-        return Percept.from_labels(one_ball(scores))
+        return Percept.from_labels(one_ball(scores), camera=camera or self.camera)
 
 
 def speed() -> None:
