@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import io
 import json
+from dataclasses import asdict
 from pathlib import Path
 
 import numpy as np
@@ -107,6 +108,18 @@ def test_cli_user_errors_exit_2(tmp_path: Path, capsys) -> None:
     assert main(["benchmark", "--seeds", "a-b"]) == 2
     assert main(["benchmark", "--json", str(tmp_path / "no" / "r.json")]) == 2
     assert "does not exist" in capsys.readouterr().err
+
+
+def test_fits_in_worker_processes_give_the_same_records() -> None:
+    # The learning methods are fitted in two processes or in this one: every fit is seeded.
+    config = dict(seeds=(0, 1), large_n=0, methods=("neural", "neuro-fuzzy", "fuzzy-v2"))
+    apart = run_benchmark(BenchmarkConfig(**config, workers=2), quiet=True).records
+    alone = run_benchmark(BenchmarkConfig(**config, workers=1), quiet=True).records
+    # Records are compared as their JSON, where NaN equals NaN.
+    assert json.dumps([asdict(r) for r in apart]) == json.dumps([asdict(r) for r in alone])
+    assert len([r for r in apart if r.method == "neuro-fuzzy" and r.dataset == "paper-test"]) > 0
+    with pytest.raises(InputError, match="workers"):
+        BenchmarkConfig(workers=0)
 
 
 def test_parse_seeds_and_methods() -> None:

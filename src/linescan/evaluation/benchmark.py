@@ -10,7 +10,8 @@ that camera (datasets ``camera:NAME``).
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable, Sequence
+from concurrent.futures import ProcessPoolExecutor
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
@@ -98,6 +99,9 @@ class BenchmarkConfig:
         :data:`CAMERA_METHODS` (those among ``methods``) on: each fitted on ``paper-train`` of
         the first seed and scored on a large-test of ``min(large_n, CAMERA_SET_FRAMES)``
         frames (large-test's seed), both rendered with the camera (needs ``large_n`` > 0).
+    workers : int
+        Processes that fit the learning methods on each seed's ``paper-train`` side by side
+        (1: all in this process). The figures do not depend on it: every fit is seeded.
     """
 
     seeds: tuple[int, ...] = tuple(range(10))
@@ -107,8 +111,10 @@ class BenchmarkConfig:
     camera_seed: int = 0
     opponents: bool = True
     cameras: tuple[str, ...] = ("tsl1401", "tsl3301")
+    workers: int = 2
 
     def __post_init__(self) -> None:
+        as_count(self.workers, "workers", minimum=1)
         as_count(len(self.seeds), "the number of seeds", minimum=1, maximum=LIMITS.max_seeds)
         for seed in (*self.seeds, self.large_seed, self.camera_seed):
             as_seed(seed, "a benchmark seed")
@@ -214,6 +220,40 @@ def score_set(frames: FrameSet, percept: Percept) -> FrameScores:
             f" are of {frames.camera.describe()}"
         )
     return score_frames(percept=percept, **_truth(frames))
+
+
+def _fit_on_paper_train(task: tuple[str, int, int]) -> Recogniser:
+    """One learning method fitted on one seed's paper-train (a worker process's task)."""
+    method, seed, camera_seed = task
+    return fit_recogniser(method, paper_train(seed, camera_seed=camera_seed))
+
+
+def _learning_methods(config: BenchmarkConfig) -> list[str]:
+    return [method for method in config.methods if make_recogniser(method).learns]
+
+
+def _paper_train_fits(
+    config: BenchmarkConfig, on_done: Callable[[], None]
+) -> dict[tuple[str, int], Recogniser]:
+    """Every learning method fitted on every seed's paper-train, in ``config.workers``
+    processes; those that learn nothing are left to the caller."""
+    tasks = [
+        (method, seed, config.camera_seed)
+        for seed in config.seeds
+        for method in _learning_methods(config)
+    ]
+    if config.workers == 1 or len(tasks) < 2:
+        fitted = []
+        for task in tasks:
+            fitted.append(_fit_on_paper_train(task))
+            on_done()
+    else:
+        with ProcessPoolExecutor(max_workers=min(config.workers, len(tasks))) as pool:
+            fitted = []
+            for recogniser in pool.map(_fit_on_paper_train, tasks):
+                fitted.append(recogniser)
+                on_done()
+    return {(method, seed): r for (method, seed, _), r in zip(tasks, fitted, strict=True)}
 
 
 def fit_recogniser(method: str, train: FrameSet) -> Recogniser:
@@ -413,7 +453,11 @@ def run_benchmark(config: BenchmarkConfig | None = None, quiet: bool = False) ->
         steps = len(config.seeds) * len(methods) + (len(methods) if config.large_n else 0)
         if config.camera_frames:
             steps += len(config.cameras) * len(config.camera_methods)
+        fitting = bar.add_task(
+            "fitting on paper-train", len(config.seeds) * len(_learning_methods(config))
+        )
         task = bar.add_task("benchmark", steps)
+        fits = _paper_train_fits(config, lambda: bar.advance(fitting))
         for seed in config.seeds:
             train = paper_train(seed, camera_seed=config.camera_seed)
             test = paper_test(seed, camera_seed=config.camera_seed)
@@ -421,7 +465,7 @@ def run_benchmark(config: BenchmarkConfig | None = None, quiet: bool = False) ->
                 result.example = test
             for method in methods:
                 bar.describe(task, f"paper-test seed {seed}: {method}")
-                recogniser = fit_recogniser(method, train)
+                recogniser = fits.get((method, seed)) or fit_recogniser(method, train)
                 if method not in result.fitted:
                     result.fitted[method] = recogniser
                 scores = score_set(test, recogniser.predict(test.scanlines))
