@@ -383,3 +383,16 @@ def test_the_cli_plays_on_another_camera_and_refuses_an_unknown_one(capsys) -> N
     assert "camera tsl3301" in capsys.readouterr().out
     assert main(["play", "--camera", "k999", "-q"]) == 2
     assert "unknown camera 'k999'" in capsys.readouterr().err
+
+
+def test_a_match_study_takes_a_camera_and_refuses_an_unknown_one() -> None:
+    from linescan.evaluation.match import MatchConfig, run_match_study
+
+    small = dict(episodes=2, duration=3.0, conditions=("b",), workers=1, chunk=2)
+    default = run_match_study(MatchConfig(**small), quiet=True).records
+    k213 = run_match_study(MatchConfig(**small, camera="k213"), quiet=True).records
+    assert json.dumps([r.__dict__ for r in default]) == json.dumps([r.__dict__ for r in k213])
+    other = run_match_study(MatchConfig(**small, camera="tsl3301"), quiet=True)
+    assert other.results[0].goals.shape == (2,)
+    with pytest.raises(InputError, match="unknown camera 'k64'"):
+        MatchConfig(camera="k64")

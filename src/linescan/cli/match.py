@@ -10,6 +10,8 @@ from linescan.errors import InputError
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
     """Register ``linescan match``."""
+    from linescan.cli._common import add_camera_argument
+
     parser = subparsers.add_parser(
         "match",
         help="measure the behaviours over seeded episodes (best, truth, fuzzy-v2, 1 v 1)",
@@ -40,6 +42,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     )
     parser.add_argument("--json", default=None, metavar="FILE", help="write the records as JSON")
     parser.add_argument("--png", default=None, metavar="FILE", help="plot the study to FILE.png")
+    add_camera_argument(parser, "the robots' line camera (default k213)")
     parser.add_argument("--quiet", "-q", action="store_true", help="no progress bar")
     parser.set_defaults(func=run)
 
@@ -65,6 +68,7 @@ def run(args: argparse.Namespace) -> int:
         method=args.method,
         conditions=conditions,
         workers=args.workers,
+        camera=args.camera or "k213",
     )
     study = run_match_study(config, quiet=args.quiet)
     print_match_study(study)

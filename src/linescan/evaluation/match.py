@@ -27,6 +27,7 @@ import numpy as np
 from scipy.stats import binom
 
 from linescan.behaviour import BEHAVIOURS, DEFAULT_BEHAVIOUR, BehaviourConfig, Player
+from linescan.cameras import camera_by_name
 from linescan.errors import InputError
 from linescan.evaluation.benchmark import Record
 from linescan.evaluation.stats import CONFIDENCE, mean_sd, wilson_interval
@@ -39,7 +40,7 @@ from linescan.perception.registry import make_recogniser, resolve_method
 from linescan.platform.simulated import KICKOFFS, SimulatedPlatform
 from linescan.progress import Progress
 from linescan.validation import as_count, as_number, as_seed
-from linescan.world.config import DEFAULT_WORLD, WorldSpec
+from linescan.world.config import DEFAULT_WORLD, WorldSpec, world_with_camera
 
 __all__ = [
     "CONDITIONS",
@@ -138,6 +139,9 @@ class MatchConfig:
         The first kick-off of each episode.
     camera_seed : int
         The cameras' fixed pattern.
+    camera : str
+        The robots' line camera, a preset of :data:`linescan.cameras.CAMERAS` (the world's
+        other numbers kept; :func:`linescan.world.world_with_camera`).
     chunk : int
         Episodes per batch (one platform, one process); the split is fixed, so the figures do
         not depend on ``workers``.
@@ -154,6 +158,7 @@ class MatchConfig:
     conditions: tuple[str, ...] = DEFAULT_CONDITIONS
     kickoff: str = "random"
     camera_seed: int = 0
+    camera: str = "k213"
     chunk: int = 25
     workers: int = 2
     behaviour: BehaviourConfig = field(default_factory=lambda: DEFAULT_BEHAVIOUR)
@@ -165,6 +170,7 @@ class MatchConfig:
         as_seed(self.camera_seed, "camera_seed")
         as_count(self.chunk, "chunk", minimum=1)
         as_count(self.workers, "workers", minimum=1)
+        camera_by_name(self.camera)
         resolve_method(self.method)
         if self.kickoff not in KICKOFFS:
             raise InputError(f"kickoff must be one of {', '.join(KICKOFFS)}; got {self.kickoff!r}")
@@ -483,6 +489,7 @@ def _play_chunk(args: tuple[Condition, int, int, MatchConfig]) -> EpisodeResults
         kickoff=config.kickoff,
         camera_seed=config.camera_seed,
         behaviour=config.behaviour,
+        world=world_with_camera(config.camera),
     )
 
 
