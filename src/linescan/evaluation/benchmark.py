@@ -228,20 +228,12 @@ def _fit_on_paper_train(task: tuple[str, int, int]) -> Recogniser:
     return fit_recogniser(method, paper_train(seed, camera_seed=camera_seed))
 
 
-def _learning_methods(config: BenchmarkConfig) -> list[str]:
-    return [method for method in config.methods if make_recogniser(method).learns]
-
-
 def _paper_train_fits(
-    config: BenchmarkConfig, on_done: Callable[[], None]
+    config: BenchmarkConfig, learners: Sequence[str], on_done: Callable[[], None]
 ) -> dict[tuple[str, int], Recogniser]:
-    """Every learning method fitted on every seed's paper-train, in ``config.workers``
-    processes; those that learn nothing are left to the caller."""
-    tasks = [
-        (method, seed, config.camera_seed)
-        for seed in config.seeds
-        for method in _learning_methods(config)
-    ]
+    """Each of ``learners`` fitted on every seed's paper-train, in ``config.workers``
+    processes; the methods that learn nothing are left to the caller."""
+    tasks = [(method, seed, config.camera_seed) for seed in config.seeds for method in learners]
     if config.workers == 1 or len(tasks) < 2:
         fitted = []
         for task in tasks:
@@ -453,11 +445,10 @@ def run_benchmark(config: BenchmarkConfig | None = None, quiet: bool = False) ->
         steps = len(config.seeds) * len(methods) + (len(methods) if config.large_n else 0)
         if config.camera_frames:
             steps += len(config.cameras) * len(config.camera_methods)
-        fitting = bar.add_task(
-            "fitting on paper-train", len(config.seeds) * len(_learning_methods(config))
-        )
+        learners = [method for method in methods if make_recogniser(method).learns]
+        fitting = bar.add_task("fitting on paper-train", len(config.seeds) * len(learners))
         task = bar.add_task("benchmark", steps)
-        fits = _paper_train_fits(config, lambda: bar.advance(fitting))
+        fits = _paper_train_fits(config, learners, lambda: bar.advance(fitting))
         for seed in config.seeds:
             train = paper_train(seed, camera_seed=config.camera_seed)
             test = paper_test(seed, camera_seed=config.camera_seed)

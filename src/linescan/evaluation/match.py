@@ -37,6 +37,7 @@ from linescan.modeling.ball_track import DEFAULT_BALL_TRACK, BallTrackConfig
 from linescan.perception.base import Recogniser
 from linescan.perception.percept import Percept
 from linescan.perception.registry import make_recogniser, resolve_method
+from linescan.platform.base import Observation
 from linescan.platform.simulated import KICKOFFS, SimulatedPlatform
 from linescan.progress import Progress
 from linescan.validation import as_count, as_number, as_seed
@@ -273,6 +274,38 @@ def fitted_recogniser(method: str, world: WorldSpec = DEFAULT_WORLD) -> Recognis
     return recogniser
 
 
+def _player_for(
+    condition: Condition,
+    platform: SimulatedPlatform,
+    behaviour: BehaviourConfig,
+    ball_track: BallTrackConfig | None,
+) -> Player:
+    """The player of a condition: its ball memory, and the ball track where it has one (the
+    default filter unless ``ball_track`` is given)."""
+    if ball_track is None and condition.ball_track:
+        ball_track = DEFAULT_BALL_TRACK
+    return Player(
+        platform.description,
+        platform.pitch,
+        behaviour,
+        ball_track=ball_track,
+        ball_memory=condition.ball_memory,
+    )
+
+
+def _percept_of(
+    recogniser: Recogniser | None,
+    platform: SimulatedPlatform,
+    observation: Observation,
+    truth_labels: np.ndarray,
+) -> Percept:
+    """What the player acts on: the recogniser's percept of the robots' frames, or the true
+    labels where there is no recogniser."""
+    if recogniser is None:
+        return Percept.from_labels(truth_labels)
+    return recogniser.predict(observation.scanline, camera=platform.description)
+
+
 class _Tally:
     """The per-episode figures that need watching step by step (robot 0 of each match)."""
 
@@ -347,26 +380,13 @@ def play_matches(
     platform = SimulatedPlatform(
         n_matches, k, seed=seed, kickoff=kickoff, camera_seed=camera_seed, world=world
     )
-    if ball_track is None and condition.ball_track:
-        ball_track = DEFAULT_BALL_TRACK
-    player = Player(
-        platform.description,
-        platform.pitch,
-        behaviour,
-        ball_track=ball_track,
-        ball_memory=condition.ball_memory,
-    )
+    player = _player_for(condition, platform, behaviour, ball_track)
     tally = _Tally(n_matches)
     steps = max(1, round(duration / platform.description.control_period))
     observation = platform.observe()
     first_robot = np.arange(n_matches) * k
     for _ in range(steps):
-        truth_labels = platform.truth.labels
-        percept = (
-            Percept.from_labels(truth_labels)
-            if recogniser is None
-            else recogniser.predict(observation.scanline, camera=platform.description)
-        )
+        percept = _percept_of(recogniser, platform, observation, platform.truth.labels)
         request = player.step(observation, percept)
         if on_step is not None:
             on_step(platform, player, percept)

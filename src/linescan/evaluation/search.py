@@ -34,7 +34,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from linescan.behaviour import BEHAVIOURS, DEFAULT_BEHAVIOUR, BehaviourConfig, Player
+from linescan.behaviour import BEHAVIOURS, DEFAULT_BEHAVIOUR, BehaviourConfig
 from linescan.behaviour.behaviours import wheel_speeds
 from linescan.errors import InputError
 from linescan.evaluation.benchmark import Record
@@ -45,6 +45,8 @@ from linescan.evaluation.match import (
     Condition,
     EpisodeResults,
     _conditions,
+    _percept_of,
+    _player_for,
     fitted_recogniser,
     play_matches,
 )
@@ -53,7 +55,6 @@ from linescan.labels import Label
 from linescan.modeling.ball_track import DEFAULT_BALL_TRACK, BallTrackConfig
 from linescan.modeling.odometry import wrap_angle
 from linescan.perception.base import Recogniser
-from linescan.perception.percept import Percept
 from linescan.perception.registry import resolve_method
 from linescan.platform.base import MotionRequest
 from linescan.platform.simulated import SimulatedPlatform
@@ -509,15 +510,7 @@ def play_search_trials(
         recogniser = fitted_recogniser(condition.method)
     n = scenes.kind.shape[0]
     platform = SimulatedPlatform(n, 1, seed=as_seed(seed))
-    if ball_track is None and condition.ball_track:
-        ball_track = DEFAULT_BALL_TRACK
-    player = Player(
-        platform.description,
-        platform.pitch,
-        behaviour,
-        ball_track=ball_track,
-        ball_memory=condition.ball_memory,
-    )
+    player = _player_for(condition, platform, behaviour, ball_track)
     period = platform.description.control_period
     observation = platform.place(
         scenes.robot_pose, scenes.ball_xy, ball_velocity=scenes.ball_velocity
@@ -531,11 +524,7 @@ def play_search_trials(
         clock.tick((labels == Label.BALL).any(axis=1), _truth_bearing(platform))
         if clock.done.all():
             break
-        percept = (
-            Percept.from_labels(labels)
-            if recogniser is None
-            else recogniser.predict(observation.scanline, camera=platform.description)
-        )
+        percept = _percept_of(recogniser, platform, observation, labels)
         speeds = player.step(observation, percept).wheel_speeds
         # Until the player takes over, the script drives: stand and watch, then turn away (or
         # stand while the ball rolls away).

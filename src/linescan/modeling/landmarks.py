@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from linescan.labels import Label
+from linescan.labels import Label, label_runs_extent
 from linescan.modeling.odometry import wrap_angle
 from linescan.optics import pixel_edges
 from linescan.perception.percept import Percept
@@ -28,12 +28,8 @@ def label_span(labels: np.ndarray, label: int) -> tuple[np.ndarray, np.ndarray]:
     labels : numpy.ndarray of int, shape (B, n_pixels)
     label : int
     """
-    mask = labels == label
-    present = mask.any(axis=1)
-    n = labels.shape[1]
-    first = np.where(present, np.argmax(mask, axis=1), -1)
-    last = np.where(present, n - 1 - np.argmax(mask[:, ::-1], axis=1), -1)
-    return first, last
+    extent = label_runs_extent(labels, label, mode="span")
+    return extent[:, 0], extent[:, 1]
 
 
 def _post_bearings(pose: np.ndarray, x: float, half_width: float) -> np.ndarray:

@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from linescan.errors import InputError
-from linescan.labels import Label
+from linescan.labels import Label, label_runs_extent
 
 __all__ = [
     "NO_SPLICE",
@@ -137,12 +137,8 @@ def ball_span(labels: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     first, last : numpy.ndarray of intp, shape (N,)
         −1 and −1 in frames without a ball pixel. Several runs of BALL make one span.
     """
-    ball = np.asarray(labels) == Label.BALL
-    seen = ball.any(axis=1)
-    p = ball.shape[1]
-    first = np.where(seen, ball.argmax(axis=1), -1)
-    last = np.where(seen, p - 1 - ball[:, ::-1].argmax(axis=1), -1)
-    return first, last
+    extent = label_runs_extent(labels, Label.BALL, mode="span")
+    return extent[:, 0], extent[:, 1]
 
 
 def _side_statistics(
@@ -423,14 +419,9 @@ def longest_run(mask: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     start, length : numpy.ndarray of intp, shape (N,)
         Length 0 (start 0) in a frame with no True.
     """
-    mask = np.asarray(mask, dtype=bool)
-    pixel = np.arange(mask.shape[1])
-    last_false = np.maximum.accumulate(np.where(mask, -1, pixel[None, :]), axis=1)
-    # The length of the run that ends at each pixel (0 where the mask is False).
-    ending = np.where(mask, pixel[None, :] - last_false, 0)
-    end = ending.argmax(axis=1)
-    length = ending.max(axis=1, initial=0)
-    return end - length + 1 - (length == 0), length
+    extent = label_runs_extent(np.asarray(mask, dtype=np.int8), 1, mode="widest")
+    found = extent[:, 0] >= 0
+    return np.where(found, extent[:, 0], 0), np.where(found, extent[:, 1] - extent[:, 0] + 1, 0)
 
 
 def wall_views(
