@@ -5,6 +5,8 @@ Run on one core (the machine is shared)::
     taskset -c 0 python benchmarks/pixelnet.py --compare      # architectures, same data and budget
     taskset -c 0 python benchmarks/pixelnet.py --robustness   # shipped model vs neuro-fuzzy
     taskset -c 0 python benchmarks/pixelnet.py --speed        # frames/s and one-frame latency
+    taskset -c 0 python benchmarks/pixelnet.py --score shipped other.json   # trained models
+    taskset -c 0 python benchmarks/pixelnet.py --prior --frames 30000 --epochs 6  # world prior
 
 ``--compare`` trains each candidate on the same simulated frames (``simulated_training_set``,
 seed 7, apart from the shipped model's seed 0; ``--set motion`` for the motion set) for the same
@@ -13,7 +15,11 @@ mix, seed 2,000,000, default world) and on the same scenes with an opponent in v
 ``--robustness`` scores the shipped model and ``neuro-fuzzy`` (fitted on paper-train 0) on
 large-test (seed 1000) in worlds changed one number at a time. ``--speed`` times ``predict`` on
 100,000 frames in one batch and on one frame, through the shipped path (numpy passes of 64
-frames, the one-ball kernel) and through one numpy pass over the whole batch, side by side.
+frames, the one-ball kernel), through one numpy pass over the whole batch and with the mirror
+average, side by side. ``--score`` takes model files written by ``linescan train`` (``shipped``
+is the package's) and scores each as saved and with ``mirror_average`` on: large-test (seed
+1000), the opponent pairing, large-test's first ``--n`` frames in every changed world, and
+single frames of ``episodes`` (seed 1000, 4,000 frames, the sequence benchmark's test set).
 """
 
 from __future__ import annotations
@@ -25,8 +31,11 @@ from dataclasses import replace
 import numpy as np
 
 from linescan.data import large_test, paper_train
+from linescan.data.episodes import episodes
 from linescan.data.frames import FrameSet
 from linescan.evaluation import score_set, summarise
+from linescan.evaluation.sequences import sequence_splits
+from linescan.labels import Label
 from linescan.perception.percept import Percept
 from linescan.perception.pixelnet import (
     SCORE_CHUNK,
@@ -37,11 +46,15 @@ from linescan.perception.pixelnet import (
     network_forward,
     one_ball,
 )
-from linescan.perception.registry import make_recogniser
+from linescan.perception.registry import load_recogniser, make_recogniser
 from linescan.training import (
+    DEFAULT_WORLD_TRAINING,
+    PRIOR_TRAINING,
     SHIPPED_PARAMS,
+    TRAINING,
     TRAINING_SETS,
     TrainingSpec,
+    WorldVariation,
     opponents_in_view,
     simulated_training_set,
 )
@@ -166,6 +179,40 @@ def compare(n_frames: int, epochs: int, n_val: int, training_set: str = "shipped
         print(f"  {name:22s}{macs_per_pixel(params):8d}{row}{fit_s:8.1f}{rate:10.0f}{one:11.0f}")
 
 
+#: The world-prior study: training set and channels, beside SHIPPED_PARAMS.
+PRIOR_CANDIDATES = {
+    "varied worlds, 24 ch": (TRAINING, 24),
+    "varied worlds, 48 ch": (TRAINING, 48),
+    "prior 0.25, 48 ch": (PRIOR_TRAINING, 48),
+    "prior 0.5, 48 ch": (replace(TRAINING, variation=WorldVariation(default_share=0.5)), 48),
+    "default world, 24 ch": (DEFAULT_WORLD_TRAINING, 24),
+}
+
+
+def prior_study(n_frames: int, epochs: int, n_val: int) -> None:
+    """Each candidate of :data:`PRIOR_CANDIDATES` fitted on its own set (seed 7) for the same
+    passes, scored on the validation scenes without and with an opponent and on the validation
+    mix in every changed world."""
+    plain, crowded = paired_opponents(n_val, VALIDATION_SEED)
+    worlds = {name: large_test(VALIDATION_SEED, n=n_val, world=w) for name, w in variants().items()}
+    print(
+        f"world prior and width, each fitted on {n_frames} frames of its set (seed 7) x {epochs}"
+        f" epochs; validation: the large-test mix, seed {VALIDATION_SEED}, {n_val} scenes"
+    )
+    head = ["presence", "location", "pixel acc.", "opp. loc", "worst world"]
+    print(f"  {'candidate':24s}" + "".join(f"{h:>12s}" for h in head) + "  (which)")
+    for name, (spec, channels) in PRIOR_CANDIDATES.items():
+        train = simulated_training_set(n_frames, seed=7, spec=spec)
+        model = PixelNetRecogniser(**{**SHIPPED_PARAMS, "channels": channels, "n_epochs": epochs})
+        model.fit_frames(train.scanlines / 255.0, train.labels)
+        f = figures(model, plain)
+        loc = {w: figures(model, frames)["ball_location"] for w, frames in worlds.items()}
+        which = min((v - loc["default"], w) for w, v in loc.items() if w != "default")
+        row = [f["ball_presence"], f["ball_location"], f["pixel_accuracy"]]
+        row += [figures(model, crowded)["ball_location"], which[0]]
+        print(f"  {name:24s}" + "".join(f"{v:12.2f}" for v in row) + f"  ({which[1]})", flush=True)
+
+
 def variants() -> dict[str, object]:
     w = DEFAULT_WORLD
     return {
@@ -245,9 +292,12 @@ def speed() -> None:
         f" {N_SPEED_FRAMES:,} frames; one frame: median of 400 (the two paths taken in turn, so"
         " that a loaded machine's swings fall on both)"
     )
+    mirrored = make_recogniser("pixelnet-sim")
+    mirrored.mirror_average = True
     paths = {
         "one numpy pass, numpy one-ball": NumpyPath(),
         f"{SCORE_CHUNK}-frame passes, one-ball kernel": model,
+        "the same, mirror average": mirrored,
     }
     x = speed_frames(N_SPEED_FRAMES)
     rate = dict.fromkeys(paths, 0.0)
@@ -268,11 +318,76 @@ def speed() -> None:
     print(f"  {'inference path':34s}{'frames/s':>10s}{'1 frame us':>12s}")
     for name in paths:
         print(f"  {name:34s}{rate[name]:10,.0f}{one[name]:12.0f}")
-    (slow, fast), (slow_one, fast_one) = rate.values(), one.values()
+    (slow, fast, both), (slow_one, fast_one, both_one) = rate.values(), one.values()
     print(
         f"  shipped / one pass: {fast / slow:.1f}x batched, {slow_one / fast_one:.2f}x one frame;"
         f" targets >= 50,000 frames/s ({fast / 50_000:.2f}x of it), <= 300 us"
     )
+    print(
+        f"  mirror average / shipped: {fast / both:.1f}x the time batched,"
+        f" {both_one / fast_one:.2f}x one frame"
+    )
+
+
+def episode_figures(recogniser, frames) -> dict[str, float]:
+    """Single-frame ball location over all frames and over turning ones, and false balls."""
+    percept = recogniser.predict(frames.scanlines)
+    located = score_set(frames, percept).ball_location_ok
+    splits = sequence_splits(frames)
+    turning, no_ball = splits["turning"], splits["no-ball"]
+    seen = (percept.labels == Label.BALL).any(axis=1)
+    return {
+        "location": 100 * float(np.mean(located)),
+        "turning": 100 * float(np.mean(located[turning])),
+        "false balls": 100 * float(np.mean(seen[no_ball])),
+    }
+
+
+def score_models(paths: list[str], n: int) -> None:
+    models = {}
+    for path in paths:
+        for mirror in (False, True):
+            model = make_recogniser("pixelnet-sim") if path == "shipped" else load_recogniser(path)
+            model.mirror_average = mirror
+            models[f"{path}{' +mirror' if mirror else ''}"] = model
+    test = large_test(1000)
+    plain, crowded = paired_opponents(n, 1000)
+    worlds = {name: large_test(1000, n=n, world=w) for name, w in variants().items()}
+    worlds["unseen camera (12345)"] = large_test(1000, n=n, camera_seed=12345)
+    sequence = episodes(1000, n=4000)
+    print(
+        f"trained models on large-test (seed 1000); opponent pairing ({len(plain)} scenes);"
+        f" worst change of ball location over the changed worlds ({n} frames each);"
+        " single frames of episodes (seed 1000, 4,000 frames)"
+    )
+    head = [
+        "presence",
+        "location",
+        "pixel acc.",
+        "opp. drop",
+        "worst world",
+        "ep. loc",
+        "ep. turn",
+        "ep. false",
+    ]
+    print(f"  {'model':44s}" + "".join(f"{h:>12s}" for h in head))
+    for name, model in models.items():
+        f = figures(model, test)
+        drop = figures(model, crowded)["ball_location"] - figures(model, plain)["ball_location"]
+        loc = {w: figures(model, frames)["ball_location"] for w, frames in worlds.items()}
+        worst = min(v - loc["default"] for w, v in loc.items() if w != "default")
+        e = episode_figures(model, sequence)
+        row = [
+            f["ball_presence"],
+            f["ball_location"],
+            f["pixel_accuracy"],
+            drop,
+            worst,
+            e["location"],
+            e["turning"],
+            e["false balls"],
+        ]
+        print(f"  {name[-44:]:44s}" + "".join(f"{v:12.2f}" for v in row), flush=True)
 
 
 def main() -> None:
@@ -280,6 +395,8 @@ def main() -> None:
     parser.add_argument("--compare", action="store_true")
     parser.add_argument("--robustness", action="store_true")
     parser.add_argument("--speed", action="store_true")
+    parser.add_argument("--prior", action="store_true", help="the world-prior study")
+    parser.add_argument("--score", nargs="+", metavar="MODEL", help="model files, or 'shipped'")
     parser.add_argument("--frames", type=int, default=10_000, help="--compare training frames")
     parser.add_argument("--epochs", type=int, default=4, help="--compare epochs")
     parser.add_argument("--n", type=int, default=3_000, help="validation / robustness frames")
@@ -291,6 +408,12 @@ def main() -> None:
         help="--compare training set",
     )
     args = parser.parse_args()
+    if args.score:
+        score_models(args.score, args.n)
+        return
+    if args.prior:
+        prior_study(args.frames, args.epochs, args.n)
+        return
     if not (args.compare or args.robustness or args.speed):
         args.compare = args.robustness = args.speed = True
     if args.compare:

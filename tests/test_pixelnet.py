@@ -31,6 +31,7 @@ from linescan.perception.pixelnet import (
     augment,
     frame_features,
     layer_shapes,
+    log_softmax,
     multiply_adds,
     network_forward,
     network_gradients,
@@ -107,6 +108,7 @@ def test_regime_one_defaults_are_pinned() -> None:
         "augment": "splice",
         "seed": 0,
         "backend": "auto",
+        "mirror_average": False,
     }
     spec = AUGMENTATIONS["splice"]
     assert spec.zoom == 0.0 and spec.wall_scale == (0.88, 1.4) and spec.blur_width == (1.0, 10.0)
@@ -166,6 +168,23 @@ def test_scores_in_chunks_are_one_forward_pass(separable: bool) -> None:
     x = large_test(4242, n=150).scanlines / 255.0  # two whole chunks and a part
     whole, _ = network_forward(frame_features(x), model.parameters_, model.layers)
     np.testing.assert_allclose(model.scores(x), whole, rtol=1e-5, atol=1e-5)
+
+
+def test_mirror_average_adds_the_mirrored_pass_and_is_mirror_symmetric() -> None:
+    model = PixelNetRecogniser(channels=6, dilations=(1, 4, 16), mirror_average=True)
+    model.parameters_ = _random_net(model.layers, 5, np.float32)
+    model.n_pixels_ = 64
+    raw = large_test(4242, n=75).scanlines  # two chunks of 32 frames and a part
+    x = raw / 255.0
+    seen, _ = network_forward(frame_features(x), model.parameters_, model.layers)
+    mirrored, _ = network_forward(frame_features(x[:, ::-1]), model.parameters_, model.layers)
+    expected = log_softmax(seen) + log_softmax(mirrored[:, ::-1])
+    np.testing.assert_allclose(model.scores(x), expected, rtol=1e-5, atol=1e-5)
+    # a frame and its mirror image get mirrored labels
+    labels = model.predict(raw).labels
+    np.testing.assert_array_equal(model.predict(raw[:, ::-1]).labels, labels[:, ::-1])
+    # one frame alone gets the labels it gets in the batch
+    np.testing.assert_array_equal(model.predict(raw[3:4]).labels, labels[3:4])
 
 
 @pytest.mark.parametrize("backend", ["numba", "python"])
@@ -318,6 +337,10 @@ BAD_FILES = {
     "bad dilations": (lambda d: d["params"].update(dilations="12"), "dilations must be"),
     "bad separable": (lambda d: d["params"].update(separable=1), "separable must be true or false"),
     "bad backend": (lambda d: d["params"].update(backend="gpu"), "backend must be one of"),
+    "bad mirror average": (
+        lambda d: d["params"].update(mirror_average="yes"),
+        "mirror_average must be true or false",
+    ),
     "another method": (lambda d: d.update(method="pixelnet-sim"), "unexpected keyword"),
 }
 

@@ -11,12 +11,16 @@ from linescan.cli import main
 from linescan.data.protocols import PAPER_TEST_MIX, large_test
 from linescan.perception.registry import load_recogniser
 from linescan.training import (
+    DEFAULT_WORLD_TRAINING,
     FAST_TURNS,
     MOTION_TRAINING,
     NEAR_BALLS,
+    PRIOR_TRAINING,
     TRAINING,
     TRAINING_SETS,
+    WorldVariation,
     opponents_in_view,
+    random_world,
     simulated_training_set,
 )
 from linescan.world import DEFAULT_WORLD, camera_position
@@ -30,13 +34,49 @@ def test_the_training_spec_is_pinned() -> None:
     assert TRAINING.mixes == ((1.0, PAPER_TEST_MIX),)
     assert (TRAINING.episode_share, TRAINING.opponents, TRAINING.occluding) == (0.0, 0.3, 0.0)
     assert TRAINING.opponent_distance == (0.08, 0.8) and TRAINING.n_frames == 100_000
+    # every chunk of it in a varied world
+    assert TRAINING.variation.default_share == 0.0
+    assert TRAINING.variation.read_noise == (0.5, 3.0)
+    assert TRAINING.variation.ball_reflectance == (0.8, 1.2)
+    # the default-world set: the same scenes, every chunk in the default world
+    assert DEFAULT_WORLD_TRAINING == replace(TRAINING, variation=WorldVariation(default_share=1.0))
     motion = MOTION_TRAINING
     assert [share for share, _ in motion.mixes] == [0.4, 0.3, 0.3]
     assert motion.mixes[0][1] == PAPER_TEST_MIX
     assert (motion.episode_share, motion.opponents, motion.occluding) == (0.2, 0.4, 0.3)
     assert motion.opponent_distance == (0.06, 0.8)
     assert (TRAINING.first_seed, TRAINING.episode_seed_base) == (1_000_000, 3_000_000)
-    assert TRAINING_SETS == {"shipped": TRAINING, "motion": MOTION_TRAINING}
+    assert TRAINING_SETS == {
+        "shipped": TRAINING,
+        "motion": MOTION_TRAINING,
+        "default-world": DEFAULT_WORLD_TRAINING,
+        "prior": PRIOR_TRAINING,
+    }
+    assert PRIOR_TRAINING == replace(TRAINING, variation=WorldVariation(default_share=0.25))
+
+
+def test_the_default_share_draws_the_default_world_and_keeps_the_other_draws() -> None:
+    assert (
+        random_world(np.random.default_rng(5), WorldVariation(default_share=1.0)) == DEFAULT_WORLD
+    )
+    never, some = WorldVariation(), WorldVariation(default_share=0.25)
+    picks = 0
+    for k in range(200):
+        plain = random_world(np.random.default_rng(k), never)
+        shared = random_world(np.random.default_rng(k), some)
+        assert plain != DEFAULT_WORLD
+        # the varied draws come first: a chunk not in the default world is the share-0 one
+        assert shared in (plain, DEFAULT_WORLD)
+        picks += shared == DEFAULT_WORLD
+    assert picks == GOLDEN_DEFAULT_PICKS
+    # a share of 0 draws nothing more: the first shipped set keeps its stream
+    a, b = np.random.default_rng(5), np.random.default_rng(5)
+    random_world(a, never)
+    random_world(b, some)
+    assert b.random() != a.random()
+
+
+GOLDEN_DEFAULT_PICKS = 54
 
 
 #: Two chunks of 100 frames: chunk 0 (seed 1,000,000) draws an episode chunk when every chunk
@@ -100,3 +140,18 @@ def test_train_cli_takes_the_motion_set(tmp_path) -> None:
 
 
 GOLDEN_MOTION_LOSS = 1.4015700
+
+
+def test_train_cli_takes_the_default_world_set(tmp_path) -> None:
+    out = tmp_path / "default.json"
+    args = ["train", "--frames", "30", "--epochs", "1", "--set", "default-world", "--quiet"]
+    assert main([*args, "--out", str(out)]) == 0
+    assert load_recogniser(out).training_loss_ == pytest.approx(GOLDEN_DEFAULT_LOSS, abs=1e-6)
+    wide = tmp_path / "wide.json"
+    args = [*args[:-2], "prior", "--channels", "8", "--mirror-average", "--quiet"]
+    assert main([*args, "--out", str(wide)]) == 0
+    model = load_recogniser(wide)
+    assert model.channels == 8 and model.mirror_average is True
+
+
+GOLDEN_DEFAULT_LOSS = 1.4881256

@@ -31,9 +31,11 @@ from linescan.world import (
 )
 
 __all__ = [
+    "DEFAULT_WORLD_TRAINING",
     "FAST_TURNS",
     "MOTION_TRAINING",
     "NEAR_BALLS",
+    "PRIOR_TRAINING",
     "SHIPPED_PARAMS",
     "TRAINING",
     "TRAINING_SETS",
@@ -64,6 +66,11 @@ class WorldVariation:
         Factor on the ball's texture.
     fixed_pattern : tuple of float
         Factor on the fixed-pattern noise; every chunk has a camera of its own.
+    default_share : float
+        Share of the chunks rendered in the default world itself (still with a camera of their
+        own): a prior that is densest at the world the camera model describes, with tails wide
+        enough to hold where it is wrong. The draws above are made for every chunk, so that the
+        stream of the other chunks does not depend on this share.
     """
 
     illumination_decay: tuple[float, float] = (0.4, 2.5)
@@ -75,6 +82,7 @@ class WorldVariation:
     robot_reflectance: tuple[float, float] = (0.7, 1.4)
     texture: tuple[float, float] = (0.7, 1.3)
     fixed_pattern: tuple[float, float] = (0.5, 2.0)
+    default_share: float = 0.0
 
 
 #: The robot's fastest turn on the spot, rad/s (wheels at ± top speed): the training frames' blur
@@ -163,6 +171,13 @@ class TrainingSpec:
 #: The regime-2 set the shipped model was trained on: the large-test mix in varied worlds, an
 #: opponent in view in 30 % of the frames.
 TRAINING = TrainingSpec()
+#: The same scenes with every chunk in the default world (each still with a camera of its own):
+#: the most accurate where the world is the one the camera model describes, and fragile where it
+#: is not (``linescan train --set default-world``; measured in docs/pixelnet.md, not shipped).
+DEFAULT_WORLD_TRAINING = replace(TRAINING, variation=WorldVariation(default_share=1.0))
+#: Between the two: a quarter of the chunks in the default world, the rest varied (``linescan
+#: train --set prior``; measured in docs/pixelnet.md, not shipped).
+PRIOR_TRAINING = replace(TRAINING, variation=WorldVariation(default_share=0.25))
 #: A set that covers more of what a playing robot sees: a third of the still scenes with turns up
 #: to the robot's fastest, another third of near balls, a fifth of the chunks from ``episodes``,
 #: opponents in 40 % of the still frames and nearer, 30 % of them in front of the ball
@@ -176,7 +191,12 @@ MOTION_TRAINING = replace(
     occluding=0.3,
 )
 #: ``linescan train --set`` names.
-TRAINING_SETS = {"shipped": TRAINING, "motion": MOTION_TRAINING}
+TRAINING_SETS = {
+    "shipped": TRAINING,
+    "motion": MOTION_TRAINING,
+    "default-world": DEFAULT_WORLD_TRAINING,
+    "prior": PRIOR_TRAINING,
+}
 
 #: Hyper-parameters of the shipped model (regime 2).
 SHIPPED_PARAMS: dict[str, object] = {
@@ -219,7 +239,7 @@ def random_world(
     w = DEFAULT_WORLD
     low, high = np.log(variation.illumination_decay)
     decay = float(np.exp(rng.uniform(low, high)))
-    return replace(
+    varied = replace(
         w,
         shading=replace(w.shading, illumination_decay=w.shading.illumination_decay * decay),
         sensor=replace(
@@ -245,6 +265,10 @@ def random_world(
             reflectance=w.robot.reflectance * _factor(rng, variation.robot_reflectance),
         ),
     )
+    # Drawn only where a share is asked for: a set without one keeps its stream.
+    if variation.default_share > 0 and rng.random() < variation.default_share:
+        return w
+    return varied
 
 
 def _between(

@@ -36,12 +36,21 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "--epochs", type=int, default=None, metavar="N", help="passes over the frames"
     )
     parser.add_argument(
+        "--channels", type=int, default=None, metavar="C", help="channels of the hidden layers"
+    )
+    parser.add_argument(
+        "--mirror-average",
+        action="store_true",
+        help="the model scores each frame also mirrored and adds the two (twice the cost)",
+    )
+    parser.add_argument(
         "--set",
         dest="training_set",
         choices=sorted(TRAINING_SETS),
         default="shipped",
-        help="training set: the shipped model's, or 'motion' (fast turns, near balls, episodes, "
-        "more and nearer opponents; docs/pixelnet.md)",
+        help="training set: the shipped model's, 'motion' (fast turns, near balls, episodes, "
+        "more and nearer opponents), 'default-world' (every chunk in the default world) or "
+        "'prior' (a quarter of the chunks in it); docs/pixelnet.md",
     )
     parser.add_argument("--quiet", "-q", action="store_true", help="no progress bar")
     parser.set_defaults(func=run)
@@ -56,7 +65,13 @@ def run(args: argparse.Namespace) -> int:
         raise InputError(f"--out must end in .json; got {args.out}")
     if args.frames < 1:
         raise InputError(f"--frames must be >= 1; got {args.frames}")
-    params = None if args.epochs is None else {"n_epochs": args.epochs}
+    params: dict[str, object] = {}
+    if args.epochs is not None:
+        params["n_epochs"] = args.epochs
+    if args.channels is not None:
+        params["channels"] = args.channels
+    if args.mirror_average:
+        params["mirror_average"] = True
     model = train_pixelnet(
         seed=args.seed,
         n_frames=args.frames,

@@ -380,9 +380,7 @@ def network_gradients(
     """
     n, p, _ = features.shape
     scores, cache = network_forward(features, flat, layers, keep=True)
-    logits = scores.reshape(n * p, N_CLASSES)
-    shifted = logits - logits.max(axis=1, keepdims=True)
-    log_prob = shifted - np.log(np.exp(shifted).sum(axis=1, keepdims=True))
+    log_prob = log_softmax(scores.reshape(n * p, N_CLASSES))
     target = labels.reshape(-1).astype(np.intp)
     weight = (
         np.ones(n * p, dtype=np.float32)
@@ -421,6 +419,12 @@ def network_gradients(
         if _activated(layers, index - 1):
             delta = delta * (cache[index - 1][1] > 0.0)
     return loss, grad
+
+
+def log_softmax(scores: np.ndarray) -> np.ndarray:
+    """Log-probabilities of class scores along the last axis (any leading shape)."""
+    shifted = scores - scores.max(axis=-1, keepdims=True)
+    return shifted - np.log(np.exp(shifted).sum(axis=-1, keepdims=True))
 
 
 def one_ball(scores: np.ndarray) -> np.ndarray:
@@ -649,6 +653,10 @@ class PixelNetRecogniser(Recogniser):
     backend : {"auto", "numba", "python"}
         Whether the one-ball kernel of prediction runs compiled or interpreted
         (:data:`~linescan._jit.BACKENDS`); the network itself is numpy either way.
+    mirror_average : bool
+        Score every frame twice, as seen and mirrored left to right (the field is symmetric), and
+        add the two passes' log-probabilities pixel by pixel: twice the multiply-adds, in the
+        same numpy passes (a single frame goes through as a batch of two).
 
     Attributes
     ----------
@@ -683,6 +691,7 @@ class PixelNetRecogniser(Recogniser):
         augment: str = "splice",
         seed: int = 0,
         backend: str = "auto",
+        mirror_average: bool = False,
     ) -> None:
         self.window = window
         self.kernel = kernel
@@ -698,6 +707,7 @@ class PixelNetRecogniser(Recogniser):
         self.augment = augment
         self.seed = seed
         self.backend = backend
+        self.mirror_average = mirror_average
 
     # -- hyper-parameters -------------------------------------------------------------------
     def check_params(self) -> None:
@@ -712,10 +722,11 @@ class PixelNetRecogniser(Recogniser):
             )
         for d in self.dilations:
             as_count(d, f"{self.name}: dilation", minimum=1)
-        if not isinstance(self.separable, bool):
-            raise InputError(
-                f"{self.name}: separable must be true or false; got {self.separable!r}"
-            )
+        for name in ("separable", "mirror_average"):
+            if not isinstance(getattr(self, name), bool):
+                raise InputError(
+                    f"{self.name}: {name} must be true or false; got {getattr(self, name)!r}"
+                )
         for name in ("channels", "n_epochs", "batch_size", "copies"):
             as_count(getattr(self, name), f"{self.name}: {name}", minimum=1)
         check_number(self.name, "learning_rate", self.learning_rate, minimum=0.0, strict=True)
@@ -848,7 +859,9 @@ class PixelNetRecogniser(Recogniser):
     def scores(self, scanlines: np.ndarray) -> np.ndarray:
         """Class scores of every pixel, shape (N, 64, 4), of validated float scanlines.
 
-        The frames go through :func:`network_forward` :data:`SCORE_CHUNK` at a time.
+        The frames go through :func:`network_forward` :data:`SCORE_CHUNK` at a time; with
+        ``mirror_average``, half as many frames a pass, each beside its mirror image, and the
+        scores are the sum of the two passes' log-probabilities.
         """
         if scanlines.shape[1] != self.n_pixels_:
             raise InputError(
@@ -856,9 +869,20 @@ class PixelNetRecogniser(Recogniser):
             )
         scores = np.empty((*scanlines.shape, N_CLASSES), dtype=np.float32)
         layers = self.layers
-        for start in range(0, scanlines.shape[0], SCORE_CHUNK):
-            part = frame_features(scanlines[start : start + SCORE_CHUNK])
-            scores[start : start + SCORE_CHUNK], _ = network_forward(part, self.parameters_, layers)
+        mirrored = bool(self.mirror_average)
+        step = SCORE_CHUNK // 2 if mirrored else SCORE_CHUNK
+        for start in range(0, scanlines.shape[0], step):
+            part = scanlines[start : start + step]
+            if not mirrored:
+                scores[start : start + step], _ = network_forward(
+                    frame_features(part), self.parameters_, layers
+                )
+                continue
+            m = part.shape[0]
+            both, _ = network_forward(
+                frame_features(np.concatenate([part, part[:, ::-1]])), self.parameters_, layers
+            )
+            scores[start : start + step] = log_softmax(both[:m]) + log_softmax(both[m:, ::-1])
         return scores
 
     def _predict(self, scanlines: np.ndarray, camera: LineCameraSpec | None = None) -> Percept:
