@@ -46,14 +46,21 @@ def ball_view(ball_xy, pose):
 
 
 def spin(omega, n_frames, ball_xy=(0.3, 0.05), visible=None, start=0.0):
-    """A robot turning on the spot at ``omega`` rad/s from heading ``start``; frames of it."""
+    """A robot turning on the spot at ``omega`` rad/s from heading ``start``; frames of it.
+
+    Each frame's image is taken at mid-exposure, ``image_lag`` before its encoder reading (as
+    the simulator has it); its bearing and distance are the ball's at the encoder reading.
+    """
     half_base = 0.5 * KHEPERA.wheel_base
     out = []
     for k in range(n_frames):
         theta = start + omega * PERIOD * k
         wheel = omega * half_base * PERIOD * k / KHEPERA.pulse_length
         encoders = np.array([[-round(wheel), round(wheel)]], dtype=np.int64)
-        bearing, distance, extent = ball_view(ball_xy, (0.0, 0.0, theta))
+        bearing, distance, _ = ball_view(ball_xy, (0.0, 0.0, theta))
+        # The first frame is at rest (the tracker takes it so): no lag in its image.
+        lag = DEFAULT_BALL_TRACK.image_lag if k else 0.0
+        *_, extent = ball_view(ball_xy, (0.0, 0.0, theta - omega * lag))
         seen = extent[0] >= 0 and (visible is None or visible(k))
         out.append((k * PERIOD, encoders, seen, extent if seen else (-1, -1), bearing, distance))
     return out
@@ -72,7 +79,7 @@ def test_config_defaults_are_pinned():
     assert (cfg.gate, cfg.confirm_hits, cfg.coast_frames) == (13.8, 3, 4)
     assert (cfg.distance_noise, cfg.partial_bearing_noise, cfg.bearing_accel) == (0.4, 0.5, 1.5)
     assert (cfg.coast_bearing_sd, cfg.max_bearing_sd, cfg.max_age) == (0.04, 0.8, 6.0)
-    assert cfg.gate_bearing_sd == 0.3
+    assert (cfg.gate_bearing_sd, cfg.image_lag) == (0.3, 0.010)
 
 
 @pytest.mark.parametrize(

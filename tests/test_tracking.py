@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 import json
 
 import numpy as np
@@ -25,6 +26,7 @@ from linescan.perception.tracking import (
     DEFAULT_TRACKING,
     TrackingConfig,
     TrackingRecogniser,
+    ball_evidence,
     episode_grid,
 )
 from linescan.platform.simulated import robot_description
@@ -54,6 +56,7 @@ def test_config_defaults_are_pinned():
     assert (cfg.report_tentative, cfg.coast_predicted) == (False, True)
     assert (cfg.edge_threshold, cfg.min_width_ratio, cfg.max_width_ratio) == (0.15, 0.4, 2.5)
     assert (cfg.min_region_mean, cfg.search_bearing_sd, cfg.steady_turn_rate) == (0.3, 0.04, 2.0)
+    assert (cfg.fast_evidence, cfg.steady_evidence) == (0.9, 0.7)
 
 
 @pytest.mark.parametrize(
@@ -349,3 +352,87 @@ def test_unconfirmed_balls_are_reported_only_while_the_robot_turns_slowly(small,
         fuzzy, robot, config=TrackingConfig(steady_turn_rate=0.0)
     ).track_sequence(small.scanlines, small.encoders, small.time, small.episode)
     assert strict.percept.ball_seen.sum() < seen.sum()
+
+
+def hooked(recogniser, probability):
+    """``recogniser`` with a ``ball_probability`` hook answering ``probability(scanlines)``."""
+    twin = copy.copy(recogniser)
+    twin.ball_probability = probability
+    return twin
+
+
+def test_ball_evidence_without_the_hook_is_nan(small, fuzzy):
+    base = fuzzy.predict(small.scanlines)
+    evidence = ball_evidence(fuzzy, small.scanlines / 255.0, base)
+    assert evidence.shape == (len(small),) and np.isnan(evidence).all()
+
+
+def test_ball_evidence_is_the_mean_probability_over_the_reported_ball(small, fuzzy):
+    x = small.scanlines / 255.0
+    base = fuzzy.predict(small.scanlines)
+    evidence = ball_evidence(hooked(fuzzy, lambda x: x), x, base)
+    assert base.ball_seen.any()
+    for frame in range(len(small)):
+        if base.ball_seen[frame]:
+            first, last = base.ball_extent[frame]
+            assert evidence[frame] == pytest.approx(x[frame, first : last + 1].mean())
+        else:
+            assert np.isnan(evidence[frame])
+
+
+@pytest.mark.parametrize(
+    ("probability", "message"),
+    [
+        (lambda x: x[:, :10], "must give shape"),
+        (lambda x: x + 1.0, "on \\[0, 1\\]"),
+        (lambda x: np.full(x.shape, np.nan), "not be NaN"),
+    ],
+)
+def test_ball_evidence_refuses_a_bad_hook(small, fuzzy, probability, message):
+    base = fuzzy.predict(small.scanlines)
+    with pytest.raises(InputError, match=message):
+        ball_evidence(hooked(fuzzy, probability), small.scanlines / 255.0, base)
+
+
+def run_tracked(recogniser, small, config=DEFAULT_TRACKING):
+    tracker = TrackingRecogniser(recogniser, robot_description(), config=config)
+    return tracker.predict_sequence(small.scanlines, small.encoders, small.time, small.episode)
+
+
+def test_strong_evidence_reports_a_fast_first_sighting_at_once(small, fuzzy, tracked):
+    sure = run_tracked(hooked(fuzzy, lambda x: np.ones_like(x)), small)
+    plain = tracked.percept.ball_seen
+    # Every ball the frames alone reported is still reported; more where the robot turns fast.
+    assert np.all(sure.ball_seen[plain])
+    assert int(sure.ball_seen.sum()) - int(plain.sum()) == 14
+    never = TrackingConfig(fast_evidence=2.0)
+    assert np.array_equal(
+        run_tracked(hooked(fuzzy, lambda x: np.ones_like(x)), small, never).ball_seen, plain
+    )
+
+
+def test_weak_evidence_withholds_a_steady_first_sighting(small, fuzzy, tracked):
+    doubtful = run_tracked(hooked(fuzzy, lambda x: np.full(x.shape, 0.5)), small)
+    plain = tracked.percept.ball_seen
+    assert not np.any(doubtful.ball_seen & ~plain)
+    assert int(plain.sum()) - int(doubtful.ball_seen.sum()) == 11
+    # A confirmed track still reports what it takes in.
+    assert doubtful.ball_seen.any()
+
+
+def test_the_shipped_and_fitted_recognisers_give_ball_probabilities(small):
+    from linescan.perception.neurofuzzy import NeuroFuzzyRecogniser
+
+    x = small.scanlines / 255.0
+    net = make_recogniser("pixelnet-sim")
+    scores = net.scores(x).astype(np.float64)
+    softmax = np.exp(scores) / np.exp(scores).sum(axis=-1, keepdims=True)
+    assert np.allclose(net.ball_probability(x), softmax[..., Label.BALL])
+    train = paper_train(0)
+    fuzzy_net = NeuroFuzzyRecogniser(n_steps=3).fit(train.scanlines, train.labels)
+    regions = fuzzy_net.regions(x)
+    ball = fuzzy_net.probabilities(regions)[:, fuzzy_net.classes.index(Label.BALL)]
+    probability = fuzzy_net.ball_probability(x)
+    assert probability.shape == x.shape
+    assert np.array_equal(probability, regions.paint(ball))
+    assert ((probability >= 0) & (probability <= 1)).all()

@@ -137,6 +137,11 @@ class BallTrackConfig:
         A gap between frames beyond this (seconds) resets the track.
     confident_bearing_sd : float
         Bearing deviation (radians) at which the confidence is one half.
+    image_lag : float
+        How long before the encoder reading the image is taken, seconds: the middle of the
+        exposure, which ends with the control step (half the K213's 20 ms exposure: 0.010). A
+        robot turning at ω sees the ball ``ω · image_lag`` radians away from where it is at
+        the encoder reading (0.11 rad, 11 pixels, at 11 rad/s).
     """
 
     ball_diameter: float = 0.066
@@ -167,6 +172,7 @@ class BallTrackConfig:
     max_step_turn: float = 1.5
     max_step_time: float = 0.5
     confident_bearing_sd: float = 0.05
+    image_lag: float = 0.010
 
     def __post_init__(self) -> None:
         for item in fields(self):
@@ -353,6 +359,7 @@ _PARAM_NAMES = (
     "max_step_turn",
     "max_step_time",
     "confident_bearing_sd",
+    "image_lag",
     "pulse_length",
     "wheel_base",
     "half_fov",
@@ -389,6 +396,7 @@ _PARAM_NAMES = (
     P_MAX_TURN,
     P_MAX_DT,
     P_CONFIDENT_SD,
+    P_IMAGE_LAG,
     P_PULSE,
     P_WHEEL_BASE,
     P_HALF_FOV,
@@ -579,11 +587,14 @@ def _track_kernel(
         status = counts[i, _STATUS]
         gated = outside = False
         z_b = z_d = r_b = r_d = 0.0
+        turn_rate = turn / dt if dt > 0.0 else 0.0
+        # The image shows the ball where it was `image_lag` before the encoder reading.
+        lag_turn = turn_rate * p[P_IMAGE_LAG]
         if valid:
-            turn_rate = turn / dt if dt > 0.0 else 0.0
             z_b, z_d, r_b, r_d = _measure_row(
                 int(first_pixel), int(end_pixel), edges, state[i, _D], tracked, turn_rate, p
             )
+            z_b -= lag_turn
             if tracked and state[i, _PBB] <= p[P_GATE_SD] ** 2:
                 s_b = state[i, _PBB] + r_b
                 s_d = state[i, _PDD] + r_d
@@ -607,7 +618,7 @@ def _track_kernel(
                     state[i, _DR] = min(max(rate, -max_distance_rate), max_distance_rate)
                 else:
                     outside = True
-        in_fov = abs(state[i, _B]) < p[P_HALF_FOV] - p[P_MARGIN]
+        in_fov = abs(state[i, _B] + lag_turn) < p[P_HALF_FOV] - p[P_MARGIN]
         if gated:
             counts[i, _HITS] += 1
             counts[i, _REFUSED] = 0
@@ -651,8 +662,10 @@ def _track_kernel(
         measured = gated or restart
         # The books: side and time of leaving the view, what is believed in view.
         bearing, distance = state[i, _B], state[i, _D]
+        # Where this frame's image shows it (centre, extent, in view), not where it is now.
+        shown = bearing + lag_turn
         tracked = counts[i, _STATUS] != 0
-        in_fov = abs(bearing) < p[P_HALF_FOV] - p[P_MARGIN]
+        in_fov = abs(shown) < p[P_HALF_FOV] - p[P_MARGIN]
         if tracked and not in_fov and counts[i, _SIDE] == 0:
             counts[i, _SIDE] = 1 if bearing > 0 else -1
             state[i, _LEFT_AT] = now
@@ -664,14 +677,12 @@ def _track_kernel(
         out[i, _O_RATE] = state[i, _BR]
         out[i, _O_DISTANCE] = distance
         limit = 0.5 * math.pi - 1e-3
-        out[i, _O_CENTRE] = (
-            _to_pixel(min(max(bearing, -limit), limit), p) - 0.5 if tracked else -1.0
-        )
+        out[i, _O_CENTRE] = _to_pixel(min(max(shown, -limit), limit), p) - 0.5 if tracked else -1.0
         out[i, _O_FIRST] = out[i, _O_LAST] = -1.0
         if in_view:
             half = math.asin(min(p[P_RADIUS] / max(distance, 1e-9), 1.0))
-            left_edge = _to_pixel(min(max(bearing + half, -1.5), 1.5), p)
-            right_edge = _to_pixel(min(max(bearing - half, -1.5), 1.5), p)
+            left_edge = _to_pixel(min(max(shown + half, -1.5), 1.5), p)
+            right_edge = _to_pixel(min(max(shown - half, -1.5), 1.5), p)
             shown_first = min(max(math.floor(left_edge), 0.0), last_pixel)
             shown_last = min(max(math.ceil(right_edge) - 1.0, 0.0), last_pixel)
             out[i, _O_FIRST] = shown_first

@@ -525,6 +525,14 @@ class NeuroFuzzyRecogniser(RegionRecogniser):
         x = self._standardise(region_features(regions, self.feature_names))
         return self.model().probabilities(x, self.backend)
 
+    def ball_probability(self, scanlines: np.ndarray) -> np.ndarray:
+        """Each pixel's probability of being ball (its region's), shape (N, 64), of validated
+        float scanlines: the optional evidence hook of
+        :class:`~linescan.perception.tracking.TrackingRecogniser`."""
+        regions = find_regions(scanlines, self.edge_threshold, self.backend, self.camera)
+        ball = self.probabilities(regions)[:, self.classes.index(Label.BALL)]
+        return regions.paint(ball)
+
     def label_regions(self, regions: Regions) -> np.ndarray:
         """The label of each region, shape (R,): most probable class, then the one-ball filter."""
         x = self._standardise(region_features(regions, self.feature_names))

@@ -861,6 +861,14 @@ class PixelNetRecogniser(Recogniser):
             scores[start : start + SCORE_CHUNK], _ = network_forward(part, self.parameters_, layers)
         return scores
 
+    def ball_probability(self, scanlines: np.ndarray) -> np.ndarray:
+        """Each pixel's probability of being ball (the softmax of :meth:`scores`), shape (N, 64),
+        of validated float scanlines: the optional evidence hook of
+        :class:`~linescan.perception.tracking.TrackingRecogniser`."""
+        scores = self.scores(scanlines).astype(np.float64)
+        # p_ball = 1 / sum_c exp(score_c - score_ball), without overflow for a confident pixel.
+        return 1.0 / np.exp(scores - scores[..., Label.BALL : Label.BALL + 1]).sum(axis=-1)
+
     def _predict(self, scanlines: np.ndarray, camera: LineCameraSpec | None = None) -> Percept:
         scores = self.scores(scanlines)
         labels = np.empty(scanlines.shape, dtype=np.int8)

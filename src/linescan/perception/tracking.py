@@ -49,6 +49,7 @@ __all__ = [
     "TrackedSequence",
     "TrackingConfig",
     "TrackingRecogniser",
+    "ball_evidence",
     "episode_grid",
 ]
 
@@ -76,6 +77,14 @@ class TrackingConfig:
     steady_turn_rate : float
         A ball seen while the robot turns at most this fast (rad/s, by the encoders) is
         reported at once, without waiting for a second frame to confirm it: the blur is small.
+    fast_evidence : float
+        A ball seen while the robot turns faster is reported at once, without a confirmed track,
+        when the inner recogniser's mean ball probability over its pixels is at least this
+        (only for an inner recogniser with the ``ball_probability`` hook; above 1: never).
+    steady_evidence : float
+        ... and a ball seen while it turns at most ``steady_turn_rate`` is reported at once only
+        when that probability is at least this (without the hook: always); below it, only a
+        confirmed track that takes it in reports it.
     """
 
     report_tentative: bool = False
@@ -86,6 +95,8 @@ class TrackingConfig:
     coast_predicted: bool = True
     search_bearing_sd: float = 0.04
     steady_turn_rate: float = 2.0
+    fast_evidence: float = 0.9
+    steady_evidence: float = 0.7
 
     def __post_init__(self) -> None:
         for item in fields(self):
@@ -152,6 +163,55 @@ def episode_grid(episode: np.ndarray) -> np.ndarray:
     grid = np.full((starts.size, int(lengths.max(initial=0))), -1, dtype=np.int64)
     grid[row, step] = np.arange(episode.shape[0])
     return grid
+
+
+def ball_evidence(inner: Recogniser, scanlines: np.ndarray, percept: Percept) -> np.ndarray:
+    """How sure the inner recogniser is of each frame's ball: its mean ball probability.
+
+    The optional hook: a recogniser that defines ``ball_probability(scanlines)`` (validated
+    float scanlines of its camera, shape (N, n_pixels), to each pixel's probability of being
+    ball, the same shape, on [0, 1]) gives the mean over the pixels of the ball it reported.
+    Without the hook the evidence is NaN, which passes no threshold: the tracker then decides
+    from the frames alone.
+
+    Parameters
+    ----------
+    inner : Recogniser
+    scanlines : numpy.ndarray of float, shape (N, n_pixels)
+        Validated scanlines.
+    percept : Percept
+        ``inner``'s answer for them, with ``ball_extent``.
+
+    Returns
+    -------
+    numpy.ndarray of float, shape (N,)
+        On [0, 1] where a ball is reported; NaN where none is, or without the hook.
+
+    Raises
+    ------
+    InputError
+        On a hook whose answer has the wrong shape or lies outside [0, 1].
+    """
+    evidence = np.full(scanlines.shape[0], np.nan)
+    hook = getattr(inner, "ball_probability", None)
+    if hook is None:
+        return evidence
+    probability = np.asarray(hook(scanlines), dtype=np.float64)
+    if probability.shape != scanlines.shape:
+        raise InputError(
+            f"{inner.name}.ball_probability must give shape {scanlines.shape}; "
+            f"got {probability.shape}"
+        )
+    if not ((probability >= 0.0) & (probability <= 1.0)).all():
+        raise InputError(f"{inner.name}.ball_probability must lie on [0, 1] (and not be NaN)")
+    columns = np.arange(scanlines.shape[1])
+    extent = np.asarray(percept.ball_extent)
+    seen = np.asarray(percept.ball_seen, dtype=bool)
+    inside = (columns >= extent[:, :1]) & (columns <= extent[:, 1:]) & seen[:, np.newaxis]
+    pixels = inside.sum(axis=1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        mean = (probability * inside).sum(axis=1) / pixels
+    return np.where(pixels > 0, mean, evidence)
 
 
 class TrackingRecogniser:
@@ -245,8 +305,9 @@ class TrackingRecogniser:
             raise InputError(f"{self.inner.name} labels no pixels; the tracker needs ball extents")
         regions = find_regions(x, self.config.edge_threshold)
         pixel_region = regions.pixel_region
+        evidence = ball_evidence(self.inner, x, base)
         seen, extent, track_centre, track_status, track_in_view = self._decide(
-            base, regions, pixel_region, encoders, time, episode
+            base, regions, pixel_region, evidence, encoders, time, episode
         )
         labels = base.labels.copy()
         was_ball = labels == Label.BALL
@@ -281,6 +342,7 @@ class TrackingRecogniser:
         base: Percept,
         regions,
         pixel_region: np.ndarray,
+        evidence: np.ndarray,
         encoders: np.ndarray,
         time: np.ndarray,
         episode: np.ndarray,
@@ -302,6 +364,8 @@ class TrackingRecogniser:
         counts = np.zeros((n_episodes, 2), dtype=np.int64)
         period = self.description.control_period
         pulse_turn = self.description.pulse_length / self.description.wheel_base
+        # NaN evidence (no hook) is never weak.
+        weak = evidence < cfg.steady_evidence
         for step in range(length):
             frame = grid[:, step]
             live = frame >= 0
@@ -356,7 +420,8 @@ class TrackingRecogniser:
                 (confirmed & (track.status == TrackStatus.CONFIRMED))
                 | found
                 | coast
-                | (np.abs(turn_rate) <= cfg.steady_turn_rate)
+                | ((np.abs(turn_rate) <= cfg.steady_turn_rate) & ~(weak[rows]))
+                | (evidence[rows] >= cfg.fast_evidence)
                 | cfg.report_tentative
             )
             report = (ball | coast) & trusted & ~refused
