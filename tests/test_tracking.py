@@ -56,7 +56,7 @@ def test_config_defaults_are_pinned():
     assert (cfg.report_tentative, cfg.coast_predicted) == (False, True)
     assert (cfg.edge_threshold, cfg.min_width_ratio, cfg.max_width_ratio) == (0.15, 0.4, 2.5)
     assert (cfg.min_region_mean, cfg.search_bearing_sd, cfg.steady_turn_rate) == (0.3, 0.04, 2.0)
-    assert (cfg.fast_evidence, cfg.steady_evidence) == (0.9, 0.7)
+    assert (cfg.sure_evidence, cfg.steady_evidence) == (0.9, 0.7)
 
 
 @pytest.mark.parametrize(
@@ -399,13 +399,17 @@ def run_tracked(recogniser, small, config=DEFAULT_TRACKING):
     return tracker.predict_sequence(small.scanlines, small.encoders, small.time, small.episode)
 
 
-def test_strong_evidence_reports_a_fast_first_sighting_at_once(small, fuzzy, tracked):
+def test_a_ball_the_inner_recogniser_is_sure_of_is_reported_whatever_the_track_says(
+    small, fuzzy, tracked
+):
     sure = run_tracked(hooked(fuzzy, lambda x: np.ones_like(x)), small)
     plain = tracked.percept.ball_seen
-    # Every ball the frames alone reported is still reported; more where the robot turns fast.
+    # Every ball of the inner recogniser is reported (fast first sightings, refused balls), and
+    # every ball the track reported without the hook.
+    assert np.all(sure.ball_seen[fuzzy.predict(small.scanlines).ball_seen])
     assert np.all(sure.ball_seen[plain])
-    assert int(sure.ball_seen.sum()) - int(plain.sum()) == 14
-    never = TrackingConfig(fast_evidence=2.0)
+    assert int(sure.ball_seen.sum()) - int(plain.sum()) == 20
+    never = TrackingConfig(sure_evidence=2.0)
     assert np.array_equal(
         run_tracked(hooked(fuzzy, lambda x: np.ones_like(x)), small, never).ball_seen, plain
     )

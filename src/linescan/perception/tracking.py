@@ -77,10 +77,11 @@ class TrackingConfig:
     steady_turn_rate : float
         A ball seen while the robot turns at most this fast (rad/s, by the encoders) is
         reported at once, without waiting for a second frame to confirm it: the blur is small.
-    fast_evidence : float
-        A ball seen while the robot turns faster is reported at once, without a confirmed track,
-        when the inner recogniser's mean ball probability over its pixels is at least this
-        (only for an inner recogniser with the ``ball_probability`` hook; above 1: never).
+    sure_evidence : float
+        A ball is reported whatever the track says (a first sighting in a fast turn, a ball
+        outside the gate of a confirmed track) when the inner recogniser's mean ball
+        probability over its pixels is at least this (only for an inner recogniser with the
+        ``ball_probability`` hook, :func:`ball_evidence`; above 1: never).
     steady_evidence : float
         ... and a ball seen while it turns at most ``steady_turn_rate`` is reported at once only
         when that probability is at least this (without the hook: always); below it, only a
@@ -95,7 +96,7 @@ class TrackingConfig:
     coast_predicted: bool = True
     search_bearing_sd: float = 0.04
     steady_turn_rate: float = 2.0
-    fast_evidence: float = 0.9
+    sure_evidence: float = 0.9
     steady_evidence: float = 0.7
 
     def __post_init__(self) -> None:
@@ -415,16 +416,17 @@ class TrackingRecogniser:
             refused = ball & ~track.measured
             # A ball is reported where a track confirmed before this frame takes it in (and is
             # still confirmed after it), or at once where the robot turns too slowly for blur
-            # to make the single frame doubtful.
+            # to make the single frame doubtful (unless the inner recogniser doubts it).
             trusted = (
                 (confirmed & (track.status == TrackStatus.CONFIRMED))
                 | found
                 | coast
-                | ((np.abs(turn_rate) <= cfg.steady_turn_rate) & ~(weak[rows]))
-                | (evidence[rows] >= cfg.fast_evidence)
+                | ((np.abs(turn_rate) <= cfg.steady_turn_rate) & ~weak[rows])
                 | cfg.report_tentative
             )
-            report = (ball | coast) & trusted & ~refused
+            # A ball the inner recogniser is sure of needs no track, and beats a refusal.
+            sure = ball & (evidence[rows] >= cfg.sure_evidence)
+            report = ((ball | coast) & trusted & ~refused) | sure
             decided = np.where(coast[:, np.newaxis], track.extent, extent)
             report &= (decided[:, 0] >= 0) & live
             out = frame[live]
