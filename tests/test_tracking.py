@@ -440,3 +440,25 @@ def test_the_shipped_and_fitted_recognisers_give_ball_probabilities(small):
     assert probability.shape == x.shape
     assert np.array_equal(probability, regions.paint(ball))
     assert ((probability >= 0) & (probability <= 1)).all()
+
+
+def test_error_breakdown_counts_every_wrong_frame_once(small, fuzzy, tracked):
+    from dataclasses import replace
+
+    from linescan.evaluation.benchmark import score_set
+    from linescan.evaluation.sequences import error_breakdown
+
+    splits = sequence_splits(small)
+    single = fuzzy.predict(small.scanlines)
+    table = error_breakdown(small, single, tracked, splits)
+    wrong = ~score_set(small, tracked.percept).ball_location_ok
+    assert sum(table.values()) == int(wrong.sum()) == 31
+    counts = list(table.values())
+    assert counts == sorted(counts, reverse=True)
+    for error, inner, before, turn, split in table:
+        assert error in ("miss", "false", "misplaced") and inner in ("none", "right", "wrong")
+        assert before in ("none", "tentative", "confirmed") and turn in ("fast", "slow")
+        assert split in ("entering-leaving", "occluded", "-")
+    assert next(iter(table.items())) == (("false", "wrong", "confirmed", "slow", "-"), 9)
+    with pytest.raises(InputError, match="turn_rate"):
+        error_breakdown(replace(small, turn_rate=None), single, tracked, splits)

@@ -29,7 +29,7 @@ from linescan.evaluation.metrics import Metric, summarise
 from linescan.labels import Label
 from linescan.perception.percept import Percept
 from linescan.perception.registry import resolve_method
-from linescan.perception.tracking import TrackingRecogniser
+from linescan.perception.tracking import TrackedSequence, TrackingRecogniser
 from linescan.platform.base import RobotDescription
 from linescan.progress import Progress
 from linescan.world import DEFAULT_WORLD, WorldSpec, camera_position
@@ -40,6 +40,7 @@ __all__ = [
     "SequenceBenchmarkConfig",
     "SequenceBenchmarkResult",
     "SequenceSplitSpec",
+    "error_breakdown",
     "print_sequence_benchmark",
     "run_sequence_benchmark",
     "score_sequence",
@@ -137,6 +138,62 @@ def sequence_splits(
         "occluded": occluded,
         "no-ball": ~in_view,
     }
+
+
+def error_breakdown(
+    frames: FrameSet,
+    single: Percept,
+    tracked: TrackedSequence,
+    splits: dict[str, np.ndarray],
+    fast_turn_rate: float = 2.0,
+) -> dict[tuple[str, str, str, str, str], int]:
+    """Where a tracked recogniser's wrong ball locations lie: frames counted by five causes.
+
+    Parameters
+    ----------
+    frames : FrameSet
+        The sequence, with labels and ``turn_rate``.
+    single : Percept
+        The inner recogniser's own answer for the frames.
+    tracked : TrackedSequence
+        The tracking recogniser's answer (percept and track per frame).
+    splits : dict of str to numpy.ndarray of bool, shape (N,)
+        :func:`sequence_splits` of the frames.
+    fast_turn_rate : float
+        Turn rate (rad/s, true) from which a frame counts as a fast turn (the tracking
+        recogniser's ``steady_turn_rate``).
+
+    Returns
+    -------
+    dict
+        Frames by ``(error, inner, track before, turn, split)``, most frames first: *error*
+        ``miss`` (a true ball not reported), ``false`` (a ball reported where there is none) or
+        ``misplaced`` (reported outside the true extent ± 1); *inner* what the single frame
+        said: ``none`` (no ball), ``right`` (the location right) or ``wrong``; *track before*
+        the :class:`~linescan.modeling.ball_track.TrackStatus` name after the previous frame
+        (``none`` at an episode's first); *turn* ``fast`` or ``slow``; *split*
+        ``entering-leaving``, else ``occluded``, else ``-``.
+    """
+    if frames.turn_rate is None:
+        raise InputError("the frames carry no turn_rate: the breakdown needs it")
+    right_single = score_set(frames, single).ball_location_ok
+    right_tracked = score_set(frames, tracked.percept).ball_location_ok
+    truth = (frames.labels == Label.BALL).any(axis=1)
+    seen = np.asarray(tracked.percept.ball_seen, dtype=bool)
+    before = np.r_[0, tracked.track_status[:-1]]
+    before[sequence_starts(frames)] = 0
+    error = np.where(truth & ~seen, "miss", np.where(~truth & seen, "false", "misplaced"))
+    inner = np.where(~single.ball_seen, "none", np.where(right_single, "right", "wrong"))
+    status = np.array(["none", "tentative", "confirmed"])[before]
+    turn = np.where(np.abs(frames.turn_rate) > fast_turn_rate, "fast", "slow")
+    occluded = np.where(splits["occluded"], "occluded", "-")
+    split = np.where(splits["entering-leaving"], "entering-leaving", occluded)
+    wrong = ~right_tracked
+    keys, counts = np.unique(
+        np.column_stack([error, inner, status, turn, split])[wrong], axis=0, return_counts=True
+    )
+    order = np.lexsort((np.arange(counts.size), -counts))
+    return {tuple(str(v) for v in keys[k]): int(counts[k]) for k in order}
 
 
 def score_sequence(
