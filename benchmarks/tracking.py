@@ -4,12 +4,13 @@ Run on one core (the machine is shared)::
 
     taskset -c 0 python benchmarks/tracking.py
 
-Prints, for ``neuro-fuzzy`` fitted on ``episodes(100)``:
+Prints, for ``neuro-fuzzy`` fitted on ``episodes(100)`` (and the shipped ``pixelnet-sim``):
 
 1. a sequence of ``episodes(1000)`` (4,000 frames, about 40 episodes walked side by side):
    seconds and µs per frame of the single-frame ``predict`` and of the tracking recogniser's
-   ``predict_sequence`` (which runs the same ``predict`` inside), and the difference: what the
-   tracker adds;
+   ``predict_sequence`` (which runs the same ``predict`` inside, with the ball probabilities of
+   the evidence hook), and the difference: what the tracker adds; for ``neuro-fuzzy`` and the
+   shipped ``pixelnet-sim``;
 2. the control loop of one robot: one frame at a time, µs of ``predict`` of one scanline, and of
    one :meth:`BallTracker.update` after it, and their ratio.
 """
@@ -46,21 +47,25 @@ def main() -> None:
     train = episodes(100, n=4000)
     recogniser = make_recogniser("neuro-fuzzy").fit(train.scanlines, train.labels)
     test = episodes(1000, n=4000)
-    tracked = TrackingRecogniser(recogniser, description)
     n = len(test)
     n_episodes = int(np.unique(test.episode).size)
-    recogniser.predict(test.scanlines[:10])
-    single = best_of(lambda: recogniser.predict(test.scanlines))
-    sequence = best_of(
-        lambda: tracked.predict_sequence(test.scanlines, test.encoders, test.time, test.episode)
-    )
     print(f"sequence of {n} frames in {n_episodes} episodes (best of {REPEATS})")
     print(f"  {'':28s}{'s':>8s}{'µs/frame':>11s}")
-    print(f"  {'neuro-fuzzy predict':28s}{single:8.3f}{1e6 * single / n:11.1f}")
-    print(f"  {'neuro-fuzzy+track':28s}{sequence:8.3f}{1e6 * sequence / n:11.1f}")
-    added = sequence - single
-    print(f"  {'added by the tracker':28s}{added:8.3f}{1e6 * added / n:11.1f}")
-    print(f"  ratio tracked / single: {sequence / single:.2f}")
+    # The shipped pixelnet-sim gives the tracker its ball probabilities from the same pass.
+    for inner in (recogniser, make_recogniser("pixelnet-sim")):
+        tracked = TrackingRecogniser(inner, description)
+        inner.predict(test.scanlines[:10])
+        single = best_of(lambda inner=inner: inner.predict(test.scanlines))
+        sequence = best_of(
+            lambda tracked=tracked: tracked.predict_sequence(
+                test.scanlines, test.encoders, test.time, test.episode
+            )
+        )
+        print(f"  {inner.name + ' predict':28s}{single:8.3f}{1e6 * single / n:11.1f}")
+        print(f"  {tracked.name:28s}{sequence:8.3f}{1e6 * sequence / n:11.1f}")
+        added = sequence - single
+        print(f"  {'added by the tracker':28s}{added:8.3f}{1e6 * added / n:11.1f}")
+        print(f"  ratio tracked / single: {sequence / single:.2f}")
 
     # One robot, one frame at a time, as on the Khepera.
     frames = test.subset(slice(0, LOOP_FRAMES))

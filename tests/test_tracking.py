@@ -26,8 +26,8 @@ from linescan.perception.tracking import (
     DEFAULT_TRACKING,
     TrackingConfig,
     TrackingRecogniser,
-    ball_evidence,
     episode_grid,
+    inner_answer,
 )
 from linescan.platform.simulated import robot_description
 
@@ -355,22 +355,24 @@ def test_unconfirmed_balls_are_reported_only_while_the_robot_turns_slowly(small,
 
 
 def hooked(recogniser, probability):
-    """``recogniser`` with a ``ball_probability`` hook answering ``probability(scanlines)``."""
+    """``recogniser`` with the evidence hook, its ball probability ``probability(scanlines)``."""
     twin = copy.copy(recogniser)
-    twin.ball_probability = probability
+    twin.predict_with_ball_probability = lambda x: (recogniser.predict(x), probability(x))
     return twin
 
 
-def test_ball_evidence_without_the_hook_is_nan(small, fuzzy):
-    base = fuzzy.predict(small.scanlines)
-    evidence = ball_evidence(fuzzy, small.scanlines / 255.0, base)
+def test_inner_answer_without_the_hook_is_predict_and_nan(small, fuzzy):
+    x = small.scanlines / 255.0
+    percept, evidence = inner_answer(fuzzy, x)
+    assert np.array_equal(percept.labels, fuzzy.predict(x).labels)
     assert evidence.shape == (len(small),) and np.isnan(evidence).all()
 
 
-def test_ball_evidence_is_the_mean_probability_over_the_reported_ball(small, fuzzy):
+def test_inner_answer_is_the_mean_probability_over_the_reported_ball(small, fuzzy):
     x = small.scanlines / 255.0
     base = fuzzy.predict(small.scanlines)
-    evidence = ball_evidence(hooked(fuzzy, lambda x: x), x, base)
+    percept, evidence = inner_answer(hooked(fuzzy, lambda x: x), x)
+    assert np.array_equal(percept.ball_extent, base.ball_extent)
     assert base.ball_seen.any()
     for frame in range(len(small)):
         if base.ball_seen[frame]:
@@ -383,15 +385,14 @@ def test_ball_evidence_is_the_mean_probability_over_the_reported_ball(small, fuz
 @pytest.mark.parametrize(
     ("probability", "message"),
     [
-        (lambda x: x[:, :10], "must give shape"),
+        (lambda x: x[:, :10], "must give probabilities of shape"),
         (lambda x: x + 1.0, "on \\[0, 1\\]"),
         (lambda x: np.full(x.shape, np.nan), "not be NaN"),
     ],
 )
-def test_ball_evidence_refuses_a_bad_hook(small, fuzzy, probability, message):
-    base = fuzzy.predict(small.scanlines)
+def test_inner_answer_refuses_a_bad_hook(small, fuzzy, probability, message):
     with pytest.raises(InputError, match=message):
-        ball_evidence(hooked(fuzzy, probability), small.scanlines / 255.0, base)
+        inner_answer(hooked(fuzzy, probability), small.scanlines / 255.0)
 
 
 def run_tracked(recogniser, small, config=DEFAULT_TRACKING):
@@ -424,22 +425,39 @@ def test_weak_evidence_withholds_a_steady_first_sighting(small, fuzzy, tracked):
     assert doubtful.ball_seen.any()
 
 
+def same_percept(one, other):
+    return all(
+        np.array_equal(getattr(one, name), getattr(other, name), equal_nan=True)
+        for name in ("ball_seen", "ball_centre", "ball_extent", "labels", "ball_distance")
+    )
+
+
 def test_the_shipped_and_fitted_recognisers_give_ball_probabilities(small):
     from linescan.perception.neurofuzzy import NeuroFuzzyRecogniser
 
     x = small.scanlines / 255.0
     net = make_recogniser("pixelnet-sim")
+    percept, probability = net.predict_with_ball_probability(small.scanlines)
+    assert same_percept(percept, net.predict(small.scanlines))
     scores = net.scores(x).astype(np.float64)
     softmax = np.exp(scores) / np.exp(scores).sum(axis=-1, keepdims=True)
-    assert np.allclose(net.ball_probability(x), softmax[..., Label.BALL])
+    assert np.allclose(probability, softmax[..., Label.BALL])
     train = paper_train(0)
     fuzzy_net = NeuroFuzzyRecogniser(n_steps=3).fit(train.scanlines, train.labels)
+    percept, probability = fuzzy_net.predict_with_ball_probability(x)
+    assert same_percept(percept, fuzzy_net.predict(x))
     regions = fuzzy_net.regions(x)
     ball = fuzzy_net.probabilities(regions)[:, fuzzy_net.classes.index(Label.BALL)]
-    probability = fuzzy_net.ball_probability(x)
     assert probability.shape == x.shape
     assert np.array_equal(probability, regions.paint(ball))
     assert ((probability >= 0) & (probability <= 1)).all()
+
+
+def test_the_pixelnet_hook_needs_a_fitted_model(small):
+    from linescan.errors import NotFittedError
+
+    with pytest.raises(NotFittedError, match="fitted"):
+        make_recogniser("pixelnet").predict_with_ball_probability(small.scanlines)
 
 
 def test_error_breakdown_counts_every_wrong_frame_once(small, fuzzy, tracked):

@@ -39,6 +39,7 @@ from linescan.labels import Label
 from linescan.perception.base import StateField, check_number
 from linescan.perception.edges import RegionRecogniser, Regions, find_regions, per_frame
 from linescan.perception.optim import Adam
+from linescan.perception.percept import Percept
 from linescan.validation import as_count, as_seed
 
 __all__ = [
@@ -525,13 +526,19 @@ class NeuroFuzzyRecogniser(RegionRecogniser):
         x = self._standardise(region_features(regions, self.feature_names))
         return self.model().probabilities(x, self.backend)
 
-    def ball_probability(self, scanlines: np.ndarray) -> np.ndarray:
-        """Each pixel's probability of being ball (its region's), shape (N, 64), of validated
-        float scanlines: the optional evidence hook of
-        :class:`~linescan.perception.tracking.TrackingRecogniser`."""
-        regions = find_regions(scanlines, self.edge_threshold, self.backend, self.camera)
+    def predict_with_ball_probability(self, scanlines: object) -> tuple[Percept, np.ndarray]:
+        """:meth:`predict` (of the fitted camera) and each pixel's probability of being ball
+        (its region's): the optional evidence hook of
+        :class:`~linescan.perception.tracking.TrackingRecogniser`.
+
+        Returns
+        -------
+        tuple of Percept and numpy.ndarray of float, shape (N, 64)
+        """
+        percept = self.predict(scanlines)
+        regions = self.regions(scanlines)
         ball = self.probabilities(regions)[:, self.classes.index(Label.BALL)]
-        return regions.paint(ball)
+        return percept, regions.paint(ball)
 
     def label_regions(self, regions: Regions) -> np.ndarray:
         """The label of each region, shape (R,): most probable class, then the one-ball filter."""

@@ -49,14 +49,15 @@ from threadpoolctl import threadpool_limits
 
 from linescan._jit import jit, kernel, resolve_backend
 from linescan.cameras import LineCameraSpec
-from linescan.errors import DataFileError, InputError
+from linescan.errors import DataFileError, InputError, NotFittedError
 from linescan.labels import Label
 from linescan.perception.base import CAMERA_RESAMPLE, Recogniser, StateField, check_number
+from linescan.perception.distance import attach_ball_distance
 from linescan.perception.optim import Adam
 from linescan.perception.percept import Percept
 from linescan.perception.splice import NO_SPLICE, SpliceSpec, splice
 from linescan.progress import Progress
-from linescan.validation import as_count, as_seed
+from linescan.validation import as_count, as_scanlines, as_seed
 
 __all__ = [
     "AUGMENT",
@@ -861,17 +862,32 @@ class PixelNetRecogniser(Recogniser):
             scores[start : start + SCORE_CHUNK], _ = network_forward(part, self.parameters_, layers)
         return scores
 
-    def ball_probability(self, scanlines: np.ndarray) -> np.ndarray:
-        """Each pixel's probability of being ball (the softmax of :meth:`scores`), shape (N, 64),
-        of validated float scanlines: the optional evidence hook of
-        :class:`~linescan.perception.tracking.TrackingRecogniser`."""
-        scores = self.scores(scanlines).astype(np.float64)
+    def predict_with_ball_probability(self, scanlines: object) -> tuple[Percept, np.ndarray]:
+        """:meth:`predict` (of the fitted camera) and each pixel's probability of being ball,
+        from one forward pass: the optional evidence hook of
+        :class:`~linescan.perception.tracking.TrackingRecogniser`.
+
+        Returns
+        -------
+        tuple of Percept and numpy.ndarray of float, shape (N, 64)
+            The percept and the softmax of :meth:`scores` in the ball's column.
+        """
+        if not self.is_fitted():
+            raise NotFittedError(f"{self.name} must be fitted before predict")
+        self.check_params()
+        scores = self.scores(as_scanlines(scanlines, camera=self.camera))
+        percept = attach_ball_distance(
+            self._percept_of(scores, self.camera), self.ball_distance.for_camera(self.camera)
+        )
+        wide = scores.astype(np.float64)
         # p_ball = 1 / sum_c exp(score_c - score_ball), without overflow for a confident pixel.
-        return 1.0 / np.exp(scores - scores[..., Label.BALL : Label.BALL + 1]).sum(axis=-1)
+        return percept, 1.0 / np.exp(wide - wide[..., Label.BALL : Label.BALL + 1]).sum(axis=-1)
 
     def _predict(self, scanlines: np.ndarray, camera: LineCameraSpec | None = None) -> Percept:
-        scores = self.scores(scanlines)
-        labels = np.empty(scanlines.shape, dtype=np.int8)
+        return self._percept_of(self.scores(scanlines), camera)
+
+    def _percept_of(self, scores: np.ndarray, camera: LineCameraSpec | None) -> Percept:
+        labels = np.empty(scores.shape[:2], dtype=np.int8)
         kernel(_one_ball_kernel, self.backend)(scores, labels)
         return Percept.from_labels(labels, camera=camera or self.camera)
 

@@ -49,8 +49,8 @@ __all__ = [
     "TrackedSequence",
     "TrackingConfig",
     "TrackingRecogniser",
-    "ball_evidence",
     "episode_grid",
+    "inner_answer",
 ]
 
 
@@ -81,7 +81,7 @@ class TrackingConfig:
         A ball is reported whatever the track says (a first sighting in a fast turn, a ball
         outside the gate of a confirmed track) when the inner recogniser's mean ball
         probability over its pixels is at least this (only for an inner recogniser with the
-        ``ball_probability`` hook, :func:`ball_evidence`; above 1: never).
+        ``predict_with_ball_probability`` hook, :func:`inner_answer`; above 1: never).
     steady_evidence : float
         ... and a ball seen while it turns at most ``steady_turn_rate`` is reported at once only
         when that probability is at least this (without the hook: always); below it, only a
@@ -166,45 +166,48 @@ def episode_grid(episode: np.ndarray) -> np.ndarray:
     return grid
 
 
-def ball_evidence(inner: Recogniser, scanlines: np.ndarray, percept: Percept) -> np.ndarray:
-    """How sure the inner recogniser is of each frame's ball: its mean ball probability.
+def inner_answer(inner: Recogniser, scanlines: np.ndarray) -> tuple[Percept, np.ndarray]:
+    """The inner recogniser's percept of each frame and how sure it is of the ball it reports.
 
-    The optional hook: a recogniser that defines ``ball_probability(scanlines)`` (validated
-    float scanlines of its camera, shape (N, n_pixels), to each pixel's probability of being
-    ball, the same shape, on [0, 1]) gives the mean over the pixels of the ball it reported.
-    Without the hook the evidence is NaN, which passes no threshold: the tracker then decides
-    from the frames alone.
+    The optional hook: a recogniser that defines ``predict_with_ball_probability(scanlines)``
+    returns its :meth:`~linescan.perception.base.Recogniser.predict` percept together with each
+    pixel's probability of being ball, shape (N, n_pixels), on [0, 1] (from one pass where it
+    can); the evidence is the mean of that probability over the pixels of the reported ball.
+    Without the hook the percept is ``predict``'s and the evidence NaN, which passes no
+    threshold: the tracker then decides from the frames alone.
 
     Parameters
     ----------
     inner : Recogniser
     scanlines : numpy.ndarray of float, shape (N, n_pixels)
         Validated scanlines.
-    percept : Percept
-        ``inner``'s answer for them, with ``ball_extent``.
 
     Returns
     -------
-    numpy.ndarray of float, shape (N,)
+    percept : Percept
+    evidence : numpy.ndarray of float, shape (N,)
         On [0, 1] where a ball is reported; NaN where none is, or without the hook.
 
     Raises
     ------
     InputError
-        On a hook whose answer has the wrong shape or lies outside [0, 1].
+        On a hook whose probability has the wrong shape or lies outside [0, 1].
     """
     evidence = np.full(scanlines.shape[0], np.nan)
-    hook = getattr(inner, "ball_probability", None)
+    hook = getattr(inner, "predict_with_ball_probability", None)
     if hook is None:
-        return evidence
-    probability = np.asarray(hook(scanlines), dtype=np.float64)
+        return inner.predict(scanlines), evidence
+    percept, probability = hook(scanlines)
+    probability = np.asarray(probability, dtype=np.float64)
     if probability.shape != scanlines.shape:
         raise InputError(
-            f"{inner.name}.ball_probability must give shape {scanlines.shape}; "
-            f"got {probability.shape}"
+            f"{inner.name}.predict_with_ball_probability must give probabilities of shape "
+            f"{scanlines.shape}; got {probability.shape}"
         )
     if not ((probability >= 0.0) & (probability <= 1.0)).all():
-        raise InputError(f"{inner.name}.ball_probability must lie on [0, 1] (and not be NaN)")
+        raise InputError(f"{inner.name}'s ball probabilities must lie on [0, 1] (and not be NaN)")
+    if percept.ball_extent is None:
+        return percept, evidence
     columns = np.arange(scanlines.shape[1])
     extent = np.asarray(percept.ball_extent)
     seen = np.asarray(percept.ball_seen, dtype=bool)
@@ -212,7 +215,7 @@ def ball_evidence(inner: Recogniser, scanlines: np.ndarray, percept: Percept) ->
     pixels = inside.sum(axis=1)
     with np.errstate(invalid="ignore", divide="ignore"):
         mean = (probability * inside).sum(axis=1) / pixels
-    return np.where(pixels > 0, mean, evidence)
+    return percept, np.where(pixels > 0, mean, evidence)
 
 
 class TrackingRecogniser:
@@ -301,12 +304,11 @@ class TrackingRecogniser:
                 f"encoders, time and episode must have shapes ({n}, 2), ({n},), ({n},) for {n} "
                 f"scanlines; got {encoders.shape}, {time.shape}, {episode.shape}"
             )
-        base = self.inner.predict(x)
+        base, evidence = inner_answer(self.inner, x)
         if base.ball_extent is None or base.labels is None:
             raise InputError(f"{self.inner.name} labels no pixels; the tracker needs ball extents")
         regions = find_regions(x, self.config.edge_threshold)
         pixel_region = regions.pixel_region
-        evidence = ball_evidence(self.inner, x, base)
         seen, extent, track_centre, track_status, track_in_view = self._decide(
             base, regions, pixel_region, evidence, encoders, time, episode
         )
