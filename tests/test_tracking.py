@@ -56,7 +56,7 @@ def test_config_defaults_are_pinned():
     assert (cfg.report_tentative, cfg.coast_predicted) == (False, True)
     assert (cfg.edge_threshold, cfg.min_width_ratio, cfg.max_width_ratio) == (0.15, 0.4, 2.5)
     assert (cfg.min_region_mean, cfg.search_bearing_sd, cfg.steady_turn_rate) == (0.3, 0.04, 2.0)
-    assert (cfg.sure_evidence, cfg.steady_evidence) == (0.9, 0.7)
+    assert (cfg.sure_evidence, cfg.steady_evidence) == (None, 0.7)
 
 
 @pytest.mark.parametrize(
@@ -67,6 +67,8 @@ def test_config_defaults_are_pinned():
         {"min_width_ratio": 3.0},
         {"min_region_mean": float("nan")},
         {"max_width_ratio": "2"},
+        {"sure_evidence": -0.5},
+        {"steady_evidence": None},
     ],
 )
 def test_config_refuses_bad_values(change):
@@ -403,16 +405,18 @@ def run_tracked(recogniser, small, config=DEFAULT_TRACKING):
 def test_a_ball_the_inner_recogniser_is_sure_of_is_reported_whatever_the_track_says(
     small, fuzzy, tracked
 ):
-    sure = run_tracked(hooked(fuzzy, lambda x: np.ones_like(x)), small)
+    sure = run_tracked(
+        hooked(fuzzy, lambda x: np.ones_like(x)), small, TrackingConfig(sure_evidence=0.9)
+    )
     plain = tracked.percept.ball_seen
     # Every ball of the inner recogniser is reported (fast first sightings, refused balls), and
     # every ball the track reported without the hook.
     assert np.all(sure.ball_seen[fuzzy.predict(small.scanlines).ball_seen])
     assert np.all(sure.ball_seen[plain])
     assert int(sure.ball_seen.sum()) - int(plain.sum()) == 20
-    never = TrackingConfig(sure_evidence=2.0)
+    # Off by default: the same sure recogniser changes nothing then.
     assert np.array_equal(
-        run_tracked(hooked(fuzzy, lambda x: np.ones_like(x)), small, never).ball_seen, plain
+        run_tracked(hooked(fuzzy, lambda x: np.ones_like(x)), small).ball_seen, plain
     )
 
 

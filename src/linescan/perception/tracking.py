@@ -77,11 +77,13 @@ class TrackingConfig:
     steady_turn_rate : float
         A ball seen while the robot turns at most this fast (rad/s, by the encoders) is
         reported at once, without waiting for a second frame to confirm it: the blur is small.
-    sure_evidence : float
-        A ball is reported whatever the track says (a first sighting in a fast turn, a ball
-        outside the gate of a confirmed track) when the inner recogniser's mean ball
+    sure_evidence : float or None
+        If given, a ball is reported whatever the track says (a first sighting in a fast turn,
+        a ball outside the gate of a confirmed track) when the inner recogniser's mean ball
         probability over its pixels is at least this (only for an inner recogniser with the
-        ``predict_with_ball_probability`` hook, :func:`inner_answer`; above 1: never).
+        ``predict_with_ball_probability`` hook, :func:`inner_answer`). Off by default: it
+        trusts the recogniser's calibration, and one fitted on frames at rest is confidently
+        wrong in fast turns (``docs/tracking.md``).
     steady_evidence : float
         ... and a ball seen while it turns at most ``steady_turn_rate`` is reported at once only
         when that probability is at least this (without the hook: always); below it, only a
@@ -96,12 +98,14 @@ class TrackingConfig:
     coast_predicted: bool = True
     search_bearing_sd: float = 0.04
     steady_turn_rate: float = 2.0
-    sure_evidence: float = 0.9
+    sure_evidence: float | None = None
     steady_evidence: float = 0.7
 
     def __post_init__(self) -> None:
         for item in fields(self):
             value = getattr(self, item.name)
+            if value is None and item.name == "sure_evidence":
+                continue
             if item.type in ("bool", bool):
                 if not isinstance(value, bool):
                     raise InputError(f"TrackingConfig.{item.name} must be a bool; got {value!r}")
@@ -427,7 +431,9 @@ class TrackingRecogniser:
                 | cfg.report_tentative
             )
             # A ball the inner recogniser is sure of needs no track, and beats a refusal.
-            sure = ball & (evidence[rows] >= cfg.sure_evidence)
+            sure = (
+                False if cfg.sure_evidence is None else ball & (evidence[rows] >= cfg.sure_evidence)
+            )
             report = ((ball | coast) & trusted & ~refused) | sure
             decided = np.where(coast[:, np.newaxis], track.extent, extent)
             report &= (decided[:, 0] >= 0) & live
