@@ -14,6 +14,9 @@ to its camera, and its covariance. One step of :class:`BallTracker`:
 3. **Measurement.** The percept's ball extent gives a bearing and a distance
    (:func:`~linescan.modeling.ball.ball_in_view`; a ball cut by the image border gives its
    distance only as a bound, so it is trusted less, and so is a ball smeared by a fast turn).
+   The image is taken ``image_lag`` before the encoder reading (mid-exposure), so the bearing
+   is moved by the turn since; what the track says about the image (centre, extent, in view)
+   is moved back.
 4. **Gating.** The measurement updates the track only when its Mahalanobis distance to the
    prediction lies inside a χ² gate. A measurement outside the gate of a confirmed track is
    refused and kept as a candidate (moved by odometry like the track); only ``confirm_hits``

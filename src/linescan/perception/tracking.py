@@ -19,6 +19,12 @@ cases:
   region labelled wall); failing such a region, the predicted extent itself is reported while
   the track coasts (``coast_frames``), unless the inner recogniser sees an opponent there.
 
+An inner recogniser may say how sure it is of its ball through an optional hook,
+``predict_with_ball_probability`` (:func:`inner_answer`; ``pixelnet`` and ``neuro-fuzzy`` have
+it): a steady robot's first sighting it doubts (``steady_evidence``) then waits for a confirmed
+track, and, if asked (``sure_evidence``), a ball it is sure of is reported whatever the track
+says. Without the hook the tracker decides from the frames alone.
+
 The result is an ordinary :class:`~linescan.perception.percept.Percept` per frame, so every
 metric of the benchmark applies unchanged.
 """
