@@ -453,15 +453,16 @@ def test_the_shipped_and_fitted_recognisers_give_ball_probabilities(small):
     regions = fuzzy_net.regions(x)
     ball = fuzzy_net.probabilities(regions)[:, fuzzy_net.classes.index(Label.BALL)]
     assert probability.shape == x.shape
-    assert np.array_equal(probability, regions.paint(ball))
+    assert np.allclose(probability, regions.paint(ball))
     assert ((probability >= 0) & (probability <= 1)).all()
 
 
-def test_the_pixelnet_hook_needs_a_fitted_model(small):
+@pytest.mark.parametrize("method", ["pixelnet", "neuro-fuzzy"])
+def test_the_hook_needs_a_fitted_model(small, method):
     from linescan.errors import NotFittedError
 
     with pytest.raises(NotFittedError, match="fitted"):
-        make_recogniser("pixelnet").predict_with_ball_probability(small.scanlines)
+        make_recogniser(method).predict_with_ball_probability(small.scanlines)
 
 
 def test_error_breakdown_counts_every_wrong_frame_once(small, fuzzy, tracked):

@@ -34,10 +34,17 @@ import numpy as np
 
 from linescan._jit import jit, kernel
 from linescan.cameras import K213
-from linescan.errors import InputError
+from linescan.errors import InputError, NotFittedError
 from linescan.labels import Label
 from linescan.perception.base import StateField, check_number
-from linescan.perception.edges import RegionRecogniser, Regions, find_regions, per_frame
+from linescan.perception.distance import attach_ball_distance
+from linescan.perception.edges import (
+    RegionRecogniser,
+    Regions,
+    find_regions,
+    paint_regions,
+    per_frame,
+)
 from linescan.perception.optim import Adam
 from linescan.perception.percept import Percept
 from linescan.validation import as_count, as_seed
@@ -528,28 +535,35 @@ class NeuroFuzzyRecogniser(RegionRecogniser):
 
     def predict_with_ball_probability(self, scanlines: object) -> tuple[Percept, np.ndarray]:
         """:meth:`predict` (of the fitted camera) and each pixel's probability of being ball
-        (its region's): the optional evidence hook of
+        (its region's), from one pass over the regions: the optional evidence hook of
         :class:`~linescan.perception.tracking.TrackingRecogniser`.
 
         Returns
         -------
         tuple of Percept and numpy.ndarray of float, shape (N, 64)
         """
-        percept = self.predict(scanlines)
+        if not self.is_fitted():
+            raise NotFittedError(f"{self.name} must be fitted before predict")
+        self.check_params()
         regions = self.regions(scanlines)
-        ball = self.probabilities(regions)[:, self.classes.index(Label.BALL)]
+        labels, ball = self._labels_and_ball_probability(regions)
+        percept = Percept.from_labels(paint_regions(regions, labels), camera=self.camera)
+        percept = attach_ball_distance(percept, self.ball_distance.for_camera(self.camera))
         return percept, regions.paint(ball)
 
     def label_regions(self, regions: Regions) -> np.ndarray:
         """The label of each region, shape (R,): most probable class, then the one-ball filter."""
+        return self._labels_and_ball_probability(regions)[0]
+
+    def _labels_and_ball_probability(self, regions: Regions) -> tuple[np.ndarray, np.ndarray]:
         x = self._standardise(region_features(regions, self.feature_names))
         scores = self.model().scores(x, self.backend)
         region_class = np.array(self.classes, dtype=np.int8)[np.argmax(scores, axis=1)]
-        if not self.one_ball:
-            return region_class
         # Softmax of the ball column only: p_ball = 1 / sum_c exp(score_c - score_ball).
         ball_probability = 1.0 / np.exp(scores - scores[:, _BALL : _BALL + 1]).sum(axis=1)
-        return one_ball_filter(regions, region_class, ball_probability)
+        if not self.one_ball:
+            return region_class, ball_probability
+        return one_ball_filter(regions, region_class, ball_probability), ball_probability
 
     def rules(self) -> list[str]:
         """The learned rules as text, one line each, in the features' own units."""
