@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 import json
 
 import numpy as np
@@ -26,6 +27,7 @@ from linescan.perception.tracking import (
     TrackingConfig,
     TrackingRecogniser,
     episode_grid,
+    inner_answer,
 )
 from linescan.platform.simulated import robot_description
 
@@ -54,6 +56,7 @@ def test_config_defaults_are_pinned():
     assert (cfg.report_tentative, cfg.coast_predicted) == (False, True)
     assert (cfg.edge_threshold, cfg.min_width_ratio, cfg.max_width_ratio) == (0.15, 0.4, 2.5)
     assert (cfg.min_region_mean, cfg.search_bearing_sd, cfg.steady_turn_rate) == (0.3, 0.04, 2.0)
+    assert (cfg.sure_evidence, cfg.steady_evidence) == (None, 0.7)
 
 
 @pytest.mark.parametrize(
@@ -64,6 +67,8 @@ def test_config_defaults_are_pinned():
         {"min_width_ratio": 3.0},
         {"min_region_mean": float("nan")},
         {"max_width_ratio": "2"},
+        {"sure_evidence": -0.5},
+        {"steady_evidence": None},
     ],
 )
 def test_config_refuses_bad_values(change):
@@ -349,3 +354,134 @@ def test_unconfirmed_balls_are_reported_only_while_the_robot_turns_slowly(small,
         fuzzy, robot, config=TrackingConfig(steady_turn_rate=0.0)
     ).track_sequence(small.scanlines, small.encoders, small.time, small.episode)
     assert strict.percept.ball_seen.sum() < seen.sum()
+
+
+def hooked(recogniser, probability):
+    """``recogniser`` with the evidence hook, its ball probability ``probability(scanlines)``."""
+    twin = copy.copy(recogniser)
+    twin.predict_with_ball_probability = lambda x: (recogniser.predict(x), probability(x))
+    return twin
+
+
+def test_inner_answer_without_the_hook_is_predict_and_nan(small, fuzzy):
+    x = small.scanlines / 255.0
+    percept, evidence = inner_answer(fuzzy, x)
+    assert np.array_equal(percept.labels, fuzzy.predict(x).labels)
+    assert evidence.shape == (len(small),) and np.isnan(evidence).all()
+
+
+def test_inner_answer_is_the_mean_probability_over_the_reported_ball(small, fuzzy):
+    x = small.scanlines / 255.0
+    base = fuzzy.predict(small.scanlines)
+    percept, evidence = inner_answer(hooked(fuzzy, lambda x: x), x)
+    assert np.array_equal(percept.ball_extent, base.ball_extent)
+    assert base.ball_seen.any()
+    for frame in range(len(small)):
+        if base.ball_seen[frame]:
+            first, last = base.ball_extent[frame]
+            assert evidence[frame] == pytest.approx(x[frame, first : last + 1].mean())
+        else:
+            assert np.isnan(evidence[frame])
+
+
+@pytest.mark.parametrize(
+    ("probability", "message"),
+    [
+        (lambda x: x[:, :10], "must give probabilities of shape"),
+        (lambda x: x + 1.0, "on \\[0, 1\\]"),
+        (lambda x: np.full(x.shape, np.nan), "not be NaN"),
+    ],
+)
+def test_inner_answer_refuses_a_bad_hook(small, fuzzy, probability, message):
+    with pytest.raises(InputError, match=message):
+        inner_answer(hooked(fuzzy, probability), small.scanlines / 255.0)
+
+
+def run_tracked(recogniser, small, config=DEFAULT_TRACKING):
+    tracker = TrackingRecogniser(recogniser, robot_description(), config=config)
+    return tracker.predict_sequence(small.scanlines, small.encoders, small.time, small.episode)
+
+
+def test_a_ball_the_inner_recogniser_is_sure_of_is_reported_whatever_the_track_says(
+    small, fuzzy, tracked
+):
+    sure = run_tracked(
+        hooked(fuzzy, lambda x: np.ones_like(x)), small, TrackingConfig(sure_evidence=0.9)
+    )
+    plain = tracked.percept.ball_seen
+    # Every ball of the inner recogniser is reported (fast first sightings, refused balls), and
+    # every ball the track reported without the hook.
+    assert np.all(sure.ball_seen[fuzzy.predict(small.scanlines).ball_seen])
+    assert np.all(sure.ball_seen[plain])
+    assert int(sure.ball_seen.sum()) - int(plain.sum()) == 20
+    # Off by default: the same sure recogniser changes nothing then.
+    assert np.array_equal(
+        run_tracked(hooked(fuzzy, lambda x: np.ones_like(x)), small).ball_seen, plain
+    )
+
+
+def test_weak_evidence_withholds_a_steady_first_sighting(small, fuzzy, tracked):
+    doubtful = run_tracked(hooked(fuzzy, lambda x: np.full(x.shape, 0.5)), small)
+    plain = tracked.percept.ball_seen
+    assert not np.any(doubtful.ball_seen & ~plain)
+    assert int(plain.sum()) - int(doubtful.ball_seen.sum()) == 11
+    # A confirmed track still reports what it takes in.
+    assert doubtful.ball_seen.any()
+
+
+def same_percept(one, other):
+    return all(
+        np.array_equal(getattr(one, name), getattr(other, name), equal_nan=True)
+        for name in ("ball_seen", "ball_centre", "ball_extent", "labels", "ball_distance")
+    )
+
+
+def test_the_shipped_and_fitted_recognisers_give_ball_probabilities(small):
+    from linescan.perception.neurofuzzy import NeuroFuzzyRecogniser
+
+    x = small.scanlines / 255.0
+    net = make_recogniser("pixelnet-sim")
+    percept, probability = net.predict_with_ball_probability(small.scanlines)
+    assert same_percept(percept, net.predict(small.scanlines))
+    scores = net.scores(x).astype(np.float64)
+    softmax = np.exp(scores) / np.exp(scores).sum(axis=-1, keepdims=True)
+    assert np.allclose(probability, softmax[..., Label.BALL])
+    train = paper_train(0)
+    fuzzy_net = NeuroFuzzyRecogniser(n_steps=3).fit(train.scanlines, train.labels)
+    percept, probability = fuzzy_net.predict_with_ball_probability(x)
+    assert same_percept(percept, fuzzy_net.predict(x))
+    regions = fuzzy_net.regions(x)
+    ball = fuzzy_net.probabilities(regions)[:, fuzzy_net.classes.index(Label.BALL)]
+    assert probability.shape == x.shape
+    assert np.allclose(probability, regions.paint(ball))
+    assert ((probability >= 0) & (probability <= 1)).all()
+
+
+@pytest.mark.parametrize("method", ["pixelnet", "neuro-fuzzy"])
+def test_the_hook_needs_a_fitted_model(small, method):
+    from linescan.errors import NotFittedError
+
+    with pytest.raises(NotFittedError, match="fitted"):
+        make_recogniser(method).predict_with_ball_probability(small.scanlines)
+
+
+def test_error_breakdown_counts_every_wrong_frame_once(small, fuzzy, tracked):
+    from dataclasses import replace
+
+    from linescan.evaluation.benchmark import score_set
+    from linescan.evaluation.sequences import error_breakdown
+
+    splits = sequence_splits(small)
+    single = fuzzy.predict(small.scanlines)
+    table = error_breakdown(small, single, tracked, splits)
+    wrong = ~score_set(small, tracked.percept).ball_location_ok
+    assert sum(table.values()) == int(wrong.sum()) == 31
+    counts = list(table.values())
+    assert counts == sorted(counts, reverse=True)
+    for error, inner, before, turn, split in table:
+        assert error in ("miss", "false", "misplaced") and inner in ("none", "right", "wrong")
+        assert before in ("none", "tentative", "confirmed") and turn in ("fast", "slow")
+        assert split in ("entering-leaving", "occluded", "-")
+    assert next(iter(table.items())) == (("false", "wrong", "confirmed", "slow", "-"), 9)
+    with pytest.raises(InputError, match="turn_rate"):
+        error_breakdown(replace(small, turn_rate=None), single, tracked, splits)

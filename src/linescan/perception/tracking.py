@@ -19,6 +19,12 @@ cases:
   region labelled wall); failing such a region, the predicted extent itself is reported while
   the track coasts (``coast_frames``), unless the inner recogniser sees an opponent there.
 
+An inner recogniser may say how sure it is of its ball through an optional hook,
+``predict_with_ball_probability`` (:func:`inner_answer`; ``pixelnet`` and ``neuro-fuzzy`` have
+it): a steady robot's first sighting it doubts (``steady_evidence``) then waits for a confirmed
+track, and, if asked (``sure_evidence``), a ball it is sure of is reported whatever the track
+says. Without the hook the tracker decides from the frames alone.
+
 The result is an ordinary :class:`~linescan.perception.percept.Percept` per frame, so every
 metric of the benchmark applies unchanged.
 """
@@ -50,6 +56,7 @@ __all__ = [
     "TrackingConfig",
     "TrackingRecogniser",
     "episode_grid",
+    "inner_answer",
 ]
 
 
@@ -76,6 +83,17 @@ class TrackingConfig:
     steady_turn_rate : float
         A ball seen while the robot turns at most this fast (rad/s, by the encoders) is
         reported at once, without waiting for a second frame to confirm it: the blur is small.
+    sure_evidence : float or None
+        If given, a ball is reported whatever the track says (a first sighting in a fast turn,
+        a ball outside the gate of a confirmed track) when the inner recogniser's mean ball
+        probability over its pixels is at least this (only for an inner recogniser with the
+        ``predict_with_ball_probability`` hook, :func:`inner_answer`). Off by default: it
+        trusts the recogniser's calibration, and one fitted on frames at rest is confidently
+        wrong in fast turns (``docs/tracking.md``).
+    steady_evidence : float
+        ... and a ball seen while it turns at most ``steady_turn_rate`` is reported at once only
+        when that probability is at least this (without the hook: always); below it, only a
+        confirmed track that takes it in reports it.
     """
 
     report_tentative: bool = False
@@ -86,10 +104,14 @@ class TrackingConfig:
     coast_predicted: bool = True
     search_bearing_sd: float = 0.04
     steady_turn_rate: float = 2.0
+    sure_evidence: float | None = None
+    steady_evidence: float = 0.7
 
     def __post_init__(self) -> None:
         for item in fields(self):
             value = getattr(self, item.name)
+            if value is None and item.name == "sure_evidence":
+                continue
             if item.type in ("bool", bool):
                 if not isinstance(value, bool):
                     raise InputError(f"TrackingConfig.{item.name} must be a bool; got {value!r}")
@@ -152,6 +174,58 @@ def episode_grid(episode: np.ndarray) -> np.ndarray:
     grid = np.full((starts.size, int(lengths.max(initial=0))), -1, dtype=np.int64)
     grid[row, step] = np.arange(episode.shape[0])
     return grid
+
+
+def inner_answer(inner: Recogniser, scanlines: np.ndarray) -> tuple[Percept, np.ndarray]:
+    """The inner recogniser's percept of each frame and how sure it is of the ball it reports.
+
+    The optional hook: a recogniser that defines ``predict_with_ball_probability(scanlines)``
+    returns its :meth:`~linescan.perception.base.Recogniser.predict` percept together with each
+    pixel's probability of being ball, shape (N, n_pixels), on [0, 1] (from one pass where it
+    can); the evidence is the mean of that probability over the pixels of the reported ball.
+    Without the hook the percept is ``predict``'s and the evidence NaN, which passes no
+    threshold: the tracker then decides from the frames alone.
+
+    Parameters
+    ----------
+    inner : Recogniser
+    scanlines : numpy.ndarray of float, shape (N, n_pixels)
+        Validated scanlines.
+
+    Returns
+    -------
+    percept : Percept
+    evidence : numpy.ndarray of float, shape (N,)
+        On [0, 1] where a ball is reported; NaN where none is, or without the hook.
+
+    Raises
+    ------
+    InputError
+        On a hook whose probability has the wrong shape or lies outside [0, 1].
+    """
+    evidence = np.full(scanlines.shape[0], np.nan)
+    hook = getattr(inner, "predict_with_ball_probability", None)
+    if hook is None:
+        return inner.predict(scanlines), evidence
+    percept, probability = hook(scanlines)
+    probability = np.asarray(probability, dtype=np.float64)
+    if probability.shape != scanlines.shape:
+        raise InputError(
+            f"{inner.name}.predict_with_ball_probability must give probabilities of shape "
+            f"{scanlines.shape}; got {probability.shape}"
+        )
+    if not ((probability >= 0.0) & (probability <= 1.0)).all():
+        raise InputError(f"{inner.name}'s ball probabilities must lie on [0, 1] (and not be NaN)")
+    if percept.ball_extent is None:
+        return percept, evidence
+    columns = np.arange(scanlines.shape[1])
+    extent = np.asarray(percept.ball_extent)
+    seen = np.asarray(percept.ball_seen, dtype=bool)
+    inside = (columns >= extent[:, :1]) & (columns <= extent[:, 1:]) & seen[:, np.newaxis]
+    pixels = inside.sum(axis=1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        mean = (probability * inside).sum(axis=1) / pixels
+    return percept, np.where(pixels > 0, mean, evidence)
 
 
 class TrackingRecogniser:
@@ -240,13 +314,13 @@ class TrackingRecogniser:
                 f"encoders, time and episode must have shapes ({n}, 2), ({n},), ({n},) for {n} "
                 f"scanlines; got {encoders.shape}, {time.shape}, {episode.shape}"
             )
-        base = self.inner.predict(x)
+        base, evidence = inner_answer(self.inner, x)
         if base.ball_extent is None or base.labels is None:
             raise InputError(f"{self.inner.name} labels no pixels; the tracker needs ball extents")
         regions = find_regions(x, self.config.edge_threshold)
         pixel_region = regions.pixel_region
         seen, extent, track_centre, track_status, track_in_view = self._decide(
-            base, regions, pixel_region, encoders, time, episode
+            base, regions, pixel_region, evidence, encoders, time, episode
         )
         labels = base.labels.copy()
         was_ball = labels == Label.BALL
@@ -281,6 +355,7 @@ class TrackingRecogniser:
         base: Percept,
         regions,
         pixel_region: np.ndarray,
+        evidence: np.ndarray,
         encoders: np.ndarray,
         time: np.ndarray,
         episode: np.ndarray,
@@ -302,6 +377,8 @@ class TrackingRecogniser:
         counts = np.zeros((n_episodes, 2), dtype=np.int64)
         period = self.description.control_period
         pulse_turn = self.description.pulse_length / self.description.wheel_base
+        # NaN evidence (no hook) is never weak.
+        weak = evidence < cfg.steady_evidence
         for step in range(length):
             frame = grid[:, step]
             live = frame >= 0
@@ -351,15 +428,19 @@ class TrackingRecogniser:
             refused = ball & ~track.measured
             # A ball is reported where a track confirmed before this frame takes it in (and is
             # still confirmed after it), or at once where the robot turns too slowly for blur
-            # to make the single frame doubtful.
+            # to make the single frame doubtful (unless the inner recogniser doubts it).
             trusted = (
                 (confirmed & (track.status == TrackStatus.CONFIRMED))
                 | found
                 | coast
-                | (np.abs(turn_rate) <= cfg.steady_turn_rate)
+                | ((np.abs(turn_rate) <= cfg.steady_turn_rate) & ~weak[rows])
                 | cfg.report_tentative
             )
-            report = (ball | coast) & trusted & ~refused
+            # A ball the inner recogniser is sure of needs no track, and beats a refusal.
+            sure = (
+                False if cfg.sure_evidence is None else ball & (evidence[rows] >= cfg.sure_evidence)
+            )
+            report = ((ball | coast) & trusted & ~refused) | sure
             decided = np.where(coast[:, np.newaxis], track.extent, extent)
             report &= (decided[:, 0] >= 0) & live
             out = frame[live]
