@@ -35,13 +35,14 @@ GROUPS = ("no-ball", "border", "goal-mouth", "turning", "far", "near", "corner")
 CHOSEN = AUGMENTATIONS["splice"]
 #: The first regime-1 network (before splicing): the camera augmentation, 60 epochs, ball weight 1.
 BEFORE = {"augment": AUGMENTATIONS["camera"], "params": {"n_epochs": 60, "ball_weight": 1.0}}
+#: The splice augmentation varied batch by batch (donors from the batch), as before ``whole_epoch``.
+BY_BATCH = replace(CHOSEN, whole_epoch=False)
 
 #: name -> augmentation and hyper-parameters beside the constructor's defaults.
 CANDIDATES = {
     "camera, 60 epochs (before)": BEFORE,
     "camera": {"augment": AUGMENTATIONS["camera"], "params": {}},
     "splice, ball weight 1": {"augment": CHOSEN, "params": {"ball_weight": 1.0}},
-    "splice, 300 epochs": {"augment": CHOSEN, "params": {"n_epochs": 300}},
     "splice, no wall views": {
         "augment": replace(CHOSEN, splice=replace(CHOSEN.splice, wall_view=0.0)),
         "params": {},
@@ -71,6 +72,15 @@ CANDIDATES = {
         "augment": replace(CHOSEN, splice=replace(CHOSEN.splice, remove=0.7)),
         "params": {},
     },
+    "splice, by batch, 150 epochs": {"augment": BY_BATCH, "params": {"n_epochs": 150}},
+    "splice, 150 epochs": {"augment": CHOSEN, "params": {"n_epochs": 150}},
+    "splice, 300 epochs": {"augment": CHOSEN, "params": {"n_epochs": 300}},
+    "splice, 450 epochs": {"augment": CHOSEN, "params": {"n_epochs": 450}},
+    "splice, 600 epochs": {"augment": CHOSEN, "params": {"n_epochs": 600}},
+    "splice, mirrored prediction": {
+        "augment": replace(CHOSEN, predict_mirrored=True),
+        "params": {},
+    },
     "splice": {"augment": CHOSEN, "params": {}},
 }
 
@@ -84,13 +94,13 @@ def score(model: PixelNetRecogniser, frames, groups: dict[str, np.ndarray]) -> l
     return row
 
 
-def run(names: list[str], train_seeds: list[int], n_val: int) -> None:
-    frames = large_test(VALIDATION_SEED, n=n_val)
+def run(names: list[str], train_seeds: list[int], n_val: int, validation_seed: int) -> None:
+    frames = large_test(validation_seed, n=n_val)
     groups = breakdown(frames)
     trains = {s: paper_train(s) for s in train_seeds}
     print(
         f"pixelnet fitted on paper-train seeds {train_seeds}; validation: the large-test mix, "
-        f"seed {VALIDATION_SEED}, {n_val} frames (means over the training seeds, percent)"
+        f"seed {validation_seed}, {n_val} frames (means over the training seeds, percent)"
     )
     head = "".join(f"{g[:6]:>7s}" for g in GROUPS)
     print(f"  {'candidate':28s}{'pres':>6s}{'loc':>6s}{'pix':>6s}{head}{'loc sd':>8s}{'fit s':>7s}")
@@ -120,13 +130,16 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--only", help="candidate names separated by ; (default: all)")
     parser.add_argument("--train-seeds", default="0,1,2", help="paper-train seeds")
-    parser.add_argument("--n", type=int, default=2_000, help="validation frames")
+    parser.add_argument("--n", type=int, default=3_000, help="validation frames")
+    parser.add_argument(
+        "--validation-seed", type=int, default=VALIDATION_SEED, help="large-test mix seed"
+    )
     args = parser.parse_args()
     names = args.only.split(";") if args.only else list(CANDIDATES)
     unknown = [n for n in names if n not in CANDIDATES]
     if unknown:
         parser.error(f"unknown candidates {unknown}; known: {list(CANDIDATES)}")
-    run(names, [int(s) for s in args.train_seeds.split(",")], args.n)
+    run(names, [int(s) for s in args.train_seeds.split(",")], args.n, args.validation_seed)
 
 
 if __name__ == "__main__":

@@ -27,6 +27,7 @@ from linescan.perception.pixelnet import (
     Layer,
     PixelNetRecogniser,
     ShippedPixelNet,
+    _epoch_batches,
     _zoom,
     augment,
     frame_features,
@@ -99,7 +100,7 @@ def test_regime_one_defaults_are_pinned() -> None:
         "dilations": (1, 2, 4, 8),
         "channels": 12,
         "separable": False,
-        "n_epochs": 150,
+        "n_epochs": 400,
         "batch_size": 32,
         "learning_rate": 0.01,
         "copies": 2,
@@ -248,8 +249,32 @@ def test_tiny_seeded_fit_golden() -> None:
     assert int(percept.ball_seen.sum()) == GOLDEN_BALLS
 
 
-GOLDEN_COUNTS = [4239, 58, 2743, 0]
+GOLDEN_COUNTS = [4255, 59, 2726, 0]
 GOLDEN_BALLS = 57
+
+
+def test_tiny_fit_varied_batch_by_batch_golden() -> None:
+    # The regime-2 path (augment="mirror", batch by batch): the same counts as before the splice
+    # augmentation moved to whole epochs, so that `linescan train` still gives the shipped bytes.
+    train = paper_train(0)
+    model = PixelNetRecogniser(**TINY, augment="mirror").fit(train.scanlines, train.labels)
+    percept = model.predict(train.scanlines)
+    assert np.bincount(percept.labels.ravel(), minlength=4).tolist() == [2231, 2129, 2680, 0]
+    assert int(percept.ball_seen.sum()) == 99
+
+
+def test_whole_epoch_batches_follow_the_order() -> None:
+    train = paper_train(0)
+    x, y = train.scanlines.astype(np.float32) / 255.0, train.labels
+    order = np.random.default_rng(3).permutation(110)[:40]
+    spec = AUGMENTATIONS["splice"]
+    assert spec.whole_epoch and not AUGMENTATIONS["mirror"].whole_epoch
+    batches = list(_epoch_batches(x, y, order, 16, np.random.default_rng(5), spec))
+    assert [b[0].shape for b in batches] == [(16, 64, 5), (16, 64, 5), (8, 64, 5)]
+    # one augmentation of the whole epoch, cut into batches in order
+    epoch_x, epoch_y = augment(x[order], y[order], np.random.default_rng(5), spec)
+    np.testing.assert_array_equal(np.concatenate([b[1] for b in batches]), epoch_y)
+    np.testing.assert_array_equal(np.concatenate([b[0] for b in batches]), frame_features(epoch_x))
 
 
 def test_shipped_model_loads_and_scores() -> None:

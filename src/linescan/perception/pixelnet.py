@@ -39,7 +39,7 @@ from __future__ import annotations
 
 import functools
 import json
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from importlib import resources
 from typing import ClassVar, NamedTuple, cast
@@ -137,6 +137,15 @@ class AugmentSpec:
     splice : SpliceSpec
         Balls painted out of frames and pasted into others (:mod:`linescan.perception.splice`),
         after the zoom and before the camera's variations.
+    whole_epoch : bool
+        Vary an epoch's copies of the frames in one call rather than batch by batch: a pasted
+        ball's donor is then any frame of the epoch, and a fit on few frames spends a quarter of
+        its time less on the augmentation's fixed cost per call.
+    predict_mirrored : bool
+        The model this augmentation fits predicts from the mean of the class log-probabilities
+        of a frame and of its mirror image (the field is symmetric, and the fit mirrors half of
+        its frames): an error the network makes on one side of a goal post alone is outvoted.
+        Prediction costs twice as much.
     """
 
     mirror: float = 0.5
@@ -150,6 +159,8 @@ class AugmentSpec:
     fixed_pattern_std: tuple[float, float] = (0.0, 0.04)
     read_noise_std: tuple[float, float] = (0.0, 10.0 / 255.0)
     splice: SpliceSpec = NO_SPLICE
+    whole_epoch: bool = False
+    predict_mirrored: bool = False
 
 
 #: The augmentation of a fit on a few frames (``augment="camera"``).
@@ -166,8 +177,9 @@ MIRROR_ONLY = AugmentSpec(
 #: The augmentation of a fit on paper-train's 110 frames (``augment="splice"``, regime 1): the
 #: camera's variations with walls up to 40 % brighter (a wall seen from near), and cut-and-paste
 #: between the frames (:class:`~linescan.perception.splice.SpliceSpec`'s defaults: no-ball
-#: frames, balls at new widths and places, views of walls alone) instead of the zoom.
-SPLICE_AUGMENT = AugmentSpec(wall_scale=(0.88, 1.4), splice=SpliceSpec())
+#: frames, balls at new widths and places, views of walls alone) instead of the zoom, drawn for a
+#: whole epoch at once.
+SPLICE_AUGMENT = AugmentSpec(wall_scale=(0.88, 1.4), splice=SpliceSpec(), whole_epoch=True)
 #: ``augment`` keyword -> augmentation.
 AUGMENTATIONS = {"camera": AUGMENT, "mirror": MIRROR_ONLY, "splice": SPLICE_AUGMENT}
 
@@ -381,8 +393,7 @@ def network_gradients(
     n, p, _ = features.shape
     scores, cache = network_forward(features, flat, layers, keep=True)
     logits = scores.reshape(n * p, N_CLASSES)
-    shifted = logits - logits.max(axis=1, keepdims=True)
-    log_prob = shifted - np.log(np.exp(shifted).sum(axis=1, keepdims=True))
+    log_prob = _log_softmax(logits)
     target = labels.reshape(-1).astype(np.intp)
     weight = (
         np.ones(n * p, dtype=np.float32)
@@ -421,6 +432,12 @@ def network_gradients(
         if _activated(layers, index - 1):
             delta = delta * (cache[index - 1][1] > 0.0)
     return loss, grad
+
+
+def _log_softmax(scores: np.ndarray) -> np.ndarray:
+    """Class log-probabilities of class scores (..., 4), over the last axis."""
+    shifted = scores - scores.max(axis=-1, keepdims=True)
+    return shifted - np.log(np.exp(shifted).sum(axis=-1, keepdims=True))
 
 
 def one_ball(scores: np.ndarray) -> np.ndarray:
@@ -608,6 +625,28 @@ def augment(
     return x, y
 
 
+def _epoch_batches(
+    x: np.ndarray,
+    y: np.ndarray,
+    order: np.ndarray,
+    batch: int,
+    rng: np.random.Generator,
+    spec: AugmentSpec,
+) -> Iterator[tuple[np.ndarray, np.ndarray]]:
+    """One epoch's batches: features (B, P, 5) and labels (B, P) of the frames ``order`` picks,
+    augmented batch by batch or, with ``spec.whole_epoch``, all at once."""
+    if spec.whole_epoch:
+        epoch_x, epoch_y = augment(x[order], y[order], rng, spec)
+        features = frame_features(epoch_x)
+        for start in range(0, order.size, batch):
+            yield features[start : start + batch], epoch_y[start : start + batch]
+        return
+    for start in range(0, order.size, batch):
+        rows = order[start : start + batch]
+        xb, yb = augment(x[rows], y[rows], rng, spec)
+        yield frame_features(xb), yb
+
+
 # -- the recogniser ------------------------------------------------------------------------------
 class PixelNetRecogniser(Recogniser):
     """Per-pixel labels from a small dilated 1-D convolutional network.
@@ -675,7 +714,7 @@ class PixelNetRecogniser(Recogniser):
         dilations: Sequence[int] = (1, 2, 4, 8),
         channels: int = 12,
         separable: bool = False,
-        n_epochs: int = 150,
+        n_epochs: int = 400,
         batch_size: int = 32,
         learning_rate: float = 0.01,
         copies: int = 2,
@@ -826,12 +865,8 @@ class PixelNetRecogniser(Recogniser):
             for _ in range(int(self.n_epochs)):
                 order = rng.permutation(per_epoch) % n
                 losses = []
-                for start in range(0, per_epoch, batch):
-                    rows = order[start : start + batch]
-                    xb, yb = augment(x[rows], y[rows], rng, spec)
-                    loss, grad = network_gradients(
-                        frame_features(xb), yb, flat, layers, class_weight
-                    )
+                for features, yb in _epoch_batches(x, y, order, batch, rng, spec):
+                    loss, grad = network_gradients(features, yb, flat, layers, class_weight)
                     # Linear decay: large steps early, a settled end.
                     done = optimiser.steps / total_steps
                     rate = float(self.learning_rate) * (1.0 - (1.0 - FINAL_RATE_FRACTION) * done)
@@ -856,9 +891,14 @@ class PixelNetRecogniser(Recogniser):
             )
         scores = np.empty((*scanlines.shape, N_CLASSES), dtype=np.float32)
         layers = self.layers
+        mirrored = AUGMENTATIONS[self.augment].predict_mirrored
         for start in range(0, scanlines.shape[0], SCORE_CHUNK):
             part = frame_features(scanlines[start : start + SCORE_CHUNK])
-            scores[start : start + SCORE_CHUNK], _ = network_forward(part, self.parameters_, layers)
+            chunk, _ = network_forward(part, self.parameters_, layers)
+            if mirrored:
+                mirror, _ = network_forward(part[:, ::-1], self.parameters_, layers)
+                chunk = 0.5 * (_log_softmax(chunk) + _log_softmax(mirror[:, ::-1]))
+            scores[start : start + SCORE_CHUNK] = chunk
         return scores
 
     def _predict(self, scanlines: np.ndarray, camera: LineCameraSpec | None = None) -> Percept:
