@@ -42,7 +42,8 @@ BY_BATCH = replace(CHOSEN, whole_epoch=False)
 CANDIDATES = {
     "camera, 60 epochs (before)": BEFORE,
     "camera": {"augment": AUGMENTATIONS["camera"], "params": {}},
-    "splice, ball weight 1": {"augment": CHOSEN, "params": {"ball_weight": 1.0}},
+    "splice, ball weight 0.7": {"augment": CHOSEN, "params": {"ball_weight": 0.7}},
+    "splice, ball weight 1.4": {"augment": CHOSEN, "params": {"ball_weight": 1.4}},
     "splice, no wall views": {
         "augment": replace(CHOSEN, splice=replace(CHOSEN.splice, wall_view=0.0)),
         "params": {},
@@ -77,8 +78,16 @@ CANDIDATES = {
     "splice, 300 epochs": {"augment": CHOSEN, "params": {"n_epochs": 300}},
     "splice, 450 epochs": {"augment": CHOSEN, "params": {"n_epochs": 450}},
     "splice, 600 epochs": {"augment": CHOSEN, "params": {"n_epochs": 600}},
-    "splice, mirrored prediction": {
-        "augment": replace(CHOSEN, predict_mirrored=True),
+    "splice, wall views stretched": {
+        "augment": replace(CHOSEN, splice=replace(CHOSEN.splice, wall_slope_kept=0.0)),
+        "params": {},
+    },
+    "splice, every wall slope kept": {
+        "augment": replace(CHOSEN, splice=replace(CHOSEN.splice, wall_slope_kept=1.0)),
+        "params": {},
+    },
+    "splice, one prediction": {
+        "augment": replace(CHOSEN, predict_mirrored=False),
         "params": {},
     },
     "splice": {"augment": CHOSEN, "params": {}},

@@ -149,6 +149,35 @@ def test_wall_views_are_all_wall_at_the_level_of_their_run() -> None:
     assert np.all(np.abs(x[viewed].mean(axis=1) - np.nanmean(walls[viewed], axis=1)) < 0.15)
 
 
+def _view_slopes(x: np.ndarray) -> np.ndarray:
+    """Least-squares grey-level slope of each frame, per pixel."""
+    return np.polyfit(np.arange(x.shape[1]), x.T, 1)[0]
+
+
+def _wall_run_slopes() -> np.ndarray:
+    """Slope per pixel of each paper-train frame's longest wall run (runs of >= 8 pixels)."""
+    start, length = longest_run(Y == W)
+    return np.array(
+        [
+            np.polyfit(np.arange(n), X[i, s : s + n], 1)[0]
+            for i, (s, n) in enumerate(zip(start, length, strict=True))
+            if n >= 8
+        ]
+    )
+
+
+def test_kept_wall_slopes_are_as_steep_as_the_runs_and_stretched_ones_flatter() -> None:
+    kept, _ = wall_views(X, Y, ALL, np.random.default_rng(6), 8, slope_kept=1.0)
+    stretched, _ = wall_views(X, Y, ALL, np.random.default_rng(6), 8, slope_kept=0.0)
+    viewed = longest_run(Y == W)[1] >= 8
+    run = np.median(np.abs(_wall_run_slopes()))
+    # a view's line is fitted to a random part of the run: as steep as the runs, in the median
+    assert 0.5 * run < np.median(np.abs(_view_slopes(kept[viewed]))) < 2.0 * run
+    assert np.median(np.abs(_view_slopes(stretched[viewed]))) < 0.5 * run
+    # the same draws but the one share: the stretched views hold the same mean levels
+    np.testing.assert_allclose(kept[viewed].mean(axis=1), stretched[viewed].mean(axis=1), atol=0.1)
+
+
 @settings(max_examples=25, deadline=None)
 @given(seed=st.integers(0, 2**32 - 1), share=st.floats(0.0, 1.0))
 def test_splicing_keeps_shapes_one_ball_and_labels_known(seed: int, share: float) -> None:
@@ -191,6 +220,7 @@ BAD_SPECS = {
     "float context": ({"context": 2.5}, "context must be an int >= 1"),
     "bool visible": ({"min_visible": True}, "min_visible must be an int >= 1"),
     "short wall run": ({"min_wall_run": 2}, "min_wall_run must be an int >= 3"),
+    "slope share above 1": ({"wall_slope_kept": 1.01}, "wall_slope_kept must be a share"),
 }
 
 

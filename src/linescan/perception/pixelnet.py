@@ -178,8 +178,10 @@ MIRROR_ONLY = AugmentSpec(
 #: camera's variations with walls up to 40 % brighter (a wall seen from near), and cut-and-paste
 #: between the frames (:class:`~linescan.perception.splice.SpliceSpec`'s defaults: no-ball
 #: frames, balls at new widths and places, views of walls alone) instead of the zoom, drawn for a
-#: whole epoch at once.
-SPLICE_AUGMENT = AugmentSpec(wall_scale=(0.88, 1.4), splice=SpliceSpec(), whole_epoch=True)
+#: whole epoch at once; its model predicts from a frame and its mirror image.
+SPLICE_AUGMENT = AugmentSpec(
+    wall_scale=(0.88, 1.4), splice=SpliceSpec(), whole_epoch=True, predict_mirrored=True
+)
 #: ``augment`` keyword -> augmentation.
 AUGMENTATIONS = {"camera": AUGMENT, "mirror": MIRROR_ONLY, "splice": SPLICE_AUGMENT}
 
@@ -718,7 +720,7 @@ class PixelNetRecogniser(Recogniser):
         batch_size: int = 32,
         learning_rate: float = 0.01,
         copies: int = 2,
-        ball_weight: float = 0.7,
+        ball_weight: float = 1.0,
         augment: str = "splice",
         seed: int = 0,
         backend: str = "auto",

@@ -77,6 +77,11 @@ class SpliceSpec:
         Share of frames replaced by a view of walls alone, made from their longest wall run.
     min_wall_run : int
         Shortest wall run a wall view is made from (≥ 3: a line and a spread are fitted to it).
+    wall_slope_kept : float
+        Share of the wall views that keep their run's gradient per pixel, the line extended
+        over the whole width; the others stretch the run, and its gradient with it, to the
+        width. A wall seen at a slant falls off by up to about one grey level a pixel, as steep
+        as paper-train's own wall runs; a stretched 8–30-pixel run is 2–8 times flatter.
     """
 
     remove: float = 0.5
@@ -91,9 +96,10 @@ class SpliceSpec:
     join: float = 0.0
     wall_view: float = 0.15
     min_wall_run: int = 8
+    wall_slope_kept: float = 0.5
 
     def __post_init__(self) -> None:
-        for name in ("remove", "paste", "join", "wall_view"):
+        for name in ("remove", "paste", "join", "wall_view", "wall_slope_kept"):
             share = getattr(self, name)
             if not 0.0 <= share <= 1.0:  # NaN fails too
                 raise InputError(f"SpliceSpec: {name} must be a share in [0, 1]; got {share!r}")
@@ -122,7 +128,7 @@ class SpliceSpec:
 
 
 #: Splicing off.
-NO_SPLICE = SpliceSpec(remove=0.0, paste=0.0, join=0.0, wall_view=0.0)
+NO_SPLICE = SpliceSpec(remove=0.0, paste=0.0, join=0.0, wall_view=0.0, wall_slope_kept=0.0)
 
 
 def ball_span(labels: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -430,12 +436,15 @@ def wall_views(
     rows: np.ndarray,
     rng: np.random.Generator,
     min_run: int,
+    slope_kept: float = 0.0,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Replace the chosen frames by a view of walls alone, stretched from a wall run of theirs.
+    """Replace the chosen frames by a view of walls alone, made from a wall run of theirs.
 
     A random stretch (at least ``min_run`` pixels) of the frame's longest WALL run is fitted by a
-    line; the new frame is that line stretched over the full width with Gaussian noise of the
-    fit's residual spread, as a camera nearer the wall (or with a narrower lens) would see it.
+    line; the new frame is that line over the full width with Gaussian noise of the fit's
+    residual spread: stretched to the width, as a camera nearer the wall (or with a narrower
+    lens) would see it, or, in a share ``slope_kept`` of the views, extended with its gradient
+    per pixel kept, as a camera facing a wall at a slant sees it fall off.
     Frames whose longest wall run is shorter than ``min_run`` are left as they are.
 
     Parameters
@@ -448,6 +457,8 @@ def wall_views(
     rng : numpy.random.Generator
     min_run : int
         Shortest wall stretch used (≥ 3).
+    slope_kept : float
+        Share of the views whose line keeps its gradient per pixel rather than being stretched.
 
     Returns
     -------
@@ -476,7 +487,10 @@ def wall_views(
     slope = (offset * levels).sum(axis=1) / (offset**2).sum(axis=1)
     residual = np.where(inside, levels - mean[:, None] - slope[:, None] * offset, 0.0)
     spread = np.sqrt((residual**2).sum(axis=1) / (width - 2))
-    source = (pixel + 0.5) * (width / p)[:, None] - 0.5 - (width - 1)[:, None] / 2.0
+    kept = rng.random(m) < slope_kept
+    # Where each pixel of the view falls on the stretch's line, in its pixels from its centre.
+    stretched = (pixel + 0.5) * (width / p)[:, None] - 0.5 - (width - 1)[:, None] / 2.0
+    source = np.where(kept[:, None], pixel - (p - 1) / 2.0, stretched)
     view = mean[:, None] + slope[:, None] * source + spread[:, None] * noise
     x[chosen] = np.clip(view, 0.0, 1.0)
     y[chosen] = Label.WALL
@@ -520,4 +534,4 @@ def splice(
     # One painting-out for the frames that lose their ball and those that receive another.
     painted = remove_balls(x, y, (removed | pasted) & ~walls, rng, spec.context)
     x, y = _set_balls(*painted, x, y, pasted & ~walls, rng, spec)
-    return wall_views(x, y, walls, rng, spec.min_wall_run)
+    return wall_views(x, y, walls, rng, spec.min_wall_run, spec.wall_slope_kept)
