@@ -35,62 +35,52 @@ GROUPS = ("no-ball", "border", "goal-mouth", "turning", "far", "near", "corner")
 CHOSEN = AUGMENTATIONS["splice"]
 #: The first regime-1 network (before splicing): the camera augmentation, 60 epochs, ball weight 1.
 BEFORE = {"augment": AUGMENTATIONS["camera"], "params": {"n_epochs": 60, "ball_weight": 1.0}}
-#: The splice augmentation varied batch by batch (donors from the batch), as before ``whole_epoch``.
-BY_BATCH = replace(CHOSEN, whole_epoch=False)
+
+
+def spliced(params: dict | None = None, **splice_changes: object) -> dict:
+    """The chosen augmentation with some of its :class:`SpliceSpec` fields changed."""
+    augment = replace(CHOSEN, splice=replace(CHOSEN.splice, **splice_changes))
+    return {"augment": augment, "params": params or {}}
+
+
+def varied(params: dict | None = None, **augment_changes: object) -> dict:
+    """The chosen augmentation with some of its :class:`AugmentSpec` fields changed."""
+    return {"augment": replace(CHOSEN, **augment_changes), "params": params or {}}
+
+
+#: The regime-1 choice before the second pass: varied batch by batch, wall views stretched,
+#: 150 epochs, ball weight 0.7.
+FIRST_SPLICE = {
+    "augment": replace(
+        CHOSEN,
+        whole_epoch=False,
+        splice=replace(CHOSEN.splice, wall_slope_kept=0.0),
+    ),
+    "params": {"n_epochs": 150, "ball_weight": 0.7},
+}
 
 #: name -> augmentation and hyper-parameters beside the constructor's defaults.
 CANDIDATES = {
     "camera, 60 epochs (before)": BEFORE,
     "camera": {"augment": AUGMENTATIONS["camera"], "params": {}},
-    "splice, ball weight 0.7": {"augment": CHOSEN, "params": {"ball_weight": 0.7}},
-    "splice, ball weight 1.4": {"augment": CHOSEN, "params": {"ball_weight": 1.4}},
-    "splice, no wall views": {
-        "augment": replace(CHOSEN, splice=replace(CHOSEN.splice, wall_view=0.0)),
-        "params": {},
-    },
-    "splice, no paste": {
-        "augment": replace(CHOSEN, splice=replace(CHOSEN.splice, paste=0.0)),
-        "params": {},
-    },
-    "splice, with join 0.3": {
-        "augment": replace(CHOSEN, splice=replace(CHOSEN.splice, join=0.3)),
-        "params": {},
-    },
-    "splice off, zoom 0.3": {
-        "augment": replace(CHOSEN, zoom=0.3, splice=NO_SPLICE),
-        "params": {},
-    },
-    "splice, wall views 0.25": {
-        "augment": replace(CHOSEN, splice=replace(CHOSEN.splice, wall_view=0.25)),
-        "params": {},
-    },
-    "splice, ball weight 0.5": {"augment": CHOSEN, "params": {"ball_weight": 0.5}},
-    "splice, min visible 4": {
-        "augment": replace(CHOSEN, splice=replace(CHOSEN.splice, min_visible=4)),
-        "params": {},
-    },
-    "splice, remove 0.7": {
-        "augment": replace(CHOSEN, splice=replace(CHOSEN.splice, remove=0.7)),
-        "params": {},
-    },
-    "splice, by batch, 150 epochs": {"augment": BY_BATCH, "params": {"n_epochs": 150}},
-    "splice, 150 epochs": {"augment": CHOSEN, "params": {"n_epochs": 150}},
-    "splice, 300 epochs": {"augment": CHOSEN, "params": {"n_epochs": 300}},
-    "splice, 450 epochs": {"augment": CHOSEN, "params": {"n_epochs": 450}},
-    "splice, 600 epochs": {"augment": CHOSEN, "params": {"n_epochs": 600}},
-    "splice, wall views stretched": {
-        "augment": replace(CHOSEN, splice=replace(CHOSEN.splice, wall_slope_kept=0.0)),
-        "params": {},
-    },
-    "splice, every wall slope kept": {
-        "augment": replace(CHOSEN, splice=replace(CHOSEN.splice, wall_slope_kept=1.0)),
-        "params": {},
-    },
-    "splice, one prediction": {
-        "augment": replace(CHOSEN, predict_mirrored=False),
-        "params": {},
-    },
-    "splice": {"augment": CHOSEN, "params": {}},
+    "splice, first pass (before)": FIRST_SPLICE,
+    "splice, ball weight 0.7": spliced({"ball_weight": 0.7}),
+    "splice, ball weight 1.4": spliced({"ball_weight": 1.4}),
+    "splice, ball weight 0.5": spliced({"ball_weight": 0.5}),
+    "splice, no wall views": spliced(wall_view=0.0),
+    "splice, no paste": spliced(paste=0.0),
+    "splice, with join 0.3": spliced(join=0.3),
+    "splice off, zoom 0.3": varied(zoom=0.3, splice=NO_SPLICE),
+    "splice, wall views 0.25": spliced(wall_view=0.25),
+    "splice, min visible 4": spliced(min_visible=4),
+    "splice, remove 0.7": spliced(remove=0.7),
+    "splice, by batch, 150 epochs": varied({"n_epochs": 150}, whole_epoch=False),
+    "splice, 150 epochs": spliced({"n_epochs": 150}),
+    "splice, 300 epochs": spliced({"n_epochs": 300}),
+    "splice, 600 epochs": spliced({"n_epochs": 600}),
+    "splice, wall views stretched": spliced(wall_slope_kept=0.0),
+    "splice, every wall slope kept": spliced(wall_slope_kept=1.0),
+    "splice": spliced(),
 }
 
 

@@ -115,7 +115,7 @@ def test_regime_one_defaults_are_pinned() -> None:
     assert (s.remove, s.paste, s.join, s.wall_view) == (0.5, 0.5, 0.0, 0.15)
     assert (s.width_factor, s.brightness, s.brightness_exponent) == ((0.4, 2.5), (0.9, 1.1), 0.3)
     assert (s.context, s.min_width, s.min_visible, s.min_wall_run) == (4, 2.0, 2, 8)
-    assert s.wall_slope_kept == 0.5 and spec.whole_epoch and spec.predict_mirrored
+    assert s.wall_slope_kept == 0.5 and spec.whole_epoch
     # the camera and mirror augmentations splice nothing
     assert not AUGMENT.splice.active and not AUGMENTATIONS["mirror"].splice.active
 
@@ -162,10 +162,7 @@ def test_gradients_match_finite_differences(separable: bool) -> None:
 @pytest.mark.parametrize("separable", [False, True], ids=["dense", "separable"])
 def test_scores_in_chunks_are_one_forward_pass(separable: bool) -> None:
     assert SCORE_CHUNK == 64
-    # one prediction a frame (the mirrored one is tested on its own below)
-    model = PixelNetRecogniser(
-        channels=6, dilations=(1, 4, 16), separable=separable, augment="mirror"
-    )
+    model = PixelNetRecogniser(channels=6, dilations=(1, 4, 16), separable=separable)
     model.parameters_ = _random_net(model.layers, 5, np.float32)
     model.n_pixels_ = 64
     x = large_test(4242, n=150).scanlines / 255.0  # two whole chunks and a part
@@ -253,8 +250,8 @@ def test_tiny_seeded_fit_golden() -> None:
     assert int(percept.ball_seen.sum()) == GOLDEN_BALLS
 
 
-GOLDEN_COUNTS = [4216, 117, 2707, 0]
-GOLDEN_BALLS = 97
+GOLDEN_COUNTS = [4174, 153, 2713, 0]
+GOLDEN_BALLS = 94
 
 
 def test_tiny_fit_varied_batch_by_batch_golden() -> None:
@@ -266,24 +263,6 @@ def test_tiny_fit_varied_batch_by_batch_golden() -> None:
     percept = model.predict(train.scanlines)
     assert np.bincount(percept.labels.ravel(), minlength=4).tolist() == [2231, 2129, 2680, 0]
     assert int(percept.ball_seen.sum()) == 99
-
-
-def test_mirrored_prediction_is_symmetric_and_the_shipped_model_predicts_once() -> None:
-    x = paper_train(0).scanlines[:20].astype(np.float32) / 255.0
-    model = PixelNetRecogniser(**TINY).fit(x, paper_train(0).labels[:20])
-    assert AUGMENTATIONS[model.augment].predict_mirrored
-    both = model.scores(x)
-    # the mean over a frame and its mirror image reads a mirrored frame as the mirror image
-    flipped = model.scores(np.ascontiguousarray(x[:, ::-1]))
-    np.testing.assert_allclose(flipped, both[:, ::-1], atol=1e-5)
-    once, _ = network_forward(frame_features(x), model.parameters_, model.layers)
-    mirror, _ = network_forward(frame_features(x[:, ::-1]), model.parameters_, model.layers)
-    log_prob = [a - np.log(np.exp(a).sum(axis=2, keepdims=True)) for a in (once, mirror[:, ::-1])]
-    np.testing.assert_allclose(both, 0.5 * (log_prob[0] + log_prob[1]), atol=1e-5)
-    shipped = ShippedPixelNet()
-    assert not AUGMENTATIONS[shipped.augment].predict_mirrored
-    direct, _ = network_forward(frame_features(x), shipped.parameters_, shipped.layers)
-    np.testing.assert_array_equal(shipped.scores(x), direct)
 
 
 def test_whole_epoch_batches_follow_the_order() -> None:

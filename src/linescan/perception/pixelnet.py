@@ -141,11 +141,6 @@ class AugmentSpec:
         Vary an epoch's copies of the frames in one call rather than batch by batch: a pasted
         ball's donor is then any frame of the epoch, and a fit on few frames spends a quarter of
         its time less on the augmentation's fixed cost per call.
-    predict_mirrored : bool
-        The model this augmentation fits predicts from the mean of the class log-probabilities
-        of a frame and of its mirror image (the field is symmetric, and the fit mirrors half of
-        its frames): an error the network makes on one side of a goal post alone is outvoted.
-        Prediction costs twice as much.
     """
 
     mirror: float = 0.5
@@ -160,7 +155,6 @@ class AugmentSpec:
     read_noise_std: tuple[float, float] = (0.0, 10.0 / 255.0)
     splice: SpliceSpec = NO_SPLICE
     whole_epoch: bool = False
-    predict_mirrored: bool = False
 
 
 #: The augmentation of a fit on a few frames (``augment="camera"``).
@@ -178,10 +172,8 @@ MIRROR_ONLY = AugmentSpec(
 #: camera's variations with walls up to 40 % brighter (a wall seen from near), and cut-and-paste
 #: between the frames (:class:`~linescan.perception.splice.SpliceSpec`'s defaults: no-ball
 #: frames, balls at new widths and places, views of walls alone) instead of the zoom, drawn for a
-#: whole epoch at once; its model predicts from a frame and its mirror image.
-SPLICE_AUGMENT = AugmentSpec(
-    wall_scale=(0.88, 1.4), splice=SpliceSpec(), whole_epoch=True, predict_mirrored=True
-)
+#: whole epoch at once.
+SPLICE_AUGMENT = AugmentSpec(wall_scale=(0.88, 1.4), splice=SpliceSpec(), whole_epoch=True)
 #: ``augment`` keyword -> augmentation.
 AUGMENTATIONS = {"camera": AUGMENT, "mirror": MIRROR_ONLY, "splice": SPLICE_AUGMENT}
 
@@ -395,7 +387,8 @@ def network_gradients(
     n, p, _ = features.shape
     scores, cache = network_forward(features, flat, layers, keep=True)
     logits = scores.reshape(n * p, N_CLASSES)
-    log_prob = _log_softmax(logits)
+    shifted = logits - logits.max(axis=1, keepdims=True)
+    log_prob = shifted - np.log(np.exp(shifted).sum(axis=1, keepdims=True))
     target = labels.reshape(-1).astype(np.intp)
     weight = (
         np.ones(n * p, dtype=np.float32)
@@ -434,12 +427,6 @@ def network_gradients(
         if _activated(layers, index - 1):
             delta = delta * (cache[index - 1][1] > 0.0)
     return loss, grad
-
-
-def _log_softmax(scores: np.ndarray) -> np.ndarray:
-    """Class log-probabilities of class scores (..., 4), over the last axis."""
-    shifted = scores - scores.max(axis=-1, keepdims=True)
-    return shifted - np.log(np.exp(shifted).sum(axis=-1, keepdims=True))
 
 
 def one_ball(scores: np.ndarray) -> np.ndarray:
@@ -893,14 +880,9 @@ class PixelNetRecogniser(Recogniser):
             )
         scores = np.empty((*scanlines.shape, N_CLASSES), dtype=np.float32)
         layers = self.layers
-        mirrored = AUGMENTATIONS[self.augment].predict_mirrored
         for start in range(0, scanlines.shape[0], SCORE_CHUNK):
             part = frame_features(scanlines[start : start + SCORE_CHUNK])
-            chunk, _ = network_forward(part, self.parameters_, layers)
-            if mirrored:
-                mirror, _ = network_forward(part[:, ::-1], self.parameters_, layers)
-                chunk = 0.5 * (_log_softmax(chunk) + _log_softmax(mirror[:, ::-1]))
-            scores[start : start + SCORE_CHUNK] = chunk
+            scores[start : start + SCORE_CHUNK], _ = network_forward(part, self.parameters_, layers)
         return scores
 
     def _predict(self, scanlines: np.ndarray, camera: LineCameraSpec | None = None) -> Percept:
