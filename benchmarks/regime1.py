@@ -4,12 +4,13 @@ Run on one thread (the machine is shared)::
 
     OPENBLAS_NUM_THREADS=1 python benchmarks/regime1.py            # every candidate
     OPENBLAS_NUM_THREADS=1 python benchmarks/regime1.py --only "splice;splice, no paste" \
-        --train-seeds 0,1,2,3,4
+        --train-seeds 0,1,2,3,4 [--validation-seed 2000001]
 
 Every candidate is a ``PixelNetRecogniser`` (its hyper-parameters beside the constructor's
 defaults) with an augmentation; each is fitted on ``paper-train`` of each training seed and
-scored on a validation set of the large-test mix drawn from seed 2,000,000 (no test set's
-seed), never on large-test or paper-test: those are reported once, by ``linescan benchmark``.
+scored on a validation set of the large-test mix (3,000 frames) drawn from seed 2,000,000, or
+another seed for a check (no test set's seed), never on large-test or paper-test: those are
+reported once, by ``linescan benchmark``.
 The table gives the mean over the training seeds of ball presence, ball location and pixel
 accuracy, ball location in each scene group, the spread of location across the seeds and the
 fit's seconds.
@@ -74,6 +75,8 @@ CANDIDATES = {
     "splice, wall views 0.25": spliced(wall_view=0.25),
     "splice, min visible 4": spliced(min_visible=4),
     "splice, remove 0.7": spliced(remove=0.7),
+    "splice, paste 0.7": spliced(paste=0.7),
+    "splice, blur 0.6": varied(blur=0.6),
     "splice, by batch, 150 epochs": varied({"n_epochs": 150}, whole_epoch=False),
     "splice, 150 epochs": spliced({"n_epochs": 150}),
     "splice, 300 epochs": spliced({"n_epochs": 300}),
