@@ -139,8 +139,8 @@ class AugmentSpec:
         after the zoom and before the camera's variations.
     whole_epoch : bool
         Vary an epoch's copies of the frames in one call rather than batch by batch: a pasted
-        ball's donor is then any frame of the epoch, and a fit on few frames spends a quarter of
-        its time less on the augmentation's fixed cost per call.
+        ball's donor is then any frame of the epoch, and a fit on few frames pays the
+        augmentation's fixed cost per call once an epoch (a fifth of a regime-1 fit's time).
     """
 
     mirror: float = 0.5
@@ -665,9 +665,8 @@ class PixelNetRecogniser(Recogniser):
         Augmented copies of each training frame per epoch (a small training set is seen
         ``copies`` times each epoch, each time varied anew).
     ball_weight : float
-        Weight of a BALL pixel in the loss (the other classes weigh 1). Below 1 it makes a ball
-        dearer to report: fitted on few frames, false balls on views without one are the
-        commoner error.
+        Weight of a BALL pixel in the loss (the other classes weigh 1). Below 1 a ball is dearer
+        to report: fewer false balls on views without one, more balls missed.
     augment : {"splice", "camera", "mirror"}
         How each batch is varied (:data:`AUGMENTATIONS`): cut-and-paste between the frames and
         the camera model's variations (:data:`SPLICE_AUGMENT`), the camera model's variations
