@@ -39,7 +39,7 @@ from __future__ import annotations
 
 import functools
 import json
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from importlib import resources
 from typing import ClassVar, NamedTuple, cast
@@ -138,6 +138,10 @@ class AugmentSpec:
     splice : SpliceSpec
         Balls painted out of frames and pasted into others (:mod:`linescan.perception.splice`),
         after the zoom and before the camera's variations.
+    whole_epoch : bool
+        Vary an epoch's copies of the frames in one call rather than batch by batch: a pasted
+        ball's donor is then any frame of the epoch, and a fit on few frames pays the
+        augmentation's fixed cost per call once an epoch (a fifth of a regime-1 fit's time).
     """
 
     mirror: float = 0.5
@@ -151,6 +155,7 @@ class AugmentSpec:
     fixed_pattern_std: tuple[float, float] = (0.0, 0.04)
     read_noise_std: tuple[float, float] = (0.0, 10.0 / 255.0)
     splice: SpliceSpec = NO_SPLICE
+    whole_epoch: bool = False
 
 
 #: The augmentation of a fit on a few frames (``augment="camera"``).
@@ -167,8 +172,9 @@ MIRROR_ONLY = AugmentSpec(
 #: The augmentation of a fit on paper-train's 110 frames (``augment="splice"``, regime 1): the
 #: camera's variations with walls up to 40 % brighter (a wall seen from near), and cut-and-paste
 #: between the frames (:class:`~linescan.perception.splice.SpliceSpec`'s defaults: no-ball
-#: frames, balls at new widths and places, views of walls alone) instead of the zoom.
-SPLICE_AUGMENT = AugmentSpec(wall_scale=(0.88, 1.4), splice=SpliceSpec())
+#: frames, balls at new widths and places, views of walls alone) instead of the zoom, drawn for a
+#: whole epoch at once.
+SPLICE_AUGMENT = AugmentSpec(wall_scale=(0.88, 1.4), splice=SpliceSpec(), whole_epoch=True)
 #: ``augment`` keyword -> augmentation.
 AUGMENTATIONS = {"camera": AUGMENT, "mirror": MIRROR_ONLY, "splice": SPLICE_AUGMENT}
 
@@ -613,6 +619,28 @@ def augment(
     return x, y
 
 
+def _epoch_batches(
+    x: np.ndarray,
+    y: np.ndarray,
+    order: np.ndarray,
+    batch: int,
+    rng: np.random.Generator,
+    spec: AugmentSpec,
+) -> Iterator[tuple[np.ndarray, np.ndarray]]:
+    """One epoch's batches: features (B, P, 5) and labels (B, P) of the frames ``order`` picks,
+    augmented batch by batch or, with ``spec.whole_epoch``, all at once."""
+    if spec.whole_epoch:
+        epoch_x, epoch_y = augment(x[order], y[order], rng, spec)
+        features = frame_features(epoch_x)
+        for start in range(0, order.size, batch):
+            yield features[start : start + batch], epoch_y[start : start + batch]
+        return
+    for start in range(0, order.size, batch):
+        rows = order[start : start + batch]
+        xb, yb = augment(x[rows], y[rows], rng, spec)
+        yield frame_features(xb), yb
+
+
 # -- the recogniser ------------------------------------------------------------------------------
 class PixelNetRecogniser(Recogniser):
     """Per-pixel labels from a small dilated 1-D convolutional network.
@@ -642,9 +670,8 @@ class PixelNetRecogniser(Recogniser):
         Augmented copies of each training frame per epoch (a small training set is seen
         ``copies`` times each epoch, each time varied anew).
     ball_weight : float
-        Weight of a BALL pixel in the loss (the other classes weigh 1). Below 1 it makes a ball
-        dearer to report: fitted on few frames, false balls on views without one are the
-        commoner error.
+        Weight of a BALL pixel in the loss (the other classes weigh 1). Below 1 a ball is dearer
+        to report: fewer false balls on views without one, more balls missed.
     augment : {"splice", "camera", "mirror"}
         How each batch is varied (:data:`AUGMENTATIONS`): cut-and-paste between the frames and
         the camera model's variations (:data:`SPLICE_AUGMENT`), the camera model's variations
@@ -684,11 +711,11 @@ class PixelNetRecogniser(Recogniser):
         dilations: Sequence[int] = (1, 2, 4, 8),
         channels: int = 12,
         separable: bool = False,
-        n_epochs: int = 150,
+        n_epochs: int = 400,
         batch_size: int = 32,
         learning_rate: float = 0.01,
         copies: int = 2,
-        ball_weight: float = 0.7,
+        ball_weight: float = 1.0,
         augment: str = "splice",
         seed: int = 0,
         backend: str = "auto",
@@ -838,12 +865,8 @@ class PixelNetRecogniser(Recogniser):
             for _ in range(int(self.n_epochs)):
                 order = rng.permutation(per_epoch) % n
                 losses = []
-                for start in range(0, per_epoch, batch):
-                    rows = order[start : start + batch]
-                    xb, yb = augment(x[rows], y[rows], rng, spec)
-                    loss, grad = network_gradients(
-                        frame_features(xb), yb, flat, layers, class_weight
-                    )
+                for features, yb in _epoch_batches(x, y, order, batch, rng, spec):
+                    loss, grad = network_gradients(features, yb, flat, layers, class_weight)
                     # Linear decay: large steps early, a settled end.
                     done = optimiser.steps / total_steps
                     rate = float(self.learning_rate) * (1.0 - (1.0 - FINAL_RATE_FRACTION) * done)
