@@ -27,6 +27,7 @@ from __future__ import annotations
 import argparse
 import time
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 
@@ -285,7 +286,9 @@ class NumpyPath(ShippedPixelNet):
         return Percept.from_labels(one_ball(scores), camera=camera or self.camera)
 
 
-def speed() -> None:
+def speed(extra: list[str] | None = None) -> None:
+    """The shipped path against one numpy pass and the mirror average, and any model files in
+    ``extra`` (as saved and with the mirror average), all timed in turn."""
     model = make_recogniser("pixelnet-sim")
     print(
         f"pixelnet-sim ({multiply_adds(model.layers):,} MAC/px), one core; batched: best of 3 on"
@@ -299,6 +302,12 @@ def speed() -> None:
         f"{SCORE_CHUNK}-frame passes, one-ball kernel": model,
         "the same, mirror average": mirrored,
     }
+    for path in extra or []:
+        for mirror in (False, True):
+            other = load_recogniser(path)
+            other.mirror_average = mirror
+            name = f"{Path(path).stem} ({multiply_adds(other.layers):,} MAC/px)"
+            paths[name + (", mirror" if mirror else "")] = other
     x = speed_frames(N_SPEED_FRAMES)
     rate = dict.fromkeys(paths, 0.0)
     times: dict[str, list[float]] = {name: [] for name in paths}
@@ -315,10 +324,13 @@ def speed() -> None:
             path.predict(x[:1])
             times[name].append(time.perf_counter() - start)
     one = {name: float(np.median(t)) * 1e6 for name, t in times.items()}
-    print(f"  {'inference path':34s}{'frames/s':>10s}{'1 frame us':>12s}")
+    print(f"  {'inference path':44s}{'frames/s':>10s}{'1 frame us':>12s}")
     for name in paths:
-        print(f"  {name:34s}{rate[name]:10,.0f}{one[name]:12.0f}")
-    (slow, fast, both), (slow_one, fast_one, both_one) = rate.values(), one.values()
+        print(f"  {name:44s}{rate[name]:10,.0f}{one[name]:12.0f}")
+    (slow, fast, both), (slow_one, fast_one, both_one) = (
+        list(rate.values())[:3],
+        list(one.values())[:3],
+    )
     print(
         f"  shipped / one pass: {fast / slow:.1f}x batched, {slow_one / fast_one:.2f}x one frame;"
         f" targets >= 50,000 frames/s ({fast / 50_000:.2f}x of it), <= 300 us"
@@ -396,6 +408,9 @@ def main() -> None:
     parser.add_argument("--robustness", action="store_true")
     parser.add_argument("--speed", action="store_true")
     parser.add_argument("--prior", action="store_true", help="the world-prior study")
+    parser.add_argument(
+        "--with", dest="extra", nargs="+", default=[], metavar="MODEL", help="--speed: also these"
+    )
     parser.add_argument("--score", nargs="+", metavar="MODEL", help="model files, or 'shipped'")
     parser.add_argument("--frames", type=int, default=10_000, help="--compare training frames")
     parser.add_argument("--epochs", type=int, default=4, help="--compare epochs")
@@ -421,7 +436,7 @@ def main() -> None:
     if args.robustness:
         robustness(args.n)
     if args.speed:
-        speed()
+        speed(args.extra)
 
 
 if __name__ == "__main__":
