@@ -24,6 +24,7 @@ from linescan.perception.pixelnet import (
     N_CLASSES,
     SCORE_CHUNK,
     SHIPPED_MODEL,
+    TURN_INPUT_SCALE,
     Layer,
     PixelNetRecogniser,
     ShippedPixelNet,
@@ -36,6 +37,7 @@ from linescan.perception.pixelnet import (
     multiply_adds,
     network_forward,
     network_gradients,
+    network_inputs,
     one_ball,
 )
 from linescan.perception.registry import (
@@ -110,6 +112,7 @@ def test_regime_one_defaults_are_pinned() -> None:
         "seed": 0,
         "backend": "auto",
         "mirror_average": False,
+        "turn_input": False,
     }
     spec = AUGMENTATIONS["splice"]
     assert spec.zoom == 0.0 and spec.wall_scale == (0.88, 1.4) and spec.blur_width == (1.0, 10.0)
@@ -290,7 +293,8 @@ def test_whole_epoch_batches_follow_the_order() -> None:
     order = np.random.default_rng(3).permutation(110)[:40]
     spec = AUGMENTATIONS["splice"]
     assert spec.whole_epoch and not AUGMENTATIONS["mirror"].whole_epoch
-    batches = list(_epoch_batches(x, y, order, 16, np.random.default_rng(5), spec))
+    inputs = lambda xb, rows: frame_features(xb)  # noqa: E731 - the plain inputs
+    batches = list(_epoch_batches(x, y, order, 16, np.random.default_rng(5), spec, inputs))
     assert [b[0].shape for b in batches] == [(16, 64, 5), (16, 64, 5), (8, 64, 5)]
     # one augmentation of the whole epoch, cut into batches in order
     epoch_x, epoch_y = augment(x[order], y[order], np.random.default_rng(5), spec)
@@ -454,3 +458,124 @@ def test_shipped_model_labels_the_opponent() -> None:
     # measured 98.98 % robot F1 and 91.0 % ball location on these frames
     assert scores["f1_robot"] >= 98.4
     assert scores["ball_location"] >= 90.5
+
+
+# -- the turn-rate input ----------------------------------------------------------------------
+def test_network_inputs_add_the_scaled_turn_rate() -> None:
+    assert TURN_INPUT_SCALE == 11.5  # the Khepera's fastest turn on the spot, 2 · 0.30 / 0.052
+    x = large_test(4242, n=3).scanlines / 255.0
+    plain = network_inputs(x)
+    turning = network_inputs(x, np.array([0.0, -5.75, 11.5]))
+    assert plain.shape == (3, 64, 5) and turning.shape == (3, 64, 6)
+    np.testing.assert_array_equal(turning[..., :5], frame_features(x))
+    np.testing.assert_allclose(turning[:, :, 5], [[0.0] * 64, [0.5] * 64, [1.0] * 64])
+
+
+def _turn_model(**extra) -> PixelNetRecogniser:
+    params = {**TINY, "augment": "mirror", "turn_input": True, **extra}
+    frames = large_test(4243, n=40)
+    turn = np.where(np.arange(40) % 2 == 0, 0.0, 6.0)
+    model = PixelNetRecogniser(**params)
+    return model.fit_frames(frames.scanlines / 255.0, frames.labels, turn_rate=turn)
+
+
+def test_a_turn_input_model_reads_the_turn_rate() -> None:
+    model = _turn_model()
+    assert model.layers[0] == Layer(5, 1, 6, 6)
+    assert model.training_loss_ == pytest.approx(GOLDEN_TURN_LOSS, abs=1e-6)
+    frames = large_test(4242, n=20)
+    still = model.predict(frames.scanlines)
+    # standing still is a turn rate of 0; another turn rate gives other scores
+    at_rest = model.predict_turning(frames.scanlines, np.zeros(20))
+    np.testing.assert_array_equal(at_rest.labels, still.labels)
+    x = frames.scanlines / 255.0
+    assert not np.allclose(model.scores(x, np.full(20, 9.0)), model.scores(x, np.zeros(20)))
+    # the mirror average reads it the same way
+    model.mirror_average = True
+    seen, _ = network_forward(network_inputs(x, np.full(20, 9.0)), model.parameters_, model.layers)
+    mirrored, _ = network_forward(
+        network_inputs(x[:, ::-1], np.full(20, 9.0)), model.parameters_, model.layers
+    )
+    np.testing.assert_allclose(
+        model.scores(x, np.full(20, 9.0)),
+        log_softmax(seen) + log_softmax(mirrored[:, ::-1]),
+        rtol=1e-5,
+        atol=1e-5,
+    )
+    # a model without the input ignores a turn rate given to predict_turning
+    plain = make_recogniser("best")
+    np.testing.assert_array_equal(
+        plain.predict_turning(frames.scanlines, np.full(20, 9.0)).labels,
+        plain.predict(frames.scanlines).labels,
+    )
+
+
+GOLDEN_TURN_LOSS = 0.8863712
+
+
+TURN_ERRORS = {
+    "fit without turn rates": (
+        lambda m, x, y: m.fit(x, y),
+        "needs each frame's turn rate to fit",
+    ),
+    "no turn rate to fit_frames": (
+        lambda m, x, y: m.fit_frames(x / 255.0, y),
+        "needs each frame's turn_rate",
+    ),
+    "turn rate of the wrong shape": (
+        lambda m, x, y: m.fit_frames(x / 255.0, y, turn_rate=np.zeros(3)),
+        r"turn_rate must have shape \(2,\)",
+    ),
+    "NaN turn rate": (
+        lambda m, x, y: m.fit_frames(x / 255.0, y, turn_rate=np.array([0.0, np.nan])),
+        "turn_rate is NaN or infinite",
+    ),
+    "turn rate to a model without the input": (
+        lambda m, x, y: PixelNetRecogniser(**TINY).fit_frames(x / 255.0, y, turn_rate=[0, 0]),
+        "turn_rate given to a model without turn_input",
+    ),
+    "the splice augmentation": (
+        lambda m, x, y: PixelNetRecogniser(turn_input=True).fit_frames(x, y, turn_rate=[0, 0]),
+        "turn_input takes augment='mirror'",
+    ),
+    "turn_input not a bool": (
+        lambda m, x, y: PixelNetRecogniser(turn_input=1, augment="mirror").fit(x, y),
+        "turn_input must be true or false",
+    ),
+}
+
+
+@pytest.mark.parametrize("case", list(TURN_ERRORS))
+def test_turn_input_errors(case: str) -> None:
+    call, message = TURN_ERRORS[case]
+    model = PixelNetRecogniser(**{**TINY, "augment": "mirror", "turn_input": True})
+    with pytest.raises(InputError, match=message):
+        call(model, *_two_frames())
+
+
+def test_train_cli_takes_the_turn_input(tmp_path: Path) -> None:
+    out = tmp_path / "turning.json"
+    args = ["train", "--frames", "30", "--epochs", "1", "--set", "motion", "--turn-input", "-q"]
+    assert main([*args, "--out", str(out)]) == 0
+    model = load_recogniser(out)
+    assert model.turn_input is True and model.layers[0].c_in == 6
+
+
+def test_evaluate_gives_a_turn_input_model_the_frames_turn_rates(tmp_path: Path, capsys) -> None:
+    from linescan.data import save_npz
+
+    model = _turn_model()
+    path = tmp_path / "turning.json"
+    model.save(path)
+    frames = large_test(4242, n=60)
+    data = tmp_path / "frames.npz"
+    save_npz(frames, data)
+    assert main(["evaluate", str(data), "--model", str(path)]) == 0
+    shown = capsys.readouterr().out
+    # the file's turn rates (2,495 pixels right), not a robot standing still (2,483)
+    right = int(
+        (model.predict_turning(frames.scanlines, frames.turn_rate).labels == frames.labels).sum()
+    )
+    still = int((model.predict(frames.scanlines).labels == frames.labels).sum())
+    assert (right, still) == (2495, 2483)
+    assert f"{right} / 3840" in shown

@@ -11,7 +11,7 @@ import pytest
 from linescan.cli import main
 from linescan.data import save_npz
 from linescan.data.episodes import EpisodeSpec, episodes
-from linescan.data.protocols import paper_train
+from linescan.data.protocols import large_test, paper_train
 from linescan.errors import InputError
 from linescan.evaluation.sequences import (
     SPLITS,
@@ -26,6 +26,7 @@ from linescan.perception.tracking import (
     DEFAULT_TRACKING,
     TrackingConfig,
     TrackingRecogniser,
+    encoder_turn_rates,
     episode_grid,
     inner_answer,
 )
@@ -68,7 +69,9 @@ def test_config_defaults_are_pinned():
         {"min_region_mean": float("nan")},
         {"max_width_ratio": "2"},
         {"sure_evidence": -0.5},
+        {"sure_evidence": 1.5},
         {"steady_evidence": None},
+        {"steady_evidence": 2.0},
     ],
 )
 def test_config_refuses_bad_values(change):
@@ -485,3 +488,56 @@ def test_error_breakdown_counts_every_wrong_frame_once(small, fuzzy, tracked):
     assert next(iter(table.items())) == (("false", "wrong", "confirmed", "slow", "-"), 9)
     with pytest.raises(InputError, match="turn_rate"):
         error_breakdown(replace(small, turn_rate=None), single, tracked, splits)
+
+
+def test_encoder_turn_rates_by_hand() -> None:
+    # 624 pulses of the right wheel alone: 624 · 0.0833 mm / 52 mm = 1 rad, in 50 ms
+    encoders = np.array([[0, 0], [0, 624], [0, 624], [10, 10], [10, -614]])
+    time = np.array([0.0, 0.05, 0.10, 0.0, 0.05])
+    episode = np.array([0, 0, 0, 1, 1])
+    rates = encoder_turn_rates(encoders, time, episode, robot_description())
+    # an episode's first frame is at rest, whatever the counters read
+    np.testing.assert_allclose(rates, [0.0, 20.0, 0.0, 0.0, -20.0], atol=1e-9)
+    assert encoder_turn_rates(encoders[:1], time[:1], episode[:1], robot_description()) == [0.0]
+
+
+def test_a_turn_input_inner_gets_the_encoders_turn_rate(small) -> None:
+    from linescan.perception.pixelnet import PixelNetRecogniser
+
+    frames = large_test(4243, n=40)
+    inner = PixelNetRecogniser(
+        n_epochs=2, copies=1, channels=6, dilations=(1, 2), augment="mirror", turn_input=True
+    ).fit_frames(frames.scanlines / 255.0, frames.labels, turn_rate=np.linspace(0, 9, 40))
+    tracker = TrackingRecogniser(inner, robot_description())
+    rates = encoder_turn_rates(small.encoders, small.time, small.episode, robot_description())
+    assert np.abs(rates).max() > 2.0  # the sequence turns
+    single = tracker.predict_frames(small.scanlines, small.encoders, small.time, small.episode)
+    np.testing.assert_array_equal(
+        single.labels, inner.predict_turning(small.scanlines, rates).labels
+    )
+    # a recogniser without the input answers each frame as predict does
+    fuzzy = make_recogniser("neuro-fuzzy").fit(*_paper_train_frames())
+    plain = TrackingRecogniser(fuzzy, robot_description())
+    np.testing.assert_array_equal(
+        plain.predict_frames(small.scanlines, small.encoders, small.time, small.episode).labels,
+        fuzzy.predict(small.scanlines).labels,
+    )
+    with pytest.raises(InputError, match="must have shapes"):
+        tracker.predict_frames(small.scanlines, small.encoders[:3], small.time, small.episode)
+
+
+def _paper_train_frames():
+    train = paper_train(0)
+    return train.scanlines, train.labels
+
+
+def test_evaluate_cli_takes_sure_evidence_with_track_only(small, tmp_path, capsys) -> None:
+    data = tmp_path / "seq.npz"
+    save_npz(small, data)
+    args = ["evaluate", str(data), "--method", "neuro-fuzzy"]
+    assert main([*args, "--track", "--sure-evidence", "0.8"]) == 0
+    assert "neuro-fuzzy+track" in capsys.readouterr().out
+    assert main([*args, "--sure-evidence", "0.8"]) == 2
+    assert "it needs --track" in capsys.readouterr().err
+    assert main([*args, "--track", "--sure-evidence", "1.5"]) == 2
+    assert "is a probability" in capsys.readouterr().err

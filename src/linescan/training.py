@@ -417,4 +417,7 @@ def train_pixelnet(
     frames = simulated_training_set(n_frames, seed, spec)
     model = PixelNetRecogniser(**{**SHIPPED_PARAMS, "seed": seed, **(params or {})})
     x = frames.scanlines.astype(np.float64) / 255.0
-    return model.fit_frames(x, frames.labels, quiet=quiet)
+    # A turn-input model learns from each frame's rate of turn (the simulator's, which the
+    # encoders measure to within their slip).
+    turn = frames.turn_rate if model.turn_input else None
+    return model.fit_frames(x, frames.labels, quiet=quiet, turn_rate=turn)

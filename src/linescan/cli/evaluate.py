@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+from dataclasses import replace
 from pathlib import Path
 
 from linescan._files import atomic_write
@@ -30,6 +31,14 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "version side by side, over all frames and by split (stationary, turning, ...)",
     )
     parser.add_argument(
+        "--sure-evidence",
+        type=float,
+        default=None,
+        metavar="P",
+        help="with --track: report a ball the recogniser is at least this sure of whatever the "
+        "track says (TrackingConfig.sure_evidence; off by default)",
+    )
+    parser.add_argument(
         "--png",
         type=Path,
         metavar="FILE",
@@ -51,13 +60,14 @@ def _run_tracked(args: argparse.Namespace, frames, recogniser) -> int:
         score_sequence,
         sequence_splits,
     )
-    from linescan.perception.tracking import TrackingRecogniser
+    from linescan.perception.tracking import DEFAULT_TRACKING, TrackingRecogniser
     from linescan.platform.simulated import robot_description
 
     sequence_starts(frames)
     splits = sequence_splits(frames)
-    tracker = TrackingRecogniser(recogniser, robot_description())
-    single = recogniser.predict(frames.scanlines)
+    config = replace(DEFAULT_TRACKING, sure_evidence=args.sure_evidence)
+    tracker = TrackingRecogniser(recogniser, robot_description(), config=config)
+    single = tracker.predict_frames(frames.scanlines, frames.encoders, frames.time, frames.episode)
     tracked = tracker.track_sequence(frames.scanlines, frames.encoders, frames.time, frames.episode)
     seed = frames.meta.get("seed") if isinstance(frames.meta.get("seed"), int) else 0
     records = []
@@ -67,10 +77,10 @@ def _run_tracked(args: argparse.Namespace, frames, recogniser) -> int:
                 Record(name, m.name, f"episodes:{split}", seed, m.value, m.low, m.high, n=m.n)
                 for m in metrics
             ]
-    config = SequenceBenchmarkConfig(
+    benchmark = SequenceBenchmarkConfig(
         methods=(recogniser.name,), test_seeds=(seed,), test_frames=len(frames), train_seed=-1
     )
-    result = SequenceBenchmarkResult(config, (recogniser.name, tracker.name), records)
+    result = SequenceBenchmarkResult(benchmark, (recogniser.name, tracker.name), records)
     print_sequence_benchmark(result, title=f"{args.data} ({len(frames)} frames)")
     if args.json is not None:
         with atomic_write(args.json, "w") as handle:
@@ -96,6 +106,8 @@ def run(args: argparse.Namespace) -> int:
 
     if args.png is not None and not args.track:
         raise InputError("--png draws a sequence: it needs --track")
+    if args.sure_evidence is not None and not args.track:
+        raise InputError("--sure-evidence decides tracked frames: it needs --track")
     if args.json is not None:
         check_output(args.json, "--json", (".json",), inputs=input_files(args))
     if args.png is not None:
@@ -104,7 +116,11 @@ def run(args: argparse.Namespace) -> int:
     recogniser = recogniser_for(args, frames.camera)
     if args.track:
         return _run_tracked(args, frames, recogniser)
-    percept = recogniser.predict(frames.scanlines, camera=frames.camera)
+    if getattr(recogniser, "turn_input", False) and frames.turn_rate is not None:
+        # A model that reads the turn rate gets each frame's (on a robot, its encoders').
+        percept = recogniser.predict_turning(frames.scanlines, frames.turn_rate)
+    else:
+        percept = recogniser.predict(frames.scanlines, camera=frames.camera)
     metrics = summarise(score_set(frames, percept))
     dataset = args.data.name
     seed = frames.meta.get("seed") if isinstance(frames.meta.get("seed"), int) else None

@@ -44,6 +44,11 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         help="the model scores each frame also mirrored and adds the two (twice the cost)",
     )
     parser.add_argument(
+        "--turn-input",
+        action="store_true",
+        help="the model also takes the robot's turn rate (from the encoders; docs/tracking.md)",
+    )
+    parser.add_argument(
         "--set",
         dest="training_set",
         choices=sorted(TRAINING_SETS),
@@ -72,6 +77,8 @@ def run(args: argparse.Namespace) -> int:
         params["channels"] = args.channels
     if args.mirror_average:
         params["mirror_average"] = True
+    if args.turn_input:
+        params["turn_input"] = True
     model = train_pixelnet(
         seed=args.seed,
         n_frames=args.frames,

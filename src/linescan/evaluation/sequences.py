@@ -338,7 +338,12 @@ def run_sequence_benchmark(
             for method, recogniser in fitted.items():
                 tracked = TrackingRecogniser(recogniser, description)
                 for name, percept in (
-                    (method, recogniser.predict(test.scanlines)),
+                    (
+                        method,
+                        tracked.predict_frames(
+                            test.scanlines, test.encoders, test.time, test.episode
+                        ),
+                    ),
                     (
                         tracked.name,
                         tracked.predict_sequence(

@@ -39,7 +39,7 @@ from __future__ import annotations
 
 import functools
 import json
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from importlib import resources
 from typing import ClassVar, NamedTuple, cast
@@ -57,7 +57,7 @@ from linescan.perception.optim import Adam
 from linescan.perception.percept import Percept
 from linescan.perception.splice import NO_SPLICE, SpliceSpec, splice
 from linescan.progress import Progress
-from linescan.validation import as_count, as_scanlines, as_seed
+from linescan.validation import as_array, as_count, as_scanlines, as_seed
 
 __all__ = [
     "AUGMENT",
@@ -80,6 +80,7 @@ __all__ = [
     "multiply_adds",
     "network_forward",
     "network_gradients",
+    "network_inputs",
     "one_ball",
 ]
 
@@ -93,6 +94,10 @@ N_CLASSES = len(Label)
 #: (both blind to a gain on the whole frame), and a constant 1 that the zero padding turns into an
 #: "inside the image" mark.
 N_FEATURES = 5
+#: A model with ``turn_input`` takes the robot's rate of turn during the exposure as one more
+#: input on every pixel, |ω| over this rate (rad/s): the Khepera's fastest turn on the spot,
+#: 2 · 0.30 m/s / 0.052 m, so that the input spans [0, 1] on the robot.
+TURN_INPUT_SCALE = 11.5
 #: Floor of a frame's mean and spread in the normalisation (grey levels on [0, 1]); a black or
 #: flat frame stays finite.
 _NORM_FLOOR = 1e-3
@@ -211,15 +216,20 @@ class Layer(NamedTuple):
 
 
 def layer_shapes(
-    window: int, kernel: int, dilations: Sequence[int], channels: int, separable: bool = False
+    window: int,
+    kernel: int,
+    dilations: Sequence[int],
+    channels: int,
+    separable: bool = False,
+    extra_inputs: int = 0,
 ) -> list[Layer]:
     """The layers of a network.
 
-    The first layer is ``window`` wide, one per entry of ``dilations`` follows (``kernel`` wide;
-    with ``separable`` a depthwise layer and a 1 × 1 layer each), and a 1 × 1 layer gives the
-    :data:`N_CLASSES` scores.
+    The first layer is ``window`` wide over :data:`N_FEATURES` + ``extra_inputs`` inputs, one
+    per entry of ``dilations`` follows (``kernel`` wide; with ``separable`` a depthwise layer and
+    a 1 × 1 layer each), and a 1 × 1 layer gives the :data:`N_CLASSES` scores.
     """
-    layers = [Layer(window, 1, N_FEATURES, channels)]
+    layers = [Layer(window, 1, N_FEATURES + extra_inputs, channels)]
     for d in dilations:
         if separable:
             layers += [
@@ -626,19 +636,44 @@ def _epoch_batches(
     batch: int,
     rng: np.random.Generator,
     spec: AugmentSpec,
+    inputs: Callable[[np.ndarray, np.ndarray], np.ndarray],
 ) -> Iterator[tuple[np.ndarray, np.ndarray]]:
-    """One epoch's batches: features (B, P, 5) and labels (B, P) of the frames ``order`` picks,
-    augmented batch by batch or, with ``spec.whole_epoch``, all at once."""
+    """One epoch's batches: network inputs (B, P, F) and labels (B, P) of the frames ``order``
+    picks, augmented batch by batch or, with ``spec.whole_epoch``, all at once; ``inputs``
+    makes the inputs of augmented frames and the rows they came from."""
     if spec.whole_epoch:
         epoch_x, epoch_y = augment(x[order], y[order], rng, spec)
-        features = frame_features(epoch_x)
+        features = inputs(epoch_x, order)
         for start in range(0, order.size, batch):
             yield features[start : start + batch], epoch_y[start : start + batch]
         return
     for start in range(0, order.size, batch):
         rows = order[start : start + batch]
         xb, yb = augment(x[rows], y[rows], rng, spec)
-        yield frame_features(xb), yb
+        yield inputs(xb, rows), yb
+
+
+def network_inputs(scanlines: np.ndarray, turn_rate: np.ndarray | None = None) -> np.ndarray:
+    """The network's inputs: :func:`frame_features`, and with a turn rate one more column.
+
+    Parameters
+    ----------
+    scanlines : numpy.ndarray of float, shape (N, P)
+        Grey levels on [0, 1].
+    turn_rate : numpy.ndarray of float, shape (N,), optional
+        The rate of turn during each frame's exposure, rad/s; the column is
+        |ω| / :data:`TURN_INPUT_SCALE` on every pixel (zero padding marks the border as ever).
+
+    Returns
+    -------
+    numpy.ndarray of float32, shape (N, P, N_FEATURES) or (N, P, N_FEATURES + 1)
+    """
+    features = frame_features(scanlines)
+    if turn_rate is None:
+        return features
+    column = (np.abs(np.asarray(turn_rate, dtype=np.float64)) / TURN_INPUT_SCALE).astype(np.float32)
+    turn = np.broadcast_to(column[:, np.newaxis, np.newaxis], (*features.shape[:2], 1))
+    return np.concatenate([features, turn], axis=2)
 
 
 # -- the recogniser ------------------------------------------------------------------------------
@@ -685,6 +720,13 @@ class PixelNetRecogniser(Recogniser):
         Score every frame twice, as seen and mirrored left to right (the field is symmetric), and
         add the two passes' log-probabilities pixel by pixel: twice the multiply-adds, in the
         same numpy passes (a single frame goes through as a batch of two).
+    turn_input : bool
+        The network also takes the robot's rate of turn during the exposure (the encoders give
+        it), which sets the motion blur (:func:`network_inputs`). Such a model is fitted with
+        each frame's turn rate (``fit_frames(..., turn_rate=)``, ``linescan train
+        --turn-input``; the camera and splice augmentations make blur of their own, so it takes
+        ``augment="mirror"``), and reads frames through :meth:`predict_turning`; plain
+        :meth:`predict` takes the robot to stand still.
 
     Attributes
     ----------
@@ -720,6 +762,7 @@ class PixelNetRecogniser(Recogniser):
         seed: int = 0,
         backend: str = "auto",
         mirror_average: bool = False,
+        turn_input: bool = False,
     ) -> None:
         self.window = window
         self.kernel = kernel
@@ -736,6 +779,7 @@ class PixelNetRecogniser(Recogniser):
         self.seed = seed
         self.backend = backend
         self.mirror_average = mirror_average
+        self.turn_input = turn_input
 
     # -- hyper-parameters -------------------------------------------------------------------
     def check_params(self) -> None:
@@ -750,7 +794,7 @@ class PixelNetRecogniser(Recogniser):
             )
         for d in self.dilations:
             as_count(d, f"{self.name}: dilation", minimum=1)
-        for name in ("separable", "mirror_average"):
+        for name in ("separable", "mirror_average", "turn_input"):
             if not isinstance(getattr(self, name), bool):
                 raise InputError(
                     f"{self.name}: {name} must be true or false; got {getattr(self, name)!r}"
@@ -763,6 +807,12 @@ class PixelNetRecogniser(Recogniser):
             raise InputError(
                 f"{self.name}: augment must be one of {sorted(AUGMENTATIONS)}; got {self.augment!r}"
             )
+        if self.turn_input and self.augment != "mirror":
+            raise InputError(
+                f"{self.name}: turn_input takes augment='mirror' (the {self.augment!r}"
+                " augmentation blurs frames without a turn rate to match); got"
+                f" {self.augment!r}"
+            )
         as_seed(self.seed, f"{self.name}: seed")
         resolve_backend(self.backend)
 
@@ -770,7 +820,12 @@ class PixelNetRecogniser(Recogniser):
     def layers(self) -> list[Layer]:
         """The network's layers (:func:`layer_shapes`)."""
         return layer_shapes(
-            int(self.window), int(self.kernel), self.dilations, int(self.channels), self.separable
+            int(self.window),
+            int(self.kernel),
+            self.dilations,
+            int(self.channels),
+            self.separable,
+            extra_inputs=int(bool(self.turn_input)),
         )
 
     #: The learned state a model file may hold: the flat weight vector (its length set by the
@@ -820,14 +875,44 @@ class PixelNetRecogniser(Recogniser):
             weights[...] = rng.standard_normal(weights.shape) * np.sqrt(2.0 / fan_in)
         return flat
 
+    def _turn_rates(self, turn_rate: object, n: int) -> np.ndarray | None:
+        """A turn_input model's per-frame turn rates (shape (n,), finite); None without one."""
+        if not self.turn_input:
+            if turn_rate is not None:
+                raise InputError(f"{self.name}: turn_rate given to a model without turn_input")
+            return None
+        if turn_rate is None:
+            raise InputError(f"{self.name}: a turn_input model needs each frame's turn_rate")
+        rates = as_array(turn_rate, "turn_rate", dtype=np.float64)
+        if rates.shape != (n,):
+            raise InputError(f"turn_rate must have shape ({n},) for {n} frames; got {rates.shape}")
+        if not np.all(np.isfinite(rates)):
+            bad = int(np.flatnonzero(~np.isfinite(rates))[0])
+            raise InputError(f"turn_rate is NaN or infinite (first in frame {bad})")
+        return rates
+
+    @staticmethod
+    def _inputs(x: np.ndarray, turn: np.ndarray | None, rows: np.ndarray | slice) -> np.ndarray:
+        """Network inputs of frames ``x``, which are rows ``rows`` of the turn rates ``turn``."""
+        return network_inputs(x, None if turn is None else turn[rows])
+
     def _fit(self, scanlines: np.ndarray, labels: np.ndarray) -> None:
         # A step multiplies matrices of a few thousand rows: a second BLAS thread only waits on
         # the first (a fit ran 8 times slower with two on the shared 2-core machine).
+        if self.turn_input:
+            raise InputError(
+                f"{self.name}: a turn_input model needs each frame's turn rate to fit; use"
+                " fit_frames(scanlines, labels, turn_rate=...) or linescan train --turn-input"
+            )
         with threadpool_limits(limits=1, user_api="blas"):
             self.fit_frames(scanlines, labels, quiet=True)
 
     def fit_frames(
-        self, scanlines: np.ndarray, labels: np.ndarray, quiet: bool = True
+        self,
+        scanlines: np.ndarray,
+        labels: np.ndarray,
+        quiet: bool = True,
+        turn_rate: np.ndarray | None = None,
     ) -> PixelNetRecogniser:
         """Fit on validated frames, with a progress bar unless ``quiet``.
 
@@ -836,6 +921,10 @@ class PixelNetRecogniser(Recogniser):
         scanlines : numpy.ndarray of float, shape (N, 64)
             Grey levels on [0, 1].
         labels : numpy.ndarray of int, shape (N, 64)
+        quiet : bool
+        turn_rate : numpy.ndarray of float, shape (N,), optional
+            Each frame's rate of turn during its exposure, rad/s: needed with ``turn_input``,
+            refused without it.
 
         Returns
         -------
@@ -846,6 +935,7 @@ class PixelNetRecogniser(Recogniser):
         n = scanlines.shape[0]
         if n == 0:
             raise InputError(f"{self.name}: fit needs at least one frame")
+        turn = self._turn_rates(turn_rate, n)
         rng = np.random.default_rng(int(self.seed))
         layers = self.layers
         flat = self._initial_parameters(rng)
@@ -865,7 +955,9 @@ class PixelNetRecogniser(Recogniser):
             for _ in range(int(self.n_epochs)):
                 order = rng.permutation(per_epoch) % n
                 losses = []
-                for features, yb in _epoch_batches(x, y, order, batch, rng, spec):
+                for features, yb in _epoch_batches(
+                    x, y, order, batch, rng, spec, lambda xb, rows: self._inputs(xb, turn, rows)
+                ):
                     loss, grad = network_gradients(features, yb, flat, layers, class_weight)
                     # Linear decay: large steps early, a settled end.
                     done = optimiser.steps / total_steps
@@ -880,39 +972,66 @@ class PixelNetRecogniser(Recogniser):
         return self
 
     # -- prediction -------------------------------------------------------------------------
-    def scores(self, scanlines: np.ndarray) -> np.ndarray:
+    def scores(self, scanlines: np.ndarray, turn_rate: np.ndarray | None = None) -> np.ndarray:
         """Class scores of every pixel, shape (N, 64, 4), of validated float scanlines.
 
         The frames go through :func:`network_forward` :data:`SCORE_CHUNK` at a time; with
         ``mirror_average``, half as many frames a pass, each beside its mirror image, and the
-        scores are the sum of the two passes' log-probabilities.
+        scores are the sum of the two passes' log-probabilities. A ``turn_input`` model reads
+        ``turn_rate`` (shape (N,), rad/s; standing still when None).
         """
         if scanlines.shape[1] != self.n_pixels_:
             raise InputError(
                 f"{self.name}: the model takes {self.n_pixels_} pixels; got {scanlines.shape[1]}"
             )
+        turn = None
+        if self.turn_input:
+            turn = np.zeros(scanlines.shape[0]) if turn_rate is None else turn_rate
         scores = np.empty((*scanlines.shape, N_CLASSES), dtype=np.float32)
         layers = self.layers
         mirrored = bool(self.mirror_average)
         step = SCORE_CHUNK // 2 if mirrored else SCORE_CHUNK
         for start in range(0, scanlines.shape[0], step):
             part = scanlines[start : start + step]
+            rows = slice(start, start + step)
             if not mirrored:
-                scores[start : start + step], _ = network_forward(
-                    frame_features(part), self.parameters_, layers
+                scores[rows], _ = network_forward(
+                    self._inputs(part, turn, rows), self.parameters_, layers
                 )
                 continue
             m = part.shape[0]
+            both_turn = None if turn is None else np.concatenate([turn[rows], turn[rows]])
             both, _ = network_forward(
-                frame_features(np.concatenate([part, part[:, ::-1]])), self.parameters_, layers
+                network_inputs(np.concatenate([part, part[:, ::-1]]), both_turn),
+                self.parameters_,
+                layers,
             )
-            scores[start : start + step] = log_softmax(both[:m]) + log_softmax(both[m:, ::-1])
+            scores[rows] = log_softmax(both[:m]) + log_softmax(both[m:, ::-1])
         return scores
 
-    def predict_with_ball_probability(self, scanlines: object) -> tuple[Percept, np.ndarray]:
+    def predict_turning(self, scanlines: object, turn_rate: object) -> Percept:
+        """:meth:`predict` (of the fitted camera) of frames taken while the robot turns.
+
+        Parameters
+        ----------
+        scanlines : array_like, shape (N, 64)
+        turn_rate : array_like of float, shape (N,)
+            Each frame's rate of turn during its exposure, rad/s (the encoders' Δθ over the
+            control period); only a ``turn_input`` model reads it, the others ignore it.
+
+        Returns
+        -------
+        Percept
+        """
+        return self.predict_with_ball_probability(scanlines, turn_rate)[0]
+
+    def predict_with_ball_probability(
+        self, scanlines: object, turn_rate: object = None
+    ) -> tuple[Percept, np.ndarray]:
         """:meth:`predict` (of the fitted camera) and each pixel's probability of being ball,
         from one forward pass: the optional evidence hook of
-        :class:`~linescan.perception.tracking.TrackingRecogniser`.
+        :class:`~linescan.perception.tracking.TrackingRecogniser`. A ``turn_input`` model reads
+        ``turn_rate`` (shape (N,), rad/s; standing still when None); the others ignore it.
 
         Returns
         -------
@@ -922,7 +1041,11 @@ class PixelNetRecogniser(Recogniser):
         if not self.is_fitted():
             raise NotFittedError(f"{self.name} must be fitted before predict")
         self.check_params()
-        scores = self.scores(as_scanlines(scanlines, camera=self.camera))
+        x = as_scanlines(scanlines, camera=self.camera)
+        turn = None
+        if self.turn_input and turn_rate is not None:
+            turn = self._turn_rates(turn_rate, x.shape[0])
+        scores = self.scores(x, turn)
         percept = attach_ball_distance(
             self._percept_of(scores, self.camera), self.ball_distance.for_camera(self.camera)
         )

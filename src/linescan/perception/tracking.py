@@ -55,6 +55,7 @@ __all__ = [
     "TrackedSequence",
     "TrackingConfig",
     "TrackingRecogniser",
+    "encoder_turn_rates",
     "episode_grid",
     "inner_answer",
 ]
@@ -124,6 +125,10 @@ class TrackingConfig:
             raise InputError("TrackingConfig.min_width_ratio must not exceed max_width_ratio")
         if not 0 < self.edge_threshold:
             raise InputError("TrackingConfig.edge_threshold must be > 0")
+        for name in ("sure_evidence", "steady_evidence"):
+            value = getattr(self, name)
+            if value is not None and value > 1:
+                raise InputError(f"TrackingConfig.{name} is a probability, ≤ 1; got {value}")
 
 
 #: The tracking recogniser's defaults.
@@ -176,7 +181,9 @@ def episode_grid(episode: np.ndarray) -> np.ndarray:
     return grid
 
 
-def inner_answer(inner: Recogniser, scanlines: np.ndarray) -> tuple[Percept, np.ndarray]:
+def inner_answer(
+    inner: Recogniser, scanlines: np.ndarray, turn_rate: np.ndarray | None = None
+) -> tuple[Percept, np.ndarray]:
     """The inner recogniser's percept of each frame and how sure it is of the ball it reports.
 
     The optional hook: a recogniser that defines ``predict_with_ball_probability(scanlines)``
@@ -191,6 +198,10 @@ def inner_answer(inner: Recogniser, scanlines: np.ndarray) -> tuple[Percept, np.
     inner : Recogniser
     scanlines : numpy.ndarray of float, shape (N, n_pixels)
         Validated scanlines.
+    turn_rate : numpy.ndarray of float, shape (N,), optional
+        Each frame's rate of turn by the encoders, rad/s: passed on to an inner recogniser that
+        reads it (``turn_input``, :meth:`~linescan.perception.pixelnet.PixelNetRecogniser.
+        predict_turning`); the others never see it.
 
     Returns
     -------
@@ -207,7 +218,8 @@ def inner_answer(inner: Recogniser, scanlines: np.ndarray) -> tuple[Percept, np.
     hook = getattr(inner, "predict_with_ball_probability", None)
     if hook is None:
         return inner.predict(scanlines), evidence
-    percept, probability = hook(scanlines)
+    reads_turn = bool(getattr(inner, "turn_input", False)) and turn_rate is not None
+    percept, probability = hook(scanlines, turn_rate) if reads_turn else hook(scanlines)
     probability = np.asarray(probability, dtype=np.float64)
     if probability.shape != scanlines.shape:
         raise InputError(
@@ -226,6 +238,39 @@ def inner_answer(inner: Recogniser, scanlines: np.ndarray) -> tuple[Percept, np.
     with np.errstate(invalid="ignore", divide="ignore"):
         mean = (probability * inside).sum(axis=1) / pixels
     return percept, np.where(pixels > 0, mean, evidence)
+
+
+def encoder_turn_rates(
+    encoders: np.ndarray, time: np.ndarray, episode: np.ndarray, description: RobotDescription
+) -> np.ndarray:
+    """Each frame's rate of turn by the wheel encoders, rad/s (an episode's first frame at rest).
+
+    Parameters
+    ----------
+    encoders : numpy.ndarray of int, shape (N, 2)
+        Wheel counters (left, right) of each frame, episode after episode, in time order.
+    time : numpy.ndarray of float, shape (N,)
+    episode : numpy.ndarray of int, shape (N,)
+    description : RobotDescription
+        Pulse length and wheel base.
+
+    Returns
+    -------
+    numpy.ndarray of float, shape (N,)
+        The turn since the frame before over the time since it; 0 where there is none before in
+        the episode, or no time between.
+    """
+    n = encoders.shape[0]
+    rates = np.zeros(n)
+    if n < 2:
+        return rates
+    pulse_turn = description.pulse_length / description.wheel_base
+    same = episode[1:] == episode[:-1]
+    turned = np.diff(np.diff(encoders, axis=0), axis=1)[:, 0] * pulse_turn
+    elapsed = np.diff(time)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        rates[1:] = np.where(same & (elapsed > 0), turned / elapsed, 0.0)
+    return rates
 
 
 class TrackingRecogniser:
@@ -259,6 +304,25 @@ class TrackingRecogniser:
         self.track = track
         self.config = config
         self.name = f"{inner.name}+track"
+
+    def predict_frames(
+        self,
+        scanlines: np.ndarray,
+        encoders: np.ndarray,
+        time: np.ndarray,
+        episode: np.ndarray,
+    ) -> Percept:
+        """Each frame judged alone by the inner recogniser, with no track: the single-frame
+        answer beside :meth:`predict_sequence`. An inner recogniser that reads the turn rate
+        (``turn_input``) gets each frame's from the encoders (:func:`encoder_turn_rates`);
+        the others answer as :meth:`~linescan.perception.base.Recogniser.predict` does.
+
+        Parameters are those of :meth:`track_sequence`.
+        """
+        x = as_scanlines(scanlines)
+        encoders, time, episode = self._sequence_arrays(x.shape[0], encoders, time, episode)
+        turn_rate = encoder_turn_rates(encoders, time, episode, self.description)
+        return inner_answer(self.inner, x, turn_rate)[0]
 
     def predict_sequence(
         self,
@@ -305,22 +369,15 @@ class TrackingRecogniser:
             no pixels.
         """
         x = as_scanlines(scanlines)
-        n = x.shape[0]
-        encoders = np.asarray(encoders)
-        time = np.asarray(time, dtype=np.float64)
-        episode = np.asarray(episode)
-        if encoders.shape != (n, 2) or time.shape != (n,) or episode.shape != (n,):
-            raise InputError(
-                f"encoders, time and episode must have shapes ({n}, 2), ({n},), ({n},) for {n} "
-                f"scanlines; got {encoders.shape}, {time.shape}, {episode.shape}"
-            )
-        base, evidence = inner_answer(self.inner, x)
+        encoders, time, episode = self._sequence_arrays(x.shape[0], encoders, time, episode)
+        turn_rate = encoder_turn_rates(encoders, time, episode, self.description)
+        base, evidence = inner_answer(self.inner, x, turn_rate)
         if base.ball_extent is None or base.labels is None:
             raise InputError(f"{self.inner.name} labels no pixels; the tracker needs ball extents")
         regions = find_regions(x, self.config.edge_threshold)
         pixel_region = regions.pixel_region
         seen, extent, track_centre, track_status, track_in_view = self._decide(
-            base, regions, pixel_region, evidence, encoders, time, episode
+            base, regions, pixel_region, evidence, turn_rate, encoders, time, episode
         )
         labels = base.labels.copy()
         was_ball = labels == Label.BALL
@@ -350,12 +407,27 @@ class TrackingRecogniser:
         )
         return TrackedSequence(percept, track_centre, track_status, track_in_view)
 
+    @staticmethod
+    def _sequence_arrays(
+        n: int, encoders: object, time: object, episode: object
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        encoders = np.asarray(encoders)
+        time = np.asarray(time, dtype=np.float64)
+        episode = np.asarray(episode)
+        if encoders.shape != (n, 2) or time.shape != (n,) or episode.shape != (n,):
+            raise InputError(
+                f"encoders, time and episode must have shapes ({n}, 2), ({n},), ({n},) for {n} "
+                f"scanlines; got {encoders.shape}, {time.shape}, {episode.shape}"
+            )
+        return encoders, time, episode
+
     def _decide(
         self,
         base: Percept,
         regions,
         pixel_region: np.ndarray,
         evidence: np.ndarray,
+        turn_rates: np.ndarray,
         encoders: np.ndarray,
         time: np.ndarray,
         episode: np.ndarray,
@@ -376,7 +448,6 @@ class TrackingRecogniser:
         clock = np.zeros(n_episodes)
         counts = np.zeros((n_episodes, 2), dtype=np.int64)
         period = self.description.control_period
-        pulse_turn = self.description.pulse_length / self.description.wheel_base
         # NaN evidence (no hook) is never weak.
         weak = evidence < cfg.steady_evidence
         for step in range(length):
@@ -384,14 +455,10 @@ class TrackingRecogniser:
             live = frame >= 0
             rows = np.where(live, frame, 0)
             # Finished episodes stand still at the control period, seeing nothing.
-            before_clock, before_counts = clock, counts
             clock = np.where(live, time[rows], clock + period)
             counts = np.where(live[:, np.newaxis], encoders[rows], counts)
             # The turn rate by the encoders; an episode's first frame is taken at rest.
-            elapsed = clock - before_clock
-            turned = np.diff(counts - before_counts, axis=1)[:, 0] * pulse_turn
-            with np.errstate(divide="ignore", invalid="ignore"):
-                turn_rate = np.where(elapsed > 0, turned / elapsed, 0.0) if step else 0.0 * clock
+            turn_rate = np.where(live, turn_rates[rows], 0.0)
             if step == 0:
                 tracker.reset()
             predicted = tracker.predict(clock, counts) if step else None
