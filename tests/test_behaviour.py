@@ -22,6 +22,7 @@ from linescan.behaviour import (
     assess,
     wheel_speeds,
 )
+from linescan.behaviour.config import middle_pixels, pixels_spanning
 from linescan.behaviour.situation import off_pitch, on_pitch, push_directions
 from linescan.errors import InputError
 from linescan.labels import Label
@@ -330,6 +331,10 @@ def test_config_rejects_bad_values(field, value, match):
         BehaviourConfig(**{field: value})
 
 
+#: The behaviours' narrowest ball on the K213: four pixels.
+MIN_PIXELS = pixels_spanning(CFG.ball_min_width, KHEPERA.n_pixels, KHEPERA.fov)
+
+
 def _gated_memory(**kw):
     defaults = dict(
         pitch_half=(0.525, 0.34),
@@ -340,7 +345,12 @@ def _gated_memory(**kw):
         mouth_half_width=0.15,
     )
     defaults.update(kw)
-    return BallMemory(KHEPERA, CFG.ball_diameter, CFG.ball_min_pixels, **defaults)
+    return BallMemory(
+        KHEPERA,
+        CFG.ball_diameter,
+        MIN_PIXELS,
+        **defaults,
+    )
 
 
 def test_sightings_need_confirmation_a_steady_camera_and_the_pitch():
@@ -368,7 +378,11 @@ def test_narrow_runs_are_noise():
     labels = _empty()
     labels[30:33] = Label.BALL
     seen, _, _ = ball_in_view(
-        _percept(labels), KHEPERA, RADIUS, np.array([np.nan]), CFG.ball_min_pixels
+        _percept(labels),
+        KHEPERA,
+        RADIUS,
+        np.array([np.nan]),
+        MIN_PIXELS,
     )
     assert not seen[0]
 
@@ -466,3 +480,28 @@ def test_blurred_frames_do_not_make_a_ball_vanish():
     for t in np.arange(0.1, 0.1 + 2 * CFG.ball_vanish_time, 0.05):
         belief = memory.update(float(t), _percept(_empty()), pose, no, turn_rate=fast)
     assert belief.known[0]
+
+
+def test_the_camera_thresholds_are_angles_that_keep_the_k213_pixels() -> None:
+    from linescan.cameras import K213, TSL1401, TSL3301
+
+    cfg = DEFAULT_BEHAVIOUR
+    assert cfg.ball_min_width == pytest.approx(math.radians(2.25))  # four K213 pixels
+    assert cfg.avoid_robot_width == pytest.approx(math.radians(7.875))  # fourteen
+    assert cfg.avoid_cone == pytest.approx(math.radians(9.0))  # the K213's middle half
+    found = {
+        c.n_pixels: (
+            pixels_spanning(cfg.ball_min_width, c.n_pixels, c.fov),
+            pixels_spanning(cfg.avoid_robot_width, c.n_pixels, c.fov),
+            middle_pixels(cfg.avoid_cone, c.n_pixels, c.fov),
+        )
+        for c in (K213, TSL1401, TSL3301)
+    }
+    assert found == {
+        64: (4, 14, slice(16, 48)),
+        128: (6, 19, slice(43, 85)),
+        102: (6, 21, slice(28, 74)),
+    }
+    # never fewer than one pixel, and a cone wider than the view is the whole image
+    assert pixels_spanning(0.0, 64, K213.fov) == 1
+    assert middle_pixels(math.pi, 64, K213.fov) == slice(0, 64)

@@ -7,7 +7,7 @@ from dataclasses import dataclass, fields
 
 from linescan.errors import InputError
 
-__all__ = ["DEFAULT_BEHAVIOUR", "BehaviourConfig"]
+__all__ = ["DEFAULT_BEHAVIOUR", "BehaviourConfig", "middle_pixels", "pixels_spanning"]
 
 
 @dataclass(frozen=True)
@@ -18,9 +18,11 @@ class BehaviourConfig:
     ----------
     ball_diameter : float
         Diameter of the ball, metres (a rule of the game: a 0.066 m tennis ball).
-    ball_min_pixels : int
-        Fewest ball pixels taken as a sighting: the ball is at least ~5 pixels wide anywhere on
-        the pitch, so narrower runs are recogniser noise.
+    ball_min_width : float
+        Narrowest ball run taken as a sighting, radians: 2.25°, four K213 pixels (the ball is at
+        least ~5 of them wide anywhere on the pitch, so narrower runs are recogniser noise). On
+        a camera it is the fewest whole pixels that span it at the camera's mean pitch
+        (:func:`pixels_spanning`): 4 on the K213, 6 on a 128-pixel 53.9° line.
     ball_gate : float
         A sighting this near the believed ball (metres) updates it at once.
     ball_confirm : int
@@ -81,8 +83,11 @@ class BehaviourConfig:
         reports an obstacle.
     avoid_ball_distance : float
         A ball seen nearer than this explains the front sensors' readings (it is not avoided).
-    avoid_robot_pixels : int
-        An opponent (ROBOT pixels) at least this wide near the image centre is avoided.
+    avoid_robot_width : float
+        An opponent (ROBOT pixels) at least this wide, radians (7.875°: 14 K213 pixels), is
+        avoided when some of it lies ahead...
+    avoid_cone : float
+        ... within this angle of the heading, radians (9°: the K213's middle half).
     avoid_speed : float
         Forward speed (m/s, odometry) above which the robot is driving into what it senses.
     avoid_time : float
@@ -108,7 +113,7 @@ class BehaviourConfig:
     """
 
     ball_diameter: float = 0.066
-    ball_min_pixels: int = 4
+    ball_min_width: float = math.radians(2.25)
     ball_gate: float = 0.15
     ball_confirm: int = 2
     sighting_turn_rate: float = 2.5
@@ -135,7 +140,8 @@ class BehaviourConfig:
     heading_correction: float = 0.15
     avoid_reading: float = 0.45
     avoid_ball_distance: float = 0.14
-    avoid_robot_pixels: int = 14
+    avoid_robot_width: float = math.radians(7.875)
+    avoid_cone: float = math.radians(9.0)
     avoid_speed: float = 0.02
     avoid_time: float = 0.6
     avoid_back_speed: float = 0.5
@@ -169,3 +175,24 @@ class BehaviourConfig:
 
 #: The defaults.
 DEFAULT_BEHAVIOUR = BehaviourConfig()
+
+
+def pixels_spanning(angle: float, n_pixels: int, fov: float) -> int:
+    """The fewest whole pixels of a camera that span ``angle`` at its mean pitch (at least 1).
+
+    Parameters
+    ----------
+    angle : float
+        Radians.
+    n_pixels : int
+    fov : float
+        The camera's field of view, radians.
+    """
+    return max(1, math.ceil(angle / (fov / n_pixels) - 1e-9))
+
+
+def middle_pixels(cone: float, n_pixels: int, fov: float) -> slice:
+    """The pixels within ``cone`` of the camera's axis (radians), at its mean pitch: the middle
+    half of the K213 for 9°."""
+    side = n_pixels // 2 - round(0.5 * n_pixels * min(cone / (0.5 * fov), 1.0))
+    return slice(side, n_pixels - side)

@@ -18,7 +18,7 @@ import numpy as np
 
 from linescan.behaviour.arbiter import Arbiter
 from linescan.behaviour.behaviours import Approach, Avoid, Dribble, Search
-from linescan.behaviour.config import DEFAULT_BEHAVIOUR, BehaviourConfig
+from linescan.behaviour.config import DEFAULT_BEHAVIOUR, BehaviourConfig, pixels_spanning
 from linescan.behaviour.situation import Situation, assess, front_contact
 from linescan.errors import InputError
 from linescan.modeling.ball import BallBelief, BallMemory
@@ -88,7 +88,7 @@ class Player:
         self.ball_memory = BallMemory(
             description,
             config.ball_diameter,
-            config.ball_min_pixels,
+            pixels_spanning(config.ball_min_width, description.n_pixels, description.fov),
             pitch_half=(0.5 * pitch.length, 0.5 * pitch.width),
             mouth_half_width=0.5 * pitch.goal_width,
             gate=config.ball_gate,

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from linescan.behaviour.config import BehaviourConfig
+from linescan.behaviour.config import BehaviourConfig, middle_pixels, pixels_spanning
 from linescan.labels import Label
 from linescan.modeling.ball import BallBelief
 from linescan.modeling.ball_track import BallTrack
@@ -126,14 +126,16 @@ def _seen_goal_bearing(percept: Percept, description: RobotDescription) -> np.nd
     return np.where(seen, 0.5 * (edges[first] + edges[last + 1]), np.nan)
 
 
-def _opponent_ahead(percept: Percept, config: BehaviourConfig) -> np.ndarray:
+def _opponent_ahead(
+    percept: Percept, config: BehaviourConfig, description: RobotDescription
+) -> np.ndarray:
     if percept.labels is None:
         return np.zeros(len(percept), dtype=bool)
     labels = np.asarray(percept.labels)
     robot = labels == Label.ROBOT
-    n = labels.shape[1]
-    middle = robot[:, n // 4 : n - n // 4].any(axis=1)
-    return middle & (robot.sum(axis=1) >= config.avoid_robot_pixels)
+    n, fov = description.n_pixels, description.fov
+    ahead = robot[:, middle_pixels(config.avoid_cone, n, fov)].any(axis=1)
+    return ahead & (robot.sum(axis=1) >= pixels_spanning(config.avoid_robot_width, n, fov))
 
 
 def _clip(values: np.ndarray, low: object, high: object) -> np.ndarray:
@@ -332,5 +334,5 @@ def assess(
         front_obstacle=front_obstacle,
         rear_obstacle=rear_obstacle,
         obstacle_side=obstacle_side,
-        opponent_ahead=_opponent_ahead(percept, config),
+        opponent_ahead=_opponent_ahead(percept, config, description),
     )
