@@ -19,7 +19,6 @@ import numpy as np
 from linescan.data import large_test
 from linescan.evaluation import score_set
 from linescan.labels import Label
-from linescan.perception.pixelnet import log_softmax
 from linescan.perception.registry import load_recogniser, make_recogniser
 from pixelnet import paired_opponents
 
@@ -48,10 +47,9 @@ def confusion(model) -> None:
 
 def thresholds(model) -> None:
     frames = large_test(2_000_000, n=10_000)
-    x = frames.scanlines / 255.0
-    ball_p = np.exp(log_softmax(model.scores(x).astype(np.float64)))[..., Label.BALL]
-    labels = model.predict(frames.scanlines).labels
-    kept = labels == Label.BALL
+    # The percept and every pixel's ball probability from one forward pass.
+    percept, ball_p = model.predict_with_ball_probability(frames.scanlines)
+    kept = percept.labels == Label.BALL
     mass = np.where(kept, ball_p, 0.0).sum(axis=1)
     peak = np.where(kept, ball_p, 0.0).max(axis=1)
     truth = (frames.labels == Label.BALL).any(axis=1)
