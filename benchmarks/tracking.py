@@ -4,13 +4,15 @@ Run on one core (the machine is shared)::
 
     taskset -c 0 python benchmarks/tracking.py
 
-Prints, for ``neuro-fuzzy`` fitted on ``episodes(100)`` (and the shipped ``pixelnet-sim``):
+Prints, for ``neuro-fuzzy`` fitted on ``episodes(100)`` (and the shipped ``pixelnet-sim`` and
+``pixelnet-motion``):
 
 1. a sequence of ``episodes(1000)`` (4,000 frames, about 40 episodes walked side by side):
-   seconds and µs per frame of the single-frame ``predict`` and of the tracking recogniser's
-   ``predict_sequence`` (which runs the same ``predict`` inside, with the ball probabilities of
-   the evidence hook), and the difference: what the tracker adds; for ``neuro-fuzzy`` and the
-   shipped ``pixelnet-sim``;
+   seconds and µs per frame of the single-frame answer (``predict_frames``: ``predict``, or
+   ``predict_turning`` with the encoders' turn rates for ``pixelnet-motion``) and of the tracking
+   recogniser's ``predict_sequence`` (which runs the same inside, with the ball probabilities of
+   the evidence hook), and the difference: what the tracker adds (over ``pixelnet-motion`` with
+   its own rules, ``MOTION_TRACKING``, which sum each track's evidence);
 2. the control loop of one robot: one frame at a time, µs of ``predict`` of one scanline, and of
    one :meth:`BallTracker.update` after it, and their ratio.
 """
@@ -51,17 +53,15 @@ def main() -> None:
     n_episodes = int(np.unique(test.episode).size)
     print(f"sequence of {n} frames in {n_episodes} episodes (best of {REPEATS})")
     print(f"  {'':28s}{'s':>8s}{'µs/frame':>11s}")
-    # The shipped pixelnet-sim gives the tracker its ball probabilities from the same pass.
-    for inner in (recogniser, make_recogniser("pixelnet-sim")):
+    # The shipped networks give the tracker their ball probabilities from the same pass.
+    shipped = [make_recogniser(name) for name in ("pixelnet-sim", "pixelnet-motion")]
+    args = (test.scanlines, test.encoders, test.time, test.episode)
+    for inner in (recogniser, *shipped):
         tracked = TrackingRecogniser(inner, description)
         inner.predict(test.scanlines[:10])
-        single = best_of(lambda inner=inner: inner.predict(test.scanlines))
-        sequence = best_of(
-            lambda tracked=tracked: tracked.predict_sequence(
-                test.scanlines, test.encoders, test.time, test.episode
-            )
-        )
-        print(f"  {inner.name + ' predict':28s}{single:8.3f}{1e6 * single / n:11.1f}")
+        single = best_of(lambda tracked=tracked: tracked.predict_frames(*args))
+        sequence = best_of(lambda tracked=tracked: tracked.predict_sequence(*args))
+        print(f"  {inner.name + ' single frame':28s}{single:8.3f}{1e6 * single / n:11.1f}")
         print(f"  {tracked.name:28s}{sequence:8.3f}{1e6 * sequence / n:11.1f}")
         added = sequence - single
         print(f"  {'added by the tracker':28s}{added:8.3f}{1e6 * added / n:11.1f}")

@@ -374,3 +374,19 @@ def test_a_vague_track_takes_in_no_ball_but_keeps_the_side_it_left_by():
     assert before.status[0] == TrackStatus.CONFIRMED and 0.3 < before.bearing_sd[0] < 0.8
     fresh = tracker.step(12 * PERIOD, frames[12][1], np.array([True]), np.array([[30, 33]]))
     assert fresh.status[0] == TrackStatus.TENTATIVE and fresh.measured[0]
+
+
+def test_hits_count_the_sightings_a_track_took_in():
+    tracker = BallTracker(KHEPERA)
+    assert run(tracker, spin(0.0, 1, visible=lambda k: False))[0].hits[0] == 0
+    tracker.reset()
+    tracks = run(tracker, spin(0.0, 5, ball_xy=(0.3, 0.0)))
+    assert [int(t.hits[0]) for t in tracks] == [1, 2, 3, 4, 5]
+    # A refused ball adds nothing; a restart on two agreeing refusals counts them.
+    tracker = confirmed_on((1.0, -0.25), BallTrackConfig(confirm_hits=2))
+    before = int(tracker.predict(PERIOD * 20, np.zeros((1, 2))).hits[0])
+    restarted = [
+        tracker.step(PERIOD * (20 + k), np.zeros((1, 2)), np.array([True]), [[2, 6]])
+        for k in range(2)
+    ]
+    assert before > 2 and [int(t.hits[0]) for t in restarted] == [before, 2]

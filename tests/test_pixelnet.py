@@ -396,6 +396,41 @@ def test_shipped_file_is_in_the_package() -> None:
     assert (resources.files("linescan.perception.models") / SHIPPED_MODEL).is_file()
 
 
+def test_the_motion_model_is_shipped_and_reads_the_turn_rate() -> None:
+    from linescan.evaluation.benchmark import predict_set
+    from linescan.perception.pixelnet import MOTION_MODEL, ShippedMotionPixelNet
+    from linescan.perception.registry import make_recogniser
+
+    assert MOTION_MODEL == "pixelnet-motion.json"
+    model = make_recogniser("pixelnet-motion")
+    assert isinstance(model, ShippedMotionPixelNet) and model.name == "pixelnet-motion"
+    assert model.turn_input and not model.learns
+    assert (model.channels, model.n_epochs, model.mirror_average) == (24, 12, False)
+    frames = large_test(1000, n=400)
+    told = predict_set(model, frames)
+    np.testing.assert_array_equal(
+        told.labels, model.predict_turning(frames.scanlines, frames.turn_rate).labels
+    )
+    # Standing still (predict) is the same answer where the frame did not turn, not elsewhere.
+    still = model.predict(frames.scanlines)
+    differs = (told.labels != still.labels).any(axis=1)
+    assert not differs[frames.turn_rate == 0].any() and differs.any()
+    # The shipped weights, pinned by their answers on large-test's first 400 frames.
+    scores = score_set(frames, told)
+    assert (int(scores.ball_presence_ok.sum()), int(scores.ball_location_ok.sum())) == (396, 395)
+
+
+def test_predict_set_gives_other_recognisers_the_frames_camera() -> None:
+    from linescan.evaluation.benchmark import predict_set
+    from linescan.perception.registry import make_recogniser
+
+    frames = large_test(1000, n=50)
+    model = make_recogniser("pixelnet-sim")
+    np.testing.assert_array_equal(
+        predict_set(model, frames).labels, model.predict(frames.scanlines).labels
+    )
+
+
 def test_train_cli_refuses_bad_output(tmp_path: Path, capsys) -> None:
     assert main(["train", "--out", str(tmp_path / "no" / "m.json")]) == 2
     assert "does not exist" in capsys.readouterr().err

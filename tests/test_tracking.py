@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import copy
 import json
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -24,11 +25,13 @@ from linescan.labels import Label
 from linescan.perception import make_recogniser
 from linescan.perception.tracking import (
     DEFAULT_TRACKING,
+    MOTION_TRACKING,
     TrackingConfig,
     TrackingRecogniser,
     encoder_turn_rates,
     episode_grid,
     inner_answer,
+    tracking_config_for,
 )
 from linescan.platform.simulated import robot_description
 
@@ -57,7 +60,10 @@ def test_config_defaults_are_pinned():
     assert (cfg.report_tentative, cfg.coast_predicted) == (False, True)
     assert (cfg.edge_threshold, cfg.min_width_ratio, cfg.max_width_ratio) == (0.15, 0.4, 2.5)
     assert (cfg.min_region_mean, cfg.search_bearing_sd, cfg.steady_turn_rate) == (0.3, 0.04, 2.0)
-    assert (cfg.sure_evidence, cfg.steady_evidence) == (None, 0.7)
+    assert (cfg.sure_evidence, cfg.steady_evidence, cfg.track_evidence) == (None, 0.7, None)
+    # over a recogniser that reads the turn rate
+    assert (MOTION_TRACKING.sure_evidence, MOTION_TRACKING.track_evidence) == (0.7, 0.85)
+    assert MOTION_TRACKING == replace(cfg, sure_evidence=0.7, track_evidence=0.85)
 
 
 @pytest.mark.parametrize(
@@ -72,6 +78,8 @@ def test_config_defaults_are_pinned():
         {"sure_evidence": 1.5},
         {"steady_evidence": None},
         {"steady_evidence": 2.0},
+        {"track_evidence": 1.01},
+        {"track_evidence": "0.8"},
     ],
 )
 def test_config_refuses_bad_values(change):
@@ -541,3 +549,30 @@ def test_evaluate_cli_takes_sure_evidence_with_track_only(small, tmp_path, capsy
     assert "it needs --track" in capsys.readouterr().err
     assert main([*args, "--track", "--sure-evidence", "1.5"]) == 2
     assert "is a probability" in capsys.readouterr().err
+
+
+def test_agreeing_sightings_add_up_their_evidence(small, fuzzy, tracked):
+    # Each sighting 0.75 sure (log-odds 1.10): two agreeing ones make 2.20, which passes 0.85
+    # (1.73) but not 0.95 (2.94), which takes three (3.30).
+    fairly = hooked(fuzzy, lambda x: np.full(x.shape, 0.75))
+    plain = tracked.percept.ball_seen
+    assert np.array_equal(run_tracked(fairly, small).ball_seen, plain)
+    two = run_tracked(fairly, small, TrackingConfig(track_evidence=0.85)).ball_seen
+    three = run_tracked(fairly, small, TrackingConfig(track_evidence=0.95)).ball_seen
+    assert not np.any(plain & ~two) and not np.any(three & ~two) and not np.any(plain & ~three)
+    assert (int(two.sum()) - int(plain.sum()), int(three.sum()) - int(plain.sum())) == (8, 3)
+    # No hook, no evidence: the rule never passes.
+    unhooked = run_tracked(fuzzy, small, TrackingConfig(track_evidence=0.5)).ball_seen
+    assert np.array_equal(unhooked, plain)
+
+
+def test_the_defaults_follow_the_inner_recogniser(small, fuzzy):
+    from linescan.perception.pixelnet import PixelNetRecogniser
+
+    assert tracking_config_for(fuzzy) == DEFAULT_TRACKING
+    turning = PixelNetRecogniser(turn_input=True)
+    assert tracking_config_for(turning) == MOTION_TRACKING
+    assert TrackingRecogniser(turning, robot_description()).config == MOTION_TRACKING
+    assert TrackingRecogniser(fuzzy, robot_description()).config == DEFAULT_TRACKING
+    given = TrackingConfig(steady_turn_rate=1.0)
+    assert TrackingRecogniser(turning, robot_description(), config=given).config == given

@@ -15,6 +15,7 @@ from linescan.training import (
     FAST_TURNS,
     MOTION_TRAINING,
     NEAR_BALLS,
+    PLAYING_TRAINING,
     PRIOR_TRAINING,
     TRAINING,
     TRAINING_SETS,
@@ -46,9 +47,12 @@ def test_the_training_spec_is_pinned() -> None:
     assert (motion.episode_share, motion.opponents, motion.occluding) == (0.2, 0.4, 0.3)
     assert motion.opponent_distance == (0.06, 0.8)
     assert (TRAINING.first_seed, TRAINING.episode_seed_base) == (1_000_000, 3_000_000)
+    # the playing set (pixelnet-motion): half of the chunks episodes, 150,000 frames
+    assert PLAYING_TRAINING == replace(MOTION_TRAINING, n_frames=150_000, episode_share=0.5)
     assert TRAINING_SETS == {
         "shipped": TRAINING,
         "motion": MOTION_TRAINING,
+        "playing": PLAYING_TRAINING,
         "default-world": DEFAULT_WORLD_TRAINING,
         "prior": PRIOR_TRAINING,
     }

@@ -35,6 +35,7 @@ __all__ = [
     "FAST_TURNS",
     "MOTION_TRAINING",
     "NEAR_BALLS",
+    "PLAYING_TRAINING",
     "PRIOR_TRAINING",
     "SHIPPED_PARAMS",
     "TRAINING",
@@ -190,10 +191,15 @@ MOTION_TRAINING = replace(
     opponent_distance=(0.06, 0.8),
     occluding=0.3,
 )
+#: What the shipped ``pixelnet-motion`` learnt from, with ``turn_input``: the motion set with half
+#: of its chunks consecutive frames of ``episodes`` (robots playing and sweeping) instead of a
+#: fifth, and 150,000 frames (``linescan train --set playing --turn-input``; docs/tracking.md).
+PLAYING_TRAINING = replace(MOTION_TRAINING, n_frames=150_000, episode_share=0.5)
 #: ``linescan train --set`` names.
 TRAINING_SETS = {
     "shipped": TRAINING,
     "motion": MOTION_TRAINING,
+    "playing": PLAYING_TRAINING,
     "default-world": DEFAULT_WORLD_TRAINING,
     "prior": PRIOR_TRAINING,
 }

@@ -25,6 +25,7 @@ from linescan._files import atomic_write
 from linescan.behaviour.player import BEHAVIOURS, Player
 from linescan.errors import DataFileError, InputError, SerialLinkError
 from linescan.perception.base import Recogniser
+from linescan.perception.perceiver import Perceiver
 from linescan.platform.base import Platform
 
 __all__ = ["LOG_ARRAYS", "LOG_FORMAT", "DriveLog", "drive", "load_drive_log"]
@@ -207,11 +208,12 @@ def drive(
         raise InputError("give steps or duration, or the drive never ends")
     log = DriveLog(meta={**(meta or {}), "interrupted": False})
     observation = platform.observe()
+    perceive = Perceiver(recogniser, platform.description)
     started = time.monotonic()
     try:
         step = 0
         while (steps is None or step < steps) and (duration is None or observation.time < duration):
-            percept = recogniser.predict(observation.scanline, camera=platform.description)
+            percept = perceive(observation)
             request = player.step(observation, percept)
             speeds = request.checked(1, platform.description.max_wheel_speed)
             row = {

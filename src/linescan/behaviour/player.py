@@ -3,9 +3,10 @@
 The control loop of a platform becomes::
 
     player = Player(platform.description, platform.pitch)
+    perceive = Perceiver(recogniser, platform.description)  # linescan.perception.perceiver
     observation = platform.observe()
     while running:
-        percept = recogniser.predict(observation.scanline, camera=platform.description)
+        percept = perceive(observation)
         request = player.step(observation, percept)
         observation = platform.step(request)
 """

@@ -36,7 +36,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         default=None,
         metavar="P",
         help="with --track: report a ball the recogniser is at least this sure of whatever the "
-        "track says (TrackingConfig.sure_evidence; off by default)",
+        "track says (TrackingConfig.sure_evidence; by default 0.7 for a recogniser that reads "
+        "the turn rate, off for the others)",
     )
     parser.add_argument(
         "--png",
@@ -60,12 +61,14 @@ def _run_tracked(args: argparse.Namespace, frames, recogniser) -> int:
         score_sequence,
         sequence_splits,
     )
-    from linescan.perception.tracking import DEFAULT_TRACKING, TrackingRecogniser
+    from linescan.perception.tracking import TrackingRecogniser, tracking_config_for
     from linescan.platform.simulated import robot_description
 
     sequence_starts(frames)
     splits = sequence_splits(frames)
-    config = replace(DEFAULT_TRACKING, sure_evidence=args.sure_evidence)
+    config = tracking_config_for(recogniser)
+    if args.sure_evidence is not None:
+        config = replace(config, sure_evidence=args.sure_evidence)
     tracker = TrackingRecogniser(recogniser, robot_description(), config=config)
     single = tracker.predict_frames(frames.scanlines, frames.encoders, frames.time, frames.episode)
     tracked = tracker.track_sequence(frames.scanlines, frames.encoders, frames.time, frames.episode)
@@ -101,7 +104,7 @@ def run(args: argparse.Namespace) -> int:
     from rich.table import Table
 
     from linescan.errors import InputError
-    from linescan.evaluation.benchmark import Record, score_set
+    from linescan.evaluation.benchmark import Record, predict_set, score_set
     from linescan.evaluation.metrics import summarise
 
     if args.png is not None and not args.track:
@@ -116,11 +119,8 @@ def run(args: argparse.Namespace) -> int:
     recogniser = recogniser_for(args, frames.camera)
     if args.track:
         return _run_tracked(args, frames, recogniser)
-    if getattr(recogniser, "turn_input", False) and frames.turn_rate is not None:
-        # A model that reads the turn rate gets each frame's (on a robot, its encoders').
-        percept = recogniser.predict_turning(frames.scanlines, frames.turn_rate)
-    else:
-        percept = recogniser.predict(frames.scanlines, camera=frames.camera)
+    # A model that reads the turn rate gets each frame's (on a robot, its encoders').
+    percept = predict_set(recogniser, frames)
     metrics = summarise(score_set(frames, percept))
     dataset = args.data.name
     seed = frames.meta.get("seed") if isinstance(frames.meta.get("seed"), int) else None

@@ -28,9 +28,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--frames",
         type=int,
-        default=TRAINING.n_frames,
+        default=None,
         metavar="N",
-        help=f"training frames (default {TRAINING.n_frames})",
+        help=f"training frames (default the set's: {TRAINING.n_frames} for the shipped one)",
     )
     parser.add_argument(
         "--epochs", type=int, default=None, metavar="N", help="passes over the frames"
@@ -54,8 +54,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         choices=sorted(TRAINING_SETS),
         default="shipped",
         help="training set: the shipped model's, 'motion' (fast turns, near balls, episodes, "
-        "more and nearer opponents), 'default-world' (every chunk in the default world) or "
-        "'prior' (a quarter of the chunks in it); docs/pixelnet.md",
+        "more and nearer opponents), 'playing' (the same with half of the chunks episodes, "
+        "150000 frames: pixelnet-motion with --turn-input), 'default-world' (every chunk in "
+        "the default world) or 'prior' (a quarter of the chunks in it); docs/pixelnet.md",
     )
     parser.add_argument("--quiet", "-q", action="store_true", help="no progress bar")
     parser.set_defaults(func=run)
@@ -68,7 +69,7 @@ def run(args: argparse.Namespace) -> int:
         raise InputError(f"cannot write {args.out}: folder {args.out.parent} does not exist")
     if args.out.suffix.lower() != ".json":
         raise InputError(f"--out must end in .json; got {args.out}")
-    if args.frames < 1:
+    if args.frames is not None and args.frames < 1:
         raise InputError(f"--frames must be >= 1; got {args.frames}")
     params: dict[str, object] = {}
     if args.epochs is not None:

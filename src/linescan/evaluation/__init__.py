@@ -6,6 +6,7 @@ from linescan.evaluation.benchmark import (
     BenchmarkConfig,
     BenchmarkResult,
     Record,
+    predict_set,
     run_benchmark,
     score_set,
 )
@@ -59,6 +60,7 @@ __all__ = [
     "mean_sd",
     "median_interval",
     "paired_loss",
+    "predict_set",
     "run_benchmark",
     "run_robustness",
     "score_frames",

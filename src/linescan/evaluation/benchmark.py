@@ -56,6 +56,7 @@ __all__ = [
     "Record",
     "breakdown",
     "fit_recogniser",
+    "predict_set",
     "run_benchmark",
     "score_set",
     "sees_cut_corner",
@@ -220,6 +221,26 @@ def score_set(frames: FrameSet, percept: Percept) -> FrameScores:
             f" are of {frames.camera.describe()}"
         )
     return score_frames(percept=percept, **_truth(frames))
+
+
+def predict_set(recogniser: Recogniser, frames: FrameSet) -> Percept:
+    """A recogniser's percept of a set of frames: a recogniser that reads the turn rate
+    (``turn_input``, ``pixelnet-motion``) is given each frame's (the simulator's, which a robot's
+    encoders measure), the others the frames' camera.
+
+    Parameters
+    ----------
+    recogniser : Recogniser
+        Fitted.
+    frames : FrameSet
+
+    Returns
+    -------
+    Percept
+    """
+    if getattr(recogniser, "turn_input", False) and frames.turn_rate is not None:
+        return recogniser.predict_turning(frames.scanlines, frames.turn_rate)
+    return recogniser.predict(frames.scanlines, camera=frames.camera)
 
 
 def _fit_on_paper_train(task: tuple[str, int, int]) -> Recogniser:
@@ -388,7 +409,7 @@ OPPONENT_LOSS_METRICS = ("ball_presence", "ball_location")
 def _opponent_records(
     method: str, large: FrameScores, frames: FrameSet, recogniser: Recogniser, seed: int
 ) -> list[Record]:
-    scores = score_set(frames, recogniser.predict(frames.scanlines))
+    scores = score_set(frames, predict_set(recogniser, frames))
     records = _records(summarise(scores) + failure_modes(scores), method, "opponent-test", seed)
     with_robot = scores.robot_truth
     records += _records(summarise(scores.subset(with_robot)), method, "opponent-test:robot", seed)
@@ -459,7 +480,7 @@ def run_benchmark(config: BenchmarkConfig | None = None, quiet: bool = False) ->
                 recogniser = fits.get((method, seed)) or fit_recogniser(method, train)
                 if method not in result.fitted:
                     result.fitted[method] = recogniser
-                scores = score_set(test, recogniser.predict(test.scanlines))
+                scores = score_set(test, predict_set(recogniser, test))
                 result.records += _records(summarise(scores), method, "paper-test", seed)
                 bar.advance(task)
         result.records += _means(result.records, methods)
@@ -474,7 +495,7 @@ def run_benchmark(config: BenchmarkConfig | None = None, quiet: bool = False) ->
                 )
             for method in methods:
                 bar.describe(task, f"large-test: {method}")
-                scores = score_set(large, result.fitted[method].predict(large.scanlines))
+                scores = score_set(large, predict_set(result.fitted[method], large))
                 seed = config.large_seed
                 metrics = summarise(scores) + failure_modes(scores)
                 result.records += _records(metrics, method, "large-test", seed)

@@ -35,6 +35,7 @@ from linescan.figures.match import MatchTrace
 from linescan.labels import Label
 from linescan.modeling.ball_track import DEFAULT_BALL_TRACK, BallTrackConfig
 from linescan.perception.base import Recogniser
+from linescan.perception.perceiver import Perceiver
 from linescan.perception.percept import Percept
 from linescan.perception.registry import make_recogniser, resolve_method
 from linescan.platform.base import Observation
@@ -293,17 +294,19 @@ def _player_for(
     )
 
 
+def _perceiver_of(recogniser: Recogniser | None, platform: SimulatedPlatform) -> Perceiver | None:
+    """The recogniser in the platform's control loop (None for the true labels)."""
+    return None if recogniser is None else Perceiver(recogniser, platform.description)
+
+
 def _percept_of(
-    recogniser: Recogniser | None,
-    platform: SimulatedPlatform,
-    observation: Observation,
-    truth_labels: np.ndarray,
+    perceive: Perceiver | None, observation: Observation, truth_labels: np.ndarray
 ) -> Percept:
-    """What the player acts on: the recogniser's percept of the robots' frames, or the true
-    labels where there is no recogniser."""
-    if recogniser is None:
+    """What the player acts on: the recogniser's percept of the robots' frames (told each
+    frame's turn rate where it reads one), or the true labels where there is no recogniser."""
+    if perceive is None:
         return Percept.from_labels(truth_labels)
-    return recogniser.predict(observation.scanline, camera=platform.description)
+    return perceive(observation)
 
 
 class _Tally:
@@ -384,9 +387,10 @@ def play_matches(
     tally = _Tally(n_matches)
     steps = max(1, round(duration / platform.description.control_period))
     observation = platform.observe()
+    perceive = _perceiver_of(recogniser, platform)
     first_robot = np.arange(n_matches) * k
     for _ in range(steps):
-        percept = _percept_of(recogniser, platform, observation, platform.truth.labels)
+        percept = _percept_of(perceive, observation, platform.truth.labels)
         request = player.step(observation, percept)
         if on_step is not None:
             on_step(platform, player, percept)

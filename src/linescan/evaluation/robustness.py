@@ -19,7 +19,7 @@ import numpy as np
 from linescan.data.frames import FrameSet
 from linescan.data.protocols import PAPER_TEST_MIX, PaperTestMix, large_test, paper_train
 from linescan.errors import InputError
-from linescan.evaluation.benchmark import Record, fit_recogniser, score_set
+from linescan.evaluation.benchmark import Record, fit_recogniser, predict_set, score_set
 from linescan.evaluation.metrics import FrameScores, summarise
 from linescan.evaluation.stats import paired_loss
 from linescan.perception.base import Recogniser
@@ -297,7 +297,7 @@ def run_robustness(
             frames = _test_frames(change, config)
             for method in config.methods:
                 bar.describe(task, f"{change.name}: {method}")
-                scores = score_set(frames, recognisers[method].predict(frames.scanlines))
+                scores = score_set(frames, predict_set(recognisers[method], frames))
                 dataset = f"robustness:{change.name}"
                 wanted = [m for m in summarise(scores) if m.name in ROBUSTNESS_METRICS]
                 for m in wanted:

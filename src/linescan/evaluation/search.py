@@ -45,6 +45,7 @@ from linescan.evaluation.match import (
     Condition,
     EpisodeResults,
     _conditions,
+    _perceiver_of,
     _percept_of,
     _player_for,
     fitted_recogniser,
@@ -519,12 +520,13 @@ def play_search_trials(
     scripted_turn = wheel_speeds(np.zeros(n), scenes.turn_rate, platform.description)
     rolls = scenes.kind == TRIAL_KINDS.index("roll")
     first_turn = np.zeros(n)
+    perceive = _perceiver_of(recogniser, platform)
     while True:
         labels = platform.truth.labels
         clock.tick((labels == Label.BALL).any(axis=1), _truth_bearing(platform))
         if clock.done.all():
             break
-        percept = _percept_of(recogniser, platform, observation, labels)
+        percept = _percept_of(perceive, observation, labels)
         speeds = player.step(observation, percept).wheel_speeds
         # Until the player takes over, the script drives: stand and watch, then turn away (or
         # stand while the ball rolls away).

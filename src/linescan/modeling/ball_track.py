@@ -257,6 +257,9 @@ class BallTrack:
         The track was reset at this frame (odd input, lost, or too uncertain).
     bearing_sd : numpy.ndarray of float, shape (B,)
         Standard deviation of the believed bearing, radians (0 without a track).
+    hits : numpy.ndarray of int64, shape (B,)
+        Measurements the track has taken in since it started (1 at a track's first frame; a
+        track restarted on agreeing refused balls counts those); 0 without a track.
     """
 
     status: np.ndarray
@@ -273,6 +276,7 @@ class BallTrack:
     since_seen: np.ndarray
     reset: np.ndarray
     bearing_sd: np.ndarray
+    hits: np.ndarray
 
     def __len__(self) -> int:
         return int(self.status.shape[0])
@@ -899,4 +903,5 @@ class BallTracker:
             since_seen=out[:, _O_SINCE_SEEN],
             reset=flags[:, _O_RESET - _O_IN_VIEW],
             bearing_sd=out[:, _O_BEARING_SD],
+            hits=self._counts[:, _HITS].copy(),
         )

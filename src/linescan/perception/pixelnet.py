@@ -64,6 +64,7 @@ __all__ = [
     "AUGMENTATIONS",
     "LABEL_SET",
     "MIRROR_ONLY",
+    "MOTION_MODEL",
     "N_CLASSES",
     "N_FEATURES",
     "SCORE_CHUNK",
@@ -72,6 +73,7 @@ __all__ = [
     "AugmentSpec",
     "Layer",
     "PixelNetRecogniser",
+    "ShippedMotionPixelNet",
     "ShippedPixelNet",
     "augment",
     "frame_features",
@@ -1062,30 +1064,41 @@ class PixelNetRecogniser(Recogniser):
         return Percept.from_labels(labels, camera=camera or self.camera)
 
 
-# -- the shipped model ---------------------------------------------------------------------------
+# -- the shipped models --------------------------------------------------------------------------
 #: File of the regime-2 model inside :mod:`linescan.perception.models` (``linescan train``).
 SHIPPED_MODEL = "pixelnet-sim.json"
+#: File of the model for a moving robot that knows its turn rate (``linescan train --set playing
+#: --turn-input``).
+MOTION_MODEL = "pixelnet-motion.json"
 
 
 @functools.cache
-def _shipped_data() -> dict:
-    source = resources.files("linescan.perception.models") / SHIPPED_MODEL
+def _shipped_data(file: str = SHIPPED_MODEL) -> dict:
+    source = resources.files("linescan.perception.models") / file
     try:
         return json.loads(source.read_text())
     except (OSError, json.JSONDecodeError, UnicodeDecodeError) as exc:
         raise DataFileError(str(source), f"the shipped model cannot be read ({exc})") from None
 
 
-def load_shipped() -> PixelNetRecogniser:
-    """The model the package ships, trained on simulated frames (``linescan train``).
+def load_shipped(file: str = SHIPPED_MODEL) -> PixelNetRecogniser:
+    """A model the package ships, trained on simulated frames (``linescan train``).
+
+    Parameters
+    ----------
+    file : str
+        :data:`SHIPPED_MODEL` (``pixelnet-sim``, the default) or :data:`MOTION_MODEL`
+        (``pixelnet-motion``).
 
     Raises
     ------
     DataFileError
         When the file is missing or malformed.
     """
-    source = str(resources.files("linescan.perception.models") / SHIPPED_MODEL)
-    return cast(PixelNetRecogniser, PixelNetRecogniser.from_dict(_shipped_data(), source=source))
+    source = str(resources.files("linescan.perception.models") / file)
+    return cast(
+        PixelNetRecogniser, PixelNetRecogniser.from_dict(_shipped_data(file), source=source)
+    )
 
 
 class ShippedPixelNet(PixelNetRecogniser):
@@ -1098,12 +1111,29 @@ class ShippedPixelNet(PixelNetRecogniser):
 
     name: ClassVar[str] = "pixelnet-sim"
     learns: ClassVar[bool] = False
+    #: The model file inside :mod:`linescan.perception.models`.
+    shipped_file: ClassVar[str] = SHIPPED_MODEL
 
     def __init__(self) -> None:
-        shipped = load_shipped()
+        shipped = load_shipped(self.shipped_file)
         vars(self).update(vars(shipped))
         self.parameters_ = shipped.parameters_.copy()
 
     def check_params(self) -> None:
         """The shipped architecture's hyper-parameters (as :class:`PixelNetRecogniser`)."""
         PixelNetRecogniser.check_params(self)
+
+
+class ShippedMotionPixelNet(ShippedPixelNet):
+    """The shipped pixel network for a moving robot that knows how fast it turns.
+
+    Trained with ``turn_input`` (|ω| as one more input, :data:`TURN_INPUT_SCALE`) on the
+    ``playing`` set (:data:`linescan.training.PLAYING_TRAINING`: half of the chunks consecutive
+    frames of robots playing and sweeping at up to the robot's fastest turn): give it each frame's
+    rate of turn (:meth:`~PixelNetRecogniser.predict_turning`, or the tracking recogniser, which
+    takes it from the encoders). :meth:`~linescan.perception.base.Recogniser.predict` takes the
+    robot as standing still.
+    """
+
+    name: ClassVar[str] = "pixelnet-motion"
+    shipped_file: ClassVar[str] = MOTION_MODEL

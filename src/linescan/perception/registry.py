@@ -50,6 +50,7 @@ RECOGNISERS: dict[str, tuple[str, str, dict[str, Any]]] = {
     "neuro-fuzzy": ("linescan.perception.neurofuzzy", "NeuroFuzzyRecogniser", {}),
     "pixelnet": ("linescan.perception.pixelnet", "PixelNetRecogniser", {}),
     "pixelnet-sim": ("linescan.perception.pixelnet", "ShippedPixelNet", {}),
+    "pixelnet-motion": ("linescan.perception.pixelnet", "ShippedMotionPixelNet", {}),
 }
 
 #: The method the documentation recommends; ``best`` names it wherever a method is taken.

@@ -52,12 +52,14 @@ from linescan.validation import as_scanlines
 
 __all__ = [
     "DEFAULT_TRACKING",
+    "MOTION_TRACKING",
     "TrackedSequence",
     "TrackingConfig",
     "TrackingRecogniser",
     "encoder_turn_rates",
     "episode_grid",
     "inner_answer",
+    "tracking_config_for",
 ]
 
 
@@ -95,6 +97,12 @@ class TrackingConfig:
         ... and a ball seen while it turns at most ``steady_turn_rate`` is reported at once only
         when that probability is at least this (without the hook: always); below it, only a
         confirmed track that takes it in reports it.
+    track_evidence : float or None
+        If given, a ball that a track takes in is also reported once the sightings of that track
+        are together this sure: the sum of their log-odds, ``log(p / (1 − p))`` of each one's
+        mean ball probability, reaches that of ``track_evidence`` (two agreeing sightings of
+        0.7 pass 0.84; a region found under the prediction adds nothing). Only with the hook;
+        off by default, like ``sure_evidence``, whose calibration it trusts.
     """
 
     report_tentative: bool = False
@@ -107,11 +115,12 @@ class TrackingConfig:
     steady_turn_rate: float = 2.0
     sure_evidence: float | None = None
     steady_evidence: float = 0.7
+    track_evidence: float | None = None
 
     def __post_init__(self) -> None:
         for item in fields(self):
             value = getattr(self, item.name)
-            if value is None and item.name == "sure_evidence":
+            if value is None and item.name in ("sure_evidence", "track_evidence"):
                 continue
             if item.type in ("bool", bool):
                 if not isinstance(value, bool):
@@ -125,7 +134,7 @@ class TrackingConfig:
             raise InputError("TrackingConfig.min_width_ratio must not exceed max_width_ratio")
         if not 0 < self.edge_threshold:
             raise InputError("TrackingConfig.edge_threshold must be > 0")
-        for name in ("sure_evidence", "steady_evidence"):
+        for name in ("sure_evidence", "steady_evidence", "track_evidence"):
             value = getattr(self, name)
             if value is not None and value > 1:
                 raise InputError(f"TrackingConfig.{name} is a probability, ≤ 1; got {value}")
@@ -133,6 +142,16 @@ class TrackingConfig:
 
 #: The tracking recogniser's defaults.
 DEFAULT_TRACKING = TrackingConfig()
+#: The defaults over an inner recogniser that reads the turn rate (``turn_input``): trained on
+#: fast turns and told how fast the robot turns, its ball probability holds there, so a first
+#: sighting it is sure of, or two agreeing ones, are reported at once (docs/tracking.md).
+MOTION_TRACKING = replace(DEFAULT_TRACKING, sure_evidence=0.7, track_evidence=0.85)
+
+
+def tracking_config_for(inner: Recogniser) -> TrackingConfig:
+    """The tracking recogniser's defaults over ``inner``: :data:`MOTION_TRACKING` for one that
+    reads the turn rate (``turn_input``), :data:`DEFAULT_TRACKING` for the others."""
+    return MOTION_TRACKING if getattr(inner, "turn_input", False) else DEFAULT_TRACKING
 
 
 @dataclass(frozen=True, eq=False)
@@ -273,6 +292,12 @@ def encoder_turn_rates(
     return rates
 
 
+def _log_odds(probability: float) -> float:
+    """``log(p / (1 − p))``, infinite at 0 and 1."""
+    with np.errstate(divide="ignore"):
+        return float(np.log(probability) - np.log1p(-probability))
+
+
 class TrackingRecogniser:
     """A recogniser of sequences: ``inner`` per frame, the ball track across frames.
 
@@ -284,8 +309,9 @@ class TrackingRecogniser:
         The robot: wheel base and pulse length for the odometry, the camera for bearings.
     track : BallTrackConfig
         The filter's numbers.
-    config : TrackingConfig
-        How the track decides doubtful frames.
+    config : TrackingConfig, optional
+        How the track decides doubtful frames; by default :func:`tracking_config_for` the inner
+        recogniser.
     """
 
     def __init__(
@@ -293,10 +319,12 @@ class TrackingRecogniser:
         inner: Recogniser,
         description: RobotDescription,
         track: BallTrackConfig = DEFAULT_BALL_TRACK,
-        config: TrackingConfig = DEFAULT_TRACKING,
+        config: TrackingConfig | None = None,
     ) -> None:
         if not isinstance(inner, Recogniser):
             raise InputError(f"inner must be a Recogniser; got {type(inner).__name__}")
+        if config is None:
+            config = tracking_config_for(inner)
         if not isinstance(config, TrackingConfig):
             raise InputError(f"config must be a TrackingConfig; got {type(config).__name__}")
         self.inner = inner
@@ -450,6 +478,11 @@ class TrackingRecogniser:
         period = self.description.control_period
         # NaN evidence (no hook) is never weak.
         weak = evidence < cfg.steady_evidence
+        # Each sighting's log-odds, summed over a track's sightings (NaN, no hook, never passes).
+        with np.errstate(divide="ignore"):
+            log_odds = np.log(evidence) - np.log1p(-evidence)
+        needed = None if cfg.track_evidence is None else _log_odds(cfg.track_evidence)
+        track_odds = np.zeros(n_episodes)
         for step in range(length):
             frame = grid[:, step]
             live = frame >= 0
@@ -493,6 +526,14 @@ class TrackingRecogniser:
             # The filter's step: its gate refuses a false ball against a confirmed track.
             track = tracker.step(clock, counts, ball, extent)
             refused = ball & ~track.measured
+            # The track's sightings together: a new track starts from this one's log-odds.
+            sighting = np.where(ball & ~found, log_odds[rows], 0.0)
+            track_odds = np.where(
+                track.measured,
+                np.where(track.hits <= 1, sighting, track_odds + sighting),
+                np.where(track.status == TrackStatus.NONE, 0.0, track_odds),
+            )
+            sure_track = False if needed is None else track.measured & (track_odds >= needed)
             # A ball is reported where a track confirmed before this frame takes it in (and is
             # still confirmed after it), or at once where the robot turns too slowly for blur
             # to make the single frame doubtful (unless the inner recogniser doubts it).
@@ -507,7 +548,7 @@ class TrackingRecogniser:
             sure = (
                 False if cfg.sure_evidence is None else ball & (evidence[rows] >= cfg.sure_evidence)
             )
-            report = ((ball | coast) & trusted & ~refused) | sure
+            report = ((ball | coast) & trusted & ~refused) | sure | sure_track
             decided = np.where(coast[:, np.newaxis], track.extent, extent)
             report &= (decided[:, 0] >= 0) & live
             out = frame[live]

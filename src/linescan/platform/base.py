@@ -177,9 +177,10 @@ class Platform(ABC):
 
     The control loop is the same on every platform::
 
+        perceive = Perceiver(recogniser, platform.description)  # linescan.perception
         observation = platform.observe()
         while running:
-            percept = recogniser.predict(observation.scanline, camera=platform.description)
+            percept = perceive(observation)
             request = controller.step(observation, percept)
             observation = platform.step(request)
 
