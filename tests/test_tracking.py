@@ -576,3 +576,17 @@ def test_the_defaults_follow_the_inner_recogniser(small, fuzzy):
     assert TrackingRecogniser(fuzzy, robot_description()).config == DEFAULT_TRACKING
     given = TrackingConfig(steady_turn_rate=1.0)
     assert TrackingRecogniser(turning, robot_description(), config=given).config == given
+
+
+def test_the_command_lines_give_pixelnet_motion_the_files_turn_rates(small, tmp_path, capsys):
+    data = tmp_path / "seq.npz"
+    save_npz(small, data)
+    assert main(["evaluate", str(data), "--track", "--method", "pixelnet-motion"]) == 0
+    assert "pixelnet-motion+track" in capsys.readouterr().out
+    out = tmp_path / "labels.npz"
+    assert main(["predict", str(data), "--method", "pixelnet-motion", "--out", str(out)]) == 0
+    model = make_recogniser("pixelnet-motion")
+    told = model.predict_turning(small.scanlines, small.turn_rate).labels
+    with np.load(out) as saved:
+        np.testing.assert_array_equal(saved["labels"], told)
+    assert not np.array_equal(told, model.predict(small.scanlines).labels)

@@ -91,7 +91,10 @@ def run(args: argparse.Namespace) -> int:
         check_output(args.out, "--out", (".csv", ".npz"), inputs=input_files(args))
     frames = read_frames(args)
     recogniser = recogniser_for(args, frames.camera)
-    percept = recogniser.predict(frames.scanlines, camera=frames.camera)
+    # A recogniser that reads the turn rate gets each frame's, where the file has them.
+    from linescan.evaluation.benchmark import predict_set
+
+    percept = predict_set(recogniser, frames)
     if args.out is None:
         # Line by line, so that a reader that goes away (``| head``) is noticed at once.
         sys.stdout.writelines(f"{line}\n" for line in format_percept(percept))

@@ -292,10 +292,11 @@ def encoder_turn_rates(
     return rates
 
 
-def _log_odds(probability: float) -> float:
-    """``log(p / (1 − p))``, infinite at 0 and 1."""
+def _log_odds(probability: np.ndarray | float) -> np.ndarray:
+    """``log(p / (1 − p))``: infinite at 0 and 1, NaN for NaN."""
+    probability = np.asarray(probability, dtype=np.float64)
     with np.errstate(divide="ignore"):
-        return float(np.log(probability) - np.log1p(-probability))
+        return np.log(probability) - np.log1p(-probability)
 
 
 class TrackingRecogniser:
@@ -479,9 +480,8 @@ class TrackingRecogniser:
         # NaN evidence (no hook) is never weak.
         weak = evidence < cfg.steady_evidence
         # Each sighting's log-odds, summed over a track's sightings (NaN, no hook, never passes).
-        with np.errstate(divide="ignore"):
-            log_odds = np.log(evidence) - np.log1p(-evidence)
-        needed = None if cfg.track_evidence is None else _log_odds(cfg.track_evidence)
+        log_odds = _log_odds(evidence)
+        needed = None if cfg.track_evidence is None else float(_log_odds(cfg.track_evidence))
         track_odds = np.zeros(n_episodes)
         for step in range(length):
             frame = grid[:, step]
