@@ -175,6 +175,9 @@ def test_sequence_benchmark_on_a_tiny_run():
     false = result.find("fuzzy-v2", "false_ball", "no-ball", 6)
     presence = result.find("fuzzy-v2", "ball_presence", "no-ball", 6)
     assert false.value == pytest.approx(100.0 - presence.value)
+    # By default the recogniser for a moving robot, the recommended one and the paper's best two.
+    default = ("pixelnet-motion", "pixelnet-sim", "neuro-fuzzy", "fuzzy-v2")
+    assert SequenceBenchmarkConfig().methods == default
     with pytest.raises(InputError, match="also a test seed"):
         SequenceBenchmarkConfig(train_seed=6, test_seeds=(6,))
     with pytest.raises(InputError, match="unknown method"):

@@ -135,7 +135,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         action="store_true",
         help="score single-frame recognisers and their tracked versions side by side on "
         "episodes (sequences) instead: fitted on episodes seed 100, scored on --large-seed "
-        "(default 1000) with --large frames (default 4000); --methods default fuzzy-v2,neuro-fuzzy",
+        "(default 1000) with --large frames (default 4000); --methods default "
+        "pixelnet-motion,pixelnet-sim,neuro-fuzzy,fuzzy-v2",
     )
     parser.add_argument(
         "--search",

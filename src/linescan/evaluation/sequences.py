@@ -251,7 +251,7 @@ class SequenceBenchmarkConfig:
         Where the splits are drawn.
     """
 
-    methods: tuple[str, ...] = ("fuzzy-v2", "neuro-fuzzy")
+    methods: tuple[str, ...] = ("pixelnet-motion", "pixelnet-sim", "neuro-fuzzy", "fuzzy-v2")
     train_seed: int = 100
     train_frames: int = 4000
     test_seeds: tuple[int, ...] = (1000,)
