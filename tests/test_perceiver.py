@@ -93,9 +93,25 @@ def test_a_recogniser_without_the_input_is_predict_on_the_robots_camera(scanline
     )
 
 
-def test_bad_recognisers_are_refused(turning_model):
+def test_bad_recognisers_are_refused():
     with pytest.raises(InputError, match="must be a Recogniser"):
         Perceiver("pixelnet-motion", DESCRIPTION)
-    wide = robot_description(world_with_camera("tsl1401"))
-    with pytest.raises(InputError, match="reads the turn rate and takes the k213's 64 pixels"):
-        Perceiver(turning_model, wide)
+
+
+def test_another_camera_is_resampled_with_each_frames_turn_rate(turning_model):
+    world = world_with_camera("tsl1401")
+    wide = robot_description(world)
+    frames = large_test(4245, n=3, world=world)
+    perceive = Perceiver(turning_model, wide)
+    perceive(observation(0.0, np.zeros((3, 2)), frames.scanlines))
+    turned = [[-300, 300], [0, 0], [300, -300]]
+    percept = perceive(observation(0.05, turned, frames.scanlines))
+    rates = perceive.turn_rates(observation(0.1, np.multiply(turned, 2), frames.scanlines))
+    assert percept.labels.shape == (3, 128) and percept.camera == frames.camera
+    np.testing.assert_array_equal(
+        percept.labels,
+        turning_model.predict_turning(frames.scanlines, rates, camera=wide).labels,
+    )
+    # The rate changes the answer: the same frames taken at rest.
+    still = turning_model.predict_turning(frames.scanlines, np.zeros(3), camera=wide)
+    assert still.labels.shape == (3, 128)

@@ -420,6 +420,24 @@ def test_the_motion_model_is_shipped_and_reads_the_turn_rate() -> None:
     assert (int(scores.ball_presence_ok.sum()), int(scores.ball_location_ok.sum())) == (396, 395)
 
 
+def test_the_motion_model_reads_another_camera_with_the_turn_rate() -> None:
+    from linescan.evaluation.benchmark import predict_set
+    from linescan.perception.registry import make_recogniser
+    from linescan.world import world_with_camera
+
+    frames = large_test(1000, n=200, world=world_with_camera("tsl1401"))
+    model = make_recogniser("pixelnet-motion")
+    told = predict_set(model, frames)
+    assert told.labels.shape == (200, 128) and told.camera == frames.camera
+    assert told.ball_distance is not None
+    still = model.predict(frames.scanlines, camera=frames.camera)
+    differs = (told.labels != still.labels).any(axis=1)
+    assert not differs[frames.turn_rate == 0].any() and differs.any()
+    # Pinned: ball location on these frames, told and taken at rest.
+    located = (score_set(frames, told).ball_location_ok, score_set(frames, still).ball_location_ok)
+    assert tuple(int(ok.sum()) for ok in located) == (196, 182)
+
+
 def test_predict_set_gives_other_recognisers_the_frames_camera() -> None:
     from linescan.evaluation.benchmark import predict_set
     from linescan.perception.registry import make_recogniser

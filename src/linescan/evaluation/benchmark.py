@@ -239,7 +239,7 @@ def predict_set(recogniser: Recogniser, frames: FrameSet) -> Percept:
     Percept
     """
     if getattr(recogniser, "turn_input", False) and frames.turn_rate is not None:
-        return recogniser.predict_turning(frames.scanlines, frames.turn_rate)
+        return recogniser.predict_turning(frames.scanlines, frames.turn_rate, camera=frames.camera)
     return recogniser.predict(frames.scanlines, camera=frames.camera)
 
 

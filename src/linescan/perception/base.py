@@ -20,6 +20,7 @@ from __future__ import annotations
 import inspect
 import json
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any, ClassVar
@@ -406,16 +407,27 @@ class Recogniser:
         percept = replace(percept, camera=camera)
         return attach_ball_distance(percept, self.ball_distance.for_camera(camera))
 
-    def _predict_resampled(self, scanlines: np.ndarray, camera: LineCameraSpec) -> Percept:
+    def _predict_resampled(
+        self,
+        scanlines: np.ndarray,
+        camera: LineCameraSpec,
+        predict_windows: Callable[[np.ndarray, np.ndarray], Percept] | None = None,
+    ) -> Percept:
         """:data:`CAMERA_RESAMPLE`: the frames at the fitted camera's pitch, read window by
-        window, the labels of each pixel from the window it lies deepest in, mapped back."""
+        window, the labels of each pixel from the window it lies deepest in, mapped back.
+        ``predict_windows(windows, frame)`` labels the windows (of the fitted camera), ``frame``
+        giving the frame each one comes from (default: :meth:`_predict`)."""
         model = self.camera
         virtual = resampling_camera(camera, model)
         wide = resample_scanlines(scanlines, camera, virtual)  # (N, V)
         width = model.n_pixels
         starts = _window_starts(virtual.n_pixels, width)  # (W,)
         windows = wide[:, starts[:, np.newaxis] + np.arange(width)]  # (N, W, width)
-        labels = self._predict(windows.reshape(-1, width), model).labels
+        if predict_windows is None:
+            labels = self._predict(windows.reshape(-1, width), model).labels
+        else:
+            frame = np.repeat(np.arange(scanlines.shape[0]), starts.size)
+            labels = predict_windows(windows.reshape(-1, width), frame).labels
         if labels is None:
             raise InputError(f"{self.name} gives no labels, so it cannot resample a camera")
         pixel = np.arange(virtual.n_pixels)

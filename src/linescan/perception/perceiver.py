@@ -41,8 +41,7 @@ class Perceiver:
     Raises
     ------
     InputError
-        On a recogniser that reads the turn rate but was fitted on another camera than the
-        robots' (its turn rate cannot be carried through a resampling).
+        On a recogniser that is not one.
     """
 
     def __init__(self, recogniser: Recogniser, description: RobotDescription) -> None:
@@ -51,16 +50,6 @@ class Perceiver:
         self.recogniser = recogniser
         self.description = description
         self.reads_turn = bool(getattr(recogniser, "turn_input", False))
-        model_camera = getattr(recogniser, "camera", None)
-        if self.reads_turn and model_camera is not None:
-            if model_camera.n_pixels != description.n_pixels or not np.isclose(
-                model_camera.fov, description.fov
-            ):
-                raise InputError(
-                    f"{recogniser.name} reads the turn rate and takes the {model_camera.name}'s "
-                    f"{model_camera.n_pixels} pixels; the robots' camera has "
-                    f"{description.n_pixels}"
-                )
         self._time: float | None = None
         self._encoders: np.ndarray | None = None
 
@@ -91,5 +80,7 @@ class Perceiver:
         """The percept of ``observation.scanline`` (B frames)."""
         rates = self.turn_rates(observation)
         if self.reads_turn:
-            return self.recogniser.predict_turning(observation.scanline, rates)
+            return self.recogniser.predict_turning(
+                observation.scanline, rates, camera=self.description
+            )
         return self.recogniser.predict(observation.scanline, camera=self.description)

@@ -40,7 +40,7 @@ from __future__ import annotations
 import functools
 import json
 from collections.abc import Callable, Iterator, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from importlib import resources
 from typing import ClassVar, NamedTuple, cast
 
@@ -48,7 +48,7 @@ import numpy as np
 from threadpoolctl import threadpool_limits
 
 from linescan._jit import jit, kernel, resolve_backend
-from linescan.cameras import LineCameraSpec
+from linescan.cameras import LineCameraSpec, as_camera, same_geometry
 from linescan.errors import DataFileError, InputError, NotFittedError
 from linescan.labels import Label
 from linescan.perception.base import CAMERA_RESAMPLE, Recogniser, StateField, check_number
@@ -1011,21 +1011,40 @@ class PixelNetRecogniser(Recogniser):
             scores[rows] = log_softmax(both[:m]) + log_softmax(both[m:, ::-1])
         return scores
 
-    def predict_turning(self, scanlines: object, turn_rate: object) -> Percept:
-        """:meth:`predict` (of the fitted camera) of frames taken while the robot turns.
+    def predict_turning(
+        self, scanlines: object, turn_rate: object, camera: object = None
+    ) -> Percept:
+        """:meth:`predict` of frames taken while the robot turns.
 
         Parameters
         ----------
-        scanlines : array_like, shape (N, 64)
+        scanlines : array_like, shape (N, n_pixels)
         turn_rate : array_like of float, shape (N,)
             Each frame's rate of turn during its exposure, rad/s (the encoders' Δθ over the
             control period); only a ``turn_input`` model reads it, the others ignore it.
+        camera : LineCameraSpec or str, optional
+            The camera that took them (default the fitted one); another camera's frames are
+            resampled as :meth:`predict` does, each window with its frame's turn rate.
 
         Returns
         -------
         Percept
         """
-        return self.predict_with_ball_probability(scanlines, turn_rate)[0]
+        if camera is None or same_geometry(as_camera(camera), self.camera):
+            return self.predict_with_ball_probability(scanlines, turn_rate)[0]
+        if not self.is_fitted():
+            raise NotFittedError(f"{self.name} must be fitted before predict")
+        self.check_params()
+        camera = as_camera(camera)
+        x = as_scanlines(scanlines, camera=camera)
+        turn = self._turn_rates(turn_rate, x.shape[0]) if self.turn_input else None
+
+        def windows(frames: np.ndarray, frame: np.ndarray) -> Percept:
+            rates = None if turn is None else turn[frame]
+            return self._percept_of(self.scores(frames, rates), self.camera)
+
+        percept = replace(self._predict_resampled(x, camera, windows), camera=camera)
+        return attach_ball_distance(percept, self.ball_distance.for_camera(camera))
 
     def predict_with_ball_probability(
         self, scanlines: object, turn_rate: object = None
