@@ -19,6 +19,7 @@ from linescan.data.frames import FrameSet
 from linescan.data.io import save_npz
 from linescan.errors import InputError
 from linescan.perception.base import Recogniser
+from linescan.perception.perceiver import Perceiver
 from linescan.platform.base import Observation
 from linescan.platform.simulated import SimulatedPlatform
 from linescan.platform.virtual_khepera import VirtualKhepera
@@ -111,6 +112,10 @@ class VirtualMatch:
         self.platform = SimulatedPlatform(1, robots, seed=seed, kickoff=kickoff)
         self.opponent = opponent
         self.recogniser = recogniser
+        # The opponent's frames, told its turn rate where the recogniser reads one.
+        self.perceive = (
+            None if recogniser is None else Perceiver(recogniser, self.platform.description)
+        )
         self.player = (
             Player(self.platform.description, self.platform.pitch)
             if opponent == "behaviours"
@@ -146,7 +151,7 @@ class VirtualMatch:
             encoders=observation.encoders[1:],
             placement=observation.placement[1:],
         )
-        percept = self.recogniser.predict(own.scanline, camera=self.platform.description)
+        percept = self.perceive(own)
         request = self.player.step(own, percept)
         self.recorder.rows.setdefault("opponent_behaviour", []).append(self.player.active[0])
         return request.checked(1, self.platform.description.max_wheel_speed)
