@@ -390,15 +390,30 @@ class Recogniser:
             On scanlines that are not of ``camera``, or a camera this method cannot read
             (:attr:`camera_rule`), saying why.
         """
+        return self._recognise(scanlines, camera)
+
+    def _recognise(
+        self,
+        scanlines: object,
+        camera: object = None,
+        label: Callable[[np.ndarray, np.ndarray, LineCameraSpec], Percept] | None = None,
+    ) -> Percept:
+        """:meth:`predict`'s steps, the validated frames labelled by :meth:`_predict`, or by
+        ``label(frames, rows, camera)``: frames of a camera this method reads as it is, ``rows``
+        the scanline each comes from (one frame per scanline, or one per window of a resampled
+        one, in order)."""
         if not self.is_fitted():
             raise NotFittedError(f"{self.name} must be fitted before predict")
         self.check_params()
         camera = self.camera if camera is None else as_camera(camera)
         x = as_scanlines(scanlines, camera=camera)
         if self.camera_rule == CAMERA_ANY or same_geometry(camera, self.camera):
-            percept = self._predict(x, camera)
+            if label is None:
+                percept = self._predict(x, camera)
+            else:
+                percept = label(x, np.arange(x.shape[0]), camera)
         elif self.camera_rule == CAMERA_RESAMPLE:
-            percept = self._predict_resampled(x, camera)
+            percept = self._predict_resampled(x, camera, label)
         else:
             raise InputError(
                 f"{self.name} was fitted on camera {self.camera.describe()} and cannot read"
@@ -411,23 +426,22 @@ class Recogniser:
         self,
         scanlines: np.ndarray,
         camera: LineCameraSpec,
-        predict_windows: Callable[[np.ndarray, np.ndarray], Percept] | None = None,
+        label: Callable[[np.ndarray, np.ndarray, LineCameraSpec], Percept] | None = None,
     ) -> Percept:
         """:data:`CAMERA_RESAMPLE`: the frames at the fitted camera's pitch, read window by
-        window, the labels of each pixel from the window it lies deepest in, mapped back.
-        ``predict_windows(windows, frame)`` labels the windows (of the fitted camera), ``frame``
-        giving the frame each one comes from (default: :meth:`_predict`)."""
+        window, the labels of each pixel from the window it lies deepest in, mapped back. The
+        windows are labelled by :meth:`_predict`, or by ``label`` (see :meth:`_recognise`)."""
         model = self.camera
         virtual = resampling_camera(camera, model)
         wide = resample_scanlines(scanlines, camera, virtual)  # (N, V)
         width = model.n_pixels
         starts = _window_starts(virtual.n_pixels, width)  # (W,)
         windows = wide[:, starts[:, np.newaxis] + np.arange(width)]  # (N, W, width)
-        if predict_windows is None:
+        if label is None:
             labels = self._predict(windows.reshape(-1, width), model).labels
         else:
-            frame = np.repeat(np.arange(scanlines.shape[0]), starts.size)
-            labels = predict_windows(windows.reshape(-1, width), frame).labels
+            rows = np.repeat(np.arange(scanlines.shape[0]), starts.size)
+            labels = label(windows.reshape(-1, width), rows, model).labels
         if labels is None:
             raise InputError(f"{self.name} gives no labels, so it cannot resample a camera")
         pixel = np.arange(virtual.n_pixels)

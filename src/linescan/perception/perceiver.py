@@ -21,6 +21,7 @@ from __future__ import annotations
 import numpy as np
 
 from linescan.errors import InputError
+from linescan.modeling.odometry import Odometry
 from linescan.perception.base import Recogniser
 from linescan.perception.percept import Percept
 from linescan.platform.base import Observation, RobotDescription
@@ -50,12 +51,12 @@ class Perceiver:
         self.recogniser = recogniser
         self.description = description
         self.reads_turn = bool(getattr(recogniser, "turn_input", False))
-        self._time: float | None = None
-        self._encoders: np.ndarray | None = None
+        # The wheel odometry's turn rate over the step, as the player's own odometry has it.
+        self._odometry = Odometry(description)
 
     def reset(self) -> None:
         """Forget the last observation: the next one is taken at rest."""
-        self._time = self._encoders = None
+        self._odometry.reset()
 
     def turn_rates(self, observation: Observation) -> np.ndarray:
         """Each robot's rate of turn since the last observation, rad/s, shape (B,).
@@ -63,24 +64,13 @@ class Perceiver:
         Zero at the first observation, after :meth:`reset`, when the number of robots changed or
         the clock did not move forward.
         """
-        encoders = np.asarray(observation.encoders, dtype=np.float64)
-        rates = np.zeros(encoders.shape[0])
-        before, then = self._encoders, self._time
-        self._encoders, self._time = encoders.copy(), float(observation.time)
-        if before is None or then is None or before.shape != encoders.shape:
-            return rates
-        elapsed = float(observation.time) - then
-        if not elapsed > 0:
-            return rates
-        travel = (encoders - before) * self.description.pulse_length
-        rates = (travel[:, 1] - travel[:, 0]) / self.description.wheel_base / elapsed
-        return np.where(np.isfinite(rates), rates, 0.0)
+        if self._odometry.pose.shape[0] not in (0, len(observation)):
+            self._odometry.reset()
+        return self._odometry.update(observation).turn_rate
 
     def __call__(self, observation: Observation) -> Percept:
         """The percept of ``observation.scanline`` (B frames)."""
+        if not self.reads_turn:
+            return self.recogniser.predict(observation.scanline, camera=self.description)
         rates = self.turn_rates(observation)
-        if self.reads_turn:
-            return self.recogniser.predict_turning(
-                observation.scanline, rates, camera=self.description
-            )
-        return self.recogniser.predict(observation.scanline, camera=self.description)
+        return self.recogniser.predict_turning(observation.scanline, rates, camera=self.description)

@@ -40,7 +40,7 @@ from __future__ import annotations
 import functools
 import json
 from collections.abc import Callable, Iterator, Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from importlib import resources
 from typing import ClassVar, NamedTuple, cast
 
@@ -48,7 +48,7 @@ import numpy as np
 from threadpoolctl import threadpool_limits
 
 from linescan._jit import jit, kernel, resolve_backend
-from linescan.cameras import LineCameraSpec, as_camera, same_geometry
+from linescan.cameras import LineCameraSpec
 from linescan.errors import DataFileError, InputError, NotFittedError
 from linescan.labels import Label
 from linescan.perception.base import CAMERA_RESAMPLE, Recogniser, StateField, check_number
@@ -1030,21 +1030,16 @@ class PixelNetRecogniser(Recogniser):
         -------
         Percept
         """
-        if camera is None or same_geometry(as_camera(camera), self.camera):
-            return self.predict_with_ball_probability(scanlines, turn_rate)[0]
-        if not self.is_fitted():
-            raise NotFittedError(f"{self.name} must be fitted before predict")
-        self.check_params()
-        camera = as_camera(camera)
-        x = as_scanlines(scanlines, camera=camera)
-        turn = self._turn_rates(turn_rate, x.shape[0]) if self.turn_input else None
 
-        def windows(frames: np.ndarray, frame: np.ndarray) -> Percept:
-            rates = None if turn is None else turn[frame]
-            return self._percept_of(self.scores(frames, rates), self.camera)
+        def label(frames: np.ndarray, rows: np.ndarray, seen_by: LineCameraSpec) -> Percept:
+            turn = None
+            if self.turn_input and turn_rate is not None:
+                # Every scanline has its rows, in order: the last row counts them.
+                n_frames = int(rows[-1]) + 1 if rows.size else 0
+                turn = self._turn_rates(turn_rate, n_frames)[rows]
+            return self._percept_of(self.scores(frames, turn), seen_by)
 
-        percept = replace(self._predict_resampled(x, camera, windows), camera=camera)
-        return attach_ball_distance(percept, self.ball_distance.for_camera(camera))
+        return self._recognise(scanlines, camera, label)
 
     def predict_with_ball_probability(
         self, scanlines: object, turn_rate: object = None
