@@ -25,8 +25,8 @@ from linescan.cameras import K213, TSL1401, TSL3301, LineCameraSpec, pixel_map, 
 from linescan.data.protocols import large_test, paper_train
 from linescan.evaluation.benchmark import breakdown, fit_recogniser, score_set
 from linescan.evaluation.metrics import summarise
-from linescan.perception.percept import Percept
 from linescan.perception.registry import make_recogniser
+from linescan.representations.percept import Percept
 from linescan.validation import as_scanlines
 from linescan.world import world_with_camera
 

@@ -133,7 +133,7 @@ def ceiling(frames) -> None:
     """
     from linescan.perception.edges import find_regions, paint_regions
     from linescan.perception.neurofuzzy import CLASSES, region_targets
-    from linescan.perception.percept import Percept
+    from linescan.representations.percept import Percept
     from linescan.validation import as_scanlines
 
     print(

@@ -17,8 +17,8 @@ from collections.abc import Callable
 
 import numpy as np
 
-from linescan.platform.base import MotionRequest
 from linescan.platform.simulated import SimulatedPlatform
+from linescan.representations.robot import MotionRequest
 from linescan.world import DEFAULT_WORLD, render
 from linescan.world.physics import PhysicsBatch, random_scene
 from linescan.world.sensors import proximity_readings

@@ -37,7 +37,6 @@ from linescan.data.frames import FrameSet
 from linescan.evaluation import score_set, summarise
 from linescan.evaluation.sequences import sequence_splits
 from linescan.labels import Label
-from linescan.perception.percept import Percept
 from linescan.perception.pixelnet import (
     SCORE_CHUNK,
     PixelNetRecogniser,
@@ -48,6 +47,7 @@ from linescan.perception.pixelnet import (
     one_ball,
 )
 from linescan.perception.registry import load_recogniser, make_recogniser
+from linescan.representations.percept import Percept
 from linescan.training import (
     DEFAULT_WORLD_TRAINING,
     PRIOR_TRAINING,

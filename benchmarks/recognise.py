@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from linescan._jit import HAVE_NUMBA
+from linescan.jit import HAVE_NUMBA
 from linescan.perception.edges import find_regions, paint_regions
 from linescan.perception.registry import make_recogniser
 from linescan.validation import as_scanlines

@@ -25,11 +25,11 @@ from linescan.behaviour.drive import drive
 from linescan.behaviour.player import Player
 from linescan.evaluation.match import Condition, fitted_recogniser, play_matches
 from linescan.perception.registry import resolve_method
-from linescan.platform.base import MotionRequest
 from linescan.platform.khepera import KheperaPlatform, speeds_to_units
 from linescan.platform.khepera_config import DEFAULT_KHEPERA
 from linescan.platform.simulated import SimulatedPlatform
 from linescan.platform.virtual_match import VirtualMatch
+from linescan.representations.robot import MotionRequest
 
 DURATION = 120.0
 

@@ -27,8 +27,8 @@ from linescan.data.episodes import episodes
 from linescan.modeling.ball_track import BallTracker
 from linescan.perception.registry import make_recogniser
 from linescan.perception.tracking import TrackingRecogniser
-from linescan.platform.base import Observation
 from linescan.platform.simulated import robot_description
+from linescan.representations.robot import Observation
 
 REPEATS = 5
 LOOP_FRAMES = 2000

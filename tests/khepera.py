@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from linescan.platform.base import Observation, PitchDescription, RobotDescription
+from linescan.representations.robot import Observation, PitchDescription, RobotDescription
 
 KHEPERA = RobotDescription(
     body_radius=0.0275,

@@ -10,8 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from linescan.platform.base import MotionRequest, Observation, Platform
 from linescan.platform.khepera import khepera_description, kheperasot_pitch
+from linescan.representations.robot import MotionRequest, Observation, Platform
 
 
 class ScriptedPlatform(Platform):

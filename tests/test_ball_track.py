@@ -20,7 +20,7 @@ from linescan.modeling.ball_track import (
     TrackStatus,
 )
 from linescan.optics import angle_to_pixel
-from linescan.perception.percept import Percept
+from linescan.representations.percept import Percept
 
 PERIOD = 0.05
 OFFSET = 0.013

@@ -28,7 +28,7 @@ from linescan.errors import InputError
 from linescan.labels import Label
 from linescan.modeling import BallMemory, PoseBelief, ball_in_view, goal_heading_error
 from linescan.optics import angle_to_pixel
-from linescan.perception.percept import Percept
+from linescan.representations.percept import Percept
 
 CFG = DEFAULT_BEHAVIOUR
 RADIUS = CFG.ball_diameter / 2

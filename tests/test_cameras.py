@@ -39,7 +39,7 @@ from linescan.perception import load_recogniser, make_recogniser
 from linescan.perception.base import resampling_camera
 from linescan.perception.edges import BACKENDS, edge_responses, find_regions, mask_half_width
 from linescan.perception.neurofuzzy import region_features
-from linescan.perception.percept import Percept
+from linescan.representations.percept import Percept
 from linescan.world import DEFAULT_WORLD, render, world_with_camera
 
 #: Hyper-parameters that keep the learned methods' fits short in the end-to-end test.

@@ -19,7 +19,7 @@ from linescan.perception.distance import (
     attach_ball_distance,
     estimate_ball_distance,
 )
-from linescan.perception.percept import Percept
+from linescan.representations.percept import Percept
 from linescan.world import DEFAULT_WORLD, camera_position, render
 
 DISTANCES = np.array([0.12, 0.15, 0.20, 0.25, 0.30, 0.35, 0.40, 0.60])

@@ -22,13 +22,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from linescan._files import Terminated, atomic_write, read_json
 from linescan.cameras import K213, TSL1401, LineCameraSpec, camera_by_name
 from linescan.cli import main
 from linescan.data import FrameSet, load_frames, save_csv, save_npz
 from linescan.data.protocols import paper_test
 from linescan.errors import DataFileError, InputError, LinescanError
 from linescan.evaluation.benchmark import BenchmarkConfig
+from linescan.files import Terminated, atomic_write, read_json
 from linescan.limits import LIMITS
 from linescan.perception import load_recogniser, make_recogniser
 from linescan.validation import as_labels, as_scanlines
@@ -676,7 +676,7 @@ def test_without_numba_the_same_kernels_run_interpreted(tmp_path: Path) -> None:
     code = (
         "import sys, json\n"
         "sys.modules['numba'] = None  # import numba now fails, as where it is not installed\n"
-        "from linescan._jit import HAVE_NUMBA, resolve_backend\n"
+        "from linescan.jit import HAVE_NUMBA, resolve_backend\n"
         "from linescan.data import load_frames\n"
         "from linescan.perception import make_recogniser\n"
         "frames = load_frames('f.npz')\n"

@@ -15,10 +15,10 @@ import pytest
 import serial
 
 from linescan.errors import InputError, SerialLinkError
-from linescan.platform.base import MotionRequest
 from linescan.platform.khepera import KheperaLink, KheperaPlatform
 from linescan.platform.khepera_config import DEFAULT_KHEPERA
 from linescan.platform.virtual_khepera import VirtualKhepera
+from linescan.representations.robot import MotionRequest
 from scripted_platform import ScriptedPlatform
 
 #: No retries: the first failure is raised, to check what is detected.

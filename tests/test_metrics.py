@@ -23,7 +23,7 @@ from linescan.evaluation import (
     wilson_interval,
 )
 from linescan.labels import DistanceClass, Label
-from linescan.perception.percept import Percept
+from linescan.representations.percept import Percept
 
 W, B, G, R = Label.WALL, Label.BALL, Label.GOAL, Label.ROBOT
 

@@ -24,7 +24,7 @@ from linescan.data.protocols import (
 )
 from linescan.errors import InputError
 from linescan.labels import Label
-from linescan.perception.percept import Percept
+from linescan.representations.percept import Percept
 from linescan.world import field_contains, trace
 
 HALF = replace(PAPER_TEST_MIX, opponents=0.5)

@@ -10,8 +10,8 @@ from linescan.errors import InputError
 from linescan.perception import make_recogniser
 from linescan.perception.perceiver import Perceiver
 from linescan.perception.pixelnet import PixelNetRecogniser
-from linescan.platform.base import Observation
 from linescan.platform.simulated import robot_description
+from linescan.representations.robot import Observation
 from linescan.world import world_with_camera
 
 DESCRIPTION = robot_description()

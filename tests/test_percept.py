@@ -8,9 +8,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
-from linescan._jit import HAVE_NUMBA
+from linescan.jit import HAVE_NUMBA
 from linescan.labels import Label, Third, _widest_run_numpy, label_runs_extent
-from linescan.perception.percept import Percept
+from linescan.representations.percept import Percept
 
 
 def _row(text: str) -> np.ndarray:

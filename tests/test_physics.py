@@ -10,8 +10,8 @@ import pytest
 
 from linescan.errors import InputError
 from linescan.labels import Label
-from linescan.platform.base import MotionRequest
 from linescan.platform.simulated import SimulatedPlatform
+from linescan.representations.robot import MotionRequest
 from linescan.world import DEFAULT_WORLD, field_contains, render
 from linescan.world.physics import (
     PhysicsBatch,

@@ -194,7 +194,7 @@ def test_mirror_average_adds_the_mirrored_pass_and_is_mirror_symmetric() -> None
 
 @pytest.mark.parametrize("backend", ["numba", "python"])
 def test_one_ball_kernel_matches_one_ball(backend: str) -> None:
-    from linescan._jit import kernel
+    from linescan.jit import kernel
     from linescan.perception.pixelnet import _one_ball_kernel
 
     rng = np.random.default_rng(9)

@@ -21,7 +21,7 @@ from linescan.data.protocols import generate
 from linescan.errors import DataFileError, LinescanError
 from linescan.evaluation.metrics import score_frames, summarise
 from linescan.perception import RECOGNISERS, Recogniser, load_recogniser, make_recogniser
-from linescan.perception.percept import Percept
+from linescan.representations.percept import Percept
 from linescan.validation import as_scanlines
 from linescan.world import render, sample_robot_poses
 from recogniser_scenes import BALL_BEFORE_WALL, GOAL_BETWEEN_WALLS

@@ -8,9 +8,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from linescan._jit import HAVE_NUMBA
 from linescan.cli import main
 from linescan.errors import DataFileError, InputError
+from linescan.jit import HAVE_NUMBA
 from linescan.perception import RECOGNISERS, load_recogniser, make_recogniser
 from recogniser_scenes import BALL_BEFORE_WALL, GOAL_BETWEEN_WALLS
 

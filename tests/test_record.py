@@ -124,7 +124,7 @@ def test_raw_k213_answers_are_read_as_frames(tmp_path):
 
 
 def test_live_view_draws_in_a_terminal(monkeypatch, capsys):
-    from linescan.live_view import ScanlineView
+    from linescan.figures.live_view import ScanlineView
 
     monkeypatch.setattr("sys.stderr.isatty", lambda: True, raising=False)
     view = ScanlineView("K213 on test")

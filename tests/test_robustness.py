@@ -26,7 +26,7 @@ from linescan.evaluation.robustness import (
 from linescan.evaluation.stats import paired_loss
 from linescan.labels import Label
 from linescan.perception import registry
-from linescan.perception.percept import Percept
+from linescan.representations.percept import Percept
 from linescan.world import DEFAULT_WORLD
 
 TINY = (WORLD_CHANGES[0], WORLD_CHANGES[1], WORLD_CHANGES[-1])

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from linescan.errors import InputError
-from linescan.platform.base import MotionRequest
 from linescan.platform.simulated import SimulatedPlatform
+from linescan.representations.robot import MotionRequest
 from linescan.world import DEFAULT_WORLD
 from linescan.world.sensors import Encoders, proximity_distance, proximity_readings
 

@@ -12,10 +12,10 @@ from linescan.cli import main
 from linescan.data import load_frames, paper_train
 from linescan.errors import InputError
 from linescan.perception import make_recogniser
-from linescan.platform.base import MotionRequest
 from linescan.platform.khepera import KheperaPlatform
 from linescan.platform.simulated import SimulatedPlatform
 from linescan.platform.virtual_match import VirtualMatch
+from linescan.representations.robot import MotionRequest
 
 
 @pytest.fixture(scope="module")

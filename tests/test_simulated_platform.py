@@ -9,13 +9,13 @@ import numpy as np
 import pytest
 
 from linescan.errors import InputError
-from linescan.platform.base import MotionRequest, Observation, Platform
 from linescan.platform.simulated import (
     KICKOFFS,
     SimulatedPlatform,
     pitch_description,
     robot_description,
 )
+from linescan.representations.robot import MotionRequest, Observation, Platform
 from linescan.world import DEFAULT_WORLD
 from linescan.world.physics import to_attack_frame
 

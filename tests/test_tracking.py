@@ -241,7 +241,7 @@ def test_search_turns_to_the_side_the_ball_left_by():
     from khepera import KHEPERA, PITCH, observation
     from linescan.behaviour import Player
     from linescan.modeling.ball_track import DEFAULT_BALL_TRACK, Side
-    from linescan.perception.percept import Percept
+    from linescan.representations.percept import Percept
 
     player = Player(KHEPERA, PITCH, ball_track=DEFAULT_BALL_TRACK)
     labels = np.zeros((1, 64), dtype=np.int8)

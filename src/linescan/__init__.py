@@ -13,6 +13,52 @@ from linescan.labels import LETTERS, DistanceClass, Label, Third
 
 __version__ = "0.1.0"
 
+#: The layers of the package, lowest first: a module imports only from its own layer and the
+#: ones before it (``tests/test_layers.py`` checks every import). Each entry names the top-level
+#: modules and packages of one layer.
+LAYERS: tuple[tuple[str, ...], ...] = (
+    (
+        "errors",
+        "limits",
+        "files",
+        "jit",
+        "progress",
+        "paper",
+        "optics",
+        "cameras",
+        "labels",
+        "validation",
+    ),
+    ("representations",),
+    ("world",),
+    ("data",),
+    ("perception",),
+    ("modeling",),
+    ("behaviour",),
+    ("control",),
+    ("platform",),
+    ("play",),
+    ("training",),
+    ("evaluation",),
+    ("figures",),
+    ("env",),
+    ("cli", "__main__"),
+)
+
+
+def layer_of(module: str) -> int | None:
+    """The index in :data:`LAYERS` of a module given by its dotted name (``linescan`` itself is
+    the lowest; None for a name outside every layer)."""
+    parts = module.split(".")
+    if parts[0] != "linescan":
+        return None
+    if len(parts) == 1:
+        return 0
+    for index, names in enumerate(LAYERS):
+        if parts[1] in names:
+            return index
+    return None
+
 
 def _register_environments() -> None:
     """Register ``linescan/KheperaSot-v0`` with Gymnasium by entry-point strings (cheap)."""
@@ -29,6 +75,7 @@ def _register_environments() -> None:
 _register_environments()
 
 __all__ = [
+    "LAYERS",
     "LETTERS",
     "DataFileError",
     "DistanceClass",
@@ -38,4 +85,5 @@ __all__ = [
     "NotFittedError",
     "Third",
     "__version__",
+    "layer_of",
 ]

@@ -202,7 +202,7 @@ def as_camera(camera: object = None) -> LineCameraSpec:
 
     Anything with ``n_pixels``, ``fov`` and ``grey_levels`` (the world's
     :class:`~linescan.world.config.CameraSpec`, a platform's
-    :class:`~linescan.platform.base.RobotDescription`) is read as the camera it describes, named
+    :class:`~linescan.representations.RobotDescription`) is read as the camera it describes, named
     after the preset with the same numbers where there is one.
 
     Raises

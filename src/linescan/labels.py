@@ -11,8 +11,8 @@ from enum import IntEnum
 
 import numpy as np
 
-from linescan._jit import HAVE_NUMBA, jit
 from linescan.cameras import K213
+from linescan.jit import HAVE_NUMBA, jit
 
 __all__ = [
     "LETTERS",

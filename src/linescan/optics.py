@@ -3,7 +3,7 @@
 Shared by every stage (the simulator renders with it, perception and behaviour read bearings
 with it), so it knows nothing of the world: a camera is anything with ``n_pixels`` and ``fov``
 (:class:`~linescan.world.config.CameraSpec`, or the
-:class:`~linescan.platform.base.RobotDescription` a controller gets).
+:class:`~linescan.representations.robot.RobotDescription` a controller gets).
 
 Pixel ``i`` of ``n`` looks at ``φ_i = atan((((n - 1) / 2 - i) / (n / 2)) · tan(fov / 2))`` left of
 the heading (counter-clockwise positive), so pixel 0 is the left end of the image and the angles

@@ -1,7 +1,7 @@
 """How the robot plays: avoid > dribble > approach > search, chosen by an arbiter.
 
-Behaviour reads only the robot interface (:mod:`linescan.platform.base`), the recogniser's
-:class:`~linescan.perception.percept.Percept` and the beliefs of :mod:`linescan.modeling`; it
+Behaviour reads only the robot interface (:mod:`linescan.representations.robot`), the recogniser's
+:class:`~linescan.representations.percept.Percept` and the beliefs of :mod:`linescan.modeling`; it
 never imports the simulator. See ``docs/behaviour.md``.
 """
 

@@ -14,7 +14,7 @@ import numpy as np
 from linescan.behaviour.config import BehaviourConfig
 from linescan.behaviour.situation import Situation
 from linescan.modeling.odometry import wrap_angle
-from linescan.platform.base import PitchDescription, RobotDescription
+from linescan.representations.robot import PitchDescription, RobotDescription
 
 __all__ = [
     "Approach",

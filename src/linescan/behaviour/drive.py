@@ -1,7 +1,7 @@
 """Driving one robot with the behaviours on any platform, and the log of every step.
 
 :func:`drive` runs the control loop of :class:`~linescan.behaviour.player.Player` on a
-:class:`~linescan.platform.base.Platform` of one robot (a real Khepera through
+:class:`~linescan.representations.robot.Platform` of one robot (a real Khepera through
 :class:`~linescan.platform.khepera.KheperaPlatform`, or the virtual one) and keeps a
 :class:`DriveLog`: each step's observation, the recogniser's percept of its scanline, the
 behaviour that ran, the pose the robot believed and the wheel speeds it asked for.
@@ -21,12 +21,12 @@ from pathlib import Path
 
 import numpy as np
 
-from linescan._files import atomic_write
 from linescan.behaviour.player import BEHAVIOURS, Player
 from linescan.errors import DataFileError, InputError, SerialLinkError
+from linescan.files import atomic_write
 from linescan.perception.base import Recogniser
 from linescan.perception.perceiver import Perceiver
-from linescan.platform.base import Platform
+from linescan.representations.robot import Platform
 
 __all__ = ["LOG_ARRAYS", "LOG_FORMAT", "DriveLog", "drive", "load_drive_log"]
 

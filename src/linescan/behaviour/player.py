@@ -26,8 +26,13 @@ from linescan.modeling.ball import BallBelief, BallMemory
 from linescan.modeling.ball_track import BallTrackConfig, BallTracker
 from linescan.modeling.landmarks import goal_heading_error
 from linescan.modeling.odometry import Odometry, PoseBelief
-from linescan.perception.percept import Percept
-from linescan.platform.base import MotionRequest, Observation, PitchDescription, RobotDescription
+from linescan.representations.percept import Percept
+from linescan.representations.robot import (
+    MotionRequest,
+    Observation,
+    PitchDescription,
+    RobotDescription,
+)
 
 __all__ = ["BEHAVIOURS", "Player"]
 

@@ -1,7 +1,7 @@
 """What the behaviours decide on: one named representation of the robots' situation.
 
-:func:`assess` turns the platform's :class:`~linescan.platform.base.Observation`, the
-recogniser's :class:`~linescan.perception.percept.Percept` and the modeling beliefs into a
+:func:`assess` turns the platform's :class:`~linescan.representations.robot.Observation`, the
+recogniser's :class:`~linescan.representations.percept.Percept` and the modeling beliefs into a
 :class:`Situation`; every behaviour reads only that.
 """
 
@@ -18,8 +18,8 @@ from linescan.modeling.ball_track import BallTrack
 from linescan.modeling.landmarks import label_span
 from linescan.modeling.odometry import PoseBelief, wrap_angle
 from linescan.optics import pixel_edges
-from linescan.perception.percept import Percept
-from linescan.platform.base import Observation, PitchDescription, RobotDescription
+from linescan.representations.percept import Percept
+from linescan.representations.robot import Observation, PitchDescription, RobotDescription
 
 __all__ = [
     "Situation",

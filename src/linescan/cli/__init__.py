@@ -15,8 +15,8 @@ import signal
 import sys
 from collections.abc import Sequence
 
-from linescan._files import Terminated
 from linescan.errors import LinescanError
+from linescan.files import Terminated
 
 __all__ = ["main"]
 

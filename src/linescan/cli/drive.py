@@ -25,7 +25,7 @@ def _triple(text: str) -> tuple[float, float, float]:
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
-    from linescan.cli._common import add_recogniser_arguments
+    from linescan.cli.common import add_recogniser_arguments
 
     parser = sub.add_parser(
         "drive",
@@ -80,7 +80,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     from linescan.behaviour.drive import drive
     from linescan.behaviour.player import Player
-    from linescan.cli._common import recogniser_for
+    from linescan.cli.common import recogniser_for
     from linescan.errors import InputError
     from linescan.platform.khepera import KheperaPlatform
     from linescan.progress import Progress

@@ -8,8 +8,8 @@ import math
 from dataclasses import replace
 from pathlib import Path
 
-from linescan._files import atomic_write
-from linescan.cli._common import add_frames_command, input_files, read_frames, recogniser_for
+from linescan.cli.common import add_frames_command, input_files, read_frames, recogniser_for
+from linescan.files import atomic_write
 from linescan.validation import check_output
 
 

@@ -9,7 +9,7 @@ import numpy as np
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
-    from linescan.cli._common import add_camera_argument
+    from linescan.cli.common import add_camera_argument
     from linescan.data.protocols import PROTOCOLS
 
     parser = sub.add_parser(
@@ -55,7 +55,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from linescan.cli._common import world_for
+    from linescan.cli.common import world_for
     from linescan.data import save_csv, save_npz
     from linescan.data.protocols import generate
     from linescan.errors import InputError

@@ -10,7 +10,7 @@ from linescan.errors import InputError
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
     """Register ``linescan match``."""
-    from linescan.cli._common import add_camera_argument
+    from linescan.cli.common import add_camera_argument
 
     parser = subparsers.add_parser(
         "match",

@@ -9,7 +9,7 @@ from linescan.errors import InputError
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
     """Register ``linescan play``."""
-    from linescan.cli._common import add_camera_argument
+    from linescan.cli.common import add_camera_argument
     from linescan.perception.registry import RECOGNISERS
 
     parser = subparsers.add_parser(
@@ -54,7 +54,7 @@ def run(args: argparse.Namespace) -> int:
     """Play the match the arguments describe and print its figures."""
     import math
 
-    from linescan.cli._common import world_for
+    from linescan.cli.common import world_for
     from linescan.evaluation.match import TRUTH, Condition, record_match
     from linescan.evaluation.match_report import format_episode
     from linescan.figures.match import check_video_path, write_match_video

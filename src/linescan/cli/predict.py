@@ -19,9 +19,9 @@ from pathlib import Path
 
 import numpy as np
 
-from linescan._files import atomic_write
-from linescan.cli._common import add_frames_command, input_files, read_frames, recogniser_for
-from linescan.perception.percept import Percept
+from linescan.cli.common import add_frames_command, input_files, read_frames, recogniser_for
+from linescan.files import atomic_write
+from linescan.representations.percept import Percept
 from linescan.validation import check_output
 
 

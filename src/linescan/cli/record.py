@@ -14,7 +14,7 @@ from pathlib import Path
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
-    from linescan.cli._common import add_recogniser_arguments
+    from linescan.cli.common import add_recogniser_arguments
 
     parser = sub.add_parser(
         "record",
@@ -41,9 +41,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from linescan.cli._common import recogniser_for
+    from linescan.cli.common import recogniser_for
     from linescan.errors import InputError
-    from linescan.live_view import ScanlineView
+    from linescan.figures.live_view import ScanlineView
     from linescan.platform.khepera import KheperaLink
     from linescan.platform.recording import record_scanlines
     from linescan.validation import as_count, as_number

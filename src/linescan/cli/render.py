@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 
-from linescan.cli._common import add_camera_argument, world_for
+from linescan.cli.common import add_camera_argument, world_for
 from linescan.errors import InputError
 from linescan.figures.scene import draw_figure, format_rendering
 from linescan.validation import as_seed, check_output

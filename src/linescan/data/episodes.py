@@ -146,9 +146,9 @@ def _run_group(
     """Play one kind of episode in ``n_matches`` matches; robot 0's frames, step-major."""
     # Imported here: the simulator and the behaviours are needed only to generate episodes.
     from linescan.behaviour import Player
-    from linescan.perception.percept import Percept
-    from linescan.platform.base import MotionRequest
     from linescan.platform.simulated import SimulatedPlatform
+    from linescan.representations.percept import Percept
+    from linescan.representations.robot import MotionRequest
 
     platform_seed, ball_seed, sweep_seed = seed.spawn(3)
     k = 2 if opponent else 1

@@ -17,10 +17,10 @@ from pathlib import Path
 
 import numpy as np
 
-from linescan._files import atomic_write, parse_json, read_text
 from linescan.cameras import K213, LineCameraSpec, as_camera, camera_from_dict
 from linescan.data.frames import OPTIONAL_ARRAYS, FrameSet, FrameSetProblem
 from linescan.errors import DataFileError, InputError
+from linescan.files import atomic_write, parse_json, read_text
 from linescan.limits import LIMITS
 
 __all__ = [

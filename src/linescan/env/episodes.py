@@ -14,8 +14,8 @@ from gymnasium import spaces
 
 from linescan.env.config import EnvSpec
 from linescan.errors import InputError
-from linescan.platform.base import MotionRequest, Observation
 from linescan.platform.simulated import KICKOFFS, SimulatedPlatform
+from linescan.representations.robot import MotionRequest, Observation
 from linescan.validation import as_number
 from linescan.world.config import DEFAULT_WORLD, WorldSpec
 

@@ -18,8 +18,8 @@ import numpy as np
 
 from linescan.env.config import EnvSpec
 from linescan.env.episodes import Episodes, action_space, check_spec, observation_space
-from linescan.env.topview import top_view
 from linescan.errors import InputError
+from linescan.figures.topview import top_view
 from linescan.world.config import DEFAULT_WORLD, WorldSpec
 
 __all__ = ["ENV_ID", "KheperaSotEnv"]

@@ -18,8 +18,8 @@ from gymnasium.vector.utils import batch_space
 
 from linescan.env.config import EnvSpec
 from linescan.env.episodes import Episodes, action_space, check_spec, observation_space
-from linescan.env.topview import top_view
 from linescan.errors import InputError
+from linescan.figures.topview import top_view
 from linescan.validation import as_count, as_seed
 from linescan.world.config import DEFAULT_WORLD, WorldSpec
 

@@ -33,9 +33,9 @@ from linescan.limits import LIMITS
 from linescan.paper import PAPER_METHODS, TABLE_2, TABLE_2_METRICS
 from linescan.perception.base import Recogniser
 from linescan.perception.distance import attach_ball_distance
-from linescan.perception.percept import Percept
 from linescan.perception.registry import BEST_METHOD, RECOGNISERS, make_recogniser
 from linescan.progress import Progress
+from linescan.representations.percept import Percept
 from linescan.validation import as_count, as_seed
 from linescan.world import (
     DEFAULT_WORLD,

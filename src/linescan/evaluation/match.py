@@ -31,16 +31,16 @@ from linescan.cameras import camera_by_name
 from linescan.errors import InputError
 from linescan.evaluation.benchmark import Record
 from linescan.evaluation.stats import CONFIDENCE, mean_sd, wilson_interval
-from linescan.figures.match import MatchTrace
 from linescan.labels import Label
 from linescan.modeling.ball_track import DEFAULT_BALL_TRACK, BallTrackConfig
 from linescan.perception.base import Recogniser
 from linescan.perception.perceiver import Perceiver
-from linescan.perception.percept import Percept
 from linescan.perception.registry import make_recogniser, resolve_method
-from linescan.platform.base import Observation
 from linescan.platform.simulated import KICKOFFS, SimulatedPlatform
 from linescan.progress import Progress
+from linescan.representations.percept import Percept
+from linescan.representations.robot import Observation
+from linescan.representations.trace import MatchTrace
 from linescan.validation import as_count, as_number, as_seed
 from linescan.world.config import DEFAULT_WORLD, WorldSpec, world_with_camera
 

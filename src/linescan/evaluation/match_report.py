@@ -10,8 +10,8 @@ from typing import TextIO
 
 import numpy as np
 
-from linescan._files import atomic_write
 from linescan.evaluation.match import EpisodeResults, MatchStudy
+from linescan.files import atomic_write
 
 __all__ = ["TARGETS", "format_episode", "plot_match_study", "print_match_study", "write_match_json"]
 

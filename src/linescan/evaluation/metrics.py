@@ -53,7 +53,7 @@ import numpy as np
 from linescan.errors import InputError
 from linescan.evaluation.stats import CONFIDENCE, median_interval, wilson_interval
 from linescan.labels import POSITION_WORDS, DistanceClass, Label, label_runs_extent
-from linescan.perception.percept import Percept
+from linescan.representations.percept import Percept
 from linescan.validation import as_array, as_labels
 
 __all__ = [

@@ -10,7 +10,6 @@ from typing import TextIO
 
 import numpy as np
 
-from linescan._files import atomic_write
 from linescan.cameras import K213, camera_by_name
 from linescan.evaluation.benchmark import (
     GROUPS,
@@ -22,6 +21,7 @@ from linescan.evaluation.benchmark import (
     camera_dataset,
 )
 from linescan.evaluation.robustness import ROBUSTNESS_METRICS, RobustnessResult
+from linescan.files import atomic_write
 from linescan.paper import TABLE_2_METHOD_TITLES, TABLE_2_METRIC_TITLES, TABLE_2_TITLE
 from linescan.perception.registry import BEST_METHOD, PAPER_METHODS
 

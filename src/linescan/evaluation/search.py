@@ -57,8 +57,8 @@ from linescan.modeling.ball_track import DEFAULT_BALL_TRACK, BallTrackConfig
 from linescan.modeling.odometry import wrap_angle
 from linescan.perception.base import Recogniser
 from linescan.perception.registry import resolve_method
-from linescan.platform.base import MotionRequest
 from linescan.platform.simulated import SimulatedPlatform
+from linescan.representations.robot import MotionRequest
 from linescan.validation import as_count, as_number, as_seed
 
 __all__ = [

@@ -27,11 +27,11 @@ from linescan.errors import InputError
 from linescan.evaluation.benchmark import Record, fit_recogniser, score_set
 from linescan.evaluation.metrics import Metric, summarise
 from linescan.labels import Label
-from linescan.perception.percept import Percept
 from linescan.perception.registry import resolve_method
 from linescan.perception.tracking import TrackedSequence, TrackingRecogniser
-from linescan.platform.base import RobotDescription
 from linescan.progress import Progress
+from linescan.representations.percept import Percept
+from linescan.representations.robot import RobotDescription
 from linescan.world import DEFAULT_WORLD, WorldSpec, camera_position
 
 __all__ = [

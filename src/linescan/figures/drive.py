@@ -12,7 +12,8 @@ from pathlib import Path
 import numpy as np
 
 from linescan.errors import InputError
-from linescan.figures.match import MatchTrace, write_match_video
+from linescan.figures.match import write_match_video
+from linescan.representations.trace import MatchTrace
 
 __all__ = ["drive_trace", "write_drive_video"]
 

@@ -6,12 +6,12 @@ from pathlib import Path
 
 import numpy as np
 
-from linescan._files import atomic_write
 from linescan.data.frames import FrameSet
 from linescan.errors import InputError
 from linescan.figures.scene import pyplot
-from linescan.perception.percept import Percept
+from linescan.files import atomic_write
 from linescan.perception.tracking import TrackedSequence
+from linescan.representations.percept import Percept
 
 __all__ = ["plot_sequence"]
 

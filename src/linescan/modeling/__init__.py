@@ -1,7 +1,7 @@
 """What the robot believes: its odometry pose and where the ball is, in its attack frame.
 
-Modeling reads only the robot interface (:mod:`linescan.platform.base`) and the recogniser's
-:class:`~linescan.perception.percept.Percept`, never the simulator: the real robot has no world
+Modeling reads only the robot interface (:mod:`linescan.representations.robot`) and the recogniser's
+:class:`~linescan.representations.percept.Percept`, never the simulator: the real robot has no world
 model.
 """
 

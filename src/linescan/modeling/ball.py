@@ -21,8 +21,8 @@ import numpy as np
 
 from linescan.errors import InputError
 from linescan.optics import pixel_edges
-from linescan.perception.percept import Percept
-from linescan.platform.base import RobotDescription
+from linescan.representations.percept import Percept
+from linescan.representations.robot import RobotDescription
 
 __all__ = ["BallBelief", "BallMemory", "ball_in_view"]
 

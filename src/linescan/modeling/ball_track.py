@@ -46,11 +46,11 @@ from enum import IntEnum
 
 import numpy as np
 
-from linescan._jit import jit
 from linescan.errors import InputError
+from linescan.jit import jit
 from linescan.optics import pixel_edges
-from linescan.perception.percept import Percept
-from linescan.platform.base import Observation, RobotDescription
+from linescan.representations.percept import Percept
+from linescan.representations.robot import Observation, RobotDescription
 
 __all__ = [
     "DEFAULT_BALL_TRACK",

@@ -14,8 +14,8 @@ import numpy as np
 from linescan.labels import Label, label_runs_extent
 from linescan.modeling.odometry import wrap_angle
 from linescan.optics import pixel_edges
-from linescan.perception.percept import Percept
-from linescan.platform.base import PitchDescription, RobotDescription
+from linescan.representations.percept import Percept
+from linescan.representations.robot import PitchDescription, RobotDescription
 
 __all__ = ["goal_heading_error", "label_span"]
 

@@ -1,13 +1,13 @@
 """The robot's believed pose, integrated from its wheel encoders (dead reckoning).
 
 Each control step the two wheels' encoder counters advance by some pulses; with the pulse length
-and the wheel base of the :class:`~linescan.platform.base.RobotDescription` that is a travel
+and the wheel base of the :class:`~linescan.representations.robot.RobotDescription` that is a travel
 ``d_l, d_r`` of each wheel. Between two observations the wheel speeds are taken as constant, so
 the robot drove an arc: it turned by ``Δθ = (d_r − d_l) / wheel_base`` and its centre moved by the
 chord ``s · sinc(Δθ / 2)`` (``s = (d_l + d_r) / 2``) in the direction ``θ + Δθ / 2``. The arc is
 exact for constant wheel speeds; a straight line is its ``Δθ = 0`` limit, with no special case.
 
-The pose lives in the robot's *attack frame* (:class:`~linescan.platform.base.PitchDescription`):
+The pose lives in the robot's *attack frame* (:class:`~linescan.representations.PitchDescription`):
 +x towards the goal it attacks, so which goal to attack is simply where +x points. A robot's pose
 is reset to its placement whenever the platform reports one (at the start and at each kick-off).
 """
@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from linescan.errors import InputError
-from linescan.platform.base import Observation, RobotDescription
+from linescan.representations.robot import Observation, RobotDescription
 
 __all__ = ["Odometry", "PoseBelief", "integrate_arcs", "wrap_angle"]
 

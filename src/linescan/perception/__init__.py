@@ -9,13 +9,13 @@ from linescan.perception.distance import (
     attach_ball_distance,
     estimate_ball_distance,
 )
-from linescan.perception.percept import Percept
 from linescan.perception.registry import (
     PAPER_METHODS,
     RECOGNISERS,
     load_recogniser,
     make_recogniser,
 )
+from linescan.representations.percept import Percept
 
 __all__ = [
     "DEFAULT_BALL_DISTANCE",

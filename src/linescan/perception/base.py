@@ -1,7 +1,7 @@
 """The contract every recogniser keeps (scikit-learn's estimator shape).
 
 Hyper-parameters are constructor keywords, stored as given; ``fit`` stores what it learns in
-attributes ending with ``_``; ``predict`` returns a :class:`~linescan.perception.percept.Percept`.
+attributes ending with ``_``; ``predict`` returns a :class:`~linescan.representations.Percept`.
 A recogniser saves to and loads from JSON, never pickle; loading treats the file as data: only
 the learned attributes a class declares in :attr:`Recogniser.state_fields` are accepted, each
 with its type, shape and bounds.
@@ -27,7 +27,6 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from linescan._files import atomic_write
 from linescan.cameras import (
     K213,
     LineCameraSpec,
@@ -38,13 +37,14 @@ from linescan.cameras import (
     same_geometry,
 )
 from linescan.errors import DataFileError, InputError, NotFittedError
+from linescan.files import atomic_write
 from linescan.limits import LIMITS
 from linescan.perception.distance import (
     DEFAULT_BALL_DISTANCE,
     BallDistanceSpec,
     attach_ball_distance,
 )
-from linescan.perception.percept import Percept
+from linescan.representations.percept import Percept
 from linescan.validation import as_array, as_labels, as_number, as_scanlines
 
 __all__ = [

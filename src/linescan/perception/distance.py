@@ -32,7 +32,7 @@ from linescan.cameras import K213, LineCameraSpec
 from linescan.errors import InputError
 from linescan.labels import POSITION_WORDS, DistanceClass, PositionWords
 from linescan.optics import pixel_edges
-from linescan.perception.percept import Percept
+from linescan.representations.percept import Percept
 from linescan.validation import as_count, as_number
 
 __all__ = [

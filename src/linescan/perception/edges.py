@@ -16,7 +16,7 @@ paper's ``[-1 -1 1 1]``, to the bit.
 Regions are kept flat (all the regions of all frames in one array, frame by frame), so that the
 classifiers of :mod:`linescan.perception.threshold` and :mod:`linescan.perception.fuzzy` work on
 them without a loop over frames. The edges and regions themselves are one loop kernel each,
-compiled by numba where it is installed (:mod:`linescan._jit`).
+compiled by numba where it is installed (:mod:`linescan.jit`).
 """
 
 from __future__ import annotations
@@ -25,11 +25,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from linescan._jit import BACKENDS, HAVE_NUMBA, jit, kernel, resolve_backend
 from linescan.cameras import K213, LineCameraSpec, as_camera
 from linescan.errors import InputError
+from linescan.jit import BACKENDS, HAVE_NUMBA, jit, kernel, resolve_backend
 from linescan.perception.base import Recogniser, check_number
-from linescan.perception.percept import Percept
+from linescan.representations.percept import Percept
 from linescan.validation import as_scanlines
 
 __all__ = [
@@ -79,7 +79,7 @@ def _check_threshold(edge_threshold: float) -> float:
 
 
 # -- the kernels ------------------------------------------------------------------------------
-# One implementation of each step, compiled by numba where it is installed (see linescan._jit);
+# One implementation of each step, compiled by numba where it is installed (see linescan.jit);
 # tests/oracles.py holds vectorised numpy versions that the tests compare them with.
 @jit
 def _rising_row(row, out, half):  # pragma: no cover - compiled
@@ -230,7 +230,7 @@ def edge_responses(
         Least peak height accepted as an edge; 0 accepts every peak (Figure 5 "before
         thresholding").
     backend : {"auto", "numba", "python"}
-        Whether the kernel runs compiled or interpreted (:data:`~linescan._jit.BACKENDS`).
+        Whether the kernel runs compiled or interpreted (:data:`~linescan.jit.BACKENDS`).
     camera : LineCameraSpec or str, optional
         The camera of the frames (default the K213).
 
@@ -334,7 +334,7 @@ def find_regions(
     edge_threshold : float
         Least peak height of a filter response accepted as an edge.
     backend : {"auto", "numba", "python"}
-        Whether the kernel runs compiled or interpreted (:data:`~linescan._jit.BACKENDS`).
+        Whether the kernel runs compiled or interpreted (:data:`~linescan.jit.BACKENDS`).
     camera : LineCameraSpec
         The camera of the frames (default the K213).
 
@@ -400,7 +400,7 @@ class RegionRecogniser(Recogniser):
     edge_threshold : float
         Least peak height of a filter response accepted as an edge.
     backend : {"auto", "numba", "python"}
-        Whether the kernels run compiled or interpreted (:data:`~linescan._jit.BACKENDS`).
+        Whether the kernels run compiled or interpreted (:data:`~linescan.jit.BACKENDS`).
     """
 
     def __init__(

@@ -21,8 +21,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from linescan._jit import jit, kernel
 from linescan.errors import InputError
+from linescan.jit import jit, kernel
 from linescan.labels import Label
 from linescan.paper import FIGURE_9_MAX
 from linescan.perception.base import check_number
@@ -142,7 +142,7 @@ def rule_strengths(
     mean_max, std_max : float
         ``Max`` of MEAN and of STDEV (version 1: ``M`` and ``Max``).
     backend : {"auto", "numba", "python"}
-        Whether the kernel runs compiled or interpreted (:data:`~linescan._jit.BACKENDS`).
+        Whether the kernel runs compiled or interpreted (:data:`~linescan.jit.BACKENDS`).
 
     Returns
     -------
@@ -191,7 +191,7 @@ def defuzzify_strengths(
         the nearest label code; ``"argmax"``: the output of the strongest rule (the first of
         equally strong ones).
     backend : {"auto", "numba", "python"}
-        Whether the kernel runs compiled or interpreted (:data:`~linescan._jit.BACKENDS`).
+        Whether the kernel runs compiled or interpreted (:data:`~linescan.jit.BACKENDS`).
 
     Returns
     -------
@@ -223,7 +223,7 @@ class FuzzyRecogniser(RegionRecogniser):
     edge_threshold : float
         Least filter-response peak accepted as an edge.
     backend : {"auto", "numba", "python"}
-        Whether the kernels run compiled or interpreted (:data:`~linescan._jit.BACKENDS`).
+        Whether the kernels run compiled or interpreted (:data:`~linescan.jit.BACKENDS`).
     """
 
     def __init__(

@@ -37,7 +37,7 @@ from linescan.errors import InputError, NotFittedError
 from linescan.labels import Label, label_runs_extent
 from linescan.paper import TABLE_1
 from linescan.perception.base import CAMERA_FITTED, Recogniser, StateField, check_number
-from linescan.perception.percept import Percept
+from linescan.representations.percept import Percept
 from linescan.validation import as_count, as_labels, as_scanlines, as_seed
 
 __all__ = ["ACTIVATIONS", "NeuralRecogniser", "ball_targets", "train_backprop"]

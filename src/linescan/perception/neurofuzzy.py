@@ -32,9 +32,9 @@ from typing import ClassVar
 
 import numpy as np
 
-from linescan._jit import jit, kernel
 from linescan.cameras import K213
 from linescan.errors import InputError, NotFittedError
+from linescan.jit import jit, kernel
 from linescan.labels import Label
 from linescan.perception.base import StateField, check_number
 from linescan.perception.distance import attach_ball_distance
@@ -46,7 +46,7 @@ from linescan.perception.edges import (
     per_frame,
 )
 from linescan.perception.optim import Adam
-from linescan.perception.percept import Percept
+from linescan.representations.percept import Percept
 from linescan.validation import as_count, as_seed
 
 __all__ = [
@@ -199,7 +199,7 @@ class TSKModel:
         """Class scores before the softmax, (R, d) -> (R, C) (the one forward pass).
 
         ``backend`` says whether the kernel runs compiled or interpreted
-        (:data:`~linescan._jit.BACKENDS`).
+        (:data:`~linescan.jit.BACKENDS`).
         """
         forward = kernel(_scores_kernel, backend)
         return forward(
@@ -374,7 +374,7 @@ class NeuroFuzzyRecogniser(RegionRecogniser):
     edge_threshold : float
         Least filter-response peak accepted as an edge.
     backend : {"auto", "numba", "python"}
-        Whether the kernels run compiled or interpreted (:data:`~linescan._jit.BACKENDS`).
+        Whether the kernels run compiled or interpreted (:data:`~linescan.jit.BACKENDS`).
     robots : bool
         Whether ROBOT is a class of its own (:data:`CLASSES_WITH_ROBOT`), to be learned from
         frames with opponents; by default a robot's regions count as wall (:data:`CLASSES`), as

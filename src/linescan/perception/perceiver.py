@@ -23,8 +23,8 @@ import numpy as np
 from linescan.errors import InputError
 from linescan.modeling.odometry import Odometry
 from linescan.perception.base import Recogniser
-from linescan.perception.percept import Percept
-from linescan.platform.base import Observation, RobotDescription
+from linescan.representations.percept import Percept
+from linescan.representations.robot import Observation, RobotDescription
 
 __all__ = ["Perceiver"]
 

@@ -23,7 +23,7 @@ What makes it hold when the world changes:
   other widths and places (far, near, cut by the border, before a goal mouth), views of walls
   alone, before the camera's variations.
 
-From the labels to the :class:`~linescan.perception.percept.Percept`, the one-ball clean-up keeps
+From the labels to the :class:`~linescan.representations.Percept`, the one-ball clean-up keeps
 the run of BALL pixels with the largest summed ball probability and gives the other BALL pixels
 their next most likely class.
 
@@ -32,7 +32,7 @@ cross-entropy, with float32 numpy matrix products over an im2col view (:func:`ne
 :func:`network_gradients`). Prediction runs the same forward pass on chunks of
 :data:`SCORE_CHUNK` frames (so that each layer's matrices stay in cache), then the arg-max and
 the one-ball clean-up in one loop kernel, compiled by numba where it is installed
-(:mod:`linescan._jit`); the numpy :func:`one_ball` is its oracle in the tests.
+(:mod:`linescan.jit`); the numpy :func:`one_ball` is its oracle in the tests.
 """
 
 from __future__ import annotations
@@ -47,16 +47,16 @@ from typing import ClassVar, NamedTuple, cast
 import numpy as np
 from threadpoolctl import threadpool_limits
 
-from linescan._jit import jit, kernel, resolve_backend
 from linescan.cameras import LineCameraSpec
 from linescan.errors import DataFileError, InputError, NotFittedError
+from linescan.jit import jit, kernel, resolve_backend
 from linescan.labels import Label
 from linescan.perception.base import CAMERA_RESAMPLE, Recogniser, StateField, check_number
 from linescan.perception.distance import attach_ball_distance
 from linescan.perception.optim import Adam
-from linescan.perception.percept import Percept
 from linescan.perception.splice import NO_SPLICE, SpliceSpec, splice
 from linescan.progress import Progress
+from linescan.representations.percept import Percept
 from linescan.validation import as_array, as_count, as_scanlines, as_seed
 
 __all__ = [
@@ -717,7 +717,7 @@ class PixelNetRecogniser(Recogniser):
         Seeds the initial weights, the batch order and the augmentation.
     backend : {"auto", "numba", "python"}
         Whether the one-ball kernel of prediction runs compiled or interpreted
-        (:data:`~linescan._jit.BACKENDS`); the network itself is numpy either way.
+        (:data:`~linescan.jit.BACKENDS`); the network itself is numpy either way.
     mirror_average : bool
         Score every frame twice, as seen and mirrored left to right (the field is symmetric), and
         add the two passes' log-probabilities pixel by pixel: twice the multiply-adds, in the

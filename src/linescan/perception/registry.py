@@ -7,8 +7,8 @@ from pathlib import Path
 from typing import Any
 
 from linescan import paper
-from linescan._files import read_json
 from linescan.errors import DataFileError, InputError
+from linescan.files import read_json
 from linescan.perception.base import FORMAT, READABLE_FORMATS, Recogniser
 
 __all__ = [

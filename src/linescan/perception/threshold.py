@@ -126,7 +126,7 @@ class ThresholdRecogniser(RegionRecogniser):
         Least filter-response peak accepted as an edge (see
         :data:`~linescan.perception.edges.DEFAULT_EDGE_THRESHOLD`).
     backend : {"auto", "numba", "python"}
-        Whether the kernels run compiled or interpreted (:data:`~linescan._jit.BACKENDS`).
+        Whether the kernels run compiled or interpreted (:data:`~linescan.jit.BACKENDS`).
     """
 
     name = "threshold"
@@ -173,7 +173,7 @@ class ThresholdStdRecogniser(RegionRecogniser):
     edge_threshold : float
         Least filter-response peak accepted as an edge.
     backend : {"auto", "numba", "python"}
-        Whether the kernels run compiled or interpreted (:data:`~linescan._jit.BACKENDS`).
+        Whether the kernels run compiled or interpreted (:data:`~linescan.jit.BACKENDS`).
     """
 
     name = "threshold-std"

@@ -25,7 +25,7 @@ it): a steady robot's first sighting it doubts (``steady_evidence``) then waits 
 track, and, if asked (``sure_evidence``), a ball it is sure of is reported whatever the track
 says. Without the hook the tracker decides from the frames alone.
 
-The result is an ordinary :class:`~linescan.perception.percept.Percept` per frame, so every
+The result is an ordinary :class:`~linescan.representations.percept.Percept` per frame, so every
 metric of the benchmark applies unchanged.
 """
 
@@ -46,8 +46,8 @@ from linescan.modeling.ball_track import (
 )
 from linescan.perception.base import Recogniser
 from linescan.perception.edges import find_regions
-from linescan.perception.percept import Percept
-from linescan.platform.base import RobotDescription
+from linescan.representations.percept import Percept
+from linescan.representations.robot import RobotDescription
 from linescan.validation import as_scanlines
 
 __all__ = [

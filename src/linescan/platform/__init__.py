@@ -1,17 +1,7 @@
-"""The robot interface (:mod:`~linescan.platform.base`) and its implementations.
+"""The robots the control loop drives: the simulated one (:mod:`~linescan.platform.simulated`),
+the real Khepera over its serial line (:mod:`~linescan.platform.khepera`), the virtual Khepera
+that answers its protocol from the simulator, and Webots.
 
-``linescan.platform.base`` is the contract a controller sees; the simulated robot and the real
-Khepera implement it. Modeling, behaviour and the Gymnasium environment import only the contract.
-The simulated robot, :mod:`linescan.platform.simulated`, is not imported here: it loads pymunk and
-the simulator, which a controller of the real robot does not need.
+They implement the contract in :mod:`linescan.representations.robot`; nothing is imported here,
+so that a controller of the real robot does not load pymunk and the simulator.
 """
-
-from linescan.platform.base import (
-    MotionRequest,
-    Observation,
-    PitchDescription,
-    Platform,
-    RobotDescription,
-)
-
-__all__ = ["MotionRequest", "Observation", "PitchDescription", "Platform", "RobotDescription"]

@@ -1,4 +1,4 @@
-"""The real Khepera over its serial line: the robot interface of :mod:`linescan.platform.base`.
+"""The real Khepera over its serial line: the robot interface of :mod:`linescan.representations.robot`.
 
 :class:`KheperaLink` sends one command and reads its answer through
 :mod:`~linescan.platform.khepera_protocol`; a missing, garbled or short answer, an answer to
@@ -24,19 +24,19 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from linescan.errors import InputError, SerialLinkError
-from linescan.platform.base import (
-    MotionRequest,
-    Observation,
-    PitchDescription,
-    Platform,
-    RobotDescription,
-)
 from linescan.platform.khepera_config import DEFAULT_KHEPERA, KheperaSpec
 from linescan.platform.khepera_protocol import (
     PLACEMENT_SCALE,
     answer_length,
     format_command,
     parse_answer,
+)
+from linescan.representations.robot import (
+    MotionRequest,
+    Observation,
+    PitchDescription,
+    Platform,
+    RobotDescription,
 )
 
 __all__ = [

@@ -17,8 +17,8 @@ from pathlib import Path
 
 import numpy as np
 
-from linescan._files import _umask
 from linescan.errors import InputError, SerialLinkError
+from linescan.files import _umask
 from linescan.platform.khepera import KheperaLink
 
 __all__ = ["FrameFileWriter", "RecordSummary", "record_scanlines"]

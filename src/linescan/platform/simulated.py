@@ -1,4 +1,4 @@
-"""The simulated Khepera: :class:`~linescan.platform.base.Platform` over the physics, batched.
+"""The simulated Khepera: :class:`~linescan.representations.Platform` over the physics, batched.
 
 :class:`SimulatedPlatform` runs M matches of K robots side by side (K = 1: one robot against an
 empty goal; K = 2: 1 v 1). Robots are flattened match-major: robot ``k`` of match ``m`` is row
@@ -25,7 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from linescan.errors import InputError
-from linescan.platform.base import (
+from linescan.representations.robot import (
     MotionRequest,
     Observation,
     PitchDescription,

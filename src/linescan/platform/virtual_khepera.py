@@ -1,4 +1,4 @@
-"""A virtual Khepera on a pseudo-terminal: any :class:`~linescan.platform.base.Platform` behind
+"""A virtual Khepera on a pseudo-terminal: any :class:`~linescan.representations.Platform` behind
 the robot's serial protocol, so that a controller written for the real robot runs unchanged.
 
 :class:`VirtualKhepera` opens a pseudo-terminal (``os.openpty``); a client opens its slave end
@@ -44,7 +44,6 @@ from pathlib import Path
 import numpy as np
 
 from linescan.errors import InputError
-from linescan.platform.base import MotionRequest, Observation, Platform
 from linescan.platform.khepera_config import DEFAULT_KHEPERA, KheperaSpec
 from linescan.platform.khepera_protocol import (
     PLACEMENT_SCALE,
@@ -54,6 +53,7 @@ from linescan.platform.khepera_protocol import (
     format_answer,
     parse_command,
 )
+from linescan.representations.robot import MotionRequest, Observation, Platform
 
 __all__ = ["VirtualKhepera", "VirtualSpec"]
 

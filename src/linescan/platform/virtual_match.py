@@ -20,12 +20,12 @@ from linescan.data.io import save_npz
 from linescan.errors import InputError
 from linescan.perception.base import Recogniser
 from linescan.perception.perceiver import Perceiver
-from linescan.platform.base import Observation
 from linescan.platform.simulated import SimulatedPlatform
 from linescan.platform.virtual_khepera import VirtualKhepera
+from linescan.representations.robot import Observation
 
 if TYPE_CHECKING:
-    from linescan.figures.match import MatchTrace
+    from linescan.representations.trace import MatchTrace
 
 __all__ = ["OPPONENTS", "MatchRecorder", "VirtualMatch"]
 
@@ -192,7 +192,7 @@ class VirtualMatch:
         score of every step. The pixels are tinted by the simulator's true classes (the client's
         percept does not come back over the line); robot 0's behaviour is ``"serial client"``."""
         from linescan.behaviour.player import BEHAVIOURS
-        from linescan.figures.match import MatchTrace
+        from linescan.representations.trace import MatchTrace
 
         arrays = self.recorder.arrays()
         steps = len(arrays["time"])

@@ -12,7 +12,7 @@ import numpy as np
 
 from linescan.errors import InputError
 from linescan.labels import N_PIXELS, labels_to_letters
-from linescan.perception.percept import Percept
+from linescan.representations.percept import Percept
 
 __all__ = ["BYTES_PER_PIXEL", "describe_percept", "scanline_from_webots_image", "webots_image"]
 
