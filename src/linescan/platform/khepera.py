@@ -1,4 +1,4 @@
-"""The real Khepera over its serial line: the robot interface of :mod:`linescan.representations.robot`.
+"""The real Khepera over its serial line: the robot contract of :mod:`linescan.representations`.
 
 :class:`KheperaLink` sends one command and reads its answer through
 :mod:`~linescan.platform.khepera_protocol`; a missing, garbled or short answer, an answer to
