@@ -21,7 +21,7 @@ import time
 
 import numpy as np
 
-from linescan.behaviour.drive import drive
+from linescan.control.drive import drive
 from linescan.behaviour.player import Player
 from linescan.evaluation.match import Condition, fitted_recogniser, play_matches
 from linescan.perception.registry import resolve_method

@@ -7,10 +7,11 @@ import json
 import numpy as np
 import pytest
 
-from linescan.behaviour.drive import LOG_ARRAYS, DriveLog, drive, load_drive_log
 from linescan.behaviour.player import Player
 from linescan.cli import main
+from linescan.control.drive import drive
 from linescan.data import paper_train
+from linescan.data.drive_log import LOG_ARRAYS, DriveLog, load_drive_log
 from linescan.data.io import load_scanlines_csv
 from linescan.errors import DataFileError, InputError
 from linescan.perception import make_recogniser
@@ -184,3 +185,43 @@ def test_load_drive_log_refuses_bad_files(world, recogniser, tmp_path):
     _write(tmp_path / "wrong.npz", meta, **wrong)
     with pytest.raises(DataFileError, match="time has dtype"):
         load_drive_log(tmp_path / "wrong.npz")
+
+
+def test_a_tsl1401_drive_writes_a_log_that_loads(tmp_path):
+    """Any camera end to end: a 128-pixel robot's log keeps its pixels and reloads."""
+    from linescan.cameras import TSL1401
+    from linescan.platform.simulated import SimulatedPlatform
+    from linescan.world import DEFAULT_WORLD, world_with_camera
+
+    world = world_with_camera(TSL1401, DEFAULT_WORLD)
+    platform = SimulatedPlatform(1, 1, seed=3, world=world)
+    train = paper_train(0, world=world)
+    fuzzy = make_recogniser("fuzzy-v2").fit(train.scanlines, train.labels, camera=train.camera)
+    log = drive(platform, Player(platform.description, platform.pitch), fuzzy, steps=12)
+    log.save(tmp_path / "tsl.npz")
+    arrays, meta = load_drive_log(tmp_path / "tsl.npz")
+    assert arrays["scanlines"].shape == (12, 128)
+    assert arrays["labels"].shape == (12, 128)
+    assert meta["behaviours"] == ["avoid", "dribble", "approach", "search"]
+    # The CSV records its camera, so ``linescan predict tsl.csv`` reads it as the TSL1401's.
+    assert load_scanlines_csv(tmp_path / "tsl.csv").shape == (12, 128)
+
+
+def test_load_drive_log_refuses_pixel_rows_no_camera_has(tmp_path):
+    arrays = {
+        "time": np.zeros(2),
+        "scanlines": np.zeros((2, 0), dtype=np.uint8),
+        "proximity": np.zeros((2, 8), dtype=np.int16),
+        "encoders": np.zeros((2, 2), dtype=np.int64),
+        "placement": np.zeros((2, 3)),
+        "ball_seen": np.zeros(2, dtype=bool),
+        "ball_centre": np.zeros(2),
+        "behaviour": np.zeros(2, dtype=np.int64),
+        "pose": np.zeros((2, 3)),
+        "wheel_speeds": np.zeros((2, 2)),
+    }
+    _write(tmp_path / "none.npz", {"format": "linescan-drive-log/1"}, **arrays)
+    with pytest.raises(
+        DataFileError, match=r"scanlines has shape \(2, 0\), expected \(N, 1\.\.4096"
+    ):
+        load_drive_log(tmp_path / "none.npz")

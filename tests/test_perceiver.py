@@ -5,10 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from linescan.control.perceiver import Perceiver
 from linescan.data.protocols import large_test, paper_train
 from linescan.errors import InputError
 from linescan.perception import make_recogniser
-from linescan.perception.perceiver import Perceiver
 from linescan.perception.pixelnet import PixelNetRecogniser
 from linescan.platform.simulated import robot_description
 from linescan.representations.robot import Observation

@@ -140,7 +140,7 @@ def test_drive_over_the_pty_is_the_simulator_run_directly(recogniser):
     # Every frame the robot saw and every command it gave, over the serial line, equal those of
     # the behaviours run on the simulator directly (speeds rounded to the line's units); the
     # commands differ only by the nanometre rounding of the kick-off placement (Y).
-    from linescan.behaviour.drive import drive
+    from linescan.control.drive import drive
 
     frames, speeds, score = quantised_reference(3, 80, recogniser)
     with VirtualMatch(seed=3, kickoff="random") as match:
@@ -236,7 +236,7 @@ def test_drive_cli_against_serve_serial_cli(tmp_path, capsys):
 def test_a_drive_over_the_pty_scores():
     # Seed 1 with the best recogniser (pixelnet-sim): the first goal falls in step 198 (9.9 s
     # of match); benchmarks/serial_match.py plays the whole 120 s over the line and directly.
-    from linescan.behaviour.drive import drive
+    from linescan.control.drive import drive
     from linescan.evaluation.match import fitted_recogniser
     from linescan.perception.registry import resolve_method
 

@@ -3,7 +3,7 @@
 The control loop of a platform becomes::
 
     player = Player(platform.description, platform.pitch)
-    perceive = Perceiver(recogniser, platform.description)  # linescan.perception.perceiver
+    perceive = Perceiver(recogniser, platform.description)  # linescan.control.perceiver
     observation = platform.observe()
     while running:
         percept = perceive(observation)

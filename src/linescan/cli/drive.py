@@ -78,9 +78,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from linescan.behaviour.drive import drive
     from linescan.behaviour.player import Player
     from linescan.cli.common import recogniser_for
+    from linescan.control.drive import drive
     from linescan.errors import InputError
     from linescan.platform.khepera import KheperaPlatform
     from linescan.progress import Progress
@@ -141,10 +141,8 @@ def run(args: argparse.Namespace) -> int:
         csv_path = log.save(args.log)
         print(f"wrote {args.log} and {csv_path}")
     if args.video is not None and len(log):
-        from linescan.behaviour.player import BEHAVIOURS
         from linescan.figures.drive import write_drive_video
 
-        meta = {**log.meta, "behaviours": list(BEHAVIOURS)}
-        pictures = write_drive_video(log.arrays(), meta, args.video)
+        pictures = write_drive_video(log.arrays(), log.meta, args.video)
         print(f"wrote {args.video}: {pictures} pictures")
     return 2 if "link_error" in log.meta else 0

@@ -28,13 +28,13 @@ from scipy.stats import binom
 
 from linescan.behaviour import BEHAVIOURS, DEFAULT_BEHAVIOUR, BehaviourConfig, Player
 from linescan.cameras import camera_by_name
+from linescan.control.perceiver import Perceiver
 from linescan.errors import InputError
 from linescan.evaluation.benchmark import Record
 from linescan.evaluation.stats import CONFIDENCE, mean_sd, wilson_interval
 from linescan.labels import Label
 from linescan.modeling.ball_track import DEFAULT_BALL_TRACK, BallTrackConfig
 from linescan.perception.base import Recogniser
-from linescan.perception.perceiver import Perceiver
 from linescan.perception.registry import make_recogniser, resolve_method
 from linescan.platform.simulated import KICKOFFS, SimulatedPlatform
 from linescan.progress import Progress

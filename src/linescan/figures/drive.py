@@ -19,7 +19,7 @@ __all__ = ["drive_trace", "write_drive_video"]
 
 
 def drive_trace(arrays: dict[str, np.ndarray], meta: dict) -> MatchTrace:
-    """The match trace of a drive log (:func:`linescan.behaviour.drive.load_drive_log`).
+    """The match trace of a drive log (:func:`linescan.data.drive_log.load_drive_log`).
 
     Parameters
     ----------

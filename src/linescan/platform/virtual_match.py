@@ -15,11 +15,11 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from linescan.behaviour.player import Player
+from linescan.control.perceiver import Perceiver
 from linescan.data.frames import FrameSet
 from linescan.data.io import save_npz
 from linescan.errors import InputError
 from linescan.perception.base import Recogniser
-from linescan.perception.perceiver import Perceiver
 from linescan.platform.simulated import SimulatedPlatform
 from linescan.platform.virtual_khepera import VirtualKhepera
 from linescan.representations.robot import Observation

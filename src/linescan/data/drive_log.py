@@ -1,39 +1,34 @@
-"""Driving one robot with the behaviours on any platform, and the log of every step.
+"""The drive log: every step of a robot driven by the behaviours, as ``.npz`` plus CSV.
 
-:func:`drive` runs the control loop of :class:`~linescan.behaviour.player.Player` on a
-:class:`~linescan.representations.robot.Platform` of one robot (a real Khepera through
-:class:`~linescan.platform.khepera.KheperaPlatform`, or the virtual one) and keeps a
-:class:`DriveLog`: each step's observation, the recogniser's percept of its scanline, the
-behaviour that ran, the pose the robot believed and the wheel speeds it asked for.
-
-The log is an ``.npz`` of the keys of :data:`LOG_ARRAYS` and a JSON ``meta``; its scanlines are
-also written as a CSV beside it, one frame a line, which ``linescan predict`` reads and
-``linescan evaluate`` scores once labels are given (``--labels``).
+:func:`linescan.control.drive.drive` fills a :class:`DriveLog`: each step's observation, the
+recogniser's percept of its scanline, the behaviour that ran, the pose the robot believed and the
+wheel speeds it asked for. The log is an ``.npz`` of the keys of :data:`LOG_ARRAYS` and a JSON
+``meta``; its scanlines are also written as a CSV beside it, one frame a line, which
+``linescan predict`` reads and ``linescan evaluate`` scores once labels are given (``--labels``).
+Its pixel count is the camera's, whichever camera the robot has.
 """
 
 from __future__ import annotations
 
 import json
-import time
-from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from linescan.behaviour.player import BEHAVIOURS, Player
-from linescan.errors import DataFileError, InputError, SerialLinkError
+from linescan.cameras import K213, MAX_PIXELS, LineCameraSpec
+from linescan.data.frames import FrameSet
+from linescan.data.io import save_csv
+from linescan.errors import DataFileError, InputError
 from linescan.files import atomic_write
-from linescan.perception.base import Recogniser
-from linescan.perception.perceiver import Perceiver
-from linescan.representations.robot import Platform
 
-__all__ = ["LOG_ARRAYS", "LOG_FORMAT", "DriveLog", "drive", "load_drive_log"]
+__all__ = ["LOG_ARRAYS", "LOG_FORMAT", "DriveLog", "load_drive_log"]
 
 #: The format tag in a drive log's ``meta``.
 LOG_FORMAT = "linescan-drive-log/1"
 
-#: Every array of a drive log: (dtype kind, trailing shape); N steps, one row each.
+#: Every array of a drive log: (dtype kind, trailing shape); N steps, one row each. ``"pixels"``
+#: in a shape stands for the camera's pixel count, the same for every array of a log.
 #: ``time`` s; ``scanlines`` grey levels; ``proximity`` 0..1023; ``encoders`` pulses;
 #: ``placement`` (x, y, θ) or NaN; ``ball_seen``, ``ball_centre`` (pixel, NaN unseen),
 #: ``labels`` (label codes; absent for a recogniser without) from the percept; ``behaviour``
@@ -41,13 +36,13 @@ LOG_FORMAT = "linescan-drive-log/1"
 #: request, m/s.
 LOG_ARRAYS: dict[str, tuple[str, tuple[int, ...]]] = {
     "time": ("f", ()),
-    "scanlines": ("u", (64,)),
+    "scanlines": ("u", ("pixels",)),
     "proximity": ("i", (8,)),
     "encoders": ("i", (2,)),
     "placement": ("f", (3,)),
     "ball_seen": ("b", ()),
     "ball_centre": ("f", ()),
-    "labels": ("i", (64,)),
+    "labels": ("i", ("pixels",)),
     "behaviour": ("i", ()),
     "pose": ("f", (3,)),
     "wheel_speeds": ("f", (2,)),
@@ -59,10 +54,26 @@ _OPTIONAL = {"labels"}
 
 @dataclass
 class DriveLog:
-    """The steps of one drive, gathered as they come, and saved as ``.npz`` plus CSV."""
+    """The steps of one drive, gathered as they come, and saved as ``.npz`` plus CSV.
+
+    Attributes
+    ----------
+    meta : dict
+        Kept in the file's JSON ``meta``.
+    rows : dict of str to list of numpy.ndarray
+        Each array's rows so far.
+    camera : LineCameraSpec
+        The robot's camera; the CSV records it (as :func:`linescan.data.io.save_csv` does).
+    """
 
     meta: dict = field(default_factory=dict)
     rows: dict[str, list[np.ndarray]] = field(default_factory=dict)
+    camera: LineCameraSpec = K213
+
+    @property
+    def behaviours(self) -> list[str]:
+        """The behaviour names the ``behaviour`` codes index (``meta["behaviours"]``)."""
+        return list(self.meta.get("behaviours", []))
 
     def append(self, **arrays: np.ndarray) -> None:
         """Add one step's arrays (each of the robot's row)."""
@@ -82,7 +93,7 @@ class DriveLog:
         failures = sum(self.meta.get("link_failures", {}).values())
         shares = ", ".join(
             f"{name} {100 * np.mean(arrays['behaviour'] == code):.0f} %"
-            for code, name in enumerate(BEHAVIOURS)
+            for code, name in enumerate(self.behaviours)
         )
         stopped = " (stopped by Ctrl-C)" if self.meta.get("interrupted") else ""
         if "link_error" in self.meta:
@@ -114,9 +125,8 @@ class DriveLog:
             raise InputError("the drive logged no step; nothing to write")
         arrays = self.arrays()
         csv_path = path.with_suffix(".csv")
-        with atomic_write(csv_path, "w") as handle:
-            np.savetxt(handle, arrays["scanlines"], fmt="%d", delimiter=",")
-        meta = {**self.meta, "format": LOG_FORMAT, "behaviours": list(BEHAVIOURS)}
+        save_csv(FrameSet(arrays["scanlines"], camera=self.camera), csv_path)
+        meta = {**self.meta, "format": LOG_FORMAT}
         with atomic_write(path) as handle:
             np.savez_compressed(handle, meta=np.asarray(json.dumps(meta, sort_keys=True)), **arrays)
         return csv_path
@@ -135,7 +145,7 @@ def load_drive_log(path: str | Path) -> tuple[dict[str, np.ndarray], dict]:
     ------
     DataFileError
         On an unreadable file, a missing or unknown array, a wrong dtype or shape, counts that
-        disagree, or a ``meta`` without the drive-log format tag.
+        disagree, a pixel count no camera has, or a ``meta`` without the drive-log format tag.
     """
     try:
         with np.load(path, allow_pickle=False) as archive:
@@ -155,8 +165,10 @@ def load_drive_log(path: str | Path) -> tuple[dict[str, np.ndarray], dict]:
     if unknown or missing:
         raise DataFileError(path, f"unknown arrays {unknown}, missing arrays {missing}")
     n_steps = raw["time"].shape[0]
+    n_pixels = _pixel_count(path, raw["scanlines"])
     for name, array in raw.items():
-        kind, trailing = LOG_ARRAYS[name]
+        kind, shape = LOG_ARRAYS[name]
+        trailing = tuple(n_pixels if size == "pixels" else size for size in shape)
         if array.dtype.kind != kind and not (kind == "i" and array.dtype.kind == "u"):
             raise DataFileError(path, f"{name} has dtype {array.dtype}")
         if array.shape != (n_steps, *trailing):
@@ -166,79 +178,10 @@ def load_drive_log(path: str | Path) -> tuple[dict[str, np.ndarray], dict]:
     return raw, meta
 
 
-def drive(
-    platform: Platform,
-    player: Player,
-    recogniser: Recogniser,
-    *,
-    steps: int | None = None,
-    duration: float | None = None,
-    on_step: Callable[[int, DriveLog], None] | None = None,
-    meta: dict | None = None,
-) -> DriveLog:
-    """Run the behaviours on ``platform`` (one robot) and log every step.
-
-    Parameters
-    ----------
-    platform : Platform
-        One robot (``n_robots == 1``).
-    player : Player
-        The behaviours (for the platform's description and pitch).
-    recogniser : Recogniser
-        Fitted; labels each step's scanline.
-    steps : int, optional
-        Stop after this many control steps.
-    duration : float, optional
-        Stop when the platform's clock (``Observation.time``) reaches this many seconds.
-    on_step : callable, optional
-        ``on_step(step, log)`` after each step (a progress line).
-    meta : dict, optional
-        Kept in the log's ``meta``.
-
-    Returns
-    -------
-    DriveLog
-        Every step run, also when Ctrl-C ended the drive (``meta["interrupted"]``) or the link
-        failed beyond its retries (``meta["link_error"]``). Closing the platform stops the
-        wheels.
-    """
-    if platform.n_robots != 1:
-        raise InputError(f"drive runs one robot; the platform has {platform.n_robots}")
-    if steps is None and duration is None:
-        raise InputError("give steps or duration, or the drive never ends")
-    log = DriveLog(meta={**(meta or {}), "interrupted": False})
-    observation = platform.observe()
-    perceive = Perceiver(recogniser, platform.description)
-    started = time.monotonic()
-    try:
-        step = 0
-        while (steps is None or step < steps) and (duration is None or observation.time < duration):
-            percept = perceive(observation)
-            request = player.step(observation, percept)
-            speeds = request.checked(1, platform.description.max_wheel_speed)
-            row = {
-                "time": observation.time,
-                "scanlines": observation.scanline[0],
-                "proximity": observation.proximity[0],
-                "encoders": observation.encoders[0],
-                "placement": observation.placement[0],
-                "ball_seen": percept.ball_seen[0],
-                "ball_centre": percept.ball_centre[0],
-                "behaviour": player.active[0],
-                "pose": player.pose.pose[0],
-                "wheel_speeds": speeds[0],
-            }
-            if percept.labels is not None:
-                row["labels"] = percept.labels[0]
-            log.append(**row)
-            observation = platform.step(request)
-            step += 1
-            if on_step is not None:
-                on_step(step, log)
-    except KeyboardInterrupt:
-        log.meta["interrupted"] = True
-    except SerialLinkError as exc:
-        # The link gave up (the robot went silent, the match ended): keep the steps so far.
-        log.meta["link_error"] = str(exc)
-    log.meta["wall_seconds"] = time.monotonic() - started
-    return log
+def _pixel_count(path: str | Path, scanlines: np.ndarray) -> int:
+    """The camera's pixel count in a log: the scanlines' row length, within the cameras' bound."""
+    if scanlines.ndim != 2 or not 1 <= scanlines.shape[1] <= MAX_PIXELS:
+        raise DataFileError(
+            path, f"scanlines has shape {scanlines.shape}, expected (N, 1..{MAX_PIXELS} pixels)"
+        )
+    return int(scanlines.shape[1])
