@@ -32,7 +32,7 @@ from pathlib import Path
 import numpy as np
 
 from linescan.data import large_test, paper_train
-from linescan.data.episodes import episodes
+from linescan.play.episodes import episodes
 from linescan.data.frames import FrameSet
 from linescan.evaluation import score_set, summarise
 from linescan.evaluation.sequences import sequence_splits

@@ -28,7 +28,7 @@ from linescan.perception.registry import resolve_method
 from linescan.platform.khepera import KheperaPlatform, speeds_to_units
 from linescan.platform.khepera_config import DEFAULT_KHEPERA
 from linescan.platform.simulated import SimulatedPlatform
-from linescan.platform.virtual_match import VirtualMatch
+from linescan.play.virtual_match import VirtualMatch
 from linescan.representations.robot import MotionRequest
 
 DURATION = 120.0

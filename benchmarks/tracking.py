@@ -23,7 +23,7 @@ import time
 
 import numpy as np
 
-from linescan.data.episodes import episodes
+from linescan.play.episodes import episodes
 from linescan.modeling.ball_track import BallTracker
 from linescan.perception.registry import make_recogniser
 from linescan.perception.tracking import TrackingRecogniser

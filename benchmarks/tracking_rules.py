@@ -31,7 +31,7 @@ from pathlib import Path
 
 import numpy as np
 
-from linescan.data.episodes import episodes
+from linescan.play.episodes import episodes
 from linescan.evaluation import score_set
 from linescan.evaluation.sequences import error_breakdown, sequence_splits
 from linescan.labels import Label

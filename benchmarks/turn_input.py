@@ -20,7 +20,7 @@ import time
 import numpy as np
 
 from linescan.data import large_test
-from linescan.data.episodes import episodes
+from linescan.play.episodes import episodes
 from linescan.evaluation import score_set
 from linescan.evaluation.sequences import sequence_splits
 from linescan.labels import Label

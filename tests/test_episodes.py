@@ -8,11 +8,11 @@ import numpy as np
 import pytest
 
 from linescan.data import FrameSet, load_frames, save_csv, save_npz
-from linescan.data.episodes import EPISODE_SPEC, EpisodeSpec, episodes, sequence_starts
 from linescan.data.io import load_odometry_csv
 from linescan.data.protocols import PROTOCOLS, generate
 from linescan.errors import DataFileError, InputError
 from linescan.labels import Label
+from linescan.play.episodes import EPISODE_SPEC, EpisodeSpec, episodes, sequence_starts
 
 SMALL = EpisodeSpec(frames_per_episode=30)
 

@@ -11,10 +11,11 @@ from linescan.behaviour.player import Player
 from linescan.cli import main
 from linescan.data import load_frames, paper_train
 from linescan.errors import InputError
+from linescan.figures.match import write_match_video
 from linescan.perception import make_recogniser
 from linescan.platform.khepera import KheperaPlatform
 from linescan.platform.simulated import SimulatedPlatform
-from linescan.platform.virtual_match import VirtualMatch
+from linescan.play.virtual_match import VirtualMatch
 from linescan.representations.robot import MotionRequest
 
 
@@ -164,10 +165,10 @@ def test_match_video_after_serving(recogniser, tmp_path):
         trace = match.trace()
         assert trace.robot_pose.shape == (8, 2, 3) and trace.scanlines.shape == (8, 2, 64)
         assert trace.behaviour[0, 0] == "serial client"
-        assert match.save_video(tmp_path / "match.gif") >= 1
+        assert write_match_video(trace, tmp_path / "match.gif", world=match.platform.world) >= 1
     assert (tmp_path / "match.gif").read_bytes()[:6] == b"GIF89a"
     with VirtualMatch() as other, pytest.raises(InputError, match=r"must name a \.gif or \.mp4"):
-        other.save_video(tmp_path / "match.png")
+        write_match_video(other.trace(), tmp_path / "match.png", world=other.platform.world)
 
 
 def test_drive_cli_against_serve_serial_cli(tmp_path, capsys):

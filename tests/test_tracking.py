@@ -11,7 +11,6 @@ import pytest
 
 from linescan.cli import main
 from linescan.data import save_npz
-from linescan.data.episodes import EpisodeSpec, episodes
 from linescan.data.protocols import large_test, paper_train
 from linescan.errors import InputError
 from linescan.evaluation.sequences import (
@@ -34,6 +33,7 @@ from linescan.perception.tracking import (
     tracking_config_for,
 )
 from linescan.platform.simulated import robot_description
+from linescan.play.episodes import EpisodeSpec, episodes
 
 SMALL = EpisodeSpec(frames_per_episode=30)
 

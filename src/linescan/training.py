@@ -17,10 +17,10 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from linescan.data.episodes import EPISODE_SPEC, episodes
 from linescan.data.frames import FrameSet
 from linescan.data.protocols import PAPER_TEST_MIX, PaperTestMix, _frames, large_test
 from linescan.perception.pixelnet import PixelNetRecogniser
+from linescan.play.episodes import EPISODE_SPEC, episodes
 from linescan.validation import as_count, as_seed
 from linescan.world import (
     DEFAULT_WORLD,

@@ -52,7 +52,6 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 
 def _run_tracked(args: argparse.Namespace, frames, recogniser) -> int:
-    from linescan.data.episodes import sequence_starts
     from linescan.evaluation.benchmark import Record
     from linescan.evaluation.sequences import (
         SequenceBenchmarkConfig,
@@ -63,6 +62,7 @@ def _run_tracked(args: argparse.Namespace, frames, recogniser) -> int:
     )
     from linescan.perception.tracking import TrackingRecogniser, tracking_config_for
     from linescan.platform.simulated import robot_description
+    from linescan.play.episodes import sequence_starts
 
     sequence_starts(frames)
     splits = sequence_splits(frames)

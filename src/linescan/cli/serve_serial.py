@@ -66,7 +66,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from linescan.errors import InputError
-    from linescan.platform.virtual_match import VirtualMatch
+    from linescan.play.virtual_match import VirtualMatch
     from linescan.validation import as_number, as_seed
 
     seed = as_seed(args.seed, "--seed")
@@ -105,6 +105,8 @@ def run(args: argparse.Namespace) -> int:
             match.save_truth(args.truth)
             print(f"wrote {args.truth}: the robot's frames with the simulator's truth")
         if args.video is not None:
-            pictures = match.save_video(args.video)
+            from linescan.figures.match import write_match_video
+
+            pictures = write_match_video(match.trace(), args.video, world=match.platform.world)
             print(f"wrote {args.video}: {pictures} pictures of the match")
     return 0

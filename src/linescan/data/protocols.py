@@ -28,7 +28,6 @@ from dataclasses import asdict, dataclass, replace
 
 import numpy as np
 
-from linescan.data.episodes import episodes
 from linescan.data.frames import FrameSet
 from linescan.errors import InputError
 from linescan.labels import (
@@ -40,6 +39,7 @@ from linescan.labels import (
     image_third,
     label_runs_extent,
 )
+from linescan.play.episodes import episodes
 from linescan.validation import as_count, as_number, as_seed
 from linescan.world import (
     DEFAULT_WORLD,

@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 from gymnasium import spaces
 
+from linescan.control.loop import ControlLoop
 from linescan.env.config import EnvSpec
 from linescan.errors import InputError
 from linescan.platform.simulated import KICKOFFS, SimulatedPlatform
@@ -83,6 +84,8 @@ class Episodes:
         self.observe = observe
         self.world = world
         self.platform = SimulatedPlatform(n, 1, seed=seed, kickoff=spec.kickoff, world=world)
+        # The agent decides: the control loop only acts on its requests.
+        self.loop = ControlLoop(self.platform)
         self.max_steps = max(1, round(spec.time_limit / world.control.period))
         self.steps = np.zeros(n, dtype=np.int64)
         self._ball_x = self.platform.truth.ball_xy[:, 0].copy()
@@ -127,7 +130,7 @@ class Episodes:
         if not np.all(np.isfinite(act)):
             raise InputError("actions contain NaN or infinity")
         act = np.clip(act, -1.0, 1.0)
-        obs = self.platform.step(MotionRequest(act * self._max_speed))
+        obs = self.loop.step(MotionRequest(act * self._max_speed))
         truth = self.platform.truth
         reward_spec = self.spec.reward
         scored = truth.scored.astype(np.int64)

@@ -21,7 +21,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from linescan.data.episodes import episodes, sequence_starts
 from linescan.data.frames import FrameSet
 from linescan.errors import InputError
 from linescan.evaluation.benchmark import Record, fit_recogniser, score_set
@@ -29,6 +28,7 @@ from linescan.evaluation.metrics import Metric, summarise
 from linescan.labels import Label
 from linescan.perception.registry import resolve_method
 from linescan.perception.tracking import TrackedSequence, TrackingRecogniser
+from linescan.play.episodes import episodes, sequence_starts
 from linescan.progress import Progress
 from linescan.representations.percept import Percept
 from linescan.representations.robot import RobotDescription

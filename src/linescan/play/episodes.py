@@ -29,8 +29,13 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from linescan.behaviour import Player
+from linescan.control.loop import ControlLoop, LoopHooks, LoopStep
 from linescan.data.frames import SEQUENCE_ARRAYS, FrameSet
 from linescan.errors import InputError
+from linescan.platform.simulated import SimulatedPlatform
+from linescan.play.truth import truth_perceiver
+from linescan.representations.robot import MotionRequest
 from linescan.validation import as_count, as_number, as_seed
 from linescan.world.config import DEFAULT_WORLD, WorldSpec
 
@@ -144,12 +149,6 @@ def _run_group(
     world: WorldSpec,
 ) -> dict[str, np.ndarray]:
     """Play one kind of episode in ``n_matches`` matches; robot 0's frames, step-major."""
-    # Imported here: the simulator and the behaviours are needed only to generate episodes.
-    from linescan.behaviour import Player
-    from linescan.platform.simulated import SimulatedPlatform
-    from linescan.representations.percept import Percept
-    from linescan.representations.robot import MotionRequest
-
     platform_seed, ball_seed, sweep_seed = seed.spawn(3)
     k = 2 if opponent else 1
     platform = SimulatedPlatform(
@@ -185,16 +184,21 @@ def _run_group(
     )
     own = np.arange(n_matches) * k
     records: dict[str, list[np.ndarray]] = {name: [] for name in _RECORDED}
-    for step in range(n_steps):
-        truth = platform.truth
-        _record(records, observation, truth, own)
-        if step == n_steps - 1:
-            break
-        speeds = player.step(observation, Percept.from_labels(truth.labels)).wheel_speeds
+
+    def before(loop: ControlLoop) -> bool:
+        # Every step's frame is recorded, the last one too; the robots act on all but the last.
+        _record(records, loop.observation, platform.truth, own)
+        return loop.steps == n_steps - 1
+
+    def command(loop: ControlLoop, now: LoopStep) -> MotionRequest:
+        speeds = now.request.wheel_speeds
         if sweep:
             speeds = np.array(speeds, dtype=float)
-            speeds[own] = sweeps.command(observation.time)
-        observation = platform.step(MotionRequest(speeds))
+            speeds[own] = sweeps.command(now.observation.time)
+        return MotionRequest(speeds)
+
+    hooks = LoopHooks(before=before, command=command)
+    ControlLoop(platform, player, truth_perceiver(platform), hooks, observation).run()
     return {name: np.stack(parts) for name, parts in records.items()}
 
 

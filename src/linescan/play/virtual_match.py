@@ -10,11 +10,11 @@ frames the client saw can be scored afterwards with ``linescan evaluate`` (:meth
 from __future__ import annotations
 
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 import numpy as np
 
-from linescan.behaviour.player import Player
+from linescan.behaviour.player import BEHAVIOURS, Player
+from linescan.control.loop import ControlLoop
 from linescan.control.perceiver import Perceiver
 from linescan.data.frames import FrameSet
 from linescan.data.io import save_npz
@@ -23,9 +23,7 @@ from linescan.perception.base import Recogniser
 from linescan.platform.simulated import SimulatedPlatform
 from linescan.platform.virtual_khepera import VirtualKhepera
 from linescan.representations.robot import Observation
-
-if TYPE_CHECKING:
-    from linescan.representations.trace import MatchTrace
+from linescan.representations.trace import MatchTrace
 
 __all__ = ["OPPONENTS", "MatchRecorder", "VirtualMatch"]
 
@@ -112,12 +110,15 @@ class VirtualMatch:
         self.platform = SimulatedPlatform(1, robots, seed=seed, kickoff=kickoff)
         self.opponent = opponent
         self.recogniser = recogniser
-        # The opponent's frames, told its turn rate where the recogniser reads one.
-        self.perceive = (
-            None if recogniser is None else Perceiver(recogniser, self.platform.description)
-        )
-        self.player = (
-            Player(self.platform.description, self.platform.pitch)
+        # The opponent's control loop: its own frames (told its turn rate where the recogniser
+        # reads one) and the behaviours. The client's requests set the pace, so the loop only
+        # decides: the virtual robot steps the platform.
+        self.loop = (
+            ControlLoop(
+                self.platform,
+                Player(self.platform.description, self.platform.pitch),
+                Perceiver(recogniser, self.platform.description),
+            )
             if opponent == "behaviours"
             else None
         )
@@ -142,7 +143,7 @@ class VirtualMatch:
 
     def _opponent_speeds(self, observation: Observation) -> np.ndarray:
         """Robot 1's wheel speeds, shape (1, 2): still, or the behaviours on its own sensors."""
-        if self.player is None:
+        if self.loop is None:
             return np.zeros((1, 2))
         own = Observation(
             time=observation.time,
@@ -151,9 +152,8 @@ class VirtualMatch:
             encoders=observation.encoders[1:],
             placement=observation.placement[1:],
         )
-        percept = self.perceive(own)
-        request = self.player.step(own, percept)
-        self.recorder.rows.setdefault("opponent_behaviour", []).append(self.player.active[0])
+        _, request = self.loop.decide(own)
+        self.recorder.rows.setdefault("opponent_behaviour", []).append(self.loop.player.active[0])
         return request.checked(1, self.platform.description.max_wheel_speed)
 
     def _stepped(self, observation: Observation) -> None:
@@ -191,9 +191,6 @@ class VirtualMatch:
         """The match for the match view (:mod:`linescan.figures.match`): poses, ball, frames and
         score of every step. The pixels are tinted by the simulator's true classes (the client's
         percept does not come back over the line); robot 0's behaviour is ``"serial client"``."""
-        from linescan.behaviour.player import BEHAVIOURS
-        from linescan.representations.trace import MatchTrace
-
         arrays = self.recorder.arrays()
         steps = len(arrays["time"])
         behaviour = np.full((steps, self.platform.n_robots), "serial client", dtype=object)
@@ -212,13 +209,6 @@ class VirtualMatch:
             goals=arrays["score"],
             behaviour=behaviour,
         )
-
-    def save_video(self, path: str | Path) -> int:
-        """Draw the match view to ``path`` (``.gif``, or ``.mp4`` with imageio-ffmpeg); returns
-        the pictures written."""
-        from linescan.figures.match import write_match_video
-
-        return write_match_video(self.trace(), path, world=self.platform.world)
 
     def save_truth(self, path: str | Path) -> None:
         """Write the frames robot 0 saw with the simulator's truth, for ``linescan evaluate``."""

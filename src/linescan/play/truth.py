@@ -1,0 +1,24 @@
+"""The simulator's truth as a percept: what a player acts on when it is fed the true labels.
+
+Only the loops that play in the simulator can do this (the real robot has no world model); it is
+the upper bound every recogniser is measured against, and what the episodes generator plays on.
+"""
+
+from __future__ import annotations
+
+from linescan.control.loop import Perceive
+from linescan.platform.simulated import SimulatedPlatform
+from linescan.representations.percept import Percept
+from linescan.representations.robot import Observation
+
+__all__ = ["truth_perceiver"]
+
+
+def truth_perceiver(platform: SimulatedPlatform) -> Perceive:
+    """A percept function that ignores the scanline and returns the platform's true labels of the
+    robots' current frames (:meth:`Percept.from_labels`)."""
+
+    def perceive(observation: Observation) -> Percept:
+        return Percept.from_labels(platform.truth.labels)
+
+    return perceive
