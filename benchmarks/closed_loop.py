@@ -18,8 +18,9 @@ import argparse
 import time
 
 from linescan.behaviour import Player
-from linescan.evaluation.match import MatchConfig, fitted_recogniser, run_match_study
+from linescan.evaluation.match import run_match_study
 from linescan.platform.simulated import SimulatedPlatform
+from linescan.play.match import MatchConfig, fitted_recogniser
 
 TARGET_REAL_TIME = 50.0
 TARGET_STUDY_SECONDS = 180.0

@@ -32,7 +32,6 @@ from pathlib import Path
 import numpy as np
 
 from linescan.data import large_test, paper_train
-from linescan.play.episodes import episodes
 from linescan.data.frames import FrameSet
 from linescan.evaluation import score_set, summarise
 from linescan.evaluation.sequences import sequence_splits
@@ -47,6 +46,7 @@ from linescan.perception.pixelnet import (
     one_ball,
 )
 from linescan.perception.registry import load_recogniser, make_recogniser
+from linescan.play.episodes import episodes
 from linescan.representations.percept import Percept
 from linescan.training import (
     DEFAULT_WORLD_TRAINING,

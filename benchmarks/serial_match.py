@@ -21,13 +21,13 @@ import time
 
 import numpy as np
 
-from linescan.control.drive import drive
 from linescan.behaviour.player import Player
-from linescan.evaluation.match import Condition, fitted_recogniser, play_matches
+from linescan.control.drive import drive
 from linescan.perception.registry import resolve_method
 from linescan.platform.khepera import KheperaPlatform, speeds_to_units
 from linescan.platform.khepera_config import DEFAULT_KHEPERA
 from linescan.platform.simulated import SimulatedPlatform
+from linescan.play.match import Condition, fitted_recogniser, play_matches
 from linescan.play.virtual_match import VirtualMatch
 from linescan.representations.robot import MotionRequest
 
@@ -88,7 +88,7 @@ def main() -> None:
     for candidate in range(args.seed, args.seed + max(args.find_scoring, 1)):
         start = time.perf_counter()
         result = play_matches(
-            Condition("a", method, method),
+            Condition("percept", method, method),
             1,
             DURATION,
             candidate,

@@ -31,7 +31,6 @@ from pathlib import Path
 
 import numpy as np
 
-from linescan.play.episodes import episodes
 from linescan.evaluation import score_set
 from linescan.evaluation.sequences import error_breakdown, sequence_splits
 from linescan.labels import Label
@@ -43,6 +42,7 @@ from linescan.perception.tracking import (
     tracking_config_for,
 )
 from linescan.platform.simulated import robot_description
+from linescan.play.episodes import episodes
 from linescan.world.render import render
 
 #: ``episodes`` seeds the rules are chosen on: apart from the test sequence (1000), from what the

@@ -20,10 +20,10 @@ import time
 import numpy as np
 
 from linescan.data import large_test
-from linescan.play.episodes import episodes
 from linescan.evaluation import score_set
 from linescan.evaluation.sequences import sequence_splits
 from linescan.labels import Label
+from linescan.play.episodes import episodes
 from linescan.training import TRAINING_SETS, train_pixelnet
 
 

@@ -366,7 +366,7 @@ def test_a_camera_is_valid_or_one_input_error(n_pixels, fov, grey_levels) -> Non
 
 # -- the closed loop -------------------------------------------------------------------------
 def test_a_match_plays_on_the_128_pixel_camera_from_its_own_frames() -> None:
-    from linescan.evaluation.match import Condition, record_match
+    from linescan.play.match import Condition, record_match
 
     world = world_with_camera(TSL1401)
     condition = Condition("play", "neuro-fuzzy", "neuro-fuzzy")
@@ -386,9 +386,10 @@ def test_the_cli_plays_on_another_camera_and_refuses_an_unknown_one(capsys) -> N
 
 
 def test_a_match_study_takes_a_camera_and_refuses_an_unknown_one() -> None:
-    from linescan.evaluation.match import MatchConfig, run_match_study
+    from linescan.evaluation.match import run_match_study
+    from linescan.play.match import MatchConfig
 
-    small = dict(episodes=2, duration=3.0, conditions=("b",), workers=1, chunk=2)
+    small = dict(episodes=2, duration=3.0, conditions=("truth",), workers=1, chunk=2)
     default = run_match_study(MatchConfig(**small), quiet=True).records
     k213 = run_match_study(MatchConfig(**small, camera="k213"), quiet=True).records
     assert json.dumps([r.__dict__ for r in default]) == json.dumps([r.__dict__ for r in k213])

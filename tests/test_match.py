@@ -10,19 +10,12 @@ from PIL import Image
 
 from linescan.cli import main
 from linescan.errors import InputError
-from linescan.evaluation.match import (
-    TRUTH,
-    Condition,
-    MatchConfig,
-    median_interval,
-    play_matches,
-    record_match,
-    summarise_episodes,
-)
+from linescan.evaluation.match import median_interval, summarise_episodes
 from linescan.figures.match import check_video_path, write_match_video
 from linescan.perception.registry import BEST_METHOD, resolve_method
+from linescan.play.match import TRUTH, Condition, MatchConfig, play_matches, record_match
 
-TRUE_LABELS = Condition("b", "true labels", TRUTH)
+TRUE_LABELS = Condition("truth", "true labels", TRUTH)
 
 #: What the seeded golden run gives; a change of physics, rendering or behaviour shows here.
 GOLDEN_GOALS = [1, 2]
@@ -55,7 +48,7 @@ def test_summaries_name_their_figures(golden):
     records = {r.metric: r for r in summarise_episodes(golden, seed=3)}
     assert records["goals_total"].value == sum(GOLDEN_GOALS)
     assert records["scoring_share"].value == 100.0 * np.mean(np.array(GOLDEN_GOALS) > 0)
-    assert records["scoring_share"].dataset == "match-b"
+    assert records["scoring_share"].dataset == "match-truth"
     assert "conceded" not in records
     assert set(records) >= {"first_goal", "collisions", "stuck_time", "time_to_ball"}
 
@@ -81,7 +74,7 @@ def test_best_resolves_in_one_place():
         ({"duration": math.nan}, "duration"),
         ({"seed": -1}, "seed"),
         ({"method": "nope"}, "unknown method"),
-        ({"conditions": ("a", "z")}, "conditions"),
+        ({"conditions": ("percept", "z")}, "conditions"),
         ({"conditions": ()}, "conditions"),
         ({"kickoff": "sideways"}, "kickoff"),
         ({"workers": 0}, "workers"),
@@ -142,10 +135,10 @@ def test_cli_play_tiny_run(capsys, tmp_path):
 
 def test_cli_match_tiny_run(capsys, tmp_path):
     json_path, png = tmp_path / "m.json", tmp_path / "m.png"
-    argv = ["match", "-n", "2", "--duration", "1", "--conditions", "b", "--workers", "1", "-q"]
+    argv = ["match", "-n", "2", "--duration", "1", "--conditions", "truth", "--workers", "1", "-q"]
     assert main([*argv, "--json", str(json_path), "--png", str(png)]) == 0
     printed = capsys.readouterr().out
-    assert "(b) true labels" in printed
+    assert "(truth) true labels" in printed
     assert json_path.read_text().startswith("[")
     with Image.open(png) as image:
         assert image.format == "PNG"
@@ -165,8 +158,8 @@ def test_mp4_where_imageio_ffmpeg_is_installed(tmp_path):
 def test_match_cli_default_conditions_are_the_config_s():
     # The CLI spells its default out (importing the match study would slow every --help).
     from linescan.cli import build_parser
-    from linescan.evaluation.match import DEFAULT_CONDITIONS, MatchConfig
+    from linescan.play.match import DEFAULT_CONDITIONS, MatchConfig
 
     args = build_parser().parse_args(["match"])
     assert tuple(args.conditions.split(",")) == DEFAULT_CONDITIONS == MatchConfig().conditions
-    assert DEFAULT_CONDITIONS == ("a", "b", "c", "d")
+    assert DEFAULT_CONDITIONS == ("percept", "truth", "fuzzy-v2", "1v1")

@@ -11,18 +11,16 @@ import pytest
 from linescan.behaviour import DEFAULT_BEHAVIOUR
 from linescan.cli import main
 from linescan.errors import InputError
-from linescan.evaluation.match import TRUTH, _conditions
-from linescan.evaluation.search import (
+from linescan.evaluation.search import SEARCH_ARMS, run_search_trials, trials_table
+from linescan.platform.simulated import robot_description
+from linescan.play.match import TRUTH, conditions_for
+from linescan.play.search import (
     DEFAULT_SEARCH_TRIALS,
-    SEARCH_ARMS,
     TRIAL_KINDS,
     SearchTrialConfig,
     play_search_trials,
-    run_search_trials,
     trial_scenes,
-    trials_table,
 )
-from linescan.platform.simulated import robot_description
 
 #: Search times, in control steps, of the 16 trials of seed 3 on the true labels.
 NO_MODEL_STEPS = [9, 66, 70, 16, 16, 63, 4, 13, 19, 6, 10, 8, 13, 17, 61, 9]
@@ -126,7 +124,7 @@ def test_the_summary_names_its_figures(golden):
 def test_the_cap_ends_a_search(golden):
     config = SearchTrialConfig(cap=0.5)
     scenes = trial_scenes(16, 3, config)
-    result = play_search_trials(_conditions(TRUTH)["f"], scenes, 3, config=config)
+    result = play_search_trials(conditions_for(TRUTH)["no-model"], scenes, 3, config=config)
     assert int(result.found.sum()) == 6
     assert (result.search_time <= 0.5).all()
     np.testing.assert_array_equal(result.search_time[~result.found], 0.5)
@@ -139,7 +137,7 @@ def test_a_ball_that_never_leaves_is_left_out():
     # A scripted turn this slow does not take the ball out of view within the limit.
     config = SearchTrialConfig(turn_rate=(0.01, 0.01), roll_share=0.0, leave_limit=0.2)
     result = play_search_trials(
-        _conditions(TRUTH)["a"], trial_scenes(3, 0, config), 0, config=config
+        conditions_for(TRUTH)["percept"], trial_scenes(3, 0, config), 0, config=config
     )
     assert not result.valid.any() and not result.found.any()
     assert np.isnan(result.search_time).all()
@@ -183,9 +181,9 @@ def test_bad_arguments():
         trial_scenes(2, -1)
     scenes = trial_scenes(2, 0)
     with pytest.raises(InputError, match="opponent"):
-        play_search_trials(_conditions(TRUTH)["d"], scenes, 0)
+        play_search_trials(conditions_for(TRUTH)["1v1"], scenes, 0)
     with pytest.raises(InputError, match="scenes"):
-        play_search_trials(_conditions(TRUTH)["a"], object(), 0)
+        play_search_trials(conditions_for(TRUTH)["percept"], object(), 0)
 
 
 def test_benchmark_search_trials_cli_error(capsys):

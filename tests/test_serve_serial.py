@@ -238,8 +238,8 @@ def test_a_drive_over_the_pty_scores():
     # Seed 1 with the best recogniser (pixelnet-sim): the first goal falls in step 198 (9.9 s
     # of match); benchmarks/serial_match.py plays the whole 120 s over the line and directly.
     from linescan.control.drive import drive
-    from linescan.evaluation.match import fitted_recogniser
     from linescan.perception.registry import resolve_method
+    from linescan.play.match import fitted_recogniser
 
     best = fitted_recogniser(resolve_method("best"))
     with VirtualMatch(seed=1, kickoff="random") as match:

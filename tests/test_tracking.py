@@ -311,11 +311,11 @@ def test_benchmark_episodes_cli_on_a_tiny_run(capsys, tmp_path):
 
 
 def test_match_condition_e_plays_with_the_ball_track():
-    from linescan.evaluation.match import CONDITIONS, _conditions, play_matches
+    from linescan.play.match import CONDITIONS, conditions_for, play_matches
 
-    assert CONDITIONS == ("a", "b", "c", "d", "e", "f")
-    condition = _conditions("fuzzy-v2")["e"]
-    assert condition.ball_track and not _conditions("fuzzy-v2")["a"].ball_track
+    assert CONDITIONS == ("percept", "truth", "fuzzy-v2", "1v1", "track", "no-model")
+    condition = conditions_for("fuzzy-v2")["track"]
+    assert condition.ball_track and not conditions_for("fuzzy-v2")["percept"].ball_track
     trackers = []
     play_matches(
         condition,
@@ -328,11 +328,11 @@ def test_match_condition_e_plays_with_the_ball_track():
 
 
 def test_match_condition_f_plays_with_no_ball_model():
-    from linescan.evaluation.match import _conditions, play_matches
+    from linescan.play.match import conditions_for, play_matches
 
-    condition = _conditions("fuzzy-v2")["f"]
+    condition = conditions_for("fuzzy-v2")["no-model"]
     assert not condition.ball_memory and not condition.ball_track
-    assert _conditions("fuzzy-v2")["a"].ball_memory
+    assert conditions_for("fuzzy-v2")["percept"].ball_memory
     memories = []
     result = play_matches(
         condition,

@@ -1,4 +1,4 @@
-"""``linescan match``: the behaviours measured over many seeded episodes, conditions a–f."""
+"""``linescan match``: the behaviours measured over many seeded episodes, condition by condition."""
 
 from __future__ import annotations
 
@@ -14,10 +14,12 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 
     parser = subparsers.add_parser(
         "match",
-        help="measure the behaviours over seeded episodes (best, truth, fuzzy-v2, 1 v 1)",
+        help="measure the behaviours over seeded episodes (percept, truth, fuzzy-v2, 1v1, ...)",
         description=(
-            "Play N seeded episodes from random kick-offs for each condition: (a) the best"
-            " recogniser's percept, (b) the true labels, (c) fuzzy-v2, (d) the best 1 v 1."
+            "Play N seeded episodes from random kick-offs for each condition: percept (the"
+            " --method recogniser's percept), truth (the true labels), fuzzy-v2, 1v1 (percept"
+            " against the same behaviours), track and no-model (percept with the ball track,"
+            " and with no ball model)."
             " Prints goals, scoring share, own goals, time to the first goal, collisions, time"
             " stuck, time to the ball and search time, each with a 95 % interval."
         ),
@@ -28,14 +30,19 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     )
     parser.add_argument("--seed", type=int, default=0, help="seed of the episodes (default 0)")
     parser.add_argument(
-        "--method", "-m", default="best", metavar="NAME", help="recogniser of (a) and (d)"
+        "--method",
+        "-m",
+        default="best",
+        metavar="NAME",
+        help="recogniser of percept, 1v1, track and no-model (default best)",
     )
     parser.add_argument(
         "--conditions",
-        default="a,b,c,d",
+        default="percept,truth,fuzzy-v2,1v1",
         metavar="LIST",
-        help="which conditions, comma-separated, of a,b,c,d,e,f (default a,b,c,d; e is a with the"
-        " ball track, f is a with no ball model: each frame judged alone)",
+        help="which conditions, comma-separated, of percept, truth, fuzzy-v2, 1v1, track,"
+        " no-model (default percept,truth,fuzzy-v2,1v1; track is percept with the ball track,"
+        " no-model is percept with no ball model: each frame judged alone)",
     )
     parser.add_argument(
         "--workers", type=int, default=2, help="processes playing side by side (default 2)"
@@ -49,12 +56,13 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run the study the arguments describe, print it, and write what was asked."""
-    from linescan.evaluation.match import MatchConfig, run_match_study
+    from linescan.evaluation.match import run_match_study
     from linescan.evaluation.match_report import (
         plot_match_study,
         print_match_study,
         write_match_json,
     )
+    from linescan.play.match import MatchConfig
 
     if args.png and Path(args.png).suffix.lower() != ".png":
         raise InputError(f"--png must name a .png file; got {args.png}")

@@ -55,10 +55,10 @@ def run(args: argparse.Namespace) -> int:
     import math
 
     from linescan.cli.common import world_for
-    from linescan.evaluation.match import TRUTH, Condition, record_match
     from linescan.evaluation.match_report import format_episode
     from linescan.figures.match import check_video_path, write_match_video
     from linescan.perception.registry import resolve_method
+    from linescan.play.match import TRUTH, Condition, record_match
     from linescan.validation import as_seed
 
     as_seed(args.seed, "--seed")

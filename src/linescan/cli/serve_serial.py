@@ -79,8 +79,8 @@ def run(args: argparse.Namespace) -> int:
         from linescan.figures.match import check_video_path
 
         check_video_path(args.video)
-    from linescan.evaluation.match import fitted_recogniser
     from linescan.perception.registry import resolve_method
+    from linescan.play.match import fitted_recogniser
 
     method = resolve_method(args.method)
     recogniser = fitted_recogniser(method) if args.opponent else None

@@ -10,16 +10,17 @@ from typing import TextIO
 
 import numpy as np
 
-from linescan.evaluation.match import EpisodeResults, MatchStudy
+from linescan.evaluation.match import MatchStudy
 from linescan.files import atomic_write
+from linescan.play.match import EpisodeResults
 
 __all__ = ["TARGETS", "format_episode", "plot_match_study", "print_match_study", "write_match_json"]
 
-#: The targets of the match study: (a) scores in this share of episodes (percent) ...
+#: The targets of the match study: percept scores in this share of episodes (percent) ...
 TARGET_SCORING_SHARE = 60.0
 #: ... with own goals in at most this share (percent) ...
 TARGET_OWN_GOAL_SHARE = 5.0
-#: ... and at least this share of (b)'s goals (percent); (a) must outscore (c).
+#: ... and at least this share of truth's goals (percent); percept must outscore fuzzy-v2.
 TARGET_GOALS_VS_TRUTH = 80.0
 
 TARGETS = (TARGET_SCORING_SHARE, TARGET_OWN_GOAL_SHARE, TARGET_GOALS_VS_TRUTH)
@@ -71,12 +72,12 @@ HEADERS = (
 
 def _targets(study: MatchStudy) -> list[str]:
     lines = []
-    a, b, c = (study.find(n, "goals") for n in "abc")
-    share, own = study.find("a", "scoring_share"), study.find("a", "own_goal_share")
+    a, b, c = (study.find(n, "goals") for n in ("percept", "truth", "fuzzy-v2"))
+    share, own = study.find("percept", "scoring_share"), study.find("percept", "own_goal_share")
     if share is not None and own is not None:
         met = share.value >= TARGET_SCORING_SHARE and own.value <= TARGET_OWN_GOAL_SHARE
         lines.append(
-            f"(a) scores in {share.value:.0f} % of episodes"
+            f"percept scores in {share.value:.0f} % of episodes"
             f" (target ≥ {TARGET_SCORING_SHARE:.0f} %),"
             f" own goals in {own.value:.0f} % (target ≤ {TARGET_OWN_GOAL_SHARE:.0f} %):"
             f" {'met' if met else 'MISSED'}"
@@ -85,13 +86,15 @@ def _targets(study: MatchStudy) -> list[str]:
         ratio = 100.0 * a.value / b.value
         met = ratio >= TARGET_GOALS_VS_TRUTH
         lines.append(
-            f"(a) scores {ratio:.0f} % of (b)'s goals (target ≥ {TARGET_GOALS_VS_TRUTH:.0f} %):"
+            f"percept scores {ratio:.0f} % of truth's goals"
+            f" (target ≥ {TARGET_GOALS_VS_TRUTH:.0f} %):"
             f" {'met' if met else 'MISSED'}"
         )
     if a is not None and c is not None:
         met = a.value > c.value
         lines.append(
-            f"(a) {a.value:.2f} goals/episode vs (c) {c.value:.2f}: {'met' if met else 'MISSED'}"
+            f"percept {a.value:.2f} goals/episode vs fuzzy-v2 {c.value:.2f}:"
+            f" {'met' if met else 'MISSED'}"
         )
     return lines
 

@@ -1,45 +1,46 @@
-"""Matches: the behaviours played in the simulator, many episodes side by side, and summarised.
+"""Matches: the behaviours played in the simulator, many episodes side by side.
 
-A *condition* is what the behaviours are fed and whom they play: (a) the best recogniser's
-percept, (b) the true labels (perfect perception), (c) ``fuzzy-v2`` (the paper's best), (d) the
-best recogniser 1 v 1 against the same behaviours on their own camera, (e) as (a) with the ball
-track (:mod:`linescan.modeling.ball_track`) steering the search, (f) as (a) with no ball model:
-each frame judged alone, the ball known only while in view. An *episode* is one
+A *condition* is what the behaviours are fed and whom they play (:data:`CONDITIONS`):
+``percept``, the ``--method`` recogniser's percept (default ``best``); ``truth``, the true labels
+(perfect perception); ``fuzzy-v2``, the paper's best system; ``1v1``, the ``--method`` percept
+against the same behaviours on their own camera; ``track``, as ``percept`` with the ball track
+(:mod:`linescan.modeling.ball_track`) steering the search; ``no-model``, as ``percept`` with no
+ball model: each frame judged alone, the ball known only while in view. An *episode* is one
 match of ``duration`` simulated seconds from a random kick-off (after a goal, the rules'
 kick-off). Every condition's episodes run as one batch on one
-:class:`~linescan.platform.simulated.SimulatedPlatform`, so rendering, recognition and the
-behaviours are one vectorised call per control step; chunks of episodes run in worker
-processes. The same seed gives the same kick-offs in every condition (paired episodes).
+:class:`~linescan.platform.simulated.SimulatedPlatform` through the control loop
+(:class:`~linescan.control.loop.ControlLoop`), so rendering, recognition and the behaviours are
+one vectorised call per control step; chunks of episodes run in worker processes. The same seed
+gives the same kick-offs in every condition (paired episodes).
 
 Per episode, from the simulator's truth (the behaviours never see it): goals, own goals, time
 to the first goal, collisions, time stuck, time to the first touch of the ball, and the search
 time (how long the ball stays out of the camera's view, spell by spell).
+:mod:`linescan.evaluation.match` summarises them.
 """
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.stats import binom
 
 from linescan.behaviour import BEHAVIOURS, DEFAULT_BEHAVIOUR, BehaviourConfig, Player
 from linescan.cameras import camera_by_name
+from linescan.control.loop import ControlLoop, LoopHooks, LoopStep, Perceive
 from linescan.control.perceiver import Perceiver
+from linescan.data.protocols import paper_train
 from linescan.errors import InputError
-from linescan.evaluation.benchmark import Record
-from linescan.evaluation.stats import CONFIDENCE, mean_sd, wilson_interval
 from linescan.labels import Label
 from linescan.modeling.ball_track import DEFAULT_BALL_TRACK, BallTrackConfig
 from linescan.perception.base import Recogniser
 from linescan.perception.registry import make_recogniser, resolve_method
 from linescan.platform.simulated import KICKOFFS, SimulatedPlatform
+from linescan.play.truth import truth_perceiver
 from linescan.progress import Progress
 from linescan.representations.percept import Percept
-from linescan.representations.robot import Observation
 from linescan.representations.trace import MatchTrace
 from linescan.validation import as_count, as_number, as_seed
 from linescan.world.config import DEFAULT_WORLD, WorldSpec, world_with_camera
@@ -51,21 +52,17 @@ __all__ = [
     "Condition",
     "EpisodeResults",
     "MatchConfig",
-    "MatchStudy",
+    "conditions_for",
     "fitted_recogniser",
-    "median_interval",
+    "perceiver_for",
     "play_matches",
+    "play_study",
+    "player_for",
     "record_match",
-    "run_match_study",
-    "summarise_episodes",
 ]
 
 #: The method name that feeds the behaviours the true labels (perfect perception).
 TRUTH = "truth"
-
-#: Bootstrap resamples for the interval of a mean, and their seed (a fixed figure).
-BOOTSTRAP_RESAMPLES = 2000
-BOOTSTRAP_SEED = 0
 
 
 @dataclass(frozen=True)
@@ -75,7 +72,7 @@ class Condition:
     Attributes
     ----------
     name : str
-        Short name (``"a"`` … ``"e"``).
+        Its name in :data:`CONDITIONS` (the command line's and the JSON records').
     title : str
         What it measures, for tables.
     method : str
@@ -102,23 +99,26 @@ class Condition:
         return 2 if self.opponent else 1
 
 
-def _conditions(method: str) -> dict[str, Condition]:
+def conditions_for(method: str) -> dict[str, Condition]:
+    """Every condition of :data:`CONDITIONS` with ``method`` as the percept's recogniser."""
     return {
-        "a": Condition("a", f"{method} percept", method),
-        "b": Condition("b", "true labels", TRUTH),
-        "c": Condition("c", "fuzzy-v2 percept", "fuzzy-v2"),
-        "d": Condition("d", f"{method}, 1 v 1", method, opponent=True),
-        "e": Condition("e", f"{method} percept + ball track", method, ball_track=True),
-        "f": Condition("f", f"{method} percept, no ball model", method, ball_memory=False),
+        "percept": Condition("percept", f"{method} percept", method),
+        "truth": Condition("truth", "true labels", TRUTH),
+        "fuzzy-v2": Condition("fuzzy-v2", "fuzzy-v2 percept", "fuzzy-v2"),
+        "1v1": Condition("1v1", f"{method}, 1 v 1", method, opponent=True),
+        "track": Condition("track", f"{method} percept + ball track", method, ball_track=True),
+        "no-model": Condition(
+            "no-model", f"{method} percept, no ball model", method, ball_memory=False
+        ),
     }
 
 
-#: Condition names in the order tables list them.
-CONDITIONS = ("a", "b", "c", "d", "e", "f")
+#: Condition names in the order tables list them: the ``--method`` percept, the true labels,
+#: the paper's best system, 1 v 1, the ball track, no ball model.
+CONDITIONS = ("percept", "truth", "fuzzy-v2", "1v1", "track", "no-model")
 
-#: The conditions ``linescan match`` plays unless told: (a)–(d); (e), the ball track, and (f),
-#: no ball model, on request.
-DEFAULT_CONDITIONS = ("a", "b", "c", "d")
+#: The conditions ``linescan match`` plays unless told; ``track`` and ``no-model`` on request.
+DEFAULT_CONDITIONS = ("percept", "truth", "fuzzy-v2", "1v1")
 
 
 @dataclass(frozen=True)
@@ -134,7 +134,8 @@ class MatchConfig:
     seed : int
         Seed of the kick-offs, slip and sensor noise (shared by the conditions: paired).
     method : str
-        The recogniser of conditions (a) and (d); ``"best"`` resolves through the registry.
+        The recogniser of the conditions ``percept``, ``1v1``, ``track`` and ``no-model``;
+        ``"best"`` resolves through the registry.
     conditions : tuple of str
         Which of :data:`CONDITIONS` to play.
     kickoff : {"random", "rules"}
@@ -187,7 +188,7 @@ class MatchConfig:
     @property
     def condition_list(self) -> tuple[Condition, ...]:
         """The conditions played, in order."""
-        table = _conditions(resolve_method(self.method))
+        table = conditions_for(resolve_method(self.method))
         return tuple(table[name] for name in CONDITIONS if name in self.conditions)
 
 
@@ -266,8 +267,6 @@ def fitted_recogniser(method: str, world: WorldSpec = DEFAULT_WORLD) -> Recognis
     (with its camera); None for truth."""
     if method == TRUTH:
         return None
-    from linescan.data.protocols import paper_train
-
     recogniser = make_recogniser(resolve_method(method))
     if recogniser.learns:
         train = paper_train(0, world=world)
@@ -275,7 +274,7 @@ def fitted_recogniser(method: str, world: WorldSpec = DEFAULT_WORLD) -> Recognis
     return recogniser
 
 
-def _player_for(
+def player_for(
     condition: Condition,
     platform: SimulatedPlatform,
     behaviour: BehaviourConfig,
@@ -294,19 +293,12 @@ def _player_for(
     )
 
 
-def _perceiver_of(recogniser: Recogniser | None, platform: SimulatedPlatform) -> Perceiver | None:
-    """The recogniser in the platform's control loop (None for the true labels)."""
-    return None if recogniser is None else Perceiver(recogniser, platform.description)
-
-
-def _percept_of(
-    perceive: Perceiver | None, observation: Observation, truth_labels: np.ndarray
-) -> Percept:
+def perceiver_for(recogniser: Recogniser | None, platform: SimulatedPlatform) -> Perceive:
     """What the player acts on: the recogniser's percept of the robots' frames (told each
     frame's turn rate where it reads one), or the true labels where there is no recogniser."""
-    if perceive is None:
-        return Percept.from_labels(truth_labels)
-    return perceive(observation)
+    if recogniser is None:
+        return truth_perceiver(platform)
+    return Perceiver(recogniser, platform.description)
 
 
 class _Tally:
@@ -383,22 +375,22 @@ def play_matches(
     platform = SimulatedPlatform(
         n_matches, k, seed=seed, kickoff=kickoff, camera_seed=camera_seed, world=world
     )
-    player = _player_for(condition, platform, behaviour, ball_track)
+    player = player_for(condition, platform, behaviour, ball_track)
     tally = _Tally(n_matches)
     steps = max(1, round(duration / platform.description.control_period))
-    observation = platform.observe()
-    perceive = _perceiver_of(recogniser, platform)
     first_robot = np.arange(n_matches) * k
-    for _ in range(steps):
-        percept = _percept_of(perceive, observation, platform.truth.labels)
-        request = player.step(observation, percept)
+
+    def acted(loop: ControlLoop, now: LoopStep) -> None:
         if on_step is not None:
-            on_step(platform, player, percept)
-        active = player.active[first_robot]
-        observation = platform.step(request)
+            on_step(platform, player, now.percept)
+
+    def stepped(loop: ControlLoop, now: LoopStep) -> None:
         truth = platform.truth
         in_view = (truth.labels[first_robot] == Label.BALL).any(axis=1)
-        tally.add(truth.time, in_view, truth.last_touch == 0, active)
+        tally.add(truth.time, in_view, truth.last_touch == 0, player.active[first_robot])
+
+    hooks = LoopHooks(acted=acted, stepped=stepped)
+    ControlLoop(platform, player, perceiver_for(recogniser, platform), hooks).run(steps=steps)
     truth = platform.truth
     collisions = truth.wall_collisions + truth.robot_collisions
     conceded = truth.score[:, 1]
@@ -517,42 +509,20 @@ def _play_chunk(args: tuple[Condition, int, int, MatchConfig]) -> EpisodeResults
     )
 
 
-@dataclass(frozen=True, eq=False)
-class MatchStudy:
-    """Every condition's episodes and their summary records.
-
-    Attributes
-    ----------
-    config : MatchConfig
-    results : tuple of EpisodeResults
-        One per condition, in :attr:`MatchConfig.condition_list` order.
-    records : list of Record
-        The summaries (:func:`summarise_episodes`), as the benchmark's JSON records.
-    """
-
-    config: MatchConfig
-    results: tuple[EpisodeResults, ...]
-    records: list[Record]
-
-    def find(self, condition: str, metric: str) -> Record | None:
-        """The record of one condition's metric, or None."""
-        for record in self.records:
-            if record.dataset == f"match-{condition}" and record.metric == metric:
-                return record
-        return None
-
-
-def run_match_study(config: MatchConfig | None = None, quiet: bool = False) -> MatchStudy:
-    """Play every condition of ``config`` and summarise it.
+def play_study(config: MatchConfig, quiet: bool = False) -> tuple[EpisodeResults, ...]:
+    """Play every condition of ``config``, chunk by chunk in worker processes.
 
     Parameters
     ----------
-    config : MatchConfig, optional
-        Default: 50 episodes of 120 s for conditions a–d, 2 worker processes.
+    config : MatchConfig
     quiet : bool
         No progress bar.
+
+    Returns
+    -------
+    tuple of EpisodeResults
+        One per condition, in :attr:`MatchConfig.condition_list` order.
     """
-    config = config or MatchConfig()
     sizes = [
         min(config.chunk, config.episodes - start)
         for start in range(0, config.episodes, config.chunk)
@@ -575,131 +545,7 @@ def run_match_study(config: MatchConfig | None = None, quiet: bool = False) -> M
                 for part in pool.map(_play_chunk, tasks):
                     parts.append(part)
                     progress.advance(bar)
-    results = tuple(
+    return tuple(
         EpisodeResults.concatenate(parts[i * len(sizes) : (i + 1) * len(sizes)])
         for i in range(len(config.condition_list))
     )
-    records = [r for result in results for r in summarise_episodes(result, config.seed)]
-    return MatchStudy(config=config, results=results, records=records)
-
-
-def median_interval(
-    values: np.ndarray, confidence: float = CONFIDENCE
-) -> tuple[float, float, float]:
-    """Median with a distribution-free (order-statistic) interval; NaN counts as +inf.
-
-    The interval is ``(x_(j), x_(k))`` with ``j, k`` the binomial(n, ½) quantiles that cover at
-    least ``confidence``; an episode without the event (NaN: censored at its end) sorts last, so
-    a median or bound beyond every observed time is infinite.
-
-    Parameters
-    ----------
-    values : numpy.ndarray of float, shape (n,)
-
-    Returns
-    -------
-    median, low, high : float
-    """
-    x = np.sort(np.where(np.isnan(values), np.inf, np.asarray(values, dtype=float)))
-    n = x.size
-    if n == 0:
-        return math.nan, math.nan, math.nan
-    median = float(np.median(x)) if np.isfinite(np.median(x)) else math.inf
-    alpha = 1.0 - confidence
-    low_rank = int(binom.ppf(alpha / 2.0, n, 0.5))
-    high_rank = int(binom.ppf(1.0 - alpha / 2.0, n, 0.5))
-    low = float(x[max(low_rank - 1, 0)])
-    high = float(x[min(high_rank, n - 1)])
-    return median, low, high
-
-
-def _bootstrap_mean(values: np.ndarray, confidence: float = CONFIDENCE) -> tuple[float, float]:
-    x = np.asarray(values, dtype=float)
-    x = x[np.isfinite(x)]
-    if x.size == 0:
-        return math.nan, math.nan
-    rng = np.random.default_rng(BOOTSTRAP_SEED)
-    means = x[rng.integers(0, x.size, size=(BOOTSTRAP_RESAMPLES, x.size))].mean(axis=1)
-    tail = 100.0 * (1.0 - confidence) / 2.0
-    low, high = np.percentile(means, [tail, 100.0 - tail])
-    return float(low), float(high)
-
-
-def _finite_or_none(value: float) -> float | None:
-    return None if not math.isfinite(value) else value
-
-
-def summarise_episodes(result: EpisodeResults, seed: int | None = None) -> list[Record]:
-    """The summary records of one condition.
-
-    Shares (``scoring_share``, ``own_goal_share``) are percent with Wilson intervals; means
-    (``goals``, ``conceded``, ``collisions``, ``stuck_time``, ``search_time``) carry their sd and a
-    bootstrap interval of the mean; medians (``first_goal``, ``time_to_ball``, seconds) an
-    order-statistic interval (None for an infinite bound: more than half the episodes never
-    reached it). ``goals_total`` and ``own_goals_total`` are counts.
-    """
-    cond = result.condition
-    method = cond.method
-    dataset = f"match-{cond.name}"
-    n = len(result)
-    records: list[Record] = []
-
-    def share(metric: str, hits: np.ndarray) -> None:
-        k = int(np.count_nonzero(hits))
-        low, high = wilson_interval(k, n)
-        records.append(
-            Record(
-                method,
-                metric,
-                dataset,
-                seed,
-                100.0 * k / n,
-                100 * float(low),
-                100 * float(high),
-                n=n,
-            )
-        )
-
-    def mean(metric: str, values: np.ndarray) -> None:
-        stats = mean_sd(values)
-        low, high = _bootstrap_mean(values)
-        records.append(
-            Record(method, metric, dataset, seed, stats.mean, low, high, sd=stats.sd, n=stats.n)
-        )
-
-    def median(metric: str, values: np.ndarray) -> None:
-        centre, low, high = median_interval(values)
-        records.append(
-            Record(
-                method,
-                metric,
-                dataset,
-                seed,
-                centre if math.isfinite(centre) else math.nan,
-                _finite_or_none(low),
-                _finite_or_none(high),
-                n=n,
-            )
-        )
-
-    mean("goals", result.goals)
-    share("scoring_share", result.goals > 0)
-    share("own_goal_share", result.own_goals > 0)
-    records.append(
-        Record(method, "goals_total", dataset, seed, float(result.goals.sum()), None, None, n=n)
-    )
-    records.append(
-        Record(
-            method, "own_goals_total", dataset, seed, float(result.own_goals.sum()), None, None, n=n
-        )
-    )
-    median("first_goal", result.first_goal)
-    if cond.opponent:
-        mean("conceded", result.conceded)
-    mean("collisions", result.collisions)
-    mean("stuck_time", result.stuck_time)
-    median("time_to_ball", result.time_to_ball)
-    mean("search_time", result.search_time)
-    for k, name in enumerate(BEHAVIOURS):
-        mean(f"time_in_{name}", 100.0 * result.behaviour_share[:, k])
-    return records

@@ -1,0 +1,195 @@
+"""Matches summarised: each condition's episodes as records with intervals.
+
+:func:`run_match_study` plays a study (:func:`linescan.play.match.play_study`) and summarises
+every condition (:func:`summarise_episodes`): shares with Wilson intervals, means with a
+bootstrap interval, medians with an order-statistic interval.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.stats import binom
+
+from linescan.behaviour import BEHAVIOURS
+from linescan.evaluation.benchmark import Record
+from linescan.evaluation.stats import CONFIDENCE, mean_sd, wilson_interval
+from linescan.play.match import EpisodeResults, MatchConfig, play_study
+
+__all__ = [
+    "BOOTSTRAP_RESAMPLES",
+    "BOOTSTRAP_SEED",
+    "MatchStudy",
+    "median_interval",
+    "run_match_study",
+    "summarise_episodes",
+]
+
+#: Bootstrap resamples for the interval of a mean, and their seed (a fixed figure).
+BOOTSTRAP_RESAMPLES = 2000
+BOOTSTRAP_SEED = 0
+
+
+@dataclass(frozen=True, eq=False)
+class MatchStudy:
+    """Every condition's episodes and their summary records.
+
+    Attributes
+    ----------
+    config : MatchConfig
+    results : tuple of EpisodeResults
+        One per condition, in :attr:`MatchConfig.condition_list` order.
+    records : list of Record
+        The summaries (:func:`summarise_episodes`), as the benchmark's JSON records.
+    """
+
+    config: MatchConfig
+    results: tuple[EpisodeResults, ...]
+    records: list[Record]
+
+    def find(self, condition: str, metric: str) -> Record | None:
+        """The record of one condition's metric, or None."""
+        for record in self.records:
+            if record.dataset == f"match-{condition}" and record.metric == metric:
+                return record
+        return None
+
+
+def run_match_study(config: MatchConfig | None = None, quiet: bool = False) -> MatchStudy:
+    """Play every condition of ``config`` and summarise it.
+
+    Parameters
+    ----------
+    config : MatchConfig, optional
+        Default: 50 episodes of 120 s of the default conditions, 2 worker processes.
+    quiet : bool
+        No progress bar.
+    """
+    config = config or MatchConfig()
+    results = play_study(config, quiet)
+    records = [r for result in results for r in summarise_episodes(result, config.seed)]
+    return MatchStudy(config=config, results=results, records=records)
+
+
+def median_interval(
+    values: np.ndarray, confidence: float = CONFIDENCE
+) -> tuple[float, float, float]:
+    """Median with a distribution-free (order-statistic) interval; NaN counts as +inf.
+
+    The interval is ``(x_(j), x_(k))`` with ``j, k`` the binomial(n, ½) quantiles that cover at
+    least ``confidence``; an episode without the event (NaN: censored at its end) sorts last, so
+    a median or bound beyond every observed time is infinite.
+
+    Parameters
+    ----------
+    values : numpy.ndarray of float, shape (n,)
+
+    Returns
+    -------
+    median, low, high : float
+    """
+    x = np.sort(np.where(np.isnan(values), np.inf, np.asarray(values, dtype=float)))
+    n = x.size
+    if n == 0:
+        return math.nan, math.nan, math.nan
+    median = float(np.median(x)) if np.isfinite(np.median(x)) else math.inf
+    alpha = 1.0 - confidence
+    low_rank = int(binom.ppf(alpha / 2.0, n, 0.5))
+    high_rank = int(binom.ppf(1.0 - alpha / 2.0, n, 0.5))
+    low = float(x[max(low_rank - 1, 0)])
+    high = float(x[min(high_rank, n - 1)])
+    return median, low, high
+
+
+def _bootstrap_mean(values: np.ndarray, confidence: float = CONFIDENCE) -> tuple[float, float]:
+    x = np.asarray(values, dtype=float)
+    x = x[np.isfinite(x)]
+    if x.size == 0:
+        return math.nan, math.nan
+    rng = np.random.default_rng(BOOTSTRAP_SEED)
+    means = x[rng.integers(0, x.size, size=(BOOTSTRAP_RESAMPLES, x.size))].mean(axis=1)
+    tail = 100.0 * (1.0 - confidence) / 2.0
+    low, high = np.percentile(means, [tail, 100.0 - tail])
+    return float(low), float(high)
+
+
+def _finite_or_none(value: float) -> float | None:
+    return None if not math.isfinite(value) else value
+
+
+def summarise_episodes(result: EpisodeResults, seed: int | None = None) -> list[Record]:
+    """The summary records of one condition.
+
+    Shares (``scoring_share``, ``own_goal_share``) are percent with Wilson intervals; means
+    (``goals``, ``conceded``, ``collisions``, ``stuck_time``, ``search_time``) carry their sd and a
+    bootstrap interval of the mean; medians (``first_goal``, ``time_to_ball``, seconds) an
+    order-statistic interval (None for an infinite bound: more than half the episodes never
+    reached it). ``goals_total`` and ``own_goals_total`` are counts.
+    """
+    cond = result.condition
+    method = cond.method
+    dataset = f"match-{cond.name}"
+    n = len(result)
+    records: list[Record] = []
+
+    def share(metric: str, hits: np.ndarray) -> None:
+        k = int(np.count_nonzero(hits))
+        low, high = wilson_interval(k, n)
+        records.append(
+            Record(
+                method,
+                metric,
+                dataset,
+                seed,
+                100.0 * k / n,
+                100 * float(low),
+                100 * float(high),
+                n=n,
+            )
+        )
+
+    def mean(metric: str, values: np.ndarray) -> None:
+        stats = mean_sd(values)
+        low, high = _bootstrap_mean(values)
+        records.append(
+            Record(method, metric, dataset, seed, stats.mean, low, high, sd=stats.sd, n=stats.n)
+        )
+
+    def median(metric: str, values: np.ndarray) -> None:
+        centre, low, high = median_interval(values)
+        records.append(
+            Record(
+                method,
+                metric,
+                dataset,
+                seed,
+                centre if math.isfinite(centre) else math.nan,
+                _finite_or_none(low),
+                _finite_or_none(high),
+                n=n,
+            )
+        )
+
+    mean("goals", result.goals)
+    share("scoring_share", result.goals > 0)
+    share("own_goal_share", result.own_goals > 0)
+    records.append(
+        Record(method, "goals_total", dataset, seed, float(result.goals.sum()), None, None, n=n)
+    )
+    records.append(
+        Record(
+            method, "own_goals_total", dataset, seed, float(result.own_goals.sum()), None, None, n=n
+        )
+    )
+    median("first_goal", result.first_goal)
+    if cond.opponent:
+        mean("conceded", result.conceded)
+    mean("collisions", result.collisions)
+    mean("stuck_time", result.stuck_time)
+    median("time_to_ball", result.time_to_ball)
+    mean("search_time", result.search_time)
+    for k, name in enumerate(BEHAVIOURS):
+        mean(f"time_in_{name}", 100.0 * result.behaviour_share[:, k])
+    return records
