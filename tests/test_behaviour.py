@@ -319,11 +319,12 @@ def test_player_runs_a_batch_and_checks_its_input():
 @pytest.mark.parametrize(
     ("field", "value", "match"),
     [
-        ("turn_gain", -1.0, "finite and ≥ 0"),
-        ("turn_gain", 0.0, "must be > 0"),
-        ("cruise_speed", 1.5, "share of the top speed"),
-        ("avoid_time", math.nan, "finite"),
-        ("ball_memory", "3", "must be a number"),
+        ("turn_gain", -1.0, r"BehaviourConfig\.turn_gain must be > 0\.0; got -1\.0"),
+        ("turn_gain", 0.0, r"BehaviourConfig\.turn_gain must be > 0\.0; got 0\.0"),
+        ("ball_gate", -0.1, r"BehaviourConfig\.ball_gate must be >= 0\.0; got -0\.1"),
+        ("cruise_speed", 1.5, r"must be <= 1\.0 \(a share of the top speed\); got 1\.5"),
+        ("avoid_time", math.nan, "BehaviourConfig.avoid_time must be finite"),
+        ("ball_memory", "3", "BehaviourConfig.ball_memory must be a number"),
     ],
 )
 def test_config_rejects_bad_values(field, value, match):

@@ -9,9 +9,9 @@ import pytest
 
 from linescan.data import FrameSet, load_frames, save_csv, save_npz
 from linescan.data.io import load_odometry_csv
-from linescan.data.protocols import PROTOCOLS, generate
 from linescan.errors import DataFileError, InputError
 from linescan.labels import Label
+from linescan.play.datasets import DATA_SETS, generate
 from linescan.play.episodes import EPISODE_SPEC, EpisodeSpec, episodes, sequence_starts
 
 SMALL = EpisodeSpec(frames_per_episode=30)
@@ -67,7 +67,7 @@ def test_sweeps_turn_fast():
 
 
 def test_registered_as_a_protocol(small):
-    assert PROTOCOLS["episodes"] is episodes
+    assert DATA_SETS["episodes"] is episodes
     frames = generate("episodes", 7, n=120, spec=SMALL)
     assert np.array_equal(frames.scanlines, small.scanlines)
     with pytest.raises(InputError, match=r"EpisodeSpec\.opponent_share"):

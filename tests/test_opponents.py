@@ -16,7 +16,6 @@ from linescan.data.protocols import (
     OPPONENT_TEST_MIX,
     PAPER_TEST_MIX,
     PaperTestMix,
-    generate,
     large_test,
     opponent_test,
     paper_test,
@@ -24,6 +23,7 @@ from linescan.data.protocols import (
 )
 from linescan.errors import InputError
 from linescan.labels import Label
+from linescan.play.datasets import generate
 from linescan.representations.percept import Percept
 from linescan.world import field_contains, trace
 

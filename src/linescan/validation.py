@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import os
 from collections.abc import Iterable
+from dataclasses import MISSING, dataclass, field, fields
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -14,6 +16,13 @@ from linescan.labels import Label
 from linescan.limits import LIMITS
 
 __all__ = [
+    "Check",
+    "Count",
+    "Instance",
+    "Interval",
+    "Number",
+    "OneOf",
+    "Seed",
     "as_array",
     "as_count",
     "as_generator",
@@ -22,7 +31,9 @@ __all__ = [
     "as_scanlines",
     "as_seed",
     "as_uint8_scanlines",
+    "check_fields",
     "check_output",
+    "checked",
     "first_unknown_label",
 ]
 
@@ -365,3 +376,123 @@ def check_output(
         if source is not None and _same_file(path, Path(source)):
             raise InputError(f"{option} {path} is one of the command's inputs; it would be lost")
     return path
+
+
+# --- Declared checks: what each field of a config may be, beside the field -----------------------
+
+
+class Check:
+    """What one field may be, declared beside the field; :func:`check_fields` runs them.
+
+    A config dataclass declares each field's check where it declares the field (the way
+    scikit-learn's ``_parameter_constraints`` sits beside an estimator's parameters)::
+
+        cruise_speed: float = checked(0.6, Number(0, 1, meaning="a share of the top speed"))
+
+    and its ``__post_init__`` calls ``check_fields(self)``: one validator and one wording for
+    every config, instead of a chain of ``raise`` statements in each.
+    """
+
+    def __call__(self, value: object, name: str) -> None:
+        """Raise :class:`InputError` naming ``name`` when ``value`` is not allowed."""
+        raise NotImplementedError
+
+
+@dataclass(frozen=True)
+class Number(Check):
+    """A finite real number (not a bool) in ``[low, high]``; ``above`` excludes ``low``."""
+
+    low: float | None = None
+    high: float | None = None
+    above: bool = False
+    meaning: str = ""
+
+    def __call__(self, value: object, name: str) -> None:
+        number = as_number(value, name, minimum=self.low, strict=self.above)
+        if self.high is not None and number > self.high:
+            why = f" ({self.meaning})" if self.meaning else ""
+            raise InputError(f"{name} must be <= {self.high}{why}; got {value!r}")
+
+
+@dataclass(frozen=True)
+class Count(Check):
+    """An integer (not a bool) in ``minimum..maximum`` (:func:`as_count`)."""
+
+    minimum: int = 0
+    maximum: int | None = None
+
+    def __call__(self, value: object, name: str) -> None:
+        as_count(value, name, minimum=self.minimum, maximum=self.maximum)
+
+
+@dataclass(frozen=True)
+class Seed(Check):
+    """A seed (:func:`as_seed`)."""
+
+    def __call__(self, value: object, name: str) -> None:
+        as_seed(value, name)
+
+
+@dataclass(frozen=True)
+class OneOf(Check):
+    """One of a few values (names on the command line)."""
+
+    options: tuple[object, ...]
+
+    def __call__(self, value: object, name: str) -> None:
+        if value not in self.options:
+            known = ", ".join(str(option) for option in self.options)
+            raise InputError(f"{name} must be one of {known}; got {_short(value)}")
+
+
+@dataclass(frozen=True)
+class Instance(Check):
+    """An instance of a class."""
+
+    kind: type
+
+    def __call__(self, value: object, name: str) -> None:
+        if not isinstance(value, self.kind):
+            raise InputError(f"{name} must be a {self.kind.__name__}; got {type(value).__name__}")
+
+
+@dataclass(frozen=True)
+class Interval(Check):
+    """A pair ``(low, high)`` of finite numbers with ``low <= high``, each in ``[low, high]`` of
+    the check (``ordered=False`` lets the pair be any two such numbers)."""
+
+    low: float | None = 0.0
+    high: float | None = None
+    ordered: bool = True
+
+    def __call__(self, value: object, name: str) -> None:
+        if not isinstance(value, tuple | list) or len(value) != 2:
+            raise InputError(f"{name} must be a pair of numbers; got {_short(value)}")
+        low, high = (as_number(v, name, minimum=self.low) for v in value)
+        if self.high is not None and max(low, high) > self.high:
+            raise InputError(f"{name} must lie in [{self.low}, {self.high}]; got {value!r}")
+        if self.ordered and low > high:
+            raise InputError(f"{name} must be (low, high) with low <= high; got {value!r}")
+
+
+def checked(default: object = MISSING, check: Check | None = None, **kwargs: object) -> Any:
+    """A dataclass field with its check: ``dataclasses.field(default=..., metadata={"check":
+    check})``; other keywords (``default_factory``) go to :func:`dataclasses.field`."""
+    return field(default=default, metadata={"check": check}, **kwargs)
+
+
+def check_fields(config: object) -> None:
+    """Run the checks a config dataclass declares beside its fields (:func:`checked`).
+
+    Each message names the field as ``ClassName.field``.
+
+    Raises
+    ------
+    InputError
+        At the first field, in declaration order, that fails its check.
+    """
+    owner = type(config).__name__
+    for item in fields(config):
+        check = item.metadata.get("check")
+        if check is not None:
+            check(getattr(config, item.name), f"{owner}.{item.name}")

@@ -3,11 +3,17 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 
-from linescan.errors import InputError
+from linescan.validation import Number, check_fields, checked
 
 __all__ = ["DEFAULT_BEHAVIOUR", "BehaviourConfig", "middle_pixels", "pixels_spanning"]
+
+#: What the behaviours' numbers may be: lengths, times, rates and gains are finite and >= 0,
+#: some of them > 0, and speeds given as shares of the top speed at most 1.
+NON_NEGATIVE = Number(0.0)
+POSITIVE = Number(0.0, above=True)
+SHARE = Number(0.0, 1.0, meaning="a share of the top speed")
 
 
 @dataclass(frozen=True)
@@ -112,65 +118,48 @@ class BehaviourConfig:
         default) turns the look off: it shortens the search but costs goals in matches.
     """
 
-    ball_diameter: float = 0.066
-    ball_min_width: float = math.radians(2.25)
-    ball_gate: float = 0.15
-    ball_confirm: int = 2
-    sighting_turn_rate: float = 2.5
-    ball_vanish_time: float = 0.6
-    max_turn_rate: float = 3.5
-    turn_gain: float = 6.0
-    cruise_speed: float = 0.9
-    dribble_speed: float = 0.85
-    ball_memory: float = 4.0
-    approach_offset: float = 0.14
-    push_turn_step: float = math.radians(15.0)
-    approach_clearance: float = 0.10
-    approach_tolerance: float = 0.04
-    dribble_distance: float = 0.22
-    dribble_bearing: float = 0.15
-    dribble_alignment: float = 0.6
-    dribble_exit_alignment: float = 1.2
-    dribble_exit_distance: float = 0.32
-    dribble_lost_time: float = 0.6
-    contact_time: float = 1.5
-    dribble_lead: float = 0.5
-    dribble_max_lead: float = 0.25
-    goal_trust: float = 0.6
-    heading_correction: float = 0.15
-    avoid_reading: float = 0.45
-    avoid_ball_distance: float = 0.14
-    avoid_robot_width: float = math.radians(7.875)
-    avoid_cone: float = math.radians(9.0)
-    avoid_speed: float = 0.02
-    avoid_time: float = 0.6
-    avoid_back_speed: float = 0.5
-    avoid_turn: float = 0.35
-    front_sector: float = math.radians(60.0)
-    search_turn_rate: float = 1.5
-    search_sweep: float = 2.0 * math.pi
-    search_drive_time: float = 1.5
-    look_speed: float = 0.0
+    ball_diameter: float = checked(0.066, POSITIVE)
+    ball_min_width: float = checked(math.radians(2.25), NON_NEGATIVE)
+    ball_gate: float = checked(0.15, NON_NEGATIVE)
+    ball_confirm: int = checked(2, NON_NEGATIVE)
+    sighting_turn_rate: float = checked(2.5, NON_NEGATIVE)
+    ball_vanish_time: float = checked(0.6, NON_NEGATIVE)
+    max_turn_rate: float = checked(3.5, POSITIVE)
+    turn_gain: float = checked(6.0, POSITIVE)
+    cruise_speed: float = checked(0.9, SHARE)
+    dribble_speed: float = checked(0.85, SHARE)
+    ball_memory: float = checked(4.0, NON_NEGATIVE)
+    approach_offset: float = checked(0.14, NON_NEGATIVE)
+    push_turn_step: float = checked(math.radians(15.0), POSITIVE)
+    approach_clearance: float = checked(0.10, NON_NEGATIVE)
+    approach_tolerance: float = checked(0.04, NON_NEGATIVE)
+    dribble_distance: float = checked(0.22, NON_NEGATIVE)
+    dribble_bearing: float = checked(0.15, NON_NEGATIVE)
+    dribble_alignment: float = checked(0.6, NON_NEGATIVE)
+    dribble_exit_alignment: float = checked(1.2, NON_NEGATIVE)
+    dribble_exit_distance: float = checked(0.32, NON_NEGATIVE)
+    dribble_lost_time: float = checked(0.6, NON_NEGATIVE)
+    contact_time: float = checked(1.5, NON_NEGATIVE)
+    dribble_lead: float = checked(0.5, NON_NEGATIVE)
+    dribble_max_lead: float = checked(0.25, NON_NEGATIVE)
+    goal_trust: float = checked(0.6, NON_NEGATIVE)
+    heading_correction: float = checked(0.15, NON_NEGATIVE)
+    avoid_reading: float = checked(0.45, NON_NEGATIVE)
+    avoid_ball_distance: float = checked(0.14, NON_NEGATIVE)
+    avoid_robot_width: float = checked(math.radians(7.875), NON_NEGATIVE)
+    avoid_cone: float = checked(math.radians(9.0), NON_NEGATIVE)
+    avoid_speed: float = checked(0.02, NON_NEGATIVE)
+    avoid_time: float = checked(0.6, NON_NEGATIVE)
+    avoid_back_speed: float = checked(0.5, SHARE)
+    avoid_turn: float = checked(0.35, SHARE)
+    front_sector: float = checked(math.radians(60.0), NON_NEGATIVE)
+    search_turn_rate: float = checked(1.5, POSITIVE)
+    search_sweep: float = checked(2.0 * math.pi, NON_NEGATIVE)
+    search_drive_time: float = checked(1.5, NON_NEGATIVE)
+    look_speed: float = checked(0.0, NON_NEGATIVE)
 
     def __post_init__(self) -> None:
-        for item in fields(self):
-            value = getattr(self, item.name)
-            if isinstance(value, bool) or not isinstance(value, int | float):
-                raise InputError(f"BehaviourConfig.{item.name} must be a number; got {value!r}")
-            if not math.isfinite(value) or value < 0:
-                raise InputError(f"BehaviourConfig.{item.name} must be finite and ≥ 0; got {value}")
-        for name in (
-            "ball_diameter",
-            "turn_gain",
-            "search_turn_rate",
-            "max_turn_rate",
-            "push_turn_step",
-        ):
-            if getattr(self, name) == 0:
-                raise InputError(f"BehaviourConfig.{name} must be > 0")
-        for name in ("cruise_speed", "dribble_speed", "avoid_back_speed", "avoid_turn"):
-            if getattr(self, name) > 1:
-                raise InputError(f"BehaviourConfig.{name} is a share of the top speed: ≤ 1")
+        check_fields(self)
 
 
 #: The defaults.

@@ -34,10 +34,13 @@ from linescan.representations.robot import (
     RobotDescription,
 )
 
-__all__ = ["BEHAVIOURS", "Player"]
+__all__ = ["BEHAVIOURS", "PRIORITY", "Player"]
 
-#: Behaviour names, highest priority first: the codes of :attr:`Player.active`.
-BEHAVIOURS = ("avoid", "dribble", "approach", "search")
+#: The behaviours, highest priority first: the order the arbiter tries them in.
+PRIORITY = (Avoid, Dribble, Approach, Search)
+
+#: Their names in that order: the codes of :attr:`Player.active`.
+BEHAVIOURS = tuple(behaviour.name for behaviour in PRIORITY)
 
 
 class Player:
@@ -103,9 +106,7 @@ class Player:
             vanish_time=config.ball_vanish_time,
             keep=ball_memory,
         )
-        self.arbiter = Arbiter(
-            [cls(config, description, pitch) for cls in (Avoid, Dribble, Approach, Search)]
-        )
+        self.arbiter = Arbiter([behaviour(config, description, pitch) for behaviour in PRIORITY])
         self.pose: PoseBelief | None = None
         self.ball: BallBelief | None = None
         self.situation: Situation | None = None

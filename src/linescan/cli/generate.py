@@ -10,7 +10,7 @@ import numpy as np
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
     from linescan.cli.common import add_camera_argument
-    from linescan.data.protocols import PROTOCOLS
+    from linescan.play.datasets import DATA_SETS
 
     parser = sub.add_parser(
         "generate",
@@ -22,9 +22,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     )
     parser.add_argument(
         "protocol",
-        choices=list(PROTOCOLS),
+        choices=list(DATA_SETS),
         metavar="PROTOCOL",
-        help=f"one of: {', '.join(PROTOCOLS)}",
+        help=f"one of: {', '.join(DATA_SETS)}",
     )
     parser.add_argument("--seed", type=int, default=0, help="seed of every draw (default 0)")
     parser.add_argument("--out", required=True, type=Path, help="output file, .npz or .csv")
@@ -57,9 +57,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     from linescan.cli.common import world_for
     from linescan.data import save_csv, save_npz
-    from linescan.data.protocols import generate
     from linescan.errors import InputError
     from linescan.labels import Label
+    from linescan.play.datasets import generate
     from linescan.validation import check_output
 
     check_output(args.out, "--out", (".npz", ".csv"))

@@ -39,7 +39,6 @@ from linescan.labels import (
     image_third,
     label_runs_extent,
 )
-from linescan.play.episodes import episodes
 from linescan.validation import as_count, as_number, as_seed
 from linescan.world import (
     DEFAULT_WORLD,
@@ -55,6 +54,7 @@ from linescan.world import (
 )
 
 __all__ = [
+    "DEFAULT_MIXES",
     "OPPONENT_STREAM",
     "OPPONENT_TEST_MIX",
     "PAPER_TEST_MIX",
@@ -62,7 +62,6 @@ __all__ = [
     "PROTOCOLS",
     "PaperTestMix",
     "PaperTrainSpec",
-    "generate",
     "large_test",
     "opponent_test",
     "paper_test",
@@ -693,60 +692,19 @@ def opponent_test(
     return _test_set("opponent-test", n, seed, camera_seed, mix, world)
 
 
-#: Protocol names (as on the command line) and their generators.
+#: The still-frame protocols (as on the command line) and their generators; the ``episodes``
+#: sequences are played, not drawn (:mod:`linescan.play.episodes`), and
+#: :mod:`linescan.play.datasets` names every data set.
 PROTOCOLS: dict[str, Callable[..., FrameSet]] = {
     "paper-train": paper_train,
     "paper-test": paper_test,
     "large-test": large_test,
     "opponent-test": opponent_test,
-    "episodes": episodes,
 }
 
-
 #: The mix each test protocol uses by default.
-_DEFAULT_MIX = {
+DEFAULT_MIXES = {
     "paper-test": PAPER_TEST_MIX,
     "large-test": PAPER_TEST_MIX,
     "opponent-test": OPPONENT_TEST_MIX,
 }
-
-
-def generate(
-    protocol: str, seed: int = 0, *, opponents: float | None = None, **kwargs: object
-) -> FrameSet:
-    """Generate a data set by protocol name.
-
-    Parameters
-    ----------
-    protocol : {"paper-train", "paper-test", "large-test", "opponent-test", "episodes"}
-        Which set.
-    seed : int
-        Seeds every draw.
-    opponents : float, optional
-        Fraction of frames with an opponent robot, replacing that of the protocol's mix (or of
-        the ``mix`` given); test protocols only.
-    **kwargs
-        Passed to the generator (``n``, ``camera_seed``, ``mix``, ...).
-
-    Raises
-    ------
-    InputError
-        On an unknown protocol, opponents asked of ``paper-train`` (the paper's training
-        scenes have none), or a fraction outside [0, 1].
-    """
-    if protocol not in PROTOCOLS:
-        raise InputError(f"unknown protocol {protocol!r}; known: {', '.join(PROTOCOLS)}")
-    if opponents is not None:
-        if protocol not in _DEFAULT_MIX:
-            why = (
-                "its EpisodeSpec.opponent_share sets them"
-                if protocol == "episodes"
-                else "the paper's training scenes have none"
-            )
-            raise InputError(
-                f"{protocol} takes no opponents ({why}); test protocols do:"
-                f" {', '.join(_DEFAULT_MIX)}"
-            )
-        mix = kwargs.get("mix", _DEFAULT_MIX[protocol])
-        kwargs["mix"] = replace(mix, opponents=opponents)
-    return PROTOCOLS[protocol](seed, **kwargs)

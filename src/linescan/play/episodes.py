@@ -36,10 +36,21 @@ from linescan.errors import InputError
 from linescan.platform.simulated import SimulatedPlatform
 from linescan.play.truth import truth_perceiver
 from linescan.representations.robot import MotionRequest
-from linescan.validation import as_count, as_number, as_seed
+from linescan.validation import (
+    Count,
+    Interval,
+    Number,
+    as_count,
+    as_seed,
+    check_fields,
+    checked,
+)
 from linescan.world.config import DEFAULT_WORLD, WorldSpec
 
 __all__ = ["EPISODE_SPEC", "EpisodeSpec", "episodes", "sequence_starts"]
+
+#: A share of episodes, of commands or of the top speed.
+SHARE = Number(0.0, 1.0)
 
 
 @dataclass(frozen=True)
@@ -69,35 +80,18 @@ class EpisodeSpec:
         Forward speed of such a curve, as a share of the fastest wheel speed.
     """
 
-    frames_per_episode: int = 100
-    sweep_share: float = 0.5
-    opponent_share: float = 0.5
-    rolling_share: float = 0.5
-    ball_speed: tuple[float, float] = (0.1, 0.5)
-    sweep_turn_rate: tuple[float, float] = (0.5, 11.0)
-    sweep_hold: tuple[float, float] = (0.2, 1.2)
-    sweep_drive_share: float = 0.3
-    sweep_drive_speed: float = 0.4
+    frames_per_episode: int = checked(100, Count(2))
+    sweep_share: float = checked(0.5, SHARE)
+    opponent_share: float = checked(0.5, SHARE)
+    rolling_share: float = checked(0.5, SHARE)
+    ball_speed: tuple[float, float] = checked((0.1, 0.5), Interval(0.0))
+    sweep_turn_rate: tuple[float, float] = checked((0.5, 11.0), Interval(0.0))
+    sweep_hold: tuple[float, float] = checked((0.2, 1.2), Interval(0.0))
+    sweep_drive_share: float = checked(0.3, SHARE)
+    sweep_drive_speed: float = checked(0.4, SHARE)
 
     def __post_init__(self) -> None:
-        as_count(self.frames_per_episode, "frames_per_episode", minimum=2)
-        shares = ("sweep_share", "opponent_share", "rolling_share", "sweep_drive_share")
-        for name in (*shares, "sweep_drive_speed"):
-            if as_number(getattr(self, name), f"EpisodeSpec.{name}", minimum=0.0) > 1.0:
-                raise InputError(
-                    f"EpisodeSpec.{name} must lie in [0, 1]; got {getattr(self, name)}"
-                )
-        for name in ("ball_speed", "sweep_turn_rate", "sweep_hold"):
-            pair = getattr(self, name)
-            if (
-                not isinstance(pair, tuple)
-                or len(pair) != 2
-                or not all(isinstance(v, int | float) and math.isfinite(v) for v in pair)
-                or not 0 <= pair[0] <= pair[1]
-            ):
-                raise InputError(
-                    f"EpisodeSpec.{name} must be a pair 0 <= low <= high; got {pair!r}"
-                )
+        check_fields(self)
         if self.sweep_hold[1] == 0:
             raise InputError("EpisodeSpec.sweep_hold must allow a positive hold")
 

@@ -23,7 +23,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -42,7 +42,15 @@ from linescan.play.truth import truth_perceiver
 from linescan.progress import Progress
 from linescan.representations.percept import Percept
 from linescan.representations.trace import MatchTrace
-from linescan.validation import as_count, as_number, as_seed
+from linescan.validation import (
+    Count,
+    Instance,
+    Number,
+    OneOf,
+    Seed,
+    check_fields,
+    checked,
+)
 from linescan.world.config import DEFAULT_WORLD, WorldSpec, world_with_camera
 
 __all__ = [
@@ -154,36 +162,27 @@ class MatchConfig:
         The behaviours' tunables.
     """
 
-    episodes: int = 50
-    duration: float = 120.0
-    seed: int = 0
+    episodes: int = checked(50, Count(1))
+    duration: float = checked(120.0, Number(0.0, above=True))
+    seed: int = checked(0, Seed())
     method: str = "best"
     conditions: tuple[str, ...] = DEFAULT_CONDITIONS
-    kickoff: str = "random"
-    camera_seed: int = 0
+    kickoff: str = checked("random", OneOf(KICKOFFS))
+    camera_seed: int = checked(0, Seed())
     camera: str = "k213"
-    chunk: int = 25
-    workers: int = 2
-    behaviour: BehaviourConfig = field(default_factory=lambda: DEFAULT_BEHAVIOUR)
+    chunk: int = checked(25, Count(1))
+    workers: int = checked(2, Count(1))
+    behaviour: BehaviourConfig = checked(DEFAULT_BEHAVIOUR, Instance(BehaviourConfig))
 
     def __post_init__(self) -> None:
-        as_count(self.episodes, "episodes", minimum=1)
-        as_number(self.duration, "duration", minimum=0.0, strict=True)
-        as_seed(self.seed, "seed")
-        as_seed(self.camera_seed, "camera_seed")
-        as_count(self.chunk, "chunk", minimum=1)
-        as_count(self.workers, "workers", minimum=1)
+        check_fields(self)
         camera_by_name(self.camera)
         resolve_method(self.method)
-        if self.kickoff not in KICKOFFS:
-            raise InputError(f"kickoff must be one of {', '.join(KICKOFFS)}; got {self.kickoff!r}")
         unknown = [c for c in self.conditions if c not in CONDITIONS]
         if unknown or not self.conditions:
             raise InputError(
                 f"conditions must be some of {', '.join(CONDITIONS)}; got {self.conditions!r}"
             )
-        if not isinstance(self.behaviour, BehaviourConfig):
-            raise InputError("behaviour must be a BehaviourConfig")
 
     @property
     def condition_list(self) -> tuple[Condition, ...]:

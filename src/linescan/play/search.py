@@ -26,7 +26,7 @@ from linescan.perception.base import Recogniser
 from linescan.platform.simulated import SimulatedPlatform
 from linescan.play.match import TRUTH, Condition, fitted_recogniser, perceiver_for, player_for
 from linescan.representations.robot import MotionRequest
-from linescan.validation import as_count, as_number, as_seed
+from linescan.validation import Interval, Number, as_count, as_seed, check_fields, checked
 
 __all__ = [
     "DEFAULT_SEARCH_TRIALS",
@@ -78,32 +78,19 @@ class SearchTrialConfig:
         Range of the rolled ball's speed, m/s, across the line of sight (its side drawn).
     """
 
-    cap: float = 10.0
-    watch_time: float = 0.15
-    leave_limit: float = 3.0
-    roll_share: float = 0.5
-    ball_box: tuple[float, float] = (0.3, 0.1)
-    distance: tuple[float, float] = (0.1, 0.18)
-    bearing: float = 0.15
-    turn_rate: tuple[float, float] = (1.0, 3.0)
-    overturn: tuple[float, float] = (0.3, 1.5)
-    roll_speed: tuple[float, float] = (0.25, 0.45)
+    cap: float = checked(10.0, Number(0.0, above=True))
+    watch_time: float = checked(0.15, Number(0.0))
+    leave_limit: float = checked(3.0, Number(0.0, above=True))
+    roll_share: float = checked(0.5, Number(0.0, 1.0))
+    ball_box: tuple[float, float] = checked((0.3, 0.1), Interval(0.0, ordered=False))
+    distance: tuple[float, float] = checked((0.1, 0.18), Interval(0.0))
+    bearing: float = checked(0.15, Number(0.0))
+    turn_rate: tuple[float, float] = checked((1.0, 3.0), Interval(0.0))
+    overturn: tuple[float, float] = checked((0.3, 1.5), Interval(0.0))
+    roll_speed: tuple[float, float] = checked((0.25, 0.45), Interval(0.0))
 
     def __post_init__(self) -> None:
-        as_number(self.cap, "cap", minimum=0.0, strict=True)
-        as_number(self.watch_time, "watch_time", minimum=0.0)
-        as_number(self.leave_limit, "leave_limit", minimum=0.0, strict=True)
-        share = as_number(self.roll_share, "roll_share", minimum=0.0)
-        if share > 1.0:
-            raise InputError(f"roll_share must be <= 1; got {self.roll_share!r}")
-        as_number(self.bearing, "bearing", minimum=0.0)
-        for name in ("ball_box", "distance", "turn_rate", "overturn", "roll_speed"):
-            pair = getattr(self, name)
-            if not isinstance(pair, tuple | list) or len(pair) != 2:
-                raise InputError(f"{name} must be a pair of numbers; got {pair!r}")
-            low, high = (as_number(v, name, minimum=0.0) for v in pair)
-            if name != "ball_box" and low > high:
-                raise InputError(f"{name} must be (low, high) with low <= high; got {pair!r}")
+        check_fields(self)
 
 
 DEFAULT_SEARCH_TRIALS = SearchTrialConfig()
