@@ -1,14 +1,8 @@
 """A football player: modeling, situation, arbiter and behaviours behind one ``step``.
 
-The control loop of a platform becomes::
-
-    player = Player(platform.description, platform.pitch)
-    perceive = Perceiver(recogniser, platform.description)  # linescan.control.perceiver
-    observation = platform.observe()
-    while running:
-        percept = perceive(observation)
-        request = player.step(observation, percept)
-        observation = platform.step(request)
+``Player.step(observation, percept)`` is the decision of the control loop
+(:class:`linescan.control.loop.ControlLoop`): what the robot believes, which behaviour runs
+(:data:`PRIORITY`, highest first) and the wheel speeds it asks for.
 """
 
 from __future__ import annotations

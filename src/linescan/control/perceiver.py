@@ -4,15 +4,7 @@ A recogniser that reads the turn rate (``turn_input``, such as ``pixelnet-motion
 frame's rate of turn, which a robot knows from its wheel encoders: the turn since the last
 observation over the time since (the frame is exposed over the end of that step). A
 :class:`Perceiver` keeps the last observation's counters and gives every recogniser what it
-reads::
-
-    perceive = Perceiver(recogniser, platform.description)
-    observation = platform.observe()
-    while running:
-        percept = perceive(observation)
-        request = player.step(observation, percept)
-        observation = platform.step(request)
-
+reads, in the control loop (:class:`~linescan.control.loop.ControlLoop`) or anywhere else.
 For the others it is ``recogniser.predict(observation.scanline, camera=description)``.
 """
 

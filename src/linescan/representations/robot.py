@@ -175,14 +175,8 @@ class MotionRequest:
 class Platform(ABC):
     """A batch of robots a controller drives, simulated or real.
 
-    The control loop is the same on every platform::
-
-        perceive = Perceiver(recogniser, platform.description)  # linescan.perception
-        observation = platform.observe()
-        while running:
-            percept = perceive(observation)
-            request = controller.step(observation, percept)
-            observation = platform.step(request)
+    The control loop (:class:`linescan.control.loop.ControlLoop`) is the same on every
+    platform: it asks :meth:`observe` once, then :meth:`step` with each request.
 
     Subclasses set :attr:`description` and :attr:`pitch` and implement :meth:`observe`,
     :meth:`step` and, where they hold resources (a serial port), :meth:`close`. A platform is a
