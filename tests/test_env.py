@@ -79,12 +79,14 @@ def test_bad_constructor_arguments_are_input_errors() -> None:
         KheperaSotEnv(render_mode="human")
     with pytest.raises(InputError, match="observe"):
         KheperaSotEnv(observe="pixels")
-    with pytest.raises(InputError, match="time_limit"):
-        KheperaSotEnv(spec=EnvSpec(time_limit=0.0))
-    with pytest.raises(InputError, match="kickoff"):
-        KheperaSotEnv(spec=EnvSpec(kickoff="centre"))
-    with pytest.raises(InputError, match=r"reward\.goal"):
-        KheperaSotEnv(spec=EnvSpec(reward=RewardSpec(goal=float("nan"))))
+    with pytest.raises(InputError, match=r"EnvSpec\.time_limit must be > 0\.0; got 0\.0"):
+        EnvSpec(time_limit=0.0)
+    with pytest.raises(InputError, match="EnvSpec.kickoff must be one of rules, random"):
+        EnvSpec(kickoff="centre")
+    with pytest.raises(InputError, match=r"RewardSpec\.goal must be finite"):
+        RewardSpec(goal=float("nan"))
+    with pytest.raises(InputError, match=r"EnvSpec\.reward must be a RewardSpec; got dict"):
+        EnvSpec(reward={"goal": 1.0})  # type: ignore[arg-type]
     with pytest.raises(InputError, match="EnvSpec"):
         KheperaSotEnv(spec={"time_limit": 5})  # type: ignore[arg-type]
     with pytest.raises(InputError, match="WorldSpec"):

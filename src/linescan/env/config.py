@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from dataclasses import field as _field
+
+from linescan.platform.simulated import KICKOFFS
+from linescan.validation import Instance, Number, OneOf, check_fields, checked
 
 __all__ = ["EnvSpec", "RewardSpec"]
 
@@ -24,10 +26,13 @@ class RewardSpec:
         Reward when the ball went into the robot's own goal without its touch.
     """
 
-    progress: float = 10.0
-    goal: float = 10.0
-    own_goal: float = -10.0
-    conceded: float = -5.0
+    progress: float = checked(10.0, Number())
+    goal: float = checked(10.0, Number())
+    own_goal: float = checked(-10.0, Number())
+    conceded: float = checked(-5.0, Number())
+
+    def __post_init__(self) -> None:
+        check_fields(self)
 
 
 @dataclass(frozen=True)
@@ -43,6 +48,9 @@ class EnvSpec:
     reward : RewardSpec
     """
 
-    time_limit: float = 60.0
-    kickoff: str = "random"
-    reward: RewardSpec = _field(default_factory=RewardSpec)
+    time_limit: float = checked(60.0, Number(0.0, above=True))
+    kickoff: str = checked("random", OneOf(KICKOFFS))
+    reward: RewardSpec = checked(RewardSpec(), Instance(RewardSpec))
+
+    def __post_init__(self) -> None:
+        check_fields(self)

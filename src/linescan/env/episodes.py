@@ -15,9 +15,8 @@ from gymnasium import spaces
 from linescan.control.loop import ControlLoop
 from linescan.env.config import EnvSpec
 from linescan.errors import InputError
-from linescan.platform.simulated import KICKOFFS, SimulatedPlatform
+from linescan.platform.simulated import SimulatedPlatform
 from linescan.representations.robot import MotionRequest, Observation
-from linescan.validation import as_number
 from linescan.world.config import DEFAULT_WORLD, WorldSpec
 
 __all__ = ["OBSERVATIONS", "Episodes", "check_spec", "observation_space"]
@@ -29,14 +28,10 @@ _INT64 = np.iinfo(np.int64)
 
 
 def check_spec(spec: object, observe: object, world: object) -> tuple[EnvSpec, str, WorldSpec]:
-    """Validate the environments' constructor arguments (one clear InputError each)."""
+    """Validate the environments' constructor arguments (one clear InputError each; an
+    :class:`EnvSpec` checks its own fields)."""
     if not isinstance(spec, EnvSpec):
         raise InputError(f"spec must be an EnvSpec; got {type(spec).__name__}")
-    as_number(spec.time_limit, "spec.time_limit", minimum=0.0, strict=True)
-    if spec.kickoff not in KICKOFFS:
-        raise InputError(f"spec.kickoff must be one of {', '.join(KICKOFFS)}; got {spec.kickoff!r}")
-    for name in ("progress", "goal", "own_goal", "conceded"):
-        as_number(getattr(spec.reward, name), f"spec.reward.{name}")
     if observe not in OBSERVATIONS:
         raise InputError(f"observe must be one of {', '.join(OBSERVATIONS)}; got {observe!r}")
     if not isinstance(world, WorldSpec):
