@@ -81,7 +81,7 @@ def test_bad_constructor_arguments_are_input_errors() -> None:
         KheperaSotEnv(observe="pixels")
     with pytest.raises(InputError, match=r"EnvSpec\.time_limit must be > 0\.0; got 0\.0"):
         EnvSpec(time_limit=0.0)
-    with pytest.raises(InputError, match="EnvSpec.kickoff must be one of rules, random"):
+    with pytest.raises(InputError, match=r"EnvSpec\.kickoff must be one of rules, random"):
         EnvSpec(kickoff="centre")
     with pytest.raises(InputError, match=r"RewardSpec\.goal must be finite"):
         RewardSpec(goal=float("nan"))
