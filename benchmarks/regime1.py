@@ -28,8 +28,7 @@ import numpy as np
 from linescan.data import large_test, paper_train
 from linescan.evaluation import score_set, summarise
 from linescan.evaluation.benchmark import breakdown
-from linescan.perception.pixelnet import AUGMENTATIONS, PixelNetRecogniser
-from linescan.perception.splice import NO_SPLICE
+from linescan.perception.pixelnet import AUGMENTATIONS, NO_SPLICE, PixelNetRecogniser
 
 VALIDATION_SEED = 2_000_000
 GROUPS = ("no-ball", "border", "goal-mouth", "turning", "far", "near", "corner")

@@ -303,9 +303,10 @@ def test_the_shipped_network_resamples_other_cameras() -> None:
 
 
 def test_a_pixel_network_of_one_camera_is_refused_on_another_pixel_count() -> None:
-    from linescan.perception.pixelnet import PixelNetRecogniser, _shipped_data
+    from linescan.perception.pixelnet import PixelNetRecogniser
+    from linescan.perception.pixelnet.shipped import shipped_data
 
-    data = {**_shipped_data(), "camera": TSL1401.to_dict()}
+    data = {**shipped_data(), "camera": TSL1401.to_dict()}
     with pytest.raises(DataFileError, match="trained for 64 pixels, not the 128 of its camera"):
         PixelNetRecogniser.from_dict(data)
 

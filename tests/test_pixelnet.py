@@ -28,8 +28,6 @@ from linescan.perception.pixelnet import (
     Layer,
     PixelNetRecogniser,
     ShippedPixelNet,
-    _epoch_batches,
-    _zoom,
     augment,
     frame_features,
     layer_shapes,
@@ -40,6 +38,7 @@ from linescan.perception.pixelnet import (
     network_inputs,
     one_ball,
 )
+from linescan.perception.pixelnet.augmentation import epoch_batches, zoom
 from linescan.perception.registry import (
     BEST_METHOD,
     load_recogniser,
@@ -195,13 +194,13 @@ def test_mirror_average_adds_the_mirrored_pass_and_is_mirror_symmetric() -> None
 @pytest.mark.parametrize("backend", ["numba", "python"])
 def test_one_ball_kernel_matches_one_ball(backend: str) -> None:
     from linescan.jit import kernel
-    from linescan.perception.pixelnet import _one_ball_kernel
+    from linescan.perception.pixelnet.cleanup import one_ball_kernel
 
     rng = np.random.default_rng(9)
     # Coarse random scores: many frames with several ball runs, ties and no ball at all.
     scores = rng.integers(0, 4, size=(300, 64, 4)).astype(np.float32)
     labels = np.empty((300, 64), dtype=np.int8)
-    kernel(_one_ball_kernel, backend)(scores, labels)
+    kernel(one_ball_kernel, backend)(scores, labels)
     np.testing.assert_array_equal(labels, one_ball(scores))
 
 
@@ -243,10 +242,10 @@ def test_augment_is_seeded_and_keeps_ranges() -> None:
 def test_zoom_by_one_is_the_identity_and_by_two_halves_the_view() -> None:
     x = np.tile(np.arange(64, dtype=np.float32) / 64, (2, 1))
     y = np.tile(np.arange(64) % 4, (2, 1)).astype(np.int8)
-    same_x, same_y = _zoom(x, y, np.array([1.0, 1.0]), np.random.default_rng(0))
+    same_x, same_y = zoom(x, y, np.array([1.0, 1.0]), np.random.default_rng(0))
     np.testing.assert_allclose(same_x, x, atol=1e-6)
     np.testing.assert_array_equal(same_y, y)
-    half_x, _ = _zoom(x, y, np.array([2.0, 2.0]), np.random.default_rng(0))
+    half_x, _ = zoom(x, y, np.array([2.0, 2.0]), np.random.default_rng(0))
     # 32 source pixels stretched over 64: neighbours half a pixel apart in the source
     np.testing.assert_allclose(np.diff(half_x[:, 1:-1]), 0.5 / 64, atol=1e-6)
 
@@ -294,7 +293,7 @@ def test_whole_epoch_batches_follow_the_order() -> None:
     spec = AUGMENTATIONS["splice"]
     assert spec.whole_epoch and not AUGMENTATIONS["mirror"].whole_epoch
     inputs = lambda xb, rows: frame_features(xb)  # noqa: E731 - the plain inputs
-    batches = list(_epoch_batches(x, y, order, 16, np.random.default_rng(5), spec, inputs))
+    batches = list(epoch_batches(x, y, order, 16, np.random.default_rng(5), spec, inputs))
     assert [b[0].shape for b in batches] == [(16, 64, 5), (16, 64, 5), (8, 64, 5)]
     # one augmentation of the whole epoch, cut into batches in order
     epoch_x, epoch_y = augment(x[order], y[order], np.random.default_rng(5), spec)
@@ -393,7 +392,7 @@ def test_bad_parameters_raise() -> None:
 def test_shipped_file_is_in_the_package() -> None:
     from importlib import resources
 
-    assert (resources.files("linescan.perception.models") / SHIPPED_MODEL).is_file()
+    assert (resources.files("linescan.perception.pixelnet.models") / SHIPPED_MODEL).is_file()
 
 
 def test_the_motion_model_is_shipped_and_reads_the_turn_rate() -> None:

@@ -13,7 +13,7 @@ from linescan.data import paper_train
 from linescan.errors import InputError
 from linescan.labels import Label
 from linescan.perception.pixelnet import AUGMENT, augment
-from linescan.perception.splice import (
+from linescan.perception.pixelnet.splice import (
     NO_SPLICE,
     SpliceSpec,
     ball_span,
