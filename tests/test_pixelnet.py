@@ -39,6 +39,7 @@ from linescan.perception.pixelnet import (
     one_ball,
 )
 from linescan.perception.pixelnet.augmentation import epoch_batches, zoom
+from linescan.perception.pixelnet.recogniser import MAX_WEIGHT
 from linescan.perception.registry import (
     BEST_METHOD,
     load_recogniser,
@@ -380,6 +381,35 @@ def test_bad_model_files_are_refused(case: str, tmp_path: Path) -> None:
     edit, message = BAD_FILES[case]
     with pytest.raises(DataFileError, match=message):
         load_recogniser(_model_file(tmp_path, edit))
+
+
+@pytest.mark.parametrize(
+    ("weight", "message"),
+    [
+        (1e9, r"must lie in \[-1000, 1000\]"),
+        (-1e9, r"must lie in \[-1000, 1000\]"),
+        (MAX_WEIGHT * (1 + 1e-6), r"must lie in \[-1000, 1000\]"),
+        (float("nan"), "must hold finite numbers"),
+        (float("inf"), "must hold finite numbers"),
+    ],
+)
+def test_the_weight_field_bounds_refuse_a_bad_weight_first(weight: float, message: str) -> None:
+    # The bound on the weights is the one declared in state_fields, which the base class checks
+    # before the pixel network's own checks run: nothing else needs to bound them.
+    field = PixelNetRecogniser.state_fields["parameters_"]
+    assert (field.low, field.high) == (-MAX_WEIGHT, MAX_WEIGHT) == (-1000.0, 1000.0)
+    model = PixelNetRecogniser(**TINY).fit(*_two_frames())
+    flat = model.parameters_.copy()
+    flat[1] = weight
+    model.parameters_ = flat
+    with pytest.raises(InputError, match=f"^pixelnet: parameters_ {message}"):
+        model.check_state()
+    # On the bound itself the weight is accepted.
+    flat[1] = -MAX_WEIGHT
+    flat[2] = MAX_WEIGHT
+    model.parameters_ = flat
+    model.check_state()
+    assert model.parameters_.dtype == np.float32
 
 
 def test_bad_parameters_raise() -> None:

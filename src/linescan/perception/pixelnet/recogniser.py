@@ -235,7 +235,8 @@ class PixelNetRecogniser(Recogniser):
         return {"n_parameters": n_parameters(self.layers)}
 
     def check_state(self) -> None:
-        """Declared keys; pixel count and label set those of this library; weights finite."""
+        """Declared keys and fields (the base class: shape, finite, within ±:data:`MAX_WEIGHT`);
+        pixel count and label set those of this library; weights floats, kept as float32."""
         super().check_state()
         if self.n_pixels_ != self.camera.n_pixels or isinstance(self.n_pixels_, bool):
             raise InputError(
@@ -251,10 +252,9 @@ class PixelNetRecogniser(Recogniser):
         if not isinstance(flat, np.ndarray) or flat.shape != shape:
             got = getattr(flat, "shape", type(flat).__name__)
             raise InputError(f"{self.name}: parameters_ must have shape {shape}; got {got}")
-        if not np.issubdtype(flat.dtype, np.floating) or not np.all(np.isfinite(flat)):
+        # Finite and within ±MAX_WEIGHT: the field's bounds, checked by super() first.
+        if not np.issubdtype(flat.dtype, np.floating):
             raise InputError(f"{self.name}: parameters_ must hold finite floats")
-        if np.abs(flat).max() > MAX_WEIGHT:
-            raise InputError(f"{self.name}: parameters_ exceed ±{MAX_WEIGHT:g}")
         self.parameters_ = flat.astype(np.float32)
         self.training_loss_ = check_number(self.name, "training_loss_", self.training_loss_)
 
