@@ -101,9 +101,10 @@ class PixelNetRecogniser(Recogniser):
         Weight of a BALL pixel in the loss (the other classes weigh 1). Below 1 a ball is dearer
         to report: fewer false balls on views without one, more balls missed.
     augment : {"splice", "camera", "mirror"}
-        How each batch is varied (:data:`AUGMENTATIONS`): cut-and-paste between the frames and
-        the camera model's variations (:data:`SPLICE_AUGMENT`), the camera model's variations
-        with a zoom (:data:`AUGMENT`), or mirroring alone.
+        How each batch is varied (:data:`~linescan.perception.pixelnet.AUGMENTATIONS`):
+        cut-and-paste between the frames and the camera model's variations
+        (:data:`~linescan.perception.pixelnet.SPLICE_AUGMENT`), the camera model's variations
+        with a zoom (:data:`~linescan.perception.pixelnet.AUGMENT`), or mirroring alone.
     seed : int
         Seeds the initial weights, the batch order and the augmentation.
     backend : {"auto", "numba", "python"}
@@ -115,16 +116,16 @@ class PixelNetRecogniser(Recogniser):
         same numpy passes (a single frame goes through as a batch of two).
     turn_input : bool
         The network also takes the robot's rate of turn during the exposure (the encoders give
-        it), which sets the motion blur (:func:`network_inputs`). Such a model is fitted with
-        each frame's turn rate (``fit_frames(..., turn_rate=)``, ``linescan train
-        --turn-input``; the camera and splice augmentations make blur of their own, so it takes
-        ``augment="mirror"``), and reads frames through :meth:`predict_turning`; plain
-        :meth:`predict` takes the robot to stand still.
+        it), which sets the motion blur (:func:`~linescan.perception.pixelnet.network_inputs`).
+        Such a model is fitted with each frame's turn rate (``fit_frames(..., turn_rate=)``,
+        ``linescan train --turn-input``; the camera and splice augmentations make blur of their
+        own, so it takes ``augment="mirror"``), and reads frames through
+        :meth:`predict_turning`; plain :meth:`predict` takes the robot to stand still.
 
     Attributes
     ----------
     parameters_ : numpy.ndarray of float32, shape (n_parameters,)
-        Every weight and bias (see :func:`network_forward`).
+        Every weight and bias (see :func:`~linescan.perception.pixelnet.network_forward`).
     n_pixels_ : int
         Pixels per frame the network was trained on.
     label_set_ : str
@@ -211,7 +212,7 @@ class PixelNetRecogniser(Recogniser):
 
     @property
     def layers(self) -> list[Layer]:
-        """The network's layers (:func:`layer_shapes`)."""
+        """The network's layers (:func:`~linescan.perception.pixelnet.layer_shapes`)."""
         return layer_shapes(
             int(self.window),
             int(self.kernel),
@@ -359,10 +360,10 @@ class PixelNetRecogniser(Recogniser):
     def scores(self, scanlines: np.ndarray, turn_rate: np.ndarray | None = None) -> np.ndarray:
         """Class scores of every pixel, shape (N, 64, 4), of validated float scanlines.
 
-        The frames go through :func:`network_forward` :data:`SCORE_CHUNK` at a time; with
-        ``mirror_average``, half as many frames a pass, each beside its mirror image, and the
-        scores are the sum of the two passes' log-probabilities. A ``turn_input`` model reads
-        ``turn_rate`` (shape (N,), rad/s; standing still when None).
+        The frames go through :func:`~linescan.perception.pixelnet.network_forward`
+        :data:`SCORE_CHUNK` at a time; with ``mirror_average``, half as many frames a pass, each
+        beside its mirror image, and the scores are the sum of the two passes' log-probabilities.
+        A ``turn_input`` model reads ``turn_rate`` (shape (N,), rad/s; standing still when None).
         """
         if scanlines.shape[1] != self.n_pixels_:
             raise InputError(
