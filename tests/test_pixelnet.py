@@ -422,7 +422,48 @@ def test_bad_parameters_raise() -> None:
 def test_shipped_file_is_in_the_package() -> None:
     from importlib import resources
 
-    assert (resources.files("linescan.perception.pixelnet.models") / SHIPPED_MODEL).is_file()
+    from linescan.perception.pixelnet.shipped import MODELS_PACKAGE
+
+    assert MODELS_PACKAGE == "linescan.perception.pixelnet.models"
+    assert (resources.files(MODELS_PACKAGE) / SHIPPED_MODEL).is_file()
+
+
+def test_shipped_data_is_the_file_read_once() -> None:
+    from importlib import resources
+
+    from linescan.perception.pixelnet.shipped import MODELS_PACKAGE, shipped_data
+
+    data = shipped_data()
+    assert data["method"] == "pixelnet" and shipped_data(SHIPPED_MODEL) == data
+    assert shipped_data() is data
+    on_disk = json.loads((resources.files(MODELS_PACKAGE) / SHIPPED_MODEL).read_text())
+    assert on_disk == data
+    with pytest.raises(DataFileError, match="the shipped model cannot be read"):
+        shipped_data("no-such-model.json")
+
+
+def test_n_parameters_and_initial_parameters() -> None:
+    from linescan.perception.pixelnet.network import initial_parameters, n_parameters
+
+    layers = layer_shapes(5, 3, (1, 2), 6, separable=True, extra_inputs=1)
+    n = n_parameters(layers)
+    assert n == sum(layer.n_weights + layer.c_out for layer in layers)
+    flat = initial_parameters(layers, np.random.default_rng(3))
+    assert flat.shape == (n,) and flat.dtype == np.float32
+    np.testing.assert_array_equal(flat, initial_parameters(layers, np.random.default_rng(3)))
+    at = 0
+    for layer in layers:
+        weights = flat[at : at + layer.n_weights]
+        bias = flat[at + layer.n_weights : at + layer.n_weights + layer.c_out]
+        at += layer.n_weights + layer.c_out
+        # He-normal: spread sqrt(2 / fan_in) (loosely, for a few dozen draws), zero biases
+        fan_in = layer.width * (1 if layer.depthwise else layer.c_in)
+        assert 0.4 < weights.std() / np.sqrt(2.0 / fan_in) < 1.6
+        np.testing.assert_array_equal(bias, 0.0)
+    assert at == n
+    # A fitted model's weight vector has the architecture's length.
+    model = PixelNetRecogniser(**TINY).fit(*_two_frames())
+    assert model.parameters_.shape == (n_parameters(model.layers),)
 
 
 def test_the_motion_model_is_shipped_and_reads_the_turn_rate() -> None:
