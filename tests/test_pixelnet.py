@@ -28,8 +28,6 @@ from linescan.perception.pixelnet import (
     Layer,
     PixelNetRecogniser,
     ShippedPixelNet,
-    _epoch_batches,
-    _zoom,
     augment,
     frame_features,
     layer_shapes,
@@ -40,6 +38,8 @@ from linescan.perception.pixelnet import (
     network_inputs,
     one_ball,
 )
+from linescan.perception.pixelnet.augmentation import epoch_batches, zoom
+from linescan.perception.pixelnet.recogniser import MAX_WEIGHT
 from linescan.perception.registry import (
     BEST_METHOD,
     load_recogniser,
@@ -195,13 +195,13 @@ def test_mirror_average_adds_the_mirrored_pass_and_is_mirror_symmetric() -> None
 @pytest.mark.parametrize("backend", ["numba", "python"])
 def test_one_ball_kernel_matches_one_ball(backend: str) -> None:
     from linescan.jit import kernel
-    from linescan.perception.pixelnet import _one_ball_kernel
+    from linescan.perception.pixelnet.cleanup import one_ball_kernel
 
     rng = np.random.default_rng(9)
     # Coarse random scores: many frames with several ball runs, ties and no ball at all.
     scores = rng.integers(0, 4, size=(300, 64, 4)).astype(np.float32)
     labels = np.empty((300, 64), dtype=np.int8)
-    kernel(_one_ball_kernel, backend)(scores, labels)
+    kernel(one_ball_kernel, backend)(scores, labels)
     np.testing.assert_array_equal(labels, one_ball(scores))
 
 
@@ -243,10 +243,10 @@ def test_augment_is_seeded_and_keeps_ranges() -> None:
 def test_zoom_by_one_is_the_identity_and_by_two_halves_the_view() -> None:
     x = np.tile(np.arange(64, dtype=np.float32) / 64, (2, 1))
     y = np.tile(np.arange(64) % 4, (2, 1)).astype(np.int8)
-    same_x, same_y = _zoom(x, y, np.array([1.0, 1.0]), np.random.default_rng(0))
+    same_x, same_y = zoom(x, y, np.array([1.0, 1.0]), np.random.default_rng(0))
     np.testing.assert_allclose(same_x, x, atol=1e-6)
     np.testing.assert_array_equal(same_y, y)
-    half_x, _ = _zoom(x, y, np.array([2.0, 2.0]), np.random.default_rng(0))
+    half_x, _ = zoom(x, y, np.array([2.0, 2.0]), np.random.default_rng(0))
     # 32 source pixels stretched over 64: neighbours half a pixel apart in the source
     np.testing.assert_allclose(np.diff(half_x[:, 1:-1]), 0.5 / 64, atol=1e-6)
 
@@ -294,7 +294,7 @@ def test_whole_epoch_batches_follow_the_order() -> None:
     spec = AUGMENTATIONS["splice"]
     assert spec.whole_epoch and not AUGMENTATIONS["mirror"].whole_epoch
     inputs = lambda xb, rows: frame_features(xb)  # noqa: E731 - the plain inputs
-    batches = list(_epoch_batches(x, y, order, 16, np.random.default_rng(5), spec, inputs))
+    batches = list(epoch_batches(x, y, order, 16, np.random.default_rng(5), spec, inputs))
     assert [b[0].shape for b in batches] == [(16, 64, 5), (16, 64, 5), (8, 64, 5)]
     # one augmentation of the whole epoch, cut into batches in order
     epoch_x, epoch_y = augment(x[order], y[order], np.random.default_rng(5), spec)
@@ -383,6 +383,35 @@ def test_bad_model_files_are_refused(case: str, tmp_path: Path) -> None:
         load_recogniser(_model_file(tmp_path, edit))
 
 
+@pytest.mark.parametrize(
+    ("weight", "message"),
+    [
+        (1e9, r"must lie in \[-1000, 1000\]"),
+        (-1e9, r"must lie in \[-1000, 1000\]"),
+        (MAX_WEIGHT * (1 + 1e-6), r"must lie in \[-1000, 1000\]"),
+        (float("nan"), "must hold finite numbers"),
+        (float("inf"), "must hold finite numbers"),
+    ],
+)
+def test_the_weight_field_bounds_refuse_a_bad_weight_first(weight: float, message: str) -> None:
+    # The bound on the weights is the one declared in state_fields, which the base class checks
+    # before the pixel network's own checks run: nothing else needs to bound them.
+    field = PixelNetRecogniser.state_fields["parameters_"]
+    assert (field.low, field.high) == (-MAX_WEIGHT, MAX_WEIGHT) == (-1000.0, 1000.0)
+    model = PixelNetRecogniser(**TINY).fit(*_two_frames())
+    flat = model.parameters_.copy()
+    flat[1] = weight
+    model.parameters_ = flat
+    with pytest.raises(InputError, match=f"^pixelnet: parameters_ {message}"):
+        model.check_state()
+    # On the bound itself the weight is accepted.
+    flat[1] = -MAX_WEIGHT
+    flat[2] = MAX_WEIGHT
+    model.parameters_ = flat
+    model.check_state()
+    assert model.parameters_.dtype == np.float32
+
+
 def test_bad_parameters_raise() -> None:
     with pytest.raises(InputError, match="channels"):
         PixelNetRecogniser(channels=0).fit(*_two_frames())
@@ -393,7 +422,48 @@ def test_bad_parameters_raise() -> None:
 def test_shipped_file_is_in_the_package() -> None:
     from importlib import resources
 
-    assert (resources.files("linescan.perception.models") / SHIPPED_MODEL).is_file()
+    from linescan.perception.pixelnet.shipped import MODELS_PACKAGE
+
+    assert MODELS_PACKAGE == "linescan.perception.pixelnet.models"
+    assert (resources.files(MODELS_PACKAGE) / SHIPPED_MODEL).is_file()
+
+
+def test_shipped_data_is_the_file_read_once() -> None:
+    from importlib import resources
+
+    from linescan.perception.pixelnet.shipped import MODELS_PACKAGE, shipped_data
+
+    data = shipped_data()
+    assert data["method"] == "pixelnet" and shipped_data(SHIPPED_MODEL) == data
+    assert shipped_data() is data
+    on_disk = json.loads((resources.files(MODELS_PACKAGE) / SHIPPED_MODEL).read_text())
+    assert on_disk == data
+    with pytest.raises(DataFileError, match="the shipped model cannot be read"):
+        shipped_data("no-such-model.json")
+
+
+def test_n_parameters_and_initial_parameters() -> None:
+    from linescan.perception.pixelnet.network import initial_parameters, n_parameters
+
+    layers = layer_shapes(5, 3, (1, 2), 6, separable=True, extra_inputs=1)
+    n = n_parameters(layers)
+    assert n == sum(layer.n_weights + layer.c_out for layer in layers)
+    flat = initial_parameters(layers, np.random.default_rng(3))
+    assert flat.shape == (n,) and flat.dtype == np.float32
+    np.testing.assert_array_equal(flat, initial_parameters(layers, np.random.default_rng(3)))
+    at = 0
+    for layer in layers:
+        weights = flat[at : at + layer.n_weights]
+        bias = flat[at + layer.n_weights : at + layer.n_weights + layer.c_out]
+        at += layer.n_weights + layer.c_out
+        # He-normal: spread sqrt(2 / fan_in) (loosely, for a few dozen draws), zero biases
+        fan_in = layer.width * (1 if layer.depthwise else layer.c_in)
+        assert 0.4 < weights.std() / np.sqrt(2.0 / fan_in) < 1.6
+        np.testing.assert_array_equal(bias, 0.0)
+    assert at == n
+    # A fitted model's weight vector has the architecture's length.
+    model = PixelNetRecogniser(**TINY).fit(*_two_frames())
+    assert model.parameters_.shape == (n_parameters(model.layers),)
 
 
 def test_the_motion_model_is_shipped_and_reads_the_turn_rate() -> None:
