@@ -1,4 +1,5 @@
-"""The README's Python examples run as printed: a newcomer's first copy-and-paste must work."""
+"""The Python examples of the README and of docs/ run as printed: a newcomer's first copy-and-paste
+must work."""
 
 from __future__ import annotations
 
@@ -7,20 +8,28 @@ from pathlib import Path
 
 import pytest
 
-README = Path(__file__).resolve().parents[1] / "README.md"
+ROOT = Path(__file__).resolve().parents[1]
 
-#: The README's ``python`` code blocks, in order.
-BLOCKS = re.findall(r"```python\n(.*?)```", README.read_text(), flags=re.S)
+#: The pages whose examples run: the README and every page of docs/.
+PAGES = (ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md")))
+
+#: Every ``python`` code block of those pages, in order, as (page, index on the page, code).
+BLOCKS = [
+    (page.relative_to(ROOT).as_posix(), index, code)
+    for page in PAGES
+    for index, code in enumerate(re.findall(r"```python\n(.*?)```", page.read_text(), flags=re.S))
+]
 
 
-def test_the_readme_has_its_examples() -> None:
-    assert len(BLOCKS) == 5
+def test_the_pages_have_their_examples() -> None:
+    assert len(BLOCKS) == 6
 
 
-@pytest.mark.parametrize("index", range(len(BLOCKS)))
-def test_readme_example_runs(index: int, tmp_path: Path, monkeypatch) -> None:
+@pytest.mark.parametrize(
+    ("page", "index", "code"), BLOCKS, ids=[f"{page}:{index}" for page, index, _ in BLOCKS]
+)
+def test_example_runs(page: str, index: int, code: str, tmp_path: Path, monkeypatch) -> None:
     monkeypatch.chdir(tmp_path)  # examples that save a file write it here
-    code = BLOCKS[index]
     if "make_vec_env(" in code:
         pytest.skip("needs Stable-Baselines3, which linescan does not depend on")
-    exec(compile(code, f"README block {index}", "exec"), {"__name__": "__readme__"})
+    exec(compile(code, f"{page} block {index}", "exec"), {"__name__": "__readme__"})
