@@ -158,9 +158,9 @@ def test_train_spec_with_an_empty_kind() -> None:
 
 def test_last_round_filling_the_quota_is_not_a_failure(monkeypatch) -> None:
     # One round of rejection sampling may fill the quota: it must be accepted, not refused.
-    import linescan.data.protocols as protocols
+    import linescan.data.scenes as scenes
 
-    monkeypatch.setattr(protocols, "_MAX_ROUNDS", 1)
+    monkeypatch.setattr(scenes, "_MAX_ROUNDS", 1)
     frames = paper_train(seed=0, spec=PaperTrainSpec(n_wall_ball=1, n_wall_goal=1, n_per_cell=0))
     assert len(frames) == 2
 
@@ -216,7 +216,7 @@ def test_camera_seed_is_checked_before_drawing(
     def no_drawing(*args: object, **kwargs: object) -> None:
         raise AssertionError("scenes drawn before the camera seed was checked")
 
-    monkeypatch.setattr(protocols, "_draw", no_drawing)
+    monkeypatch.setattr(protocols, "draw_scenes", no_drawing)
     for make in (paper_train, paper_test, large_test):
         with pytest.raises(InputError, match="camera_seed"):
             make(0, camera_seed=camera_seed)

@@ -18,7 +18,8 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from linescan.data.frames import FrameSet
-from linescan.data.protocols import PAPER_TEST_MIX, PaperTestMix, _frames, large_test
+from linescan.data.protocols import PAPER_TEST_MIX, PaperTestMix, large_test
+from linescan.data.scenes import render_frames
 from linescan.perception.pixelnet import PixelNetRecogniser
 from linescan.play.episodes import EPISODE_SPEC, episodes
 from linescan.validation import as_count, as_seed
@@ -342,7 +343,7 @@ def _still_chunk(
         rng, scenes.robot_pose[chosen], scenes.ball_xy[chosen], spec, world, spec.occluding
     )
     # The protocols' own renderer of scenes into a frame set, now with the opponents.
-    return _frames(
+    return render_frames(
         scenes.robot_pose, scenes.ball_xy, scenes.turn_rate, rng, camera_seed, world, {}, opponent
     )
 

@@ -14,44 +14,36 @@ their own, so a set with opponents has the same robot poses, balls and turn rate
 the same seed without them, and a mix without opponents draws exactly what it drew before the
 option existed.
 
-Scenes are drawn by rejection: candidate poses and ball positions are proposed in vectorised
-batches, traced (geometry only, which is cheap), and kept when what the camera sees is what the
-scene's cell asks for. Every draw comes from one :class:`numpy.random.Generator` seeded by
-``seed``, so the same seed gives the same bytes.
+Scenes are drawn by rejection (:mod:`linescan.data.scenes`): candidate poses and ball positions
+are proposed in vectorised batches, traced (geometry only, which is cheap), and kept when what
+the camera sees is what the scene's cell asks for. Every draw comes from one
+:class:`numpy.random.Generator` seeded by ``seed``, so the same seed gives the same bytes.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import asdict, dataclass, replace
+from dataclasses import asdict, dataclass
 
 import numpy as np
 
 from linescan.data.frames import FrameSet
+from linescan.data.scenes import (
+    Acceptor,
+    Proposer,
+    SceneCandidates,
+    balls_elsewhere,
+    draw_scenes,
+    face_a_goal,
+    place_opponents,
+    render_frames,
+    split_counts,
+)
 from linescan.errors import InputError
-from linescan.labels import (
-    POSITION_WORDS,
-    DistanceClass,
-    Label,
-    Third,
-    distance_class,
-    image_third,
-    label_runs_extent,
-)
+from linescan.labels import POSITION_WORDS, DistanceClass, Label, Third, distance_class
 from linescan.validation import as_count, as_number, as_seed
-from linescan.world import (
-    DEFAULT_WORLD,
-    WorldSpec,
-    camera_position,
-    field_contains,
-    opponent_fits,
-    points_ahead,
-    render,
-    sample_ball_positions,
-    sample_robot_poses,
-    trace,
-)
+from linescan.world import DEFAULT_WORLD, WorldSpec, points_ahead, sample_robot_poses
 
 __all__ = [
     "DEFAULT_MIXES",
@@ -219,157 +211,6 @@ OPPONENT_TEST_MIX = PaperTestMix(opponents=0.5)
 #: apart from the scene stream, so that adding them leaves every other draw as it was.
 OPPONENT_STREAM = 0x4F505030
 
-#: Bound on rejection rounds, far above what any cell needs (a few rounds).
-_MAX_ROUNDS = 200
-#: Rounds an opponent is proposed ahead of the camera before anywhere on the field will do.
-_OPPONENT_AHEAD_ROUNDS = 20
-
-
-@dataclass(frozen=True)
-class _Candidates:
-    """A batch of proposed scenes and what their camera sees (geometry only)."""
-
-    pose: np.ndarray  # (M, 3)
-    ball_xy: np.ndarray  # (M, 2)
-    labels: np.ndarray  # (M, 64)
-    ball_extent: np.ndarray  # (M, 2)
-    ball_distance: np.ndarray  # (M,), NaN where unseen
-
-    @property
-    def ball_seen(self) -> np.ndarray:
-        return self.ball_extent[:, 0] >= 0
-
-    @property
-    def goal_seen(self) -> np.ndarray:
-        return (self.labels == Label.GOAL).any(axis=1)
-
-    @property
-    def third(self) -> np.ndarray:
-        centre = np.where(self.ball_seen, self.ball_extent.sum(axis=1) / 2.0, np.nan)
-        # The thirds of this camera's image: its width is the labels'.
-        return image_third(centre, replace(POSITION_WORDS, n_pixels=self.labels.shape[1]))
-
-
-Proposer = Callable[[np.random.Generator, int, WorldSpec], tuple[np.ndarray, np.ndarray]]
-Acceptor = Callable[[_Candidates], np.ndarray]
-
-
-def _legal_ball(pose: np.ndarray, ball_xy: np.ndarray, world: WorldSpec) -> np.ndarray:
-    """Ball wholly on the playing area and clear of the robot."""
-    on_field = field_contains(ball_xy, clearance=world.ball.radius, world=world)
-    gap = np.hypot(*(ball_xy - pose[:, :2]).T)
-    return on_field & (gap > world.ball.radius + world.robot.radius)
-
-
-def _trace_candidates(
-    pose: np.ndarray, ball_xy: np.ndarray, world: WorldSpec, opponent: np.ndarray | None = None
-) -> _Candidates:
-    labels = trace(pose, ball_xy, opponent, world=world).labels
-    extent = label_runs_extent(labels, Label.BALL, mode="span")
-    distance = np.hypot(*(ball_xy - camera_position(pose, world)).T)
-    distance = np.where(extent[:, 0] >= 0, distance, np.nan)
-    return _Candidates(pose, ball_xy, labels, extent, distance)
-
-
-def _draw(
-    rng: np.random.Generator,
-    n: int,
-    propose: Proposer,
-    accept: Acceptor,
-    world: WorldSpec,
-    what: str,
-) -> tuple[np.ndarray, np.ndarray]:
-    """Draw ``n`` (≥ 0) scenes that ``accept`` keeps, proposing in batches."""
-    poses, balls, have = [np.empty((0, 3))], [np.empty((0, 2))], 0
-    batch = max(64, 8 * n)
-    rounds = 0
-    while have < n:
-        if rounds == _MAX_ROUNDS:
-            raise InputError(
-                f"could not draw {n} scenes of kind {what!r} in {_MAX_ROUNDS} rounds of"
-                f" {batch} candidates; does the world leave room for them?"
-            )
-        rounds += 1
-        pose, ball_xy = propose(rng, batch, world)
-        legal = _legal_ball(pose, ball_xy, world) | np.isnan(ball_xy[:, 0])
-        keep = legal & accept(_trace_candidates(pose, ball_xy, world))
-        poses.append(pose[keep])
-        balls.append(ball_xy[keep])
-        have += int(keep.sum())
-    return np.concatenate(poses)[:n], np.concatenate(balls)[:n]
-
-
-def _face_a_goal(rng: np.random.Generator, pose: np.ndarray, world: WorldSpec) -> np.ndarray:
-    """Turn each pose to look at a random point of a random goal mouth (± a third of the FOV)."""
-    m = pose.shape[0]
-    side = rng.choice([-1.0, 1.0], size=m)
-    target = np.stack(
-        [
-            side * world.field.half_length,
-            rng.uniform(-world.field.goal_half_width, world.field.goal_half_width, size=m),
-        ],
-        axis=1,
-    )
-    cam = camera_position(pose, world)
-    heading = np.arctan2(target[:, 1] - cam[:, 1], target[:, 0] - cam[:, 0])
-    out = pose.copy()
-    out[:, 2] = heading + rng.uniform(-1, 1, size=m) * world.camera.fov / 6.0
-    return out
-
-
-def _elsewhere(rng: np.random.Generator, pose: np.ndarray, world: WorldSpec) -> np.ndarray:
-    """Ball positions uniform over the playing area, clear of the walls and of the robot."""
-    return sample_ball_positions(pose.shape[0], rng, world=world, avoid=pose)
-
-
-def _no_ball_in_view(c: _Candidates) -> np.ndarray:
-    return ~c.ball_seen
-
-
-def _counts(n: int, fractions: dict[str, float]) -> dict[str, int]:
-    """Split ``n`` frames by ``fractions`` (summing to 1) with largest-remainder rounding."""
-    exact = {k: n * f for k, f in fractions.items()}
-    counts = {k: int(np.floor(v)) for k, v in exact.items()}
-    rest = n - sum(counts.values())
-    for k in sorted(exact, key=lambda k: exact[k] - counts[k], reverse=True)[:rest]:
-        counts[k] += 1
-    return counts
-
-
-def _frames(
-    pose: np.ndarray,
-    ball_xy: np.ndarray,
-    turn_rate: np.ndarray,
-    rng: np.random.Generator,
-    camera_seed: int,
-    world: WorldSpec,
-    meta: dict,
-    opponent_pose: np.ndarray | None = None,
-) -> FrameSet:
-    shot = render(
-        pose,
-        ball_xy,
-        opponent_pose=opponent_pose,
-        turn_rate=turn_rate,
-        rng=rng,
-        camera_seed=camera_seed,
-        world=world,
-    )
-    return FrameSet(
-        scanlines=shot.scanlines,
-        labels=shot.labels,
-        ball_distance=shot.ball_distance,
-        ball_extent=shot.ball_extent,
-        goal_extent=shot.goal_extent,
-        robot_pose=shot.robot_pose,
-        ball_xy=shot.ball_xy,
-        turn_rate=shot.turn_rate,
-        opponent_pose=opponent_pose,
-        meta=meta,
-        camera=world.camera.line,
-    )
-
-
 #: Protocol fields left out of ``meta`` while the set has no opponents, so that a set made
 #: without them keeps the bytes it had before the option existed.
 _OPPONENT_FIELDS = ("opponents", "opponent_distance", "opponent_spread")
@@ -406,6 +247,10 @@ def _meta(
     }
 
 
+def _no_ball_in_view(c: SceneCandidates) -> np.ndarray:
+    return ~c.ball_seen
+
+
 def _train_kinds(
     spec: PaperTrainSpec, world: WorldSpec
 ) -> list[tuple[str, int, Proposer, Acceptor]]:
@@ -421,8 +266,8 @@ def _train_kinds(
         return pose, points_ahead(r, pose, d_range, half_fov, w)
 
     def goal_no_ball(r: np.random.Generator, m: int, w: WorldSpec) -> tuple[np.ndarray, ...]:
-        pose = _face_a_goal(r, sample_robot_poses(m, r, world=w), w)
-        return pose, _elsewhere(r, pose, w)
+        pose = face_a_goal(r, sample_robot_poses(m, r, world=w), w)
+        return pose, balls_elsewhere(r, pose, w)
 
     kinds: list[tuple[str, int, Proposer, Acceptor]] = [
         ("wall-ball", spec.n_wall_ball, ball_in_view, lambda c: c.ball_seen & ~c.goal_seen),
@@ -440,10 +285,12 @@ def _train_kinds(
             def ball_before_goal(
                 r: np.random.Generator, m: int, w: WorldSpec, _d: DistanceClass = dist
             ) -> tuple[np.ndarray, ...]:
-                pose = _face_a_goal(r, sample_robot_poses(m, r, world=w), w)
+                pose = face_a_goal(r, sample_robot_poses(m, r, world=w), w)
                 return pose, points_ahead(r, pose, bounds[_d], half_fov, w)
 
-            def in_cell(c: _Candidates, _d: DistanceClass = dist, _t: Third = third) -> np.ndarray:
+            def in_cell(
+                c: SceneCandidates, _d: DistanceClass = dist, _t: Third = third
+            ) -> np.ndarray:
                 return (
                     c.ball_seen
                     & c.goal_seen
@@ -486,61 +333,92 @@ def paper_train(
     seed = as_seed(seed, "seed")
     camera_seed = as_seed(camera_seed, "camera_seed")
     rng = np.random.default_rng(seed)
+    pose, ball_xy, categories = _draw_kinds(rng, _train_kinds(spec, world), world)
+    meta = _meta("paper-train", seed, camera_seed, categories, spec, world)
+    return render_frames(pose, ball_xy, np.zeros(len(pose)), rng, camera_seed, world, meta)
+
+
+def _draw_kinds(
+    rng: np.random.Generator, kinds: list[tuple[str, int, Proposer, Acceptor]], world: WorldSpec
+) -> tuple[np.ndarray, np.ndarray, list[str]]:
+    """Scenes of each kind in turn: poses, balls and each frame's kind, in the kinds' order."""
     poses, balls, categories = [], [], []
-    kinds = _train_kinds(spec, world)
     for name, count, propose, accept in kinds:
-        pose, ball_xy = _draw(rng, count, propose, accept, world, name)
+        pose, ball_xy = draw_scenes(rng, count, propose, accept, world, name)
         poses.append(pose)
         balls.append(ball_xy)
         categories += [name] * count
-    pose, ball_xy = np.concatenate(poses), np.concatenate(balls)
-    meta = _meta("paper-train", seed, camera_seed, categories, spec, world)
-    return _frames(pose, ball_xy, np.zeros(len(pose)), rng, camera_seed, world, meta)
+    return np.concatenate(poses), np.concatenate(balls), categories
 
 
-def _place_opponents(
+def _test_kinds(mix: PaperTestMix, world: WorldSpec) -> list[tuple[str, Proposer, Acceptor]]:
+    """The test sets' kinds of frame, in order: (name, how to propose, what to accept)."""
+    half_fov = world.camera.fov / 2.0
+    d_range = (mix.min_ball_distance, mix.max_ball_distance)
+
+    def in_view(r: np.random.Generator, m: int, w: WorldSpec) -> tuple[np.ndarray, ...]:
+        pose = sample_robot_poses(m, r, world=w)
+        return pose, points_ahead(r, pose, d_range, half_fov, w)
+
+    def at_border(r: np.random.Generator, m: int, w: WorldSpec) -> tuple[np.ndarray, ...]:
+        pose = sample_robot_poses(m, r, world=w)
+        return pose, points_ahead(r, pose, d_range, half_fov * 1.3, w)
+
+    def nothing(r: np.random.Generator, m: int, w: WorldSpec) -> tuple[np.ndarray, ...]:
+        pose = sample_robot_poses(m, r, world=w)
+        return pose, balls_elsewhere(r, pose, w)
+
+    def before_goal(r: np.random.Generator, m: int, w: WorldSpec) -> tuple[np.ndarray, ...]:
+        pose = face_a_goal(r, sample_robot_poses(m, r, world=w), w)
+        side = np.sign(np.cos(pose[:, 2]))
+        gx = side * (w.field.half_length - r.uniform(w.ball.radius, 0.12, size=m))
+        gy = r.uniform(-1, 1, size=m) * w.field.goal_half_width
+        return pose, np.stack([gx, gy], axis=1)
+
+    def cut(c: SceneCandidates) -> np.ndarray:
+        last_pixel = c.labels.shape[1] - 1
+        return c.ball_seen & ((c.ball_extent[:, 0] == 0) | (c.ball_extent[:, 1] == last_pixel))
+
+    def goal_both_sides(c: SceneCandidates) -> np.ndarray:
+        goal = c.labels == Label.GOAL
+        first, last = c.ball_extent[:, 0], c.ball_extent[:, 1]
+        cols = np.arange(goal.shape[1])
+        left = (goal & (cols < first[:, None])).any(axis=1)
+        right = (goal & (cols > last[:, None])).any(axis=1)
+        return c.ball_seen & left & right
+
+    return [
+        ("in-view", in_view, lambda c: c.ball_seen),
+        ("no-ball", nothing, _no_ball_in_view),
+        ("border", at_border, cut),
+        ("goal-mouth", before_goal, goal_both_sides),
+    ]
+
+
+def _test_opponents(
     seed: int,
     pose: np.ndarray,
     ball_xy: np.ndarray,
-    kind_ok: Callable[[np.ndarray, _Candidates], np.ndarray],
+    categories: list[str],
+    accept: dict[str, Acceptor],
     mix: PaperTestMix,
     world: WorldSpec,
 ) -> np.ndarray | None:
-    """Opponent poses (N, 3), NaN rows for frames without one; None when the mix has none.
-
-    The frames that get an opponent are a random ``mix.opponents`` share. Each opponent is
-    proposed ahead of the camera (distance in ``mix.opponent_distance``, bearing within
-    ``mix.opponent_spread`` half fields of view) until it stands on the field, clear of the
-    robot and the ball, and ``kind_ok(frames, candidates)`` still holds for its frame. A frame
-    with no room ahead (the robot facing a near wall) gets its opponent anywhere on the field
-    after ``_OPPONENT_AHEAD_ROUNDS`` tries.
-    """
+    """The mix's opponents (NaN rows for frames without one), drawn from the opponent stream
+    of ``seed`` so that they leave every other draw as it was; None when the mix has none."""
     if mix.opponents == 0.0:
         return None
-    n = pose.shape[0]
-    rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(OPPONENT_STREAM,)))
-    out = np.full((n, 3), np.nan)
-    pending = np.sort(rng.choice(n, size=round(mix.opponents * n), replace=False))
-    half_angle = mix.opponent_spread * world.camera.fov / 2.0
-    for round_index in range(_MAX_ROUNDS):
-        if pending.size == 0:
-            return out
-        here = pose[pending]
-        if round_index < _OPPONENT_AHEAD_ROUNDS:
-            xy = points_ahead(rng, here, mix.opponent_distance, half_angle, world)
-            candidate = np.column_stack([xy, rng.uniform(-np.pi, np.pi, size=pending.size)])
-        else:  # a robot facing a near wall has no room ahead: the opponent stands elsewhere
-            candidate = sample_robot_poses(pending.size, rng, world=world)
-            xy = candidate[:, :2]
-        ball = ball_xy[pending]
-        legal = opponent_fits(xy, here, ball, world)
-        seen = _trace_candidates(here, ball, world, np.where(legal[:, None], candidate, np.nan))
-        keep = legal & kind_ok(pending, seen)
-        out[pending[keep]] = candidate[keep]
-        pending = pending[~keep]
-    raise InputError(
-        f"could not place opponents in {pending.size} frame(s) in {_MAX_ROUNDS} rounds; does"
-        " the world leave room for them?"
+    stream = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(OPPONENT_STREAM,)))
+    return place_opponents(
+        stream,
+        pose,
+        ball_xy,
+        np.asarray(categories),
+        accept,
+        share=mix.opponents,
+        distance=mix.opponent_distance,
+        spread=mix.opponent_spread,
+        world=world,
     )
 
 
@@ -557,74 +435,23 @@ def _test_set(
             f" max_blur_turn_rate ({fastest:g} rad/s)"
         )
     rng = np.random.default_rng(seed)
-    half_fov = world.camera.fov / 2.0
-    d_range = (mix.min_ball_distance, mix.max_ball_distance)
-
-    def in_view(r: np.random.Generator, m: int, w: WorldSpec) -> tuple[np.ndarray, ...]:
-        pose = sample_robot_poses(m, r, world=w)
-        return pose, points_ahead(r, pose, d_range, half_fov, w)
-
-    def at_border(r: np.random.Generator, m: int, w: WorldSpec) -> tuple[np.ndarray, ...]:
-        pose = sample_robot_poses(m, r, world=w)
-        return pose, points_ahead(r, pose, d_range, half_fov * 1.3, w)
-
-    def nothing(r: np.random.Generator, m: int, w: WorldSpec) -> tuple[np.ndarray, ...]:
-        pose = sample_robot_poses(m, r, world=w)
-        return pose, _elsewhere(r, pose, w)
-
-    def before_goal(r: np.random.Generator, m: int, w: WorldSpec) -> tuple[np.ndarray, ...]:
-        pose = _face_a_goal(r, sample_robot_poses(m, r, world=w), w)
-        side = np.sign(np.cos(pose[:, 2]))
-        gx = side * (w.field.half_length - r.uniform(w.ball.radius, 0.12, size=m))
-        gy = r.uniform(-1, 1, size=m) * w.field.goal_half_width
-        return pose, np.stack([gx, gy], axis=1)
-
-    def cut(c: _Candidates) -> np.ndarray:
-        last_pixel = c.labels.shape[1] - 1
-        return c.ball_seen & ((c.ball_extent[:, 0] == 0) | (c.ball_extent[:, 1] == last_pixel))
-
-    def goal_both_sides(c: _Candidates) -> np.ndarray:
-        goal = c.labels == Label.GOAL
-        first, last = c.ball_extent[:, 0], c.ball_extent[:, 1]
-        cols = np.arange(goal.shape[1])
-        left = (goal & (cols < first[:, None])).any(axis=1)
-        right = (goal & (cols > last[:, None])).any(axis=1)
-        return c.ball_seen & left & right
-
     special = {"no-ball": mix.no_ball, "border": mix.border, "goal-mouth": mix.goal_mouth}
-    counts = _counts(n, {"in-view": 1.0 - sum(special.values()), **special})
-    kinds: list[tuple[str, Proposer, Acceptor]] = [
-        ("in-view", in_view, lambda c: c.ball_seen),
-        ("no-ball", nothing, _no_ball_in_view),
-        ("border", at_border, cut),
-        ("goal-mouth", before_goal, goal_both_sides),
-    ]
-    poses, balls, categories = [], [], []
-    for kind, propose, accept in kinds:
-        pose, ball_xy = _draw(rng, counts[kind], propose, accept, world, kind)
-        poses.append(pose)
-        balls.append(ball_xy)
-        categories += [kind] * counts[kind]
+    counts = split_counts(n, {"in-view": 1.0 - sum(special.values()), **special})
+    kinds = _test_kinds(mix, world)
+    drawn = _draw_kinds(
+        rng, [(k, counts[k], propose, accept) for k, propose, accept in kinds], world
+    )
     order = rng.permutation(n)
-    pose, ball_xy = np.concatenate(poses)[order], np.concatenate(balls)[order]
-    categories = [categories[i] for i in order]
+    pose, ball_xy = drawn[0][order], drawn[1][order]
+    categories = [drawn[2][i] for i in order]
     turning = np.zeros(n, dtype=bool)
     turning[rng.choice(n, size=round(mix.turning * n), replace=False)] = True
     speed = rng.uniform(*mix.turn_rate, size=n) * rng.choice([-1.0, 1.0], size=n)
     turn_rate = np.where(turning, speed, 0.0)
     accept_kind = {kind: accept for kind, _, accept in kinds}
-    kind_of = np.asarray(categories)
-
-    def kind_ok(frames: np.ndarray, seen: _Candidates) -> np.ndarray:
-        ok = np.zeros(frames.size, dtype=bool)
-        for kind, accept in accept_kind.items():
-            mine = kind_of[frames] == kind
-            ok[mine] = accept(seen)[mine]
-        return ok
-
-    opponent = _place_opponents(seed, pose, ball_xy, kind_ok, mix, world)
+    opponent = _test_opponents(seed, pose, ball_xy, categories, accept_kind, mix, world)
     meta = _meta(name, seed, camera_seed, categories, mix, world)
-    return _frames(pose, ball_xy, turn_rate, rng, camera_seed, world, meta, opponent)
+    return render_frames(pose, ball_xy, turn_rate, rng, camera_seed, world, meta, opponent)
 
 
 def paper_test(
