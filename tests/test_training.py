@@ -159,3 +159,14 @@ def test_train_cli_takes_the_default_world_set(tmp_path) -> None:
 
 
 GOLDEN_DEFAULT_LOSS = 1.4881256
+
+
+def test_the_package_gathers_its_modules_public_names() -> None:
+    import linescan.training as training
+    from linescan.training import pixelnet, sets, simulated
+
+    modules = (sets, simulated, pixelnet)
+    assert sorted(training.__all__) == sorted(n for m in modules for n in m.__all__)
+    for module in modules:
+        for name in module.__all__:
+            assert getattr(training, name) is getattr(module, name), name
