@@ -320,3 +320,26 @@ def test_subset_out_of_range_is_an_input_error() -> None:
         frames.subset(7)
     with pytest.raises(InputError, match="cannot select frames"):
         frames.subset(np.array([True, False]))
+
+
+def test_odometry_csv_is_read_as_the_other_csv_files(tmp_path: Path, monkeypatch) -> None:
+    from dataclasses import replace
+
+    import linescan.files
+    from linescan.data.io import load_odometry_csv
+
+    path = tmp_path / "x.odometry.csv"
+    path.write_text("\ufeff# episode,time,encoder_left,encoder_right\n0,0.05,3,-4\n0,0.1,5,-6\n")
+    read = load_odometry_csv(path)  # the byte-order mark is skipped, as in a scanlines CSV
+    assert read["episode"].tolist() == [0, 0] and read["time"].tolist() == [0.05, 0.1]
+    assert read["encoders"].tolist() == [[3, -4], [5, -6]]
+    path.write_bytes(b"0,0.05,\xff\xfe,1\n")
+    with pytest.raises(DataFileError, match="is not a text file"):
+        load_odometry_csv(path)
+    with pytest.raises(DataFileError, match="is a directory"):
+        load_odometry_csv(tmp_path)
+    path.write_text("0,0.05,3,-4\n")
+    small = replace(linescan.files.LIMITS, max_file_bytes=4)
+    monkeypatch.setattr(linescan.files, "LIMITS", small)
+    with pytest.raises(DataFileError, match="is larger than 4 bytes"):
+        load_odometry_csv(path)

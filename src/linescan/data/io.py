@@ -131,19 +131,12 @@ def load_npz(path: str | Path) -> FrameSet:
         raise DataFileError(path, f"is truncated or not an .npz archive ({exc})") from None
     meta: dict[str, object] = {}
     if "meta" in raw:
-        try:
-            meta = parse_json(str(raw.pop("meta")), path)
-        except DataFileError as exc:
-            raise DataFileError(path, f"meta {exc.problem}") from None
+        meta = _json_member(raw, "meta", path)
         if not isinstance(meta, dict):
             raise DataFileError(path, "meta must be a JSON object")
     camera = K213
     if "camera" in raw:
-        try:
-            described = parse_json(str(raw.pop("camera")), path)
-        except DataFileError as exc:
-            raise DataFileError(path, f"camera {exc.problem}") from None
-        camera = camera_from_dict(described, str(path))
+        camera = camera_from_dict(_json_member(raw, "camera", path), str(path))
     try:
         arrays = FrameSet.checked_arrays(raw, camera)
     except FrameSetProblem as exc:
@@ -151,6 +144,14 @@ def load_npz(path: str | Path) -> FrameSet:
     if arrays["scanlines"].shape[0] == 0:
         raise DataFileError(path, "holds no frames (scanlines has 0 rows)")
     return FrameSet(**arrays, meta=meta, camera=camera)
+
+
+def _json_member(raw: dict[str, np.ndarray], name: str, path: str | Path) -> object:
+    """Take the JSON string member ``name`` (``meta``, ``camera``) out of ``raw``, parsed."""
+    try:
+        return parse_json(str(raw.pop(name)), path)
+    except DataFileError as exc:
+        raise DataFileError(path, f"{name} {exc.problem}") from None
 
 
 def _check_zip(path: str | Path) -> None:
@@ -348,7 +349,9 @@ def load_odometry_csv(path: str | Path) -> dict[str, np.ndarray]:
     """Read the sequence columns of an episodes CSV: episode, time, left and right encoder.
 
     One frame a line, ``episode,time,encoder_left,encoder_right`` (an integer ≥ 0, seconds, two
-    integer counters); blank lines and lines starting with ``#`` are skipped.
+    integer counters); blank lines and lines starting with ``#`` are skipped. The file is read
+    as the other CSV files are (:func:`linescan.files.read_text`: UTF-8, a byte-order mark
+    skipped, at most ``LIMITS.max_file_bytes``).
 
     Returns
     -------
@@ -358,17 +361,11 @@ def load_odometry_csv(path: str | Path) -> dict[str, np.ndarray]:
     Raises
     ------
     DataFileError
-        Naming the line of a row with a missing column, a value that is not a number or a
-        non-integer episode id or counter.
+        When the file is missing, unreadable, too large or not text; naming the line of a row
+        with a missing column, a value that is not a number or a non-integer episode id or
+        counter.
     """
-    try:
-        text = Path(path).read_text()
-    except FileNotFoundError:
-        raise DataFileError(path, "does not exist") from None
-    except UnicodeDecodeError:
-        raise DataFileError(path, "is not a text file") from None
-    except OSError as exc:
-        raise DataFileError(path, f"cannot be read ({exc.strerror or exc})") from None
+    text = read_text(path)
     episode, time, encoders = [], [], []
     names = ", ".join(ODOMETRY_COLUMNS)
     for number, line in enumerate(text.splitlines(), start=1):
