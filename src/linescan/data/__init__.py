@@ -1,4 +1,8 @@
-"""linescan.data: labelled frame sets, the paper's data-set protocols, and their files."""
+"""linescan.data: labelled frame sets, the paper's data-set protocols, and their files.
+
+:mod:`~linescan.data.frames` holds the frame set, :mod:`~linescan.data.protocols` the paper's
+sets (drawn and rendered by :mod:`~linescan.data.scenes`), :mod:`~linescan.data.io` their files.
+"""
 
 from linescan.data.frames import OPTIONAL_ARRAYS, FrameSet
 from linescan.data.io import (
