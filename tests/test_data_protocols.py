@@ -12,13 +12,13 @@ from linescan.data import load_npz
 from linescan.data.protocols import (
     PaperTestMix,
     PaperTrainSpec,
-    generate,
     large_test,
     paper_test,
     paper_train,
 )
 from linescan.errors import InputError
 from linescan.labels import DistanceClass, Label, Third, distance_class, image_third
+from linescan.play.datasets import generate
 from linescan.world import field_contains
 
 

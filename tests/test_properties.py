@@ -17,10 +17,10 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
 from linescan.data import FrameSet, load_frames, save_csv, save_npz
-from linescan.data.protocols import generate
 from linescan.errors import DataFileError, LinescanError
 from linescan.evaluation.metrics import score_frames, summarise
 from linescan.perception import RECOGNISERS, Recogniser, load_recogniser, make_recogniser
+from linescan.play.datasets import generate
 from linescan.representations.percept import Percept
 from linescan.validation import as_scanlines
 from linescan.world import render, sample_robot_poses
