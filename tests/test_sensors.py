@@ -141,9 +141,9 @@ def test_odometry_drifts_with_slip_only(slip_std: float) -> None:
 
 def brute_force_distance(pose: np.ndarray, ball: np.ndarray, other: np.ndarray) -> np.ndarray:
     """Reference: every sensor's ray against every wall segment and circle, one at a time."""
-    from linescan.world.geometry import _wall_segments, field_contains
+    from linescan.world.geometry import field_contains, wall_segments
 
-    start, end = _wall_segments(DEFAULT_WORLD.field)
+    start, end = wall_segments(DEFAULT_WORLD.field)
     out = np.full((len(pose), 8), np.inf)
     for b, (x, y, theta) in enumerate(pose):
         for s, ((mx, my), angle) in enumerate(zip(PROX.mounts, PROX.angles, strict=True)):

@@ -26,25 +26,11 @@ from linescan.world.config import (
     WorldSpec,
     world_with_camera,
 )
-from linescan.world.geometry import (
-    Trace,
-    disc_fits,
-    field_contains,
-    goal_box_contains,
-    opponent_fits,
-    points_ahead,
-    sample_ball_positions,
-    sample_robot_poses,
-    trace,
-)
-from linescan.world.render import (
-    Rendering,
-    clamp_to_contact,
-    fixed_pattern,
-    illumination,
-    render,
-    surface_term,
-)
+from linescan.world.geometry import disc_fits, field_contains, goal_box_contains, opponent_fits
+from linescan.world.rays import Trace, trace
+from linescan.world.render import Rendering, fixed_pattern, illumination, render, surface_term
+from linescan.world.sampling import points_ahead, sample_ball_positions, sample_robot_poses
+from linescan.world.scene import clamp_to_contact
 
 __all__ = [
     "DEFAULT_WORLD",

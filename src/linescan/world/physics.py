@@ -32,13 +32,8 @@ import pymunk
 from linescan.errors import InputError
 from linescan.validation import as_count
 from linescan.world.config import DEFAULT_WORLD, WorldSpec
-from linescan.world.geometry import (
-    _wall_segments,
-    disc_fits,
-    field_contains,
-    sample_ball_positions,
-    sample_robot_poses,
-)
+from linescan.world.geometry import disc_fits, field_contains, wall_segments
+from linescan.world.sampling import sample_ball_positions, sample_robot_poses
 
 __all__ = [
     "MAX_ROBOTS_PER_MATCH",
@@ -279,7 +274,7 @@ class _Match:
         dyn = world.ball_dynamics
         body_spec = world.body
 
-        start, end = _wall_segments(world.field)
+        start, end = wall_segments(world.field)
         walls = [
             pymunk.Segment(space.static_body, tuple(a), tuple(b), 0.0)
             for a, b in zip(start, end, strict=True)

@@ -1,7 +1,7 @@
 """The K213 image chain: geometry → shading → ball texture → motion blur → gain → noise → uint8.
 
 Everything is vectorised over frames; frames are processed in blocks of
-:data:`~linescan.world.geometry.CHUNK_FRAMES` so that the (frames, pixels) temporaries stay in
+:data:`~linescan.world.rays.CHUNK_FRAMES` so that the (frames, pixels) temporaries stay in
 cache. The model and its numbers are those of ``docs/world.md``, which also states each choice
 they leave open (the blur is an exact box filter in angle over the piecewise-constant centre-ray
 radiance, with guard rays beyond the image borders for what the turn sweeps into view).
@@ -17,25 +17,17 @@ import numpy as np
 
 from linescan.errors import InputError
 from linescan.labels import Label, label_runs_extent
+from linescan.optics import angle_to_pixel, pixel_angles, pixel_edges
 from linescan.validation import as_count, as_generator, as_seed
-from linescan.world.camera import angle_to_pixel, camera_position, pixel_angles, pixel_edges
+from linescan.world.camera import camera_position
 from linescan.world.config import DEFAULT_WORLD, CameraSpec, WorldSpec
-from linescan.world.geometry import (
-    CHUNK_FRAMES,
-    _as_rows,
-    _cast_rays,
-    _first,
-    _object_rows,
-    _present,
-    disc_fits,
-    field_contains,
-)
+from linescan.world.rays import CHUNK_FRAMES, cast_rays
+from linescan.world.scene import check_frames
 
 __all__ = [
     "CAMERA_STREAM",
     "MAX_BLUR_GUARD_WIDTHS",
     "Rendering",
-    "clamp_to_contact",
     "fixed_pattern",
     "illumination",
     "render",
@@ -58,13 +50,6 @@ _MIN_BLUR = 1e-9
 
 # Farthest angle from the heading (radians) that a blur window may reach: clear of tan's pole.
 _MAX_REACH = 1.5
-
-# Rounds of pushing two overlapping robots apart and back onto the field (clamp_to_contact).
-_CLAMP_ROUNDS = 8
-
-# Slack for "touching" in the input checks (metres), so that sampled poses at exactly the
-# clearance pass.
-_TOUCH = 1e-9
 
 
 @dataclass(frozen=True, eq=False)
@@ -268,181 +253,6 @@ def _box_blur(
     return (integral[1] - integral[0]) / width[:, np.newaxis, np.newaxis]
 
 
-def _into_field(xy: np.ndarray, radius: float, world: WorldSpec) -> np.ndarray:
-    """Nearest points (n, 2) at which a disc of ``radius`` lies on the playing area."""
-    fld = world.field
-    half = np.array([fld.half_length - radius, fld.half_width - radius])
-    out = np.clip(xy, -half, half)
-    # The corner walls |x| + |y| = D: move back along their normal, then onto the end points.
-    excess = np.abs(out).sum(axis=1) - (fld.diagonal_offset - math.sqrt(2.0) * radius)
-    over = excess > 0.0
-    if np.any(over):
-        out[over] -= np.sign(out[over]) * (excess[over, np.newaxis] / 2.0)
-        out[over] = np.clip(out[over], -half, half)
-    return out
-
-
-def _apart(xy: np.ndarray, centre: np.ndarray, gap: float) -> np.ndarray:
-    """``xy`` (n, 2) moved straight away from ``centre`` (n, 2) to at least ``gap``, NaN kept."""
-    offset = xy - centre
-    dist = np.hypot(offset[:, 0], offset[:, 1])
-    with np.errstate(invalid="ignore"):
-        close = dist < gap
-    if not np.any(close):
-        return xy
-    out = xy.copy()
-    # Coincident centres have no direction: push along +x.
-    direction = np.where(
-        dist[close, np.newaxis] > 0.0,
-        offset[close] / np.maximum(dist[close, np.newaxis], np.finfo(float).tiny),
-        [1.0, 0.0],
-    )
-    out[close] = centre[close] + gap * direction
-    return out
-
-
-def clamp_to_contact(
-    robot_pose: np.ndarray,
-    ball_xy: np.ndarray,
-    opponent_pose: np.ndarray,
-    world: WorldSpec = DEFAULT_WORLD,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Move bodies that a physics solver left a hair inside one another back to contact.
-
-    Rigid-body solvers let touching bodies overlap by their slop; the renderer's checks refuse
-    that. For rendering only: each robot's body is moved onto the playing area (the nearest
-    point), two overlapping robots are moved apart symmetrically to touching, and the ball is
-    moved straight away from each robot it overlaps to touching. A ball pinned between a robot
-    and a wall may then overlap the wall by the slop, which the ray caster draws as it is, and
-    two robots squeezed into a corner are left closer than touching by what eight rounds of
-    pushing apart leave (the caster draws that too).
-
-    Parameters
-    ----------
-    robot_pose : numpy.ndarray of float, shape (N, 3)
-    ball_xy : numpy.ndarray of float, shape (N, 2)
-        NaN rows: no ball.
-    opponent_pose : numpy.ndarray of float, shape (N, 3)
-        NaN rows: no opponent.
-    world : WorldSpec
-
-    Returns
-    -------
-    robot_pose, ball_xy, opponent_pose : numpy.ndarray
-        Copies, moved where needed; headings unchanged.
-    """
-    radius = world.robot.radius
-    pose = np.array(robot_pose, dtype=float)
-    ball = np.array(ball_xy, dtype=float)
-    opponent = np.array(opponent_pose, dtype=float)
-    pose[:, :2] = _into_field(pose[:, :2], radius, world)
-    has_opp = np.isfinite(opponent[:, 0])
-    if np.any(has_opp):
-        opp = opponent[has_opp, :2]
-        own = pose[has_opp, :2]
-        opp = _into_field(opp, radius, world)
-        # Each half of the overlap to each robot, then both back onto the field; a few rounds
-        # settle two robots squeezed into a corner.
-        for _ in range(_CLAMP_ROUNDS):
-            mid = (opp + own) / 2.0
-            opp = _into_field(_apart(opp, mid, radius), radius, world)
-            own = _into_field(_apart(own, mid, radius), radius, world)
-        opponent[has_opp, :2] = opp
-        pose[has_opp, :2] = own
-    gap = radius + world.ball.radius
-    ball = _apart(ball, pose[:, :2], gap)
-    if np.any(has_opp):
-        ball[has_opp] = _apart(ball[has_opp], opponent[has_opp, :2], gap)
-    return pose, ball, opponent
-
-
-def _check_scene(
-    robot_pose: object,
-    ball_xy: object,
-    opponent_pose: object,
-    turn_rate: object,
-    world: WorldSpec,
-    clamp: bool = False,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Validated copies of the scene arrays (see :func:`render`)."""
-    pose = np.array(_as_rows(robot_pose, 3, "robot_pose"), dtype=float)
-    n = pose.shape[0]
-    if n == 0:
-        raise InputError("robot_pose holds no frames")
-    if not np.all(np.isfinite(pose)):
-        raise InputError(f"robot_pose must be finite (frame {_first(~np.isfinite(pose))})")
-    if clamp:
-        ball = _object_rows(ball_xy, 2, "ball_xy", n)
-        opponent = _object_rows(opponent_pose, 3, "opponent_pose", n)
-        pose, ball, opponent = clamp_to_contact(pose, ball, opponent, world)
-        return pose, ball, opponent, _check_turn_rate(turn_rate, n, world)
-    robot_r = world.robot.radius
-    on_field = field_contains(pose[:, :2], robot_r - _TOUCH, world)
-    if not np.all(on_field):
-        i = _first(~on_field)
-        raise InputError(
-            f"robot_pose of frame {i} ({pose[i, 0]:.4g}, {pose[i, 1]:.4g}) puts the robot's body"
-            " outside the field"
-        )
-
-    ball = _object_rows(ball_xy, 2, "ball_xy", n)
-    has_ball = np.isfinite(ball[:, 0])
-    ball_r = world.ball.radius
-    bad = has_ball & ~disc_fits(ball, ball_r - _TOUCH, world)
-    if np.any(bad):
-        i = _first(bad)
-        raise InputError(
-            f"ball_xy of frame {i} ({ball[i, 0]:.4g}, {ball[i, 1]:.4g}) is off the field or"
-            f" crosses a wall: the ball must be clear of every wall by its radius ({ball_r:g} m),"
-            " on the playing area, in a goal box or across a goal mouth"
-        )
-    gap = np.hypot(*(ball - pose[:, :2]).T)
-    if np.any(has_ball & (gap < ball_r + robot_r - _TOUCH)):
-        i = _first(has_ball & (gap < ball_r + robot_r - _TOUCH))
-        raise InputError(f"ball_xy of frame {i} overlaps the robot (centres {gap[i]:.4g} m apart)")
-
-    opponent = _object_rows(opponent_pose, 3, "opponent_pose", n)
-    has_opp = np.isfinite(opponent[:, 0])
-    bad = has_opp & ~field_contains(opponent[:, :2], robot_r - _TOUCH, world)
-    if np.any(bad):
-        raise InputError(f"opponent_pose of frame {_first(bad)} puts its body outside the field")
-    gap = np.hypot(*(opponent[:, :2] - pose[:, :2]).T)
-    bad = has_opp & (gap < 2.0 * robot_r - _TOUCH)
-    if np.any(bad):
-        raise InputError(f"opponent_pose of frame {_first(bad)} overlaps the robot")
-    gap = np.hypot(*(opponent[:, :2] - ball).T)
-    bad = has_opp & has_ball & (gap < ball_r + robot_r - _TOUCH)
-    if np.any(bad):
-        raise InputError(f"opponent_pose of frame {_first(bad)} overlaps the ball")
-
-    return pose, ball, opponent, _check_turn_rate(turn_rate, n, world)
-
-
-def _check_turn_rate(turn_rate: object, n: int, world: WorldSpec) -> np.ndarray:
-    """Validated turn rates, shape (n,)."""
-    if turn_rate is None:
-        omega = np.zeros(n)
-    else:
-        try:
-            omega = np.array(np.broadcast_to(np.asarray(turn_rate, dtype=float), (n,)))
-        except (TypeError, ValueError) as exc:
-            raise InputError(
-                f"turn_rate must be a number or shape ({n},); got {np.shape(turn_rate)}"
-            ) from exc
-        if not np.all(np.isfinite(omega)):
-            raise InputError(f"turn_rate must be finite (frame {_first(~np.isfinite(omega))})")
-        limit = world.camera.max_blur_turn_rate
-        too_fast = np.abs(omega) > limit
-        if np.any(too_fast):
-            i = _first(too_fast)
-            raise InputError(
-                f"turn_rate of frame {i} ({omega[i]:g} rad/s) is faster than the motion blur is"
-                f" modelled for (|ω| ≤ camera.max_blur_turn_rate = {limit:g} rad/s; a Khepera"
-                f" turns at most {world.robot.max_turn_rate:.1f} rad/s)"
-            )
-    return omega
-
-
 def _check_turn_bound(camera: CameraSpec) -> None:
     """The widest smear must keep every window's ends clear of tan's pole (the pinhole map)."""
     reach = camera.fov / 2.0 + camera.max_blur_turn_rate * camera.exposure_time / 2.0
@@ -477,7 +287,7 @@ def _scene_radiance(
         # the same rays in one call instead of two.
         guard = _blur_guard(float(blur_width.max()), camera)
         n_pix = camera.n_pixels
-        ext_dist, ext_lab, ext_cos = _cast_rays(
+        ext_dist, ext_lab, ext_cos = cast_rays(
             cam_xy, heading, pixel_angles(camera, guard), ball, opponent, world
         )
         inner = slice(guard, guard + n_pix)
@@ -485,7 +295,7 @@ def _scene_radiance(
         dist, lab, cos_inc = ext_dist[:, inner], ext_lab[:, inner], ext_cos[:, inner]
         guard_rays = (ext_dist[:, outer], ext_lab[:, outer], ext_cos[:, outer])
     else:
-        dist, lab, cos_inc = _cast_rays(cam_xy, heading, angles, ball, opponent, world)
+        dist, lab, cos_inc = cast_rays(cam_xy, heading, angles, ball, opponent, world)
     clean = _radiance(dist, lab, cos_inc, world)
     seen = clean if noiseless else _textured(clean, lab, gen, world)
     if turning.size:
@@ -572,8 +382,9 @@ def render(
         gain are kept); consumes no random numbers.
     clamp : bool
         Render states a physics solver produces instead of refusing them: bodies a hair inside a
-        wall or one another are first moved to contact (:func:`clamp_to_contact`); the returned
-        poses are the clamped ones. Only shapes, NaN and the turn rate are still checked.
+        wall or one another are first moved to contact
+        (:func:`~linescan.world.scene.clamp_to_contact`); the returned poses are the clamped
+        ones. Only shapes, NaN and the turn rate are still checked.
     world : WorldSpec
         The scene's numbers.
 
@@ -589,7 +400,7 @@ def render(
         turn rates, objects off the field, crossing a wall or overlapping, a turn faster than
         the blur's bound, or a bad seed.
     """
-    pose, ball, opponent, omega = _check_scene(
+    pose, ball, opponent, omega = check_frames(
         robot_pose, ball_xy, opponent_pose, turn_rate, world, clamp
     )
     # The batch's outputs are allocated below; a bound on the frames keeps them in memory.
@@ -616,8 +427,8 @@ def render(
             cam_xy[part],
             pose[part, 2:3],
             angles,
-            _present(ball[part]),
-            _present(opponent[part, :2]),
+            ball[part],
+            opponent[part, :2],
             blur_width[part],
             gen,
             noiseless,
@@ -687,7 +498,7 @@ def _blur_turning(
     if guard_rays is None:
         ext_angles = pixel_angles(camera, guard)
         outside = np.r_[ext_angles[:guard], ext_angles[guard + camera.n_pixels :]]
-        guard_rays = _cast_rays(cam_xy, heading, outside, ball_xy, opponent_xy, world)
+        guard_rays = cast_rays(cam_xy, heading, outside, ball_xy, opponent_xy, world)
     g_dist, g_lab, g_cos = guard_rays
     g_clean = _radiance(g_dist, g_lab, g_cos, world)
     g_seen = g_clean if noiseless else _textured(g_clean, g_lab, gen, world)

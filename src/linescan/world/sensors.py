@@ -2,7 +2,7 @@
 
 Both are vectorised over robots. The proximity sensors cast one ray each from their mount along
 their direction (``ProximitySpec``) against the walls and goal boxes (the exact octagon caster
-of :mod:`~linescan.world.geometry`), the ball's circle and the other robots' circles; the reading
+of :mod:`~linescan.world.rays`), the ball's circle and the other robots' circles; the reading
 falls linearly from ``max_reading`` at contact to 0 at ``range``, with Gaussian noise of a share
 of the reading. The encoders count the *commanded* wheel travel (what the wheels turned), in
 int64 position counters whose rounding remainder is carried to the next step, so the counts
@@ -15,7 +15,8 @@ import numpy as np
 
 from linescan.errors import InputError
 from linescan.world.config import DEFAULT_WORLD, WorldSpec
-from linescan.world.geometry import _cast_rays, field_contains
+from linescan.world.geometry import field_contains
+from linescan.world.rays import cast_rays
 
 __all__ = ["Encoders", "proximity_distance", "proximity_readings"]
 
@@ -83,7 +84,7 @@ def proximity_distance(
     rows = np.flatnonzero(near)
     origin, heading = _mounts(pose[rows], world)
     flat_origin = origin.reshape(-1, 2)
-    wall, _, _ = _cast_rays(flat_origin, heading.reshape(-1, 1), np.zeros(1), None, None, world)
+    wall, _, _ = cast_rays(flat_origin, heading.reshape(-1, 1), np.zeros(1), None, None, world)
     part = np.where(field_contains(flat_origin, 0.0, world), wall[:, 0], 0.0).reshape(heading.shape)
     direction = np.stack([np.cos(heading), np.sin(heading)], axis=-1)
     if ball_xy is not None:
