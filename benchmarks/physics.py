@@ -20,7 +20,8 @@ import numpy as np
 from linescan.platform.simulated import SimulatedPlatform
 from linescan.representations.robot import MotionRequest
 from linescan.world import DEFAULT_WORLD, render
-from linescan.world.physics import PhysicsBatch, random_scene
+from linescan.world.physics import PhysicsBatch
+from linescan.world.rules import random_scene
 from linescan.world.sensors import proximity_readings
 
 PERIOD = DEFAULT_WORLD.control.period

@@ -13,14 +13,7 @@ from linescan.labels import Label
 from linescan.platform.simulated import SimulatedPlatform
 from linescan.representations.robot import MotionRequest
 from linescan.world import DEFAULT_WORLD, field_contains, render
-from linescan.world.physics import (
-    PhysicsBatch,
-    check_scene,
-    from_attack_frame,
-    goal_side,
-    kickoff_scene,
-    to_attack_frame,
-)
+from linescan.world.physics import PhysicsBatch
 
 STOP = MotionRequest.stop()
 
@@ -142,24 +135,6 @@ def test_an_own_goal_is_the_defenders_last_touch() -> None:
     np.testing.assert_array_equal(truth.own_goals, [[1, 0]])
 
 
-def test_goal_side_needs_the_whole_ball_past_the_line_inside_the_mouth() -> None:
-    r = 0.033
-    xy = np.array(
-        [[0.525 + r, 0.0], [0.525 + r - 1e-6, 0.0], [-0.525 - r, 0.14], [-0.6, 0.16], [0, 0]]
-    )
-    np.testing.assert_array_equal(goal_side(xy), [1, 0, -1, 0, 0])
-
-
-def test_kick_off_puts_each_team_on_its_own_half_facing_its_target() -> None:
-    pose, ball = kickoff_scene(50, 2, np.random.default_rng(0))
-    np.testing.assert_array_equal(ball, np.zeros((50, 2)))
-    assert np.all(pose[:, 0, 0] < 0) and np.all(pose[:, 1, 0] > 0)
-    own = to_attack_frame(pose, np.array([0, 1]))
-    assert np.all((own[..., 0] >= -0.3) & (own[..., 0] <= -0.1))
-    assert np.all(np.abs(own[..., 2]) <= 0.2)
-    np.testing.assert_allclose(from_attack_frame(own, np.array([0, 1])), pose, atol=1e-12)
-
-
 def test_robots_collide_and_the_count_starts_once_per_contact() -> None:
     platform = SimulatedPlatform(1, 2, seed=0)
     platform.place([[-0.1, 0.2, 0.0], [0.1, 0.2, math.pi]], [0.0, -0.2])
@@ -193,25 +168,6 @@ def test_a_ball_pinned_at_a_wall_by_a_robot_renders() -> None:
         render(truth.robot_pose, truth.ball_xy)
     assert np.all(truth.labels == Label.BALL)
     assert np.all(platform.observe().proximity[0, 2:4] > 900)
-
-
-def test_check_scene_refuses_bad_scenes() -> None:
-    with pytest.raises(InputError, match="shape"):
-        check_scene(np.zeros((1, 2, 3)), [0.3, 0.0], 1)
-    with pytest.raises(InputError, match="shape"):
-        check_scene([[0.0, 0.0, 0.0]], [0.3, 0.0, 1.0], 1)
-    with pytest.raises(InputError, match="finite"):
-        check_scene([[np.nan, 0.0, 0.0]], [0.3, 0.0], 1)
-    with pytest.raises(InputError, match="outside the playing area"):
-        check_scene([[0.51, 0.0, 0.0]], [0.0, 0.0], 1)
-    with pytest.raises(InputError, match="crosses a wall"):
-        check_scene([[0.0, 0.0, 0.0]], [0.3, 0.33], 1)
-    with pytest.raises(InputError, match="overlaps robot 0"):
-        check_scene([[0.0, 0.0, 0.0]], [0.05, 0.0], 1)
-    with pytest.raises(InputError, match="overlap"):
-        check_scene([[0.0, 0.0, 0.0], [0.05, 0.0, 0.0]], [0.3, 0.0], 2)
-    with pytest.raises(InputError, match="numbers"):
-        check_scene([["a", 0.0, 0.0]], [0.3, 0.0], 1)
 
 
 def test_physics_batch_refuses_bad_arguments() -> None:

@@ -9,15 +9,10 @@ import numpy as np
 import pytest
 
 from linescan.errors import InputError
-from linescan.platform.simulated import (
-    KICKOFFS,
-    SimulatedPlatform,
-    pitch_description,
-    robot_description,
-)
+from linescan.platform.simulated import SimulatedPlatform, pitch_description, robot_description
 from linescan.representations.robot import MotionRequest, Observation, Platform
 from linescan.world import DEFAULT_WORLD
-from linescan.world.physics import to_attack_frame
+from linescan.world.rules import KICKOFFS, to_attack_frame
 
 
 def random_run(platform: SimulatedPlatform, steps: int, seed: int = 0) -> list[Observation]:

@@ -7,7 +7,9 @@ robot 1 for team 1 and attacks −x. Each robot's ``placement`` is given in its 
 so the second team's robot sees the field turned by π, exactly as the first team's robot sees it.
 
 One :meth:`~SimulatedPlatform.step` is one control period: the physics sub-stepped
-(:class:`~linescan.world.physics.PhysicsBatch`), then the goals and kick-offs, then the new
+(:class:`~linescan.world.physics.PhysicsBatch`), then the goals and kick-offs (the laws of
+:mod:`linescan.world.rules`, whose :data:`~linescan.world.rules.KICKOFFS` name the kick-offs
+:class:`SimulatedPlatform` takes), then the new
 observation: every robot's camera frame in one :func:`~linescan.world.render.render` call (turn
 rate from the body's rotation over the exposure, the other robot as its opponent), the proximity
 readings and the encoders.
@@ -34,16 +36,20 @@ from linescan.representations.robot import (
 )
 from linescan.validation import as_count, as_seed
 from linescan.world.config import DEFAULT_WORLD, WorldSpec
-from linescan.world.physics import (
+from linescan.world.physics import PhysicsBatch
+from linescan.world.render import Rendering, render
+from linescan.world.rules import (
+    KICKOFFS,
     MAX_ROBOTS_PER_MATCH,
-    PhysicsBatch,
-    check_scene,
+    check_kickoff,
+    check_placement,
+    check_robots_per_match,
+    credit_goals,
     goal_side,
+    kickoff_placement,
     kickoff_scene,
-    random_scene,
     to_attack_frame,
 )
-from linescan.world.render import Rendering, render
 from linescan.world.sensors import Encoders, proximity_readings
 
 __all__ = [
@@ -53,12 +59,6 @@ __all__ = [
     "pitch_description",
     "robot_description",
 ]
-
-#: How the first kick-off of a match places the bodies: ``"rules"`` (ball on the centre mark,
-#: robots on their own halves facing the goal they attack) or ``"random"`` (robots and ball
-#: anywhere on the field). After a goal the restart is always the rules' kick-off.
-KICKOFFS = ("rules", "random")
-
 
 def robot_description(world: WorldSpec = DEFAULT_WORLD) -> RobotDescription:
     """What a controller of a robot of this world may know (nominal numbers)."""
@@ -182,11 +182,8 @@ class SimulatedPlatform(Platform):
         world: WorldSpec = DEFAULT_WORLD,
     ) -> None:
         n_matches = as_count(n_matches, "n_matches", minimum=1)
-        k = as_count(robots_per_match, "robots_per_match", minimum=1)
-        if k > MAX_ROBOTS_PER_MATCH:
-            raise InputError(f"robots_per_match must be 1 or 2; got {robots_per_match!r}")
-        if kickoff not in KICKOFFS:
-            raise InputError(f"kickoff must be one of {', '.join(KICKOFFS)}; got {kickoff!r}")
+        k = check_robots_per_match(robots_per_match)
+        check_kickoff(kickoff)
         seed = as_seed(seed, "seed")
         self._camera_seed = as_seed(camera_seed, "camera_seed")
         if not isinstance(world, WorldSpec):
@@ -214,9 +211,7 @@ class SimulatedPlatform(Platform):
         self._scored = np.zeros(n_matches, dtype=np.int8)
         self._pushed = np.zeros(b, dtype=bool)
         self._placed = np.zeros(b, dtype=bool)
-        scene = (kickoff_scene if kickoff == "rules" else random_scene)(
-            n_matches, k, self._kick_rng, world
-        )
+        scene = kickoff_placement(kickoff, n_matches, k, self._kick_rng, world)
         self._place(np.arange(n_matches), *scene)
         self._sense(np.zeros((b, 3)), self._pose, self._ball)
 
@@ -314,7 +309,7 @@ class SimulatedPlatform(Platform):
         InputError
             On a wrong shape, NaN, bodies off the field or overlapping, or unknown matches.
         """
-        pose, ball = check_scene(robot_pose, ball_xy, self.robots_per_match, self.world)
+        pose, ball = check_placement(robot_pose, ball_xy, self.robots_per_match, self.world)
         index = self._match_index(matches, pose.shape[0])
         velocity = None
         if ball_velocity is not None:
@@ -337,12 +332,11 @@ class SimulatedPlatform(Platform):
         kickoff : {"rules", "random"}, optional
             Default: the platform's ``kickoff``.
         """
-        kickoff = self.kickoff if kickoff is None else kickoff
-        if kickoff not in KICKOFFS:
-            raise InputError(f"kickoff must be one of {', '.join(KICKOFFS)}; got {kickoff!r}")
+        kickoff = check_kickoff(self.kickoff if kickoff is None else kickoff)
         index = self._match_index(matches, None)
-        maker = kickoff_scene if kickoff == "rules" else random_scene
-        scene = maker(index.size, self.robots_per_match, self._kick_rng, self.world)
+        scene = kickoff_placement(
+            kickoff, index.size, self.robots_per_match, self._kick_rng, self.world
+        )
         self._place(index, *scene)
         self._score[index] = 0
         self._own_goals[index] = 0
@@ -429,18 +423,14 @@ class SimulatedPlatform(Platform):
         self._ball = self._physics.ball_xy
 
     def _score_goals(self) -> None:
-        """Credit this step's goals; a goal in the goal at +x is team 0's."""
+        """Credit this step's goals (:func:`~linescan.world.rules.credit_goals`)."""
         side = goal_side(self._ball, self.world)
         self._scored = side
-        goals = np.flatnonzero(side)
-        if not goals.size:
+        if not side.any():
             return
-        scorer = np.where(side[goals] > 0, 0, 1)
+        goals, scorer, own = credit_goals(side, self._physics.last_touch)
         defender = 1 - scorer
-        last = self._physics.last_touch[goals]
         self._score[goals, scorer] += 1
-        # With one robot per match its team is 0; robot k plays for team k.
-        own = (last >= 0) & (last == defender)
         self._own_goals[goals[own], defender[own]] += 1
         first = np.isnan(self._first_goal[goals, scorer])
         self._first_goal[goals[first], scorer[first]] = self._steps * self.world.control.period

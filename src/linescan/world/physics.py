@@ -18,7 +18,8 @@ travel: commanded × (1 + N(0, slip_std²)) per wheel and step, and ``pushed_tra
 the robot pushes against a wall or a robot. See ``docs/physics.md``.
 
 Robots are flattened match-major: robot ``k`` of match ``m`` is row ``m · robots_per_match + k``.
-Robot 0 of a match plays for team 0, which attacks the goal at +x; robot 1 for team 1 (−x).
+Robot 0 of a match plays for team 0, which attacks the goal at +x; robot 1 for team 1 (−x). What
+the bodies' positions mean — kick-offs, goals, own goals — is :mod:`linescan.world.rules`'.
 """
 
 from __future__ import annotations
@@ -32,203 +33,16 @@ import pymunk
 from linescan.errors import InputError
 from linescan.validation import as_count
 from linescan.world.config import DEFAULT_WORLD, WorldSpec
-from linescan.world.geometry import disc_fits, field_contains, wall_segments
-from linescan.world.sampling import sample_ball_positions, sample_robot_poses
+from linescan.world.geometry import wall_segments
+from linescan.world.rules import check_robots_per_match
 
-__all__ = [
-    "MAX_ROBOTS_PER_MATCH",
-    "PhysicsBatch",
-    "StepMotion",
-    "check_scene",
-    "from_attack_frame",
-    "goal_side",
-    "kickoff_scene",
-    "random_scene",
-    "to_attack_frame",
-]
-
-#: One robot (against an empty goal) or two (1 v 1).
-MAX_ROBOTS_PER_MATCH = 2
+__all__ = ["PhysicsBatch", "StepMotion"]
 
 # pymunk collision types (which callbacks a contact reaches).
 _WALL, _ROBOT, _BALL = 1, 2, 3
 # Collision categories: the goal-mouth barriers stop robots only.
 _CAT_WALL, _CAT_MOUTH, _CAT_ROBOT, _CAT_BALL = 1, 2, 4, 8
 _ALL = _CAT_WALL | _CAT_MOUTH | _CAT_ROBOT | _CAT_BALL
-
-
-def _wrap(angle: np.ndarray) -> np.ndarray:
-    """Angles on [-π, π)."""
-    return (np.asarray(angle) + math.pi) % (2.0 * math.pi) - math.pi
-
-
-def to_attack_frame(pose: np.ndarray, team: np.ndarray | int) -> np.ndarray:
-    """Field-frame poses in each team's attack frame (+x towards the goal the team attacks).
-
-    Team 0 attacks +x, so its frame is the field frame; team 1's is the field turned by π.
-
-    Parameters
-    ----------
-    pose : numpy.ndarray of float, shape (..., 3)
-        ``(x, y, θ)`` on the field frame.
-    team : int or numpy.ndarray of int broadcasting with ``pose[..., 0]``
-        0 or 1.
-
-    Returns
-    -------
-    numpy.ndarray of float, shape (..., 3)
-    """
-    pose = np.asarray(pose, dtype=float)
-    flip = np.asarray(team) == 1
-    sign = np.where(flip, -1.0, 1.0)
-    out = np.empty(np.broadcast_shapes(pose.shape, (*np.shape(sign), 3)))
-    out[..., 0] = sign * pose[..., 0]
-    out[..., 1] = sign * pose[..., 1]
-    out[..., 2] = _wrap(pose[..., 2] + np.where(flip, math.pi, 0.0))
-    return out
-
-
-def from_attack_frame(pose: np.ndarray, team: np.ndarray | int) -> np.ndarray:
-    """The inverse of :func:`to_attack_frame` (a turn by π is its own inverse)."""
-    return to_attack_frame(pose, team)
-
-
-def goal_side(ball_xy: np.ndarray, world: WorldSpec = DEFAULT_WORLD) -> np.ndarray:
-    """Which goal each ball is in: the whole ball past the goal line, inside the mouth.
-
-    Parameters
-    ----------
-    ball_xy : numpy.ndarray of float, shape (M, 2)
-
-    Returns
-    -------
-    numpy.ndarray of int8, shape (M,)
-        +1 in the goal at +x (team 0 scores), −1 in the goal at −x (team 1 scores), 0 none.
-    """
-    xy = np.asarray(ball_xy, dtype=float)
-    fld = world.field
-    past = np.abs(xy[:, 0]) >= fld.half_length + world.ball.radius
-    inside = np.abs(xy[:, 1]) <= fld.goal_half_width
-    return np.where(past & inside, np.sign(xy[:, 0]), 0).astype(np.int8)
-
-
-def _kickoff_rows(n: int, rng: np.random.Generator, world: WorldSpec) -> np.ndarray:
-    """n rules' kick-off poses in the attack frame, shape (n, 3)."""
-    kick = world.kickoff
-    x = -rng.uniform(kick.min_back, kick.max_back, size=n)
-    y = rng.uniform(-kick.half_spread, kick.half_spread, size=n)
-    heading = rng.uniform(-kick.heading_jitter, kick.heading_jitter, size=n)
-    return np.column_stack([x, y, heading])
-
-
-def kickoff_scene(
-    n_matches: int,
-    robots_per_match: int,
-    rng: np.random.Generator,
-    world: WorldSpec = DEFAULT_WORLD,
-) -> tuple[np.ndarray, np.ndarray]:
-    """The rules' kick-off: ball on the centre mark, each robot on its own half facing its target.
-
-    Robot ``k`` of a match is drawn in team ``k``'s attack frame (:class:`KickoffSpec`), so the two
-    robots of a 1 v 1 stand on opposite halves.
-
-    Returns
-    -------
-    robot_pose : numpy.ndarray of float, shape (n_matches, robots_per_match, 3)
-        Field frame.
-    ball_xy : numpy.ndarray of float, shape (n_matches, 2)
-    """
-    rows = _kickoff_rows(n_matches * robots_per_match, rng, world)
-    team = np.tile(np.arange(robots_per_match), n_matches)
-    pose = from_attack_frame(rows, team).reshape(n_matches, robots_per_match, 3)
-    return pose, np.zeros((n_matches, 2))
-
-
-def random_scene(
-    n_matches: int,
-    robots_per_match: int,
-    rng: np.random.Generator,
-    world: WorldSpec = DEFAULT_WORLD,
-) -> tuple[np.ndarray, np.ndarray]:
-    """A random kick-off: robots and ball uniform over the field, clear of walls and each other.
-
-    Robots keep ``robot.wall_clearance`` from the walls and headings are uniform (as the data
-    sets' poses); the ball touches neither a wall nor a robot.
-
-    Returns
-    -------
-    robot_pose : numpy.ndarray of float, shape (n_matches, robots_per_match, 3)
-    ball_xy : numpy.ndarray of float, shape (n_matches, 2)
-    """
-    robots: list[np.ndarray] = []
-    for _ in range(robots_per_match):
-        robots.append(sample_robot_poses(n_matches, rng, world, avoid=robots or None))
-    ball = sample_ball_positions(n_matches, rng, world, avoid=robots)
-    return np.stack(robots, axis=1), ball
-
-
-def check_scene(
-    robot_pose: object, ball_xy: object, n_robots: int, world: WorldSpec = DEFAULT_WORLD
-) -> tuple[np.ndarray, np.ndarray]:
-    """Validate a scene to place: robot bodies on the playing area, the ball clear, no overlaps.
-
-    Parameters
-    ----------
-    robot_pose : array_like of float, shape (M, n_robots, 3) (or (n_robots, 3) for M = 1)
-    ball_xy : array_like of float, shape (M, 2) (or (2,))
-    n_robots : int
-        Robots per match.
-
-    Returns
-    -------
-    robot_pose : numpy.ndarray of float, shape (M, n_robots, 3)
-    ball_xy : numpy.ndarray of float, shape (M, 2)
-
-    Raises
-    ------
-    InputError
-        On a wrong shape, NaN or infinity, a body off the playing area, a ball crossing a wall or
-        bodies overlapping.
-    """
-    try:
-        pose = np.array(robot_pose, dtype=float)
-        ball = np.array(ball_xy, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise InputError("robot_pose and ball_xy must be arrays of numbers") from exc
-    if pose.ndim == 2:
-        pose = pose[np.newaxis]
-    if ball.ndim == 1:
-        ball = ball[np.newaxis]
-    if pose.ndim != 3 or pose.shape[1:] != (n_robots, 3):
-        raise InputError(f"robot_pose must have shape (M, {n_robots}, 3); got {pose.shape}")
-    if ball.shape != (pose.shape[0], 2):
-        raise InputError(f"ball_xy must have shape ({pose.shape[0]}, 2); got {ball.shape}")
-    if not (np.all(np.isfinite(pose)) and np.all(np.isfinite(ball))):
-        raise InputError("robot_pose and ball_xy must be finite (no NaN or infinity)")
-    robot_r, ball_r = world.robot.radius, world.ball.radius
-    off = ~field_contains(pose[..., :2], robot_r, world)
-    if np.any(off):
-        m, k = np.argwhere(off)[0]
-        raise InputError(
-            f"robot_pose of match {m}, robot {k} ({pose[m, k, 0]:.4g}, {pose[m, k, 1]:.4g}) puts"
-            " the robot's body outside the playing area"
-        )
-    bad = ~disc_fits(ball, ball_r, world)
-    if np.any(bad):
-        m = int(np.argmax(bad))
-        raise InputError(
-            f"ball_xy of match {m} ({ball[m, 0]:.4g}, {ball[m, 1]:.4g}) is off the field or"
-            " crosses a wall"
-        )
-    gap = np.hypot(*(pose[..., :2] - ball[:, np.newaxis, :]).transpose(2, 0, 1))
-    if np.any(gap < robot_r + ball_r):
-        m, k = np.argwhere(gap < robot_r + ball_r)[0]
-        raise InputError(f"ball_xy of match {m} overlaps robot {k}")
-    if n_robots == MAX_ROBOTS_PER_MATCH:
-        gap = np.hypot(*(pose[:, 0, :2] - pose[:, 1, :2]).T)
-        if np.any(gap < 2.0 * robot_r):
-            raise InputError(f"the robots of match {int(np.argmax(gap < 2 * robot_r))} overlap")
-    return pose, ball
 
 
 @dataclass(frozen=True, eq=False)
@@ -260,79 +74,104 @@ class StepMotion:
     pushed: np.ndarray
 
 
+def _new_space(world: WorldSpec) -> pymunk.Space:
+    """An empty pymunk Space with the solver's numbers of ``world.control``."""
+    space = pymunk.Space()
+    space.iterations = world.control.solver_iterations
+    space.collision_slop = world.control.collision_slop
+    # pymunk's bias is the share of an overlap left after one second.
+    space.collision_bias = 0.5 ** (1.0 / world.control.overlap_half_life)
+    return space
+
+
+def _add_walls(space: pymunk.Space, world: WorldSpec) -> None:
+    """The field's walls, and a barrier across each goal mouth that stops robots only."""
+    dyn = world.ball_dynamics
+    start, end = wall_segments(world.field)
+    walls = [
+        pymunk.Segment(space.static_body, tuple(a), tuple(b), 0.0)
+        for a, b in zip(start, end, strict=True)
+    ]
+    for wall in walls:
+        wall.filter = pymunk.ShapeFilter(categories=_CAT_WALL, mask=_ALL)
+    fld = world.field
+    for sx in (-1.0, 1.0):
+        mouth = pymunk.Segment(
+            space.static_body,
+            (sx * fld.half_length, -fld.goal_half_width),
+            (sx * fld.half_length, fld.goal_half_width),
+            0.0,
+        )
+        mouth.filter = pymunk.ShapeFilter(categories=_CAT_MOUTH, mask=_CAT_ROBOT)
+        walls.append(mouth)
+    for wall in walls:
+        wall.collision_type = _WALL
+        # Restitution multiplies: walls 1 so that the ball's own 0.6 is the bounce.
+        wall.elasticity = 1.0
+        wall.friction = dyn.wall_friction
+    space.add(*walls)
+
+
+def _add_ball(space: pymunk.Space, world: WorldSpec) -> pymunk.Body:
+    """The tennis ball: a circle that bounces and does not spin about the vertical."""
+    dyn = world.ball_dynamics
+    ball = pymunk.Body(dyn.mass, math.inf)  # no spin about the vertical
+    ball_shape = pymunk.Circle(ball, world.ball.radius)
+    ball_shape.elasticity = dyn.restitution
+    ball_shape.friction = dyn.friction
+    ball_shape.collision_type = _BALL
+    ball_shape.filter = pymunk.ShapeFilter(categories=_CAT_BALL, mask=_ALL & ~_CAT_MOUTH)
+    space.add(ball, ball_shape)
+    return ball
+
+
+def _add_robot(space: pymunk.Space, k: int, world: WorldSpec) -> tuple[pymunk.Body, pymunk.Body]:
+    """Robot ``k``: its body, and the kinematic control body that pulls it (the "tank" pattern).
+
+    A pivot joint and a gear joint, velocity only, pull the body towards the control body with
+    at most the tyres' traction; returns (body, control).
+    """
+    body_spec = world.body
+    radius = world.robot.radius
+    force = body_spec.traction_force
+    body = pymunk.Body(body_spec.mass, pymunk.moment_for_circle(body_spec.mass, 0.0, radius))
+    shape = pymunk.Circle(body, radius)
+    shape.robot_index = k
+    # 1 so that a ball's 0.6 is its bounce off a robot; robot contacts get
+    # body.restitution in their begin callback.
+    shape.elasticity = 1.0
+    shape.friction = body_spec.friction
+    shape.collision_type = _ROBOT
+    shape.filter = pymunk.ShapeFilter(categories=_CAT_ROBOT, mask=_ALL)
+    control = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
+    pivot = pymunk.PivotJoint(control, body, (0.0, 0.0), (0.0, 0.0))
+    pivot.max_bias = 0.0  # match velocities only: positions are the contacts' business
+    pivot.max_force = force
+    gear = pymunk.GearJoint(control, body, 0.0, 1.0)
+    gear.max_bias = 0.0
+    gear.max_force = force * world.robot.wheel_base / 2.0
+    space.add(body, shape, control, pivot, gear)
+    return body, control
+
+
 class _Match:
     """One match: a pymunk Space with the field, the ball and 1 or 2 robots."""
 
     def __init__(self, n_robots: int, world: WorldSpec) -> None:
         self.world = world
-        space = pymunk.Space()
-        space.iterations = world.control.solver_iterations
-        space.collision_slop = world.control.collision_slop
-        # pymunk's bias is the share of an overlap left after one second.
-        space.collision_bias = 0.5 ** (1.0 / world.control.overlap_half_life)
-        self.space = space
-        dyn = world.ball_dynamics
-        body_spec = world.body
-
-        start, end = wall_segments(world.field)
-        walls = [
-            pymunk.Segment(space.static_body, tuple(a), tuple(b), 0.0)
-            for a, b in zip(start, end, strict=True)
-        ]
-        for wall in walls:
-            wall.filter = pymunk.ShapeFilter(categories=_CAT_WALL, mask=_ALL)
-        fld = world.field
-        for sx in (-1.0, 1.0):
-            mouth = pymunk.Segment(
-                space.static_body,
-                (sx * fld.half_length, -fld.goal_half_width),
-                (sx * fld.half_length, fld.goal_half_width),
-                0.0,
-            )
-            mouth.filter = pymunk.ShapeFilter(categories=_CAT_MOUTH, mask=_CAT_ROBOT)
-            walls.append(mouth)
-        for wall in walls:
-            wall.collision_type = _WALL
-            # Restitution multiplies: walls 1 so that the ball's own 0.6 is the bounce.
-            wall.elasticity = 1.0
-            wall.friction = dyn.wall_friction
-        space.add(*walls)
-
-        self.ball = pymunk.Body(dyn.mass, math.inf)  # no spin about the vertical
-        ball_shape = pymunk.Circle(self.ball, world.ball.radius)
-        ball_shape.elasticity = dyn.restitution
-        ball_shape.friction = dyn.friction
-        ball_shape.collision_type = _BALL
-        ball_shape.filter = pymunk.ShapeFilter(categories=_CAT_BALL, mask=_ALL & ~_CAT_MOUTH)
-        space.add(self.ball, ball_shape)
-
-        radius = world.robot.radius
-        force = body_spec.traction_force
+        self.space = space = _new_space(world)
+        _add_walls(space, world)
+        self.ball = _add_ball(space, world)
         self.robots: list[pymunk.Body] = []
         self.controls: list[pymunk.Body] = []
         for k in range(n_robots):
-            body = pymunk.Body(
-                body_spec.mass, pymunk.moment_for_circle(body_spec.mass, 0.0, radius)
-            )
-            shape = pymunk.Circle(body, radius)
-            shape.robot_index = k
-            # 1 so that a ball's 0.6 is its bounce off a robot; robot contacts get
-            # body.restitution in their begin callback.
-            shape.elasticity = 1.0
-            shape.friction = body_spec.friction
-            shape.collision_type = _ROBOT
-            shape.filter = pymunk.ShapeFilter(categories=_CAT_ROBOT, mask=_ALL)
-            control = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
-            pivot = pymunk.PivotJoint(control, body, (0.0, 0.0), (0.0, 0.0))
-            pivot.max_bias = 0.0  # match velocities only: positions are the contacts' business
-            pivot.max_force = force
-            gear = pymunk.GearJoint(control, body, 0.0, 1.0)
-            gear.max_bias = 0.0
-            gear.max_force = force * world.robot.wheel_base / 2.0
-            space.add(body, shape, control, pivot, gear)
+            body, control = _add_robot(space, k, world)
             self.robots.append(body)
             self.controls.append(control)
 
+        body_spec = world.body
+        radius = world.robot.radius
+        force = body_spec.traction_force
         # Largest change of a robot's velocity (angular velocity) the traction allows per sub-step.
         self._max_dv = force / body_spec.mass * world.control.substep
         moment = pymunk.moment_for_circle(body_spec.mass, 0.0, radius)
@@ -509,9 +348,7 @@ class PhysicsBatch:
         self, n_matches: int, robots_per_match: int = 1, world: WorldSpec = DEFAULT_WORLD
     ) -> None:
         self.n_matches = as_count(n_matches, "n_matches", minimum=1)
-        k = as_count(robots_per_match, "robots_per_match", minimum=1)
-        if k > MAX_ROBOTS_PER_MATCH:
-            raise InputError(f"robots_per_match must be 1 or 2; got {robots_per_match!r}")
+        k = check_robots_per_match(robots_per_match)
         self.robots_per_match = k
         if not isinstance(world, WorldSpec):
             raise InputError(f"world must be a WorldSpec; got {type(world).__name__}")
@@ -554,7 +391,7 @@ class PhysicsBatch:
         ball_velocity : numpy.ndarray of float, shape (n, 2), optional
             The ball's velocity (default at rest).
 
-        The poses are not checked here (see :func:`check_scene`).
+        The poses are not checked here (see :func:`~linescan.world.rules.check_placement`).
         """
         index = np.arange(self.n_matches) if matches is None else np.asarray(matches, dtype=int)
         velocity = np.zeros((len(index), 2)) if ball_velocity is None else ball_velocity
