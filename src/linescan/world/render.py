@@ -1,4 +1,4 @@
-"""The K213 image chain: geometry → shading → ball texture → motion blur → gain → noise → uint8.
+"""The camera's image chain: geometry → shading → ball texture → motion blur → gain → noise → uint8.
 
 Everything is vectorised over frames; frames are processed in blocks of
 :data:`~linescan.world.rays.CHUNK_FRAMES` so that the (frames, pixels) temporaries stay in
@@ -36,7 +36,7 @@ __all__ = [
 
 #: Most guard rays cast beyond each image border for the blur, in image widths (the camera's
 #: ``n_pixels`` each): enough for the fastest turn (``CameraSpec.max_blur_turn_rate``, 45 rad/s)
-#: of the K213 (all 64) and of the other presets; a camera whose bound needs more repeats the
+#: of the K213 (all its pixels) and of the other presets; a camera whose bound needs more repeats the
 #: outermost guard ray's radiance beyond them.
 MAX_BLUR_GUARD_WIDTHS = 1
 
@@ -54,17 +54,17 @@ _MAX_REACH = 1.5
 
 @dataclass(frozen=True, eq=False)
 class Rendering:
-    """A batch of N rendered frames and their ground truth.
+    """A batch of N rendered frames and their ground truth (P: the camera's ``n_pixels``).
 
     Attributes
     ----------
-    scanlines : numpy.ndarray of uint8, shape (N, 64)
+    scanlines : numpy.ndarray of uint8, shape (N, P)
         Grey levels as the camera reports them.
-    labels : numpy.ndarray of int8, shape (N, 64)
+    labels : numpy.ndarray of int8, shape (N, P)
         Class of the surface each pixel's centre ray hits at mid-exposure.
-    distance : numpy.ndarray of float, shape (N, 64)
+    distance : numpy.ndarray of float, shape (N, P)
         Camera-to-hit distance of each centre ray at mid-exposure, metres.
-    radiance : numpy.ndarray of float, shape (N, 64)
+    radiance : numpy.ndarray of float, shape (N, P)
         Noiseless radiance ``ρ·S·E`` after motion blur, before the sensor (no texture, no gain).
     gain : numpy.ndarray of float, shape (N,)
         Exposure gain of each frame.
@@ -181,7 +181,8 @@ def fixed_pattern(camera_seed: int = 0, world: WorldSpec = DEFAULT_WORLD) -> np.
 
     Returns
     -------
-    numpy.ndarray of float, shape (64,)
+    numpy.ndarray of float, shape (P,)
+        P = ``world.camera.n_pixels``.
 
     Raises
     ------
@@ -227,11 +228,11 @@ def _box_blur(
 ) -> np.ndarray:
     """Average each row over ``width`` radians of viewing angle around each image pixel.
 
-    ``radiance`` is (m, S, 64 + 2·guard): S sources per frame over the extended pixels (cells
+    ``radiance`` is (m, S, P + 2·guard): S sources per frame over the extended pixels (cells
     of the pinhole grid, radiance constant over a cell); ``width`` is (m,). The average of a
     piecewise-constant function is a difference of its running integral F, which is linear
     inside a cell: F(q) = C[k] + (q - s_k)·L[k] for q in cell k. Queries beyond the guard rays
-    extend the outermost cell. Returns (m, S, 64).
+    extend the outermost cell. Returns (m, S, P), P the camera's pixels.
     """
     s_left, s_width, s_centre = _blur_grid(camera, guard)
     n_frames, n_sources, n_cells = radiance.shape
@@ -244,7 +245,7 @@ def _box_blur(
     row_start = (np.arange(n_frames * n_sources) * n_cells).reshape(n_frames, n_sources, 1)
     half = width[:, np.newaxis] / 2.0
     integral = []
-    for q in (s_centre - half, s_centre + half):  # (m, 64)
+    for q in (s_centre - half, s_centre + half):  # (m, P)
         k = np.floor(angle_to_pixel(-q, camera)).astype(np.intp)
         k += guard
         np.clip(k, 0, n_cells - 1, out=k)
@@ -277,7 +278,7 @@ def _scene_radiance(
     """What reaches the pixels of m frames: rays cast, shaded, textured, blurred while turning.
 
     Returns the distance and label of each pixel's ray, the clean radiance (no texture) and the
-    radiance seen (with the ball's texture unless ``noiseless``), each (m, 64).
+    radiance seen (with the ball's texture unless ``noiseless``), each (m, P).
     """
     camera = world.camera
     turning = np.flatnonzero(blur_width > _MIN_BLUR)
@@ -325,7 +326,7 @@ def _sensor_levels(
 ) -> tuple[np.ndarray, np.ndarray]:
     """The sensor: automatic gain, fixed pattern, read noise, quantisation to 0..max_level.
 
-    Returns the grey levels (m, 64) as floats holding integers, and each frame's gain (m,).
+    Returns the grey levels (m, P) as floats holding integers, and each frame's gain (m,).
     """
     sensor, camera = world.sensor, world.camera
     frame_gain = np.clip(
@@ -355,7 +356,7 @@ def render(
     clamp: bool = False,
     world: WorldSpec = DEFAULT_WORLD,
 ) -> Rendering:
-    """Render K213 scanlines of a batch of scenes.
+    """Render the scanlines of the world's camera (by default the K213) for a batch of scenes.
 
     Parameters
     ----------
@@ -511,7 +512,7 @@ def _blur_turning(
             for src, g in zip(sources, guards, strict=True)
         ],
         axis=1,
-    )  # (m, sources, 64 + 2·guard)
+    )  # (m, sources, P + 2·guard)
     blurred = _box_blur(ext, width, guard, camera)
     clean[turning] = blurred[:, 0]
     if noiseless:
