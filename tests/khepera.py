@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 
+from linescan.cameras import LineCameraSpec
 from linescan.representations.robot import Observation, PitchDescription, RobotDescription
 
 KHEPERA = RobotDescription(
@@ -16,10 +17,7 @@ KHEPERA = RobotDescription(
     control_period=0.05,
     proximity_angles=tuple(math.radians(a) for a in (85, 45, 0, 0, -45, -85, 180, 180)),
     proximity_max=1023,
-    proximity_range=0.05,
-    n_pixels=64,
-    fov=math.radians(36.0),
-    grey_levels=256,
+    camera=LineCameraSpec(n_pixels=64, fov=math.radians(36.0), grey_levels=256),
 )
 
 PITCH = PitchDescription(length=1.050, width=0.680, goal_width=0.30, corner_cut=0.050)

@@ -402,7 +402,16 @@ API_ROWS: dict[str, tuple[Callable[[], object], type[LinescanError], str]] = {
         InputError,
         "unknown camera",
     ),
-    "a world camera of 0 pixels": (lambda: CameraSpec(n_pixels=0), InputError, "n_pixels"),
+    "a world camera of 0 pixels": (
+        lambda: CameraSpec(line=LineCameraSpec(0, 0.6)),
+        InputError,
+        "n_pixels",
+    ),
+    "a world camera of an unknown name": (
+        lambda: CameraSpec(line="tsl1402"),
+        InputError,
+        "unknown camera 'tsl1402'",
+    ),
     "K213 scanlines said to be a TSL1401's": (
         lambda: as_scanlines(FRAMES, camera=TSL1401),
         InputError,

@@ -8,6 +8,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
+from linescan.cameras import K213
 from linescan.errors import InputError
 from linescan.platform.simulated import SimulatedPlatform, pitch_description, robot_description
 from linescan.representations.robot import MotionRequest, Observation, Platform
@@ -29,8 +30,7 @@ def test_descriptions_come_from_the_world() -> None:
     assert robot.max_wheel_speed == 0.30 and robot.control_period == 0.05
     assert robot.pulse_length == pytest.approx(1 / 12000)
     assert robot.n_proximity == 8 and robot.proximity_max == 1023
-    assert robot.proximity_range == 0.05
-    assert (robot.n_pixels, robot.grey_levels) == (64, 256)
+    assert (robot.n_pixels, robot.grey_levels) == (64, 256) and robot.camera is K213
     assert robot.fov == pytest.approx(math.radians(36))
     pitch = pitch_description()
     assert (pitch.length, pitch.width, pitch.goal_width, pitch.corner_cut) == (

@@ -11,21 +11,20 @@ from hypothesis import strategies as st
 
 from linescan.errors import InputError
 from linescan.labels import Label
+from linescan.optics import angle_to_pixel, pixel_angles, pixel_edges
 from linescan.world import (
     DEFAULT_WORLD,
-    angle_to_pixel,
     camera_position,
     disc_fits,
     field_contains,
     goal_box_contains,
-    pixel_angles,
-    pixel_edges,
     sample_ball_positions,
     sample_robot_poses,
     trace,
 )
 
 W = DEFAULT_WORLD
+CAM = W.camera  # the K213 as mounted
 HALF_FOV = math.radians(18.0)
 OFFSET = 0.013  # camera ahead of the robot's centre
 SLICE_R = math.sqrt(0.033**2 - 0.007**2)
@@ -40,7 +39,7 @@ def spec_angles() -> np.ndarray:
 
 
 def test_pixel_angles_follow_the_pinhole_formula() -> None:
-    angles = pixel_angles()
+    angles = pixel_angles(CAM)
     np.testing.assert_allclose(angles, spec_angles(), rtol=0, atol=1e-15)
     assert angles[0] > 0 > angles[63]  # pixel 0 is the left end
     assert np.all(np.diff(angles) < 0)
@@ -48,7 +47,7 @@ def test_pixel_angles_follow_the_pinhole_formula() -> None:
 
 
 def test_pixel_edges_span_the_field_of_view() -> None:
-    edges = pixel_edges()
+    edges = pixel_edges(CAM)
     assert edges.shape == (65,)
     np.testing.assert_allclose([edges[0], edges[-1]], [HALF_FOV, -HALF_FOV])
     # Pixels are narrower towards the borders: pinhole, not evenly spaced.
@@ -57,14 +56,14 @@ def test_pixel_edges_span_the_field_of_view() -> None:
 
 
 def test_angle_to_pixel_inverts_the_pinhole_map() -> None:
-    np.testing.assert_allclose(angle_to_pixel(pixel_angles()), np.arange(64) + 0.5)
-    np.testing.assert_allclose(angle_to_pixel(pixel_edges()), np.arange(65), atol=1e-12)
+    np.testing.assert_allclose(angle_to_pixel(pixel_angles(CAM), CAM), np.arange(64) + 0.5)
+    np.testing.assert_allclose(angle_to_pixel(pixel_edges(CAM), CAM), np.arange(65), atol=1e-12)
 
 
 def test_guard_pixels_continue_the_grid() -> None:
-    guarded = pixel_angles(guard=3)
+    guarded = pixel_angles(CAM, guard=3)
     assert guarded.shape == (70,)
-    np.testing.assert_allclose(guarded[3:67], pixel_angles())
+    np.testing.assert_allclose(guarded[3:67], pixel_angles(CAM))
 
 
 def test_camera_sits_ahead_of_the_centre() -> None:

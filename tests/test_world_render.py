@@ -71,7 +71,7 @@ def test_ball_grey_level_mean_and_std_follow_the_formulas(distance: float) -> No
     n = 3000
     robot = np.array([-0.4, 0.0, 0.0])
     out = render(np.tile(robot, (n, 1)), [-0.4 + OFFSET + distance, 0.0], rng=7, camera_seed=3)
-    phi = pixel_angles()
+    phi = pixel_angles(DEFAULT_WORLD.camera)
     ball = out.labels[0] == Label.BALL
     assert np.all(out.labels == out.labels[0])
     root = np.sqrt(SLICE_R**2 - (distance * np.sin(phi[ball])) ** 2)
@@ -261,7 +261,7 @@ def test_blur_matches_supersampling_over_the_exposure() -> None:
     balls = sample_ball_positions(12, rng, avoid=poses)
     omega = rng.uniform(1.0, 6.0, 12)
     out = render(poses, balls, turn_rate=omega, noiseless=True)
-    phi = pixel_angles()
+    phi = pixel_angles(DEFAULT_WORLD.camera)
     sweep = np.linspace(-0.5, 0.5, 801)
     for i in range(12):
         angles = phi[None, :] + (sweep * omega[i] * 0.020)[:, None]  # (801, 64)
@@ -287,7 +287,7 @@ def test_blur_at_the_turn_rate_bound_matches_supersampling() -> None:
     out = render(poses, balls, turn_rate=omega, noiseless=True)
     sweep = np.linspace(-0.5, 0.5, 2001)
     for i in range(4):
-        angles = pixel_angles()[None, :] + (sweep * omega[i] * 0.020)[:, None]
+        angles = pixel_angles(DEFAULT_WORLD.camera)[None, :] + (sweep * omega[i] * 0.020)[:, None]
         geo = trace(np.tile(poses[i], (len(sweep), 1)), balls[i], angles=angles)
         rho = DEFAULT_WORLD.reflectance[geo.labels]
         brute = rho * surface_term(geo.labels, geo.cos_incidence) * illumination(geo.distance)

@@ -22,12 +22,13 @@ The presets (``docs/cameras.md`` gives where their numbers come from):
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
 
 from linescan.errors import DataFileError, InputError
+from linescan.limits import as_integer
 from linescan.optics import angle_to_pixel, pixel_angles, pixel_edges
 
 __all__ = [
@@ -42,6 +43,7 @@ __all__ = [
     "camera_by_name",
     "camera_from_dict",
     "pixel_map",
+    "preset_or_custom",
     "resample_scanlines",
     "same_geometry",
 ]
@@ -59,17 +61,6 @@ MIN_PIXELS = 3
 _MAX_NAME = 40
 #: The keys of a camera's JSON description, in the order it is written.
 CAMERA_KEYS = ("name", "n_pixels", "fov", "grey_levels")
-
-
-def _count(value: object, name: str, low: int, high: int) -> int:
-    if (
-        isinstance(value, bool)
-        or not isinstance(value, int | np.integer)
-        or not low <= value <= high
-    ):
-        shown = repr(value) if len(repr(value)) <= 30 else repr(value)[:27] + "..."
-        raise InputError(f"camera {name} must be an integer in {low}..{high}; got {shown}")
-    return int(value)
 
 
 @dataclass(frozen=True)
@@ -100,10 +91,11 @@ class LineCameraSpec:
     name: str = field(default="custom", compare=False)
 
     def __post_init__(self) -> None:
-        object.__setattr__(
-            self, "n_pixels", _count(self.n_pixels, "n_pixels", MIN_PIXELS, MAX_PIXELS)
+        pixels = as_integer(self.n_pixels, "camera n_pixels", MIN_PIXELS, MAX_PIXELS)
+        object.__setattr__(self, "n_pixels", pixels)
+        levels = as_integer(
+            self.grey_levels, "camera grey_levels", MIN_GREY_LEVELS, MAX_GREY_LEVELS
         )
-        levels = _count(self.grey_levels, "grey_levels", MIN_GREY_LEVELS, MAX_GREY_LEVELS)
         object.__setattr__(self, "grey_levels", levels)
         if isinstance(self.fov, bool) or not isinstance(self.fov, int | float | np.floating):
             raise InputError(f"camera fov must be a number of radians; got {self.fov!r}")
@@ -202,8 +194,8 @@ def as_camera(camera: object = None) -> LineCameraSpec:
 
     Anything with ``n_pixels``, ``fov`` and ``grey_levels`` (the world's
     :class:`~linescan.world.config.CameraSpec`, a platform's
-    :class:`~linescan.representations.RobotDescription`) is read as the camera it describes, named
-    after the preset with the same numbers where there is one.
+    :class:`~linescan.representations.RobotDescription`, both of which carry a LineCameraSpec) is
+    read as the camera it describes, named as :func:`preset_or_custom` names it.
 
     Raises
     ------
@@ -223,7 +215,19 @@ def as_camera(camera: object = None) -> LineCameraSpec:
             f"a camera is a name ({', '.join(CAMERAS)}) or a LineCameraSpec; got"
             f" {type(camera).__name__}"
         ) from None
-    return next((c for c in CAMERAS.values() if c == found), found)
+    return preset_or_custom(found)
+
+
+def preset_or_custom(camera: LineCameraSpec) -> LineCameraSpec:
+    """The preset with the camera's numbers where there is one, else the camera named "custom".
+
+    A camera's name is not part of its identity: this is the one name a camera of given numbers
+    gets where it is described by its numbers only (a world's, a robot's).
+    """
+    preset = next((c for c in CAMERAS.values() if c == camera), None)
+    if preset is not None:
+        return preset
+    return camera if camera.name == "custom" else replace(camera, name="custom")
 
 
 def same_geometry(a: LineCameraSpec, b: LineCameraSpec) -> bool:

@@ -5,13 +5,20 @@ Every size a user can ask for (frames, seeds, file sizes, digits, nesting) is ch
 :class:`~linescan.errors.InputError` or :class:`~linescan.errors.DataFileError` instead of a
 ``MemoryError`` traceback. The values and the reasons for them are in ``docs/data.md``
 ("Limits"); a variant is a :func:`dataclasses.replace` away.
+
+:func:`as_integer` is the one check of an integer against bounds (a count, a seed, a camera's
+pixels), beneath :mod:`linescan.validation` and :mod:`linescan.cameras` alike.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
-__all__ = ["LIMITS", "Limits"]
+import numpy as np
+
+from linescan.errors import InputError
+
+__all__ = ["LIMITS", "Limits", "as_integer", "is_integer", "short_repr"]
 
 
 @dataclass(frozen=True)
@@ -59,3 +66,37 @@ class Limits:
 
 #: The limits every check uses.
 LIMITS = Limits()
+
+
+def short_repr(value: object) -> str:
+    """``repr(value)``, cut short for a message: a hostile integer may have thousands of digits."""
+    text = repr(value) if not isinstance(value, int) or abs(value) < 10**30 else "a huge integer"
+    return text if len(text) <= 40 else text[:37] + "..."
+
+
+def is_integer(value: object) -> bool:
+    """Whether ``value`` is an integer as a count or a seed must be: an int or a numpy integer,
+    never a bool."""
+    return not isinstance(value, bool) and isinstance(value, int | np.integer)
+
+
+def as_integer(value: object, name: str, low: int, high: int) -> int:
+    """An integer argument in ``low..high`` (an int or a numpy integer, not a bool), as an int.
+
+    Parameters
+    ----------
+    value : object
+        What was given.
+    name : str
+        What to call it in the message.
+    low, high : int
+        The least and the largest value allowed.
+
+    Raises
+    ------
+    InputError
+        ``"{name} must be an integer in {low}..{high}; got {value}"``.
+    """
+    if not is_integer(value) or not low <= value <= high:
+        raise InputError(f"{name} must be an integer in {low}..{high}; got {short_repr(value)}")
+    return int(value)

@@ -13,7 +13,7 @@ import numpy as np
 from linescan.cameras import LineCameraSpec, as_camera
 from linescan.errors import InputError
 from linescan.labels import Label
-from linescan.limits import LIMITS
+from linescan.limits import LIMITS, as_integer, is_integer, short_repr
 
 __all__ = [
     "Check",
@@ -253,12 +253,6 @@ def as_number(
     return number
 
 
-def _short(value: object) -> str:
-    """``repr(value)``, cut short: a hostile integer may have thousands of digits."""
-    text = repr(value) if not isinstance(value, int) or abs(value) < 10**30 else "a huge integer"
-    return text if len(text) <= 40 else text[:37] + "..."
-
-
 def as_seed(seed: object, name: str = "seed") -> int:
     """Validate a seed: an int in 0..``LIMITS.max_seed`` (a numpy integer too, not a bool).
 
@@ -267,13 +261,7 @@ def as_seed(seed: object, name: str = "seed") -> int:
     InputError
         Naming ``name`` and the value.
     """
-    if (
-        isinstance(seed, bool)
-        or not isinstance(seed, int | np.integer)
-        or not 0 <= seed <= LIMITS.max_seed
-    ):
-        raise InputError(f"{name} must be an integer in 0..{LIMITS.max_seed}; got {_short(seed)}")
-    return int(seed)
+    return as_integer(seed, name, 0, LIMITS.max_seed)
 
 
 def as_generator(rng: object, name: str = "rng") -> tuple[np.random.Generator, int | None]:
@@ -317,11 +305,11 @@ def as_count(count: object, name: str, minimum: int = 0, maximum: int | None = N
         Naming ``name`` and the value.
     """
     maximum = LIMITS.max_frames if maximum is None else maximum
-    if isinstance(count, bool) or not isinstance(count, int | np.integer) or count < minimum:
-        raise InputError(f"{name} must be an integer ≥ {minimum}; got {_short(count)}")
+    if not is_integer(count) or count < minimum:
+        raise InputError(f"{name} must be an integer ≥ {minimum}; got {short_repr(count)}")
     if count > maximum:
         raise InputError(
-            f"{name} must be at most {maximum} (linescan.limits.LIMITS); got {_short(count)}"
+            f"{name} must be at most {maximum} (linescan.limits.LIMITS); got {short_repr(count)}"
         )
     return int(count)
 
@@ -442,7 +430,7 @@ class OneOf(Check):
     def __call__(self, value: object, name: str) -> None:
         if value not in self.options:
             known = ", ".join(str(option) for option in self.options)
-            raise InputError(f"{name} must be one of {known}; got {_short(value)}")
+            raise InputError(f"{name} must be one of {known}; got {short_repr(value)}")
 
 
 @dataclass(frozen=True)
@@ -467,7 +455,7 @@ class Interval(Check):
 
     def __call__(self, value: object, name: str) -> None:
         if not isinstance(value, tuple | list) or len(value) != 2:
-            raise InputError(f"{name} must be a pair of numbers; got {_short(value)}")
+            raise InputError(f"{name} must be a pair of numbers; got {short_repr(value)}")
         low, high = (as_number(v, name, minimum=self.low) for v in value)
         if self.high is not None and max(low, high) > self.high:
             raise InputError(f"{name} must lie in [{self.low}, {self.high}]; got {value!r}")

@@ -23,6 +23,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from linescan.cameras import as_camera
 from linescan.errors import InputError, SerialLinkError
 from linescan.platform.khepera_config import DEFAULT_KHEPERA, KheperaSpec
 from linescan.platform.khepera_protocol import (
@@ -66,10 +67,7 @@ def khepera_description(spec: KheperaSpec = DEFAULT_KHEPERA) -> RobotDescription
         control_period=units.control_period,
         proximity_angles=tuple(math.radians(a) for a in sensors.proximity_angles_deg),
         proximity_max=sensors.proximity_max,
-        proximity_range=sensors.proximity_range,
-        n_pixels=sensors.n_pixels,
-        fov=sensors.fov,
-        grey_levels=sensors.grey_levels,
+        camera=as_camera(sensors),
     )
 
 

@@ -60,6 +60,7 @@ __all__ = [
     "robot_description",
 ]
 
+
 def robot_description(world: WorldSpec = DEFAULT_WORLD) -> RobotDescription:
     """What a controller of a robot of this world may know (nominal numbers)."""
     prox = world.proximity
@@ -71,10 +72,7 @@ def robot_description(world: WorldSpec = DEFAULT_WORLD) -> RobotDescription:
         control_period=world.control.period,
         proximity_angles=tuple(prox.angles),
         proximity_max=prox.max_reading,
-        proximity_range=prox.range,
-        n_pixels=world.camera.n_pixels,
-        fov=world.camera.fov,
-        grey_levels=world.camera.grey_levels,
+        camera=world.camera.line,
     )
 
 

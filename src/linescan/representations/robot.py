@@ -1,12 +1,13 @@
 """The robot interface: everything a controller may touch, and nothing more.
 
-A controller reads an :class:`Observation` (the K213 scanline, the eight infra-red proximity
-readings and the wheel encoders' position counters) and answers a :class:`MotionRequest` (two
-wheel speeds). :class:`Platform` is the contract that the simulated robot and the real Khepera
-both implement, so that nothing above it (modeling, behaviour, the Gymnasium environment) knows
-which one it drives. The nominal numbers a controller may use (wheel base, encoder pulse, sensor
-mounting, camera) come with the platform as a :class:`RobotDescription`; the real robot has no
-world model, so neither has this module.
+A controller reads an :class:`Observation` (the line camera's scanline, the eight infra-red
+proximity readings and the wheel encoders' position counters) and answers a
+:class:`MotionRequest` (two wheel speeds). :class:`Platform` is the contract that the simulated
+robot and the real Khepera both implement, so that nothing above it (modeling, behaviour, the
+Gymnasium environment) knows which one it drives. The nominal numbers a controller may use (wheel
+base, encoder pulse, sensor mounting, the camera's :class:`~linescan.cameras.LineCameraSpec`) come
+with the platform as a :class:`RobotDescription`; the real robot has no world model, so neither
+has this module.
 
 Everything is batched over robots: a platform drives ``n_robots`` bodies at once (the simulator
 runs many matches side by side), and one real Khepera is a batch of one.
@@ -19,6 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from linescan.cameras import LineCameraSpec
 from linescan.errors import InputError
 
 __all__ = ["MotionRequest", "Observation", "PitchDescription", "Platform", "RobotDescription"]
@@ -71,14 +73,9 @@ class RobotDescription:
         (eight on a Khepera: s0 +85° … s5 −85°, s6 and s7 at the back).
     proximity_max : int
         Reading of a proximity sensor at contact (1023: 10 bits); 0 means nothing in range.
-    proximity_range : float
-        Distance (metres) beyond which a proximity sensor reads 0.
-    n_pixels : int
-        Pixels of the line camera.
-    fov : float
-        Horizontal field of view of the line camera, radians.
-    grey_levels : int
-        Grey levels of a pixel (values 0 .. grey_levels - 1).
+    camera : LineCameraSpec
+        The line camera (:mod:`linescan.cameras`); ``n_pixels``, ``fov`` and ``grey_levels`` read
+        it.
     """
 
     body_radius: float
@@ -88,15 +85,27 @@ class RobotDescription:
     control_period: float
     proximity_angles: tuple[float, ...]
     proximity_max: int
-    proximity_range: float
-    n_pixels: int
-    fov: float
-    grey_levels: int
+    camera: LineCameraSpec
 
     @property
     def n_proximity(self) -> int:
         """Number of infra-red proximity sensors."""
         return len(self.proximity_angles)
+
+    @property
+    def n_pixels(self) -> int:
+        """Pixels of the line camera."""
+        return self.camera.n_pixels
+
+    @property
+    def fov(self) -> float:
+        """Horizontal field of view of the line camera, radians."""
+        return self.camera.fov
+
+    @property
+    def grey_levels(self) -> int:
+        """Grey levels of a pixel (values 0 .. grey_levels - 1)."""
+        return self.camera.grey_levels
 
 
 @dataclass(frozen=True, eq=False)

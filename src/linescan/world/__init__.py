@@ -1,13 +1,23 @@
-"""The simulated KheperaSot world and the K213 one-dimensional camera.
+"""The simulated KheperaSot world and the line camera on its robot (by default the K213).
 
-:mod:`~linescan.world.config` holds every number of the scene (``docs/world.md``);
-:mod:`~linescan.world.camera` the pinhole geometry; :mod:`~linescan.world.geometry` the
-vectorised ray casting and pose sampling; :mod:`~linescan.world.render` the image chain from
-radiance to grey levels; :mod:`~linescan.world.physics` the rigid-body matches (pymunk, imported
-on demand) and :mod:`~linescan.world.sensors` the infra-red proximity sensors and encoders.
+- :mod:`~linescan.world.config`: every number of the scene, one frozen spec per concern
+  (``docs/world.md``), the camera as mounted (:class:`CameraSpec`: a
+  :class:`~linescan.cameras.LineCameraSpec` and its mounting) included;
+- :mod:`~linescan.world.camera`: where the camera is for a robot pose;
+- :mod:`~linescan.world.geometry`: the field's regions and walls;
+- :mod:`~linescan.world.sampling`: random robot poses and ball positions;
+- :mod:`~linescan.world.scene`: the checks of a scene handed in, and bodies clamped to contact;
+- :mod:`~linescan.world.rays`: the vectorised ray caster (:func:`trace`);
+- :mod:`~linescan.world.render`: the image chain from radiance to grey levels;
+- :mod:`~linescan.world.physics`: the rigid-body matches (pymunk, imported on demand);
+- :mod:`~linescan.world.rules`: the laws of the game (kick-off, goal, own goal, conceded);
+- :mod:`~linescan.world.sensors`: the infra-red proximity sensors and the encoders.
+
+:func:`pixel_angles` is the camera's pinhole map, :func:`linescan.optics.pixel_angles`.
 """
 
-from linescan.world.camera import angle_to_pixel, camera_position, pixel_angles, pixel_edges
+from linescan.optics import pixel_angles
+from linescan.world.camera import camera_position
 from linescan.world.config import (
     DEFAULT_WORLD,
     BallDynamicsSpec,
@@ -50,7 +60,6 @@ __all__ = [
     "ShadingSpec",
     "Trace",
     "WorldSpec",
-    "angle_to_pixel",
     "camera_position",
     "clamp_to_contact",
     "disc_fits",
@@ -60,7 +69,6 @@ __all__ = [
     "illumination",
     "opponent_fits",
     "pixel_angles",
-    "pixel_edges",
     "points_ahead",
     "render",
     "sample_ball_positions",

@@ -1,40 +1,17 @@
-"""The K213 on the robot: where each pixel looks, and where the camera is.
+"""Where the robot's camera is on the field: its mounting applied to the robot's pose.
 
-The pinhole map itself lives in :mod:`linescan.optics` (perception and behaviour use it too);
-here it gets the K213 as its default camera. Pixel ``i`` looks at
-``φ_i = atan(((31.5 - i) / 32) · tan(FOV / 2))`` left of the heading.
+Where each pixel looks relative to the heading is the camera's own pinhole map
+(:mod:`linescan.optics`, for any :class:`~linescan.cameras.LineCameraSpec`); what depends on the
+robot is only where the camera sits, ``CameraSpec.forward_offset`` ahead of the robot's centre.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from linescan import optics
-from linescan.world.config import DEFAULT_WORLD, CameraSpec, WorldSpec
+from linescan.world.config import DEFAULT_WORLD, WorldSpec
 
-__all__ = [
-    "angle_to_pixel",
-    "camera_position",
-    "pixel_angles",
-    "pixel_edges",
-]
-
-
-def pixel_angles(camera: CameraSpec = DEFAULT_WORLD.camera, guard: int = 0) -> np.ndarray:
-    """:func:`linescan.optics.pixel_angles` with the K213 as the default camera."""
-    return optics.pixel_angles(camera, guard)
-
-
-def pixel_edges(camera: CameraSpec = DEFAULT_WORLD.camera, guard: int = 0) -> np.ndarray:
-    """:func:`linescan.optics.pixel_edges` with the K213 as the default camera."""
-    return optics.pixel_edges(camera, guard)
-
-
-def angle_to_pixel(
-    angle: np.ndarray | float, camera: CameraSpec = DEFAULT_WORLD.camera
-) -> np.ndarray:
-    """:func:`linescan.optics.angle_to_pixel` with the K213 as the default camera."""
-    return optics.angle_to_pixel(angle, camera)
+__all__ = ["camera_position"]
 
 
 def camera_position(robot_pose: np.ndarray, world: WorldSpec = DEFAULT_WORLD) -> np.ndarray:

@@ -6,7 +6,8 @@ The values and their sources (FIRA KheperaSot Law 1, the K213 manual, the Webots
 :class:`WorldSpec` and read their numbers from it; none carries a literal of its own. To simulate
 another world, build a spec with
 :func:`dataclasses.replace`, e.g.
-``replace(DEFAULT_WORLD, camera=replace(DEFAULT_WORLD.camera, fov=math.radians(40)))``.
+``replace(DEFAULT_WORLD, camera=replace(DEFAULT_WORLD.camera, height=0.05))``; another line camera
+is :func:`world_with_camera`'s.
 """
 
 from __future__ import annotations
@@ -18,7 +19,7 @@ from functools import cached_property
 
 import numpy as np
 
-from linescan.cameras import K213, LineCameraSpec, as_camera
+from linescan.cameras import K213, LineCameraSpec, as_camera, preset_or_custom
 from linescan.labels import Label
 
 __all__ = [
@@ -163,20 +164,18 @@ class RobotSpec:
 
 @dataclass(frozen=True)
 class CameraSpec:
-    """The line camera as mounted on the robot (by default the K213).
+    """The line camera as mounted on the robot: which camera, and how it is mounted.
 
-    The scanline's own numbers (``n_pixels``, ``grey_levels``, ``fov``) default to those of
-    :data:`linescan.cameras.K213` and are checked as a :class:`~linescan.cameras.LineCameraSpec`
-    (:attr:`line`); :func:`world_with_camera` puts another line camera on the robot.
+    What the scanline's pixels and grey levels mean is the camera's own description,
+    :attr:`line` (a :class:`~linescan.cameras.LineCameraSpec`, by default the K213); ``n_pixels``,
+    ``fov``, ``grey_levels`` and ``max_level`` read it. The rest is the mounting and the
+    exposure. :func:`world_with_camera` puts another line camera on the robot.
 
     Attributes
     ----------
-    n_pixels : int
-        Pixels of the scanline.
-    grey_levels : int
-        Grey levels of a pixel (values 0 .. grey_levels - 1).
-    fov : float
-        Horizontal field of view in radians (36°).
+    line : LineCameraSpec
+        The camera (a preset's name or any camera with the three numbers is taken too); it is
+        kept as the preset with the same numbers where there is one, else named ``"custom"``.
     height : float
         Height of the optical axis above the floor.
     forward_offset : float
@@ -185,45 +184,44 @@ class CameraSpec:
         Exposure in seconds; a robot turning at ω smears the image over ``|ω|·exposure_time`` rad.
     max_blur_turn_rate : float
         Fastest |ω| (rad/s) the motion-blur model takes; ``render`` refuses faster turns. 45 rad/s
-        smears 0.9 rad, which the blur's guard rays (at most one image width a side; the K213
-        needs all 64) still cover, and is far above what a Khepera can do
+        smears 0.9 rad, which the blur's guard rays (at most one image width a side, which the
+        K213 needs whole) still cover, and is far above what a Khepera can do
         (``RobotSpec.max_turn_rate``, ~11.5 rad/s).
 
     Raises
     ------
     InputError
-        On a pixel count, grey depth or field of view no line camera may have.
+        On a ``line`` that is no camera (an unknown name, numbers no line camera may have).
     """
 
-    n_pixels: int = K213.n_pixels
-    grey_levels: int = K213.grey_levels
-    fov: float = K213.fov
+    line: LineCameraSpec = K213
     height: float = 0.040
     forward_offset: float = 0.013
     exposure_time: float = 0.020
     max_blur_turn_rate: float = 45.0
 
     def __post_init__(self) -> None:
-        self.line  # noqa: B018 - builds the LineCameraSpec, whose checks raise
+        object.__setattr__(self, "line", preset_or_custom(as_camera(self.line)))
 
     @property
-    def line(self) -> LineCameraSpec:
-        """The scanline's camera (named after the preset with the same numbers, if any)."""
-        return as_camera(_LineNumbers(self.n_pixels, self.fov, self.grey_levels))
+    def n_pixels(self) -> int:
+        """Pixels of the scanline (``line.n_pixels``)."""
+        return self.line.n_pixels
+
+    @property
+    def fov(self) -> float:
+        """Horizontal field of view, radians (``line.fov``; the K213's is 36°)."""
+        return self.line.fov
+
+    @property
+    def grey_levels(self) -> int:
+        """Grey levels of a pixel, values 0 .. grey_levels - 1 (``line.grey_levels``)."""
+        return self.line.grey_levels
 
     @property
     def max_level(self) -> int:
         """Highest grey level."""
-        return self.grey_levels - 1
-
-
-@dataclass(frozen=True)
-class _LineNumbers:
-    """What :func:`linescan.cameras.as_camera` reads of a camera: the three numbers."""
-
-    n_pixels: int
-    fov: float
-    grey_levels: int
+        return self.line.max_level
 
 
 @dataclass(frozen=True)
@@ -551,12 +549,8 @@ def world_with_camera(camera: object, world: WorldSpec | None = None) -> WorldSp
     InputError
         On an unknown camera name.
     """
-    line = as_camera(camera)
     world = DEFAULT_WORLD if world is None else world
-    mounted = replace(
-        world.camera, n_pixels=line.n_pixels, fov=line.fov, grey_levels=line.grey_levels
-    )
-    return replace(world, camera=mounted)
+    return replace(world, camera=replace(world.camera, line=as_camera(camera)))
 
 
 #: The default world (``docs/world.md``, "The world in numbers"; ``docs/physics.md``).

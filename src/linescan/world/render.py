@@ -36,8 +36,8 @@ __all__ = [
 
 #: Most guard rays cast beyond each image border for the blur, in image widths (the camera's
 #: ``n_pixels`` each): enough for the fastest turn (``CameraSpec.max_blur_turn_rate``, 45 rad/s)
-#: of the K213 (all its pixels) and of the other presets; a camera whose bound needs more repeats the
-#: outermost guard ray's radiance beyond them.
+#: of the K213 (which needs a whole width) and of the other presets; a camera whose bound needs
+#: more repeats the outermost guard ray's radiance beyond them.
 MAX_BLUR_GUARD_WIDTHS = 1
 
 #: Spawn key that sets the camera's fixed-pattern stream apart from every frame-noise stream:
