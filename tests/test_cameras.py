@@ -25,6 +25,7 @@ from linescan.cameras import (
     LineCameraSpec,
     as_camera,
     pixel_map,
+    preset_or_custom,
     resample_scanlines,
 )
 from linescan.cli import main
@@ -34,13 +35,15 @@ from linescan.errors import DataFileError, InputError
 from linescan.evaluation.benchmark import CAMERA_METHODS, BenchmarkConfig, score_set
 from linescan.evaluation.metrics import summarise
 from linescan.labels import Label, Third
+from linescan.limits import as_integer, is_integer, short_repr
 from linescan.optics import angle_to_pixel, pixel_edges
 from linescan.perception import load_recogniser, make_recogniser
 from linescan.perception.base import resampling_camera
 from linescan.perception.edges import BACKENDS, edge_responses, find_regions, mask_half_width
 from linescan.perception.neurofuzzy import region_features
+from linescan.platform.simulated import robot_description
 from linescan.representations.percept import Percept
-from linescan.world import DEFAULT_WORLD, render, world_with_camera
+from linescan.world import DEFAULT_WORLD, CameraSpec, render, world_with_camera
 
 #: Hyper-parameters that keep the learned methods' fits short in the end-to-end test.
 QUICK = {"neural": {"n_epochs": 2000}, "neuro-fuzzy": {"n_steps": 100}}
@@ -69,6 +72,58 @@ def test_the_world_takes_any_camera_and_keeps_its_mount() -> None:
     assert world.camera.height == DEFAULT_WORLD.camera.height
     assert world.camera.exposure_time == DEFAULT_WORLD.camera.exposure_time
     assert world.field == DEFAULT_WORLD.field
+
+
+def test_a_camera_counts_its_pixels_and_levels_with_the_one_integer_check() -> None:
+    assert as_integer(np.int16(64), "n", 3, 4096) == 64
+    assert is_integer(np.int64(3)) and not is_integer(True) and not is_integer(3.0)
+    with pytest.raises(InputError, match=r"^x must be an integer in 0\.\.9; got 10$"):
+        as_integer(10, "x", 0, 9)
+    with pytest.raises(
+        InputError, match=r"^camera n_pixels must be an integer in 3\.\.4096; got True$"
+    ):
+        LineCameraSpec(True, 0.6)
+    with pytest.raises(
+        InputError, match=r"^camera grey_levels must be an integer in 2\.\.256; got 1$"
+    ):
+        LineCameraSpec(64, 0.6, 1)
+    assert short_repr(10**40) == "a huge integer"
+    assert short_repr("a" * 50) == repr("a" * 50)[:37] + "..."
+
+
+def test_a_camera_described_by_its_numbers_is_named_after_its_preset() -> None:
+    assert preset_or_custom(LineCameraSpec(128, TSL1401.fov, name="mine")) is TSL1401
+    odd = preset_or_custom(LineCameraSpec(100, 0.5, name="mine"))
+    assert odd == LineCameraSpec(100, 0.5) and odd.name == "custom"
+    assert preset_or_custom(odd) is odd
+
+
+def test_the_world_camera_is_a_line_camera_and_its_mounting() -> None:
+    camera = DEFAULT_WORLD.camera
+    assert camera.line is K213
+    assert (camera.n_pixels, camera.fov, camera.grey_levels, camera.max_level) == (
+        64,
+        math.radians(36.0),
+        256,
+        255,
+    )
+    assert CameraSpec(line=LineCameraSpec(128, TSL1401.fov, name="mine")).line is TSL1401
+    assert CameraSpec(line="tsl3301").line is TSL3301
+    world = world_with_camera(LineCameraSpec(100, 0.5, name="mine"))
+    assert world.camera.line.name == "custom" and world.camera.n_pixels == 100
+    assert world_with_camera("k213") == DEFAULT_WORLD
+    assert hash(world_with_camera("k213")) == hash(DEFAULT_WORLD)
+
+
+def test_a_robot_description_carries_its_camera() -> None:
+    description = robot_description(world_with_camera("tsl1401"))
+    assert description.camera is TSL1401
+    assert (description.n_pixels, description.fov, description.grey_levels) == (
+        128,
+        TSL1401.fov,
+        256,
+    )
+    assert as_camera(description) is TSL1401
 
 
 @pytest.mark.parametrize("camera", [TSL1401, TSL3301], ids=lambda c: c.name)

@@ -1,9 +1,10 @@
 """The pinhole geometry of a line camera: where each pixel looks.
 
 Shared by every stage (the simulator renders with it, perception and behaviour read bearings
-with it), so it knows nothing of the world: a camera is anything with ``n_pixels`` and ``fov``
-(:class:`~linescan.world.config.CameraSpec`, or the
-:class:`~linescan.representations.robot.RobotDescription` a controller gets).
+with it), so it knows nothing of the world: a camera is a
+:class:`~linescan.cameras.LineCameraSpec`, or anything that reads its ``n_pixels`` and ``fov``
+(the world's :class:`~linescan.world.config.CameraSpec` and the
+:class:`~linescan.representations.robot.RobotDescription` a controller gets both carry one).
 
 Pixel ``i`` of ``n`` looks at ``φ_i = atan((((n - 1) / 2 - i) / (n / 2)) · tan(fov / 2))`` left of
 the heading (counter-clockwise positive), so pixel 0 is the left end of the image and the angles
