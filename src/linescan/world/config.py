@@ -435,8 +435,9 @@ class ProximitySpec:
 class KickoffSpec:
     """Where a kick-off puts the robots, in each robot's attack frame (+x towards its target).
 
-    The rules' kick-off puts the ball on the centre mark and each robot on its own half, facing
-    the goal it attacks: ``x`` uniform in ``[-max_back, -min_back]``, ``y`` uniform in
+    The numbers of the rules' kick-off (:func:`linescan.world.rules.kickoff_scene`, the law
+    itself): the ball on the centre mark and each robot on its own half, facing the goal it
+    attacks, ``x`` uniform in ``[-max_back, -min_back]``, ``y`` uniform in
     ``[-half_spread, half_spread]``, heading uniform in ``[-heading_jitter, heading_jitter]``.
 
     Attributes
