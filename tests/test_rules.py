@@ -9,6 +9,7 @@ from linescan.errors import InputError
 from linescan.platform.simulated import SimulatedPlatform
 from linescan.representations.robot import MotionRequest
 from linescan.world.rules import (
+    KICKOFF_CHECK,
     KICKOFFS,
     attacked_side,
     check_kickoff,
@@ -34,6 +35,8 @@ def test_the_kick_offs_are_named_and_checked() -> None:
         check_kickoff("centre")
     with pytest.raises(InputError, match=r"^spec\.kickoff must be one of rules, random; got 3$"):
         check_kickoff(3, "spec.kickoff")
+    with pytest.raises(InputError, match=r"^MatchConfig\.kickoff must be one of rules, random"):
+        KICKOFF_CHECK("x", "MatchConfig.kickoff")
 
 
 def test_a_match_is_one_robot_or_a_1v1() -> None:

@@ -9,9 +9,10 @@ FIRA's KheperaSot laws as the simulator plays them, in one place (``docs/physics
 - **Kick-off.** The ball on the centre mark, each robot on its own half facing the goal it
   attacks (:func:`kickoff_scene`; the numbers are :class:`~linescan.world.config.KickoffSpec`'s).
   A match may instead start from a random scene (:func:`random_scene`). :data:`KICKOFFS` names
-  the two, :func:`check_kickoff` refuses any other name and :func:`kickoff_placement` draws
-  either. A placement is legal when every body is on the playing area and none overlaps
-  (:func:`check_placement`). After a goal, play restarts from the rules' kick-off.
+  the two, :func:`check_kickoff` (:data:`KICKOFF_CHECK`) refuses any other name and
+  :func:`kickoff_placement` draws either. A placement is legal when every body is on the playing
+  area and none overlaps (:func:`check_placement`). After a goal, play restarts from the rules'
+  kick-off.
 - **Goal.** The whole ball past the goal line, inside the mouth (:func:`goal_side`); it counts
   for the team that attacks that goal (:func:`scoring_team`), own goals included.
 - **Own goal.** A goal whose last robot to start touching the ball plays for the defending team
@@ -31,13 +32,14 @@ import math
 import numpy as np
 
 from linescan.errors import InputError
-from linescan.validation import as_count
+from linescan.validation import OneOf, as_count
 from linescan.world.config import DEFAULT_WORLD, WorldSpec
 from linescan.world.geometry import disc_fits, field_contains
 from linescan.world.sampling import sample_ball_positions, sample_robot_poses
 
 __all__ = [
     "KICKOFFS",
+    "KICKOFF_CHECK",
     "MAX_ROBOTS_PER_MATCH",
     "attacked_side",
     "check_kickoff",
@@ -62,6 +64,10 @@ MAX_ROBOTS_PER_MATCH = 2
 #: robots on their own halves facing the goal they attack) or ``"random"`` (robots and ball
 #: anywhere on the field). After a goal the restart is always the rules' kick-off.
 KICKOFFS = ("rules", "random")
+
+#: The check of a kick-off's name, for a config field that declares it
+#: (``kickoff: str = checked("rules", KICKOFF_CHECK)``, :mod:`linescan.validation`).
+KICKOFF_CHECK = OneOf(KICKOFFS)
 
 
 def check_robots_per_match(robots_per_match: object) -> int:
@@ -91,10 +97,9 @@ def check_kickoff(kickoff: object, name: str = "kickoff") -> str:
     Raises
     ------
     InputError
-        On any other value, listing the known ones.
+        On any other value, listing the known ones (:data:`KICKOFF_CHECK`).
     """
-    if kickoff not in KICKOFFS:
-        raise InputError(f"{name} must be one of {', '.join(KICKOFFS)}; got {kickoff!r}")
+    KICKOFF_CHECK(kickoff, name)
     return str(kickoff)
 
 
