@@ -16,7 +16,7 @@ from pathlib import Path
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
     from linescan.perception.registry import RECOGNISERS
-    from linescan.platform.simulated import KICKOFFS
+    from linescan.world.rules import KICKOFFS
 
     parser = sub.add_parser(
         "serve-serial",

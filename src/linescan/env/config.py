@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from linescan.platform.simulated import KICKOFFS
-from linescan.validation import Instance, Number, OneOf, check_fields, checked
+from linescan.validation import Instance, Number, check_fields, checked
+from linescan.world.rules import KICKOFF_CHECK
 
 __all__ = ["EnvSpec", "RewardSpec"]
 
@@ -49,7 +49,7 @@ class EnvSpec:
     """
 
     time_limit: float = checked(60.0, Number(0.0, above=True))
-    kickoff: str = checked("random", OneOf(KICKOFFS))
+    kickoff: str = checked("random", KICKOFF_CHECK)
     reward: RewardSpec = checked(RewardSpec(), Instance(RewardSpec))
 
     def __post_init__(self) -> None:

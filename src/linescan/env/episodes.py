@@ -18,6 +18,7 @@ from linescan.errors import InputError
 from linescan.platform.simulated import SimulatedPlatform
 from linescan.representations.robot import MotionRequest, Observation
 from linescan.world.config import DEFAULT_WORLD, WorldSpec
+from linescan.world.rules import goal_outcomes
 
 __all__ = ["OBSERVATIONS", "Episodes", "check_spec", "observation_space"]
 
@@ -131,10 +132,10 @@ class Episodes:
         scored = truth.scored.astype(np.int64)
         ball_x = truth.ball_xy[:, 0]
         reward = np.where(scored == 0, reward_spec.progress * (ball_x - self._ball_x), 0.0)
-        own = truth.own_goals[:, 0] > self._own_goals
-        reward += np.where(scored > 0, reward_spec.goal, 0.0)
-        reward += np.where((scored < 0) & own, reward_spec.own_goal, 0.0)
-        reward += np.where((scored < 0) & ~own, reward_spec.conceded, 0.0)
+        goal, own_goal, conceded = goal_outcomes(scored, truth.own_goals[:, 0] > self._own_goals)
+        reward += np.where(goal, reward_spec.goal, 0.0)
+        reward += np.where(own_goal, reward_spec.own_goal, 0.0)
+        reward += np.where(conceded, reward_spec.conceded, 0.0)
         self._ball_x = ball_x.copy()
         self._own_goals = truth.own_goals[:, 0].copy()
         self.steps += 1

@@ -30,6 +30,7 @@ from linescan.evaluation.metrics import (
 from linescan.evaluation.stats import mean_sd, paired_loss
 from linescan.labels import DistanceClass, Label, distance_class
 from linescan.limits import LIMITS
+from linescan.optics import pixel_angles
 from linescan.paper import PAPER_METHODS, TABLE_2, TABLE_2_METRICS
 from linescan.perception.base import Recogniser
 from linescan.perception.distance import attach_ball_distance
@@ -41,7 +42,6 @@ from linescan.world import (
     DEFAULT_WORLD,
     WorldSpec,
     camera_position,
-    pixel_angles,
     trace,
     world_with_camera,
 )

@@ -23,8 +23,9 @@ from linescan.figures.scene import (
     pyplot,
 )
 from linescan.files import atomic_write
+from linescan.optics import pixel_angles
 from linescan.representations.trace import MatchTrace
-from linescan.world import DEFAULT_WORLD, WorldSpec, camera_position, pixel_angles, trace
+from linescan.world import DEFAULT_WORLD, WorldSpec, camera_position, trace
 
 __all__ = ["VIDEO_SUFFIXES", "ViewSpec", "check_video_path", "write_match_video"]
 

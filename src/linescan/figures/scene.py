@@ -12,8 +12,9 @@ from pathlib import Path
 import numpy as np
 
 from linescan.labels import LETTERS, Label, distance_class, image_third, labels_to_letters
+from linescan.optics import pixel_angles
 from linescan.paper import FIGURE_6_7
-from linescan.world import DEFAULT_WORLD, Rendering, WorldSpec, camera_position, pixel_angles
+from linescan.world import DEFAULT_WORLD, Rendering, WorldSpec, camera_position
 
 __all__ = [
     "LABEL_COLOURS",

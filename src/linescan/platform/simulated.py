@@ -39,7 +39,6 @@ from linescan.world.config import DEFAULT_WORLD, WorldSpec
 from linescan.world.physics import PhysicsBatch
 from linescan.world.render import Rendering, render
 from linescan.world.rules import (
-    KICKOFFS,
     MAX_ROBOTS_PER_MATCH,
     check_kickoff,
     check_placement,
@@ -53,7 +52,6 @@ from linescan.world.rules import (
 from linescan.world.sensors import Encoders, proximity_readings
 
 __all__ = [
-    "KICKOFFS",
     "MatchTruth",
     "SimulatedPlatform",
     "pitch_description",
@@ -157,7 +155,7 @@ class SimulatedPlatform(Platform):
         Drives every random draw (kick-offs, wheel slip, proximity noise, camera noise): the
         same seed gives the same bytes.
     kickoff : {"rules", "random"}
-        The first kick-off of each match (:data:`KICKOFFS`).
+        The first kick-off of each match (:data:`linescan.world.rules.KICKOFFS`).
     camera_seed : int
         Seed of the cameras' fixed-pattern noise.
     world : WorldSpec

@@ -37,7 +37,7 @@ from linescan.labels import Label
 from linescan.modeling.ball_track import DEFAULT_BALL_TRACK, BallTrackConfig
 from linescan.perception.base import Recogniser
 from linescan.perception.registry import make_recogniser, resolve_method
-from linescan.platform.simulated import KICKOFFS, SimulatedPlatform
+from linescan.platform.simulated import SimulatedPlatform
 from linescan.play.truth import truth_perceiver
 from linescan.progress import Progress
 from linescan.representations.percept import Percept
@@ -46,12 +46,12 @@ from linescan.validation import (
     Count,
     Instance,
     Number,
-    OneOf,
     Seed,
     check_fields,
     checked,
 )
 from linescan.world.config import DEFAULT_WORLD, WorldSpec, world_with_camera
+from linescan.world.rules import KICKOFF_CHECK, goals_conceded
 
 __all__ = [
     "CONDITIONS",
@@ -167,7 +167,7 @@ class MatchConfig:
     seed: int = checked(0, Seed())
     method: str = "best"
     conditions: tuple[str, ...] = DEFAULT_CONDITIONS
-    kickoff: str = checked("random", OneOf(KICKOFFS))
+    kickoff: str = checked("random", KICKOFF_CHECK)
     camera_seed: int = checked(0, Seed())
     camera: str = "k213"
     chunk: int = checked(25, Count(1))
@@ -392,7 +392,7 @@ def play_matches(
     ControlLoop(platform, player, perceiver_for(recogniser, platform), hooks).run(steps=steps)
     truth = platform.truth
     collisions = truth.wall_collisions + truth.robot_collisions
-    conceded = truth.score[:, 1]
+    conceded = goals_conceded(truth.score, 0)
     return EpisodeResults(
         condition=condition,
         duration=steps * platform.description.control_period,

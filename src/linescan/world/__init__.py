@@ -13,10 +13,8 @@
 - :mod:`~linescan.world.rules`: the laws of the game (kick-off, goal, own goal, conceded);
 - :mod:`~linescan.world.sensors`: the infra-red proximity sensors and the encoders.
 
-:func:`pixel_angles` is the camera's pinhole map, :func:`linescan.optics.pixel_angles`.
 """
 
-from linescan.optics import pixel_angles
 from linescan.world.camera import camera_position
 from linescan.world.config import (
     DEFAULT_WORLD,
@@ -68,7 +66,6 @@ __all__ = [
     "goal_box_contains",
     "illumination",
     "opponent_fits",
-    "pixel_angles",
     "points_ahead",
     "render",
     "sample_ball_positions",
