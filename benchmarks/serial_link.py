@@ -30,15 +30,15 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))
 
 from linescan.data.io import load_scanlines_csv
-from linescan.platform.khepera import KheperaLink, link_timing
-from linescan.platform.khepera_config import DEFAULT_KHEPERA
-from linescan.platform.khepera_protocol import (
+from linescan.platform.khepera.client import KheperaLink, link_timing
+from linescan.platform.khepera.config import DEFAULT_KHEPERA
+from linescan.platform.khepera.protocol import (
     format_answer,
     format_command,
     parse_answer,
 )
-from linescan.platform.recording import record_scanlines
-from linescan.platform.virtual_khepera import VirtualKhepera
+from linescan.platform.khepera.recording import record_scanlines
+from linescan.platform.khepera.virtual import VirtualKhepera
 from scripted_platform import ScriptedPlatform
 
 #: The round-trip target of the issue, seconds.

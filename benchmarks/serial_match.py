@@ -24,8 +24,8 @@ import numpy as np
 from linescan.behaviour.player import Player
 from linescan.control.drive import drive
 from linescan.perception.registry import resolve_method
-from linescan.platform.khepera import KheperaPlatform, speeds_to_units
-from linescan.platform.khepera_config import DEFAULT_KHEPERA
+from linescan.platform.khepera.client import KheperaPlatform, speeds_to_units
+from linescan.platform.khepera.config import DEFAULT_KHEPERA
 from linescan.platform.simulated import SimulatedPlatform
 from linescan.play.match import Condition, fitted_recogniser, play_matches
 from linescan.play.virtual_match import VirtualMatch

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from linescan.platform.khepera import khepera_description, kheperasot_pitch
+from linescan.platform.khepera.client import khepera_description, kheperasot_pitch
 from linescan.representations.robot import MotionRequest, Observation, Platform
 
 

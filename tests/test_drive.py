@@ -15,8 +15,8 @@ from linescan.data.drive_log import LOG_ARRAYS, DriveLog, load_drive_log
 from linescan.data.io import load_scanlines_csv
 from linescan.errors import DataFileError, InputError
 from linescan.perception import make_recogniser
-from linescan.platform.khepera import KheperaPlatform, speeds_to_units
-from linescan.platform.virtual_khepera import VirtualKhepera
+from linescan.platform.khepera.client import KheperaPlatform, speeds_to_units
+from linescan.platform.khepera.virtual import VirtualKhepera
 from scripted_platform import ScriptedPlatform
 
 

@@ -11,15 +11,15 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from linescan.errors import InputError, SerialLinkError
-from linescan.platform.khepera import (
+from linescan.platform.khepera.client import (
     default_start_pose,
     khepera_description,
     kheperasot_pitch,
     link_timing,
     speeds_to_units,
 )
-from linescan.platform.khepera_config import DEFAULT_KHEPERA
-from linescan.platform.khepera_protocol import (
+from linescan.platform.khepera.config import DEFAULT_KHEPERA
+from linescan.platform.khepera.protocol import (
     COMMANDS,
     PROTOCOL_ERROR,
     ProtocolError,

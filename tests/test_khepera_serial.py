@@ -15,9 +15,9 @@ import pytest
 import serial
 
 from linescan.errors import InputError, SerialLinkError
-from linescan.platform.khepera import KheperaLink, KheperaPlatform
-from linescan.platform.khepera_config import DEFAULT_KHEPERA
-from linescan.platform.virtual_khepera import VirtualKhepera
+from linescan.platform.khepera.client import KheperaLink, KheperaPlatform
+from linescan.platform.khepera.config import DEFAULT_KHEPERA
+from linescan.platform.khepera.virtual import VirtualKhepera
 from linescan.representations.robot import MotionRequest
 from scripted_platform import ScriptedPlatform
 

@@ -10,10 +10,10 @@ import pytest
 from linescan.cli import main
 from linescan.data.io import load_frames, load_scanlines_csv
 from linescan.errors import InputError, SerialLinkError
-from linescan.platform.khepera import KheperaLink
-from linescan.platform.khepera_config import DEFAULT_KHEPERA
-from linescan.platform.recording import record_scanlines
-from linescan.platform.virtual_khepera import VirtualKhepera
+from linescan.platform.khepera.client import KheperaLink
+from linescan.platform.khepera.config import DEFAULT_KHEPERA
+from linescan.platform.khepera.recording import record_scanlines
+from linescan.platform.khepera.virtual import VirtualKhepera
 from scripted_platform import ScriptedPlatform
 from test_khepera_serial import FaultyKhepera
 

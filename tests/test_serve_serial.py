@@ -13,7 +13,7 @@ from linescan.data import load_frames, paper_train
 from linescan.errors import InputError
 from linescan.figures.match import write_match_video
 from linescan.perception import make_recogniser
-from linescan.platform.khepera import KheperaPlatform
+from linescan.platform.khepera.client import KheperaPlatform
 from linescan.platform.simulated import SimulatedPlatform
 from linescan.play.virtual_match import VirtualMatch
 from linescan.representations.robot import MotionRequest
@@ -120,8 +120,8 @@ def test_serve_serial_cli_refuses(tmp_path, capsys):
 def quantised_reference(seed, steps, recogniser, kickoff="random"):
     """The behaviours on the simulator directly, as ``play`` runs them, with the wheel speeds
     rounded to the Khepera's units as the serial line carries them."""
-    from linescan.platform.khepera import speeds_to_units
-    from linescan.platform.khepera_config import DEFAULT_KHEPERA
+    from linescan.platform.khepera.client import speeds_to_units
+    from linescan.platform.khepera.config import DEFAULT_KHEPERA
 
     platform = SimulatedPlatform(1, 1, seed=seed, kickoff=kickoff)
     player = Player(platform.description, platform.pitch)

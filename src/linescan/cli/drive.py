@@ -82,7 +82,7 @@ def run(args: argparse.Namespace) -> int:
     from linescan.cli.common import recogniser_for
     from linescan.control.drive import drive
     from linescan.errors import InputError
-    from linescan.platform.khepera import KheperaPlatform
+    from linescan.platform.khepera.client import KheperaPlatform
     from linescan.progress import Progress
     from linescan.validation import as_count, as_number
 
@@ -95,7 +95,7 @@ def run(args: argparse.Namespace) -> int:
         outputs = (args.log.resolve(), args.log.with_suffix(".csv").resolve())
         if any(out in inputs for out in outputs):
             raise InputError(f"--log {args.log} would write over one of this command's inputs")
-    from linescan.platform.khepera_config import DEFAULT_KHEPERA
+    from linescan.platform.khepera.config import DEFAULT_KHEPERA
 
     if args.video is not None:
         from linescan.figures.match import check_video_path

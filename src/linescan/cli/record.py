@@ -44,8 +44,8 @@ def run(args: argparse.Namespace) -> int:
     from linescan.cli.common import recogniser_for
     from linescan.errors import InputError
     from linescan.figures.live_view import ScanlineView
-    from linescan.platform.khepera import KheperaLink
-    from linescan.platform.recording import record_scanlines
+    from linescan.platform.khepera.client import KheperaLink
+    from linescan.platform.khepera.recording import record_scanlines
     from linescan.validation import as_count, as_number
 
     if args.out.suffix.lower() != ".csv":
@@ -61,7 +61,7 @@ def run(args: argparse.Namespace) -> int:
     )
     view = ScanlineView(f"K213 on {args.port}", quiet=args.quiet)
     recogniser = recogniser_for(args) if view.enabled else None
-    from linescan.platform.khepera_config import DEFAULT_KHEPERA
+    from linescan.platform.khepera.config import DEFAULT_KHEPERA
 
     spec = DEFAULT_KHEPERA.with_answer_timeout(args.timeout)
     with KheperaLink(args.port, baud_rate=args.baud, spec=spec) as link:

@@ -20,8 +20,8 @@ from linescan.data.frames import FrameSet
 from linescan.data.io import save_npz
 from linescan.errors import InputError
 from linescan.perception.base import Recogniser
+from linescan.platform.khepera.virtual import VirtualKhepera
 from linescan.platform.simulated import SimulatedPlatform
-from linescan.platform.virtual_khepera import VirtualKhepera
 from linescan.representations.robot import Observation
 from linescan.representations.trace import MatchTrace
 

@@ -20,8 +20,8 @@ command    answer                  meaning
 ``T,2,L``  ``t,2,l,hi,lo``         the K213's light level ``hi·256 + lo``
 =========  ======================  =====================================================
 
-Nothing here touches a port: :mod:`linescan.platform.khepera` (the client) and
-:mod:`linescan.platform.virtual_khepera` (the robot on a pseudo-terminal) both speak through it.
+Nothing here touches a port: :mod:`linescan.platform.khepera.client` (the client) and
+:mod:`linescan.platform.khepera.virtual` (the robot on a pseudo-terminal) both speak through it.
 """
 
 from __future__ import annotations
@@ -33,7 +33,7 @@ from functools import cache
 import numpy as np
 
 from linescan.errors import InputError, SerialLinkError
-from linescan.platform.khepera_config import DEFAULT_KHEPERA, KheperaSpec
+from linescan.platform.khepera.config import DEFAULT_KHEPERA, KheperaSpec
 
 __all__ = [
     "COMMANDS",

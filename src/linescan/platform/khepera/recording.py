@@ -19,7 +19,7 @@ import numpy as np
 
 from linescan.errors import InputError, SerialLinkError
 from linescan.files import _umask
-from linescan.platform.khepera import KheperaLink
+from linescan.platform.khepera.client import KheperaLink
 
 __all__ = ["FrameFileWriter", "RecordSummary", "record_scanlines"]
 

@@ -1,7 +1,7 @@
 """The real Khepera over its serial line: the robot contract of :mod:`linescan.representations`.
 
 :class:`KheperaLink` sends one command and reads its answer through
-:mod:`~linescan.platform.khepera_protocol`; a missing, garbled or short answer, an answer to
+:mod:`~linescan.platform.khepera.protocol`; a missing, garbled or short answer, an answer to
 another command or a lost byte is detected, counted in :class:`LinkStats` and recovered from by
 waiting for the line to fall quiet (so the rest of a late answer is discarded up to its line end)
 and sending the command again. Only when ``retries`` attempts in a row fail does it raise a
@@ -25,8 +25,8 @@ import numpy as np
 
 from linescan.cameras import as_camera
 from linescan.errors import InputError, SerialLinkError
-from linescan.platform.khepera_config import DEFAULT_KHEPERA, KheperaSpec
-from linescan.platform.khepera_protocol import (
+from linescan.platform.khepera.config import DEFAULT_KHEPERA, KheperaSpec
+from linescan.platform.khepera.protocol import (
     PLACEMENT_SCALE,
     answer_length,
     format_command,
@@ -319,14 +319,14 @@ class KheperaLink:
         Parameters
         ----------
         key : str
-            One of :data:`~linescan.platform.khepera_protocol.COMMANDS`.
+            One of :data:`~linescan.platform.khepera.protocol.COMMANDS`.
         args : tuple of int
             Its arguments.
 
         Returns
         -------
         numpy.ndarray of int64, shape (n_values,)
-            See :func:`~linescan.platform.khepera_protocol.parse_answer`.
+            See :func:`~linescan.platform.khepera.protocol.parse_answer`.
 
         Raises
         ------

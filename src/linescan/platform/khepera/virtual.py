@@ -44,8 +44,8 @@ from pathlib import Path
 import numpy as np
 
 from linescan.errors import InputError
-from linescan.platform.khepera_config import DEFAULT_KHEPERA, KheperaSpec
-from linescan.platform.khepera_protocol import (
+from linescan.platform.khepera.config import DEFAULT_KHEPERA, KheperaSpec
+from linescan.platform.khepera.protocol import (
     PLACEMENT_SCALE,
     PROTOCOL_ERROR,
     ProtocolError,
