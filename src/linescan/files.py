@@ -21,7 +21,14 @@ from typing import IO, Any
 from linescan.errors import DataFileError
 from linescan.limits import LIMITS
 
-__all__ = ["Terminated", "atomic_write", "parse_json", "read_json", "read_text"]
+__all__ = [
+    "Terminated",
+    "atomic_write",
+    "parse_json",
+    "read_json",
+    "read_text",
+    "temporary_file_beside",
+]
 
 #: The exit status of a process ended by SIGTERM (128 + the signal's number).
 _SIGTERM_STATUS = 128 + signal.SIGTERM
@@ -43,6 +50,41 @@ def _umask() -> int:
     mask = os.umask(0o022)
     os.umask(mask)
     return mask
+
+
+def temporary_file_beside(path: str | Path) -> tuple[int, Path]:
+    """Create a temporary file beside ``path``, with the mode a plain ``open()`` would give it.
+
+    The file, ``.NAME.XXXXXXXX.tmp`` in ``path``'s folder, is meant to be renamed over ``path``
+    once written. ``tempfile.mkstemp`` makes it private (0600); it is given 0666 less the umask
+    instead, so that the renamed file has the mode ``open(path, "w")`` would have given it.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The file the temporary one will replace; its folder must exist.
+
+    Returns
+    -------
+    fd : int
+        The open file descriptor (the caller closes it, e.g. through ``os.fdopen``).
+    tmp : pathlib.Path
+        The temporary file.
+
+    Raises
+    ------
+    OSError
+        When the folder cannot hold a new file; nothing is left behind.
+    """
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        os.chmod(tmp, 0o666 & ~_umask())
+    except BaseException:
+        os.close(fd)
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return fd, Path(tmp)
 
 
 def _raise_terminated(signum: int, frame: object) -> None:
@@ -85,13 +127,11 @@ def atomic_write(path: str | Path, mode: str = "wb") -> Iterator[IO]:
         raise DataFileError(path, "is a directory; give a file name to write")
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+        fd, tmp = temporary_file_beside(path)
     except OSError as exc:
         raise DataFileError(path, f"cannot be written ({exc.strerror or exc})") from None
     with _sigterm_raises():
         try:
-            # mkstemp makes the file private (0600); give it the mode a plain open() would.
-            os.chmod(tmp, 0o666 & ~_umask())
             with os.fdopen(fd, mode) as handle:
                 yield handle
             try:
@@ -99,7 +139,7 @@ def atomic_write(path: str | Path, mode: str = "wb") -> Iterator[IO]:
             except OSError as exc:
                 raise DataFileError(path, f"cannot be written ({exc.strerror or exc})") from None
         except BaseException:
-            Path(tmp).unlink(missing_ok=True)
+            tmp.unlink(missing_ok=True)
             raise
 
 

@@ -9,7 +9,6 @@ link failure that retries did not cure (then the error is raised after the frame
 from __future__ import annotations
 
 import os
-import tempfile
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -18,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from linescan.errors import InputError, SerialLinkError
-from linescan.files import _umask
+from linescan.files import temporary_file_beside
 from linescan.platform.khepera.client import KheperaLink
 
 __all__ = ["FrameFileWriter", "RecordSummary", "record_scanlines"]
@@ -41,11 +40,7 @@ class FrameFileWriter:
     def __init__(self, path: str | Path, header: str = "") -> None:
         self.path = Path(path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(
-            dir=self.path.parent, prefix=f".{self.path.name}.", suffix=".tmp"
-        )
-        os.chmod(tmp, 0o666 & ~_umask())
-        self._tmp = Path(tmp)
+        fd, self._tmp = temporary_file_beside(self.path)
         self._handle = os.fdopen(fd, "w")
         self.n_frames = 0
         for line in header.splitlines():
