@@ -2,8 +2,9 @@
 
 It stands in for the simulator behind the virtual Khepera, so that the protocol, the client and
 the virtual robot are tested without physics: the scanline of step k is
-``(7 k + 3 i) mod 256`` for pixel i, proximity sensor j reads ``(k + 100 j) mod 1024``, and the
-encoders integrate the commanded wheel speeds exactly (``rint(v · period / pulse)`` a step).
+``(7 k + 3 i) mod G`` for pixel i of a camera of G grey levels (the K213's 64 pixels of 256
+levels by default), proximity sensor j reads ``(k + 100 j) mod 1024``, and the encoders
+integrate the commanded wheel speeds exactly (``rint(v · period / pulse)`` a step).
 """
 
 from __future__ import annotations
@@ -11,12 +12,13 @@ from __future__ import annotations
 import numpy as np
 
 from linescan.platform.khepera.client import khepera_description, kheperasot_pitch
+from linescan.platform.khepera.config import DEFAULT_KHEPERA
 from linescan.representations.robot import MotionRequest, Observation, Platform
 
 
 class ScriptedPlatform(Platform):
-    def __init__(self, n_robots: int = 1) -> None:
-        self.description = khepera_description()
+    def __init__(self, n_robots: int = 1, camera: object = None) -> None:
+        self.description = khepera_description(DEFAULT_KHEPERA.with_camera(camera))
         self.pitch = kheperasot_pitch()
         self._n = n_robots
         self.k = 0
@@ -29,7 +31,8 @@ class ScriptedPlatform(Platform):
         return self._n
 
     def scanline(self, k: int) -> np.ndarray:
-        return ((7 * k + 3 * np.arange(64)) % 256).astype(np.uint8)
+        pixels = np.arange(self.description.n_pixels)
+        return ((7 * k + 3 * pixels) % self.description.grey_levels).astype(np.uint8)
 
     def proximity(self, k: int) -> np.ndarray:
         return ((k + 100 * np.arange(8)) % 1024).astype(np.int16)

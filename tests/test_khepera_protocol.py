@@ -10,6 +10,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from linescan.cameras import K213, TSL1401, LineCameraSpec
 from linescan.errors import InputError, SerialLinkError
 from linescan.platform.khepera.client import (
     default_start_pose,
@@ -46,8 +47,9 @@ def test_settings_are_pinned():
     assert units.wheel_base == 0.052
     assert units.max_wheel_speed == 0.30
     assert sensors.proximity_max == 1023 and sensors.light_max == 1023
-    assert (sensors.n_pixels, sensors.grey_levels) == (64, 256)
-    assert sensors.fov == pytest.approx(0.6283, abs=1e-4)
+    assert sensors.camera == K213
+    assert (sensors.camera.n_pixels, sensors.camera.grey_levels) == (64, 256)
+    assert sensors.camera.fov == pytest.approx(0.6283, abs=1e-4)
 
 
 def test_answer_timeout_setting():
@@ -57,6 +59,32 @@ def test_answer_timeout_setting():
     assert DEFAULT_KHEPERA.with_answer_timeout(1.5).link.retries == 3
     with pytest.raises(InputError, match="answer timeout must be > 0"):
         DEFAULT_KHEPERA.with_answer_timeout(0)
+
+
+def test_the_camera_behind_t2n_is_a_setting():
+    assert DEFAULT_KHEPERA.with_camera(None) is DEFAULT_KHEPERA
+    assert DEFAULT_KHEPERA.with_camera("k213") is DEFAULT_KHEPERA
+    tsl = DEFAULT_KHEPERA.with_camera("tsl1401")
+    assert tsl.sensors.camera == TSL1401 and tsl.sensors.camera.name == "tsl1401"
+    assert tsl.units == DEFAULT_KHEPERA.units and tsl.link == DEFAULT_KHEPERA.link
+    assert DEFAULT_KHEPERA.with_camera(khepera_description(tsl)) == tsl
+    # T,2,N follows the camera: its pixels, its grey levels, its answer's length.
+    row = command_table(tsl)["T,2,N"]
+    assert row.n_values == 128 and row.value_limits == (0, 255)
+    assert answer_length("T,2,N", tsl) == len(b"t,2,n") + 128 * 4 + 2 == 519
+    frame = np.arange(128) % 256
+    assert parse_answer("T,2,N", format_answer("T,2,N", frame, tsl)[:-2], tsl).tolist() == (
+        frame.tolist()
+    )
+    with pytest.raises(SerialLinkError, match="has 64 values, expected 128") as caught:
+        parse_answer("T,2,N", format_answer("T,2,N", np.zeros(64))[:-2], tsl)
+    assert caught.value.kind == "count"
+    six_bits = DEFAULT_KHEPERA.with_camera(LineCameraSpec(64, K213.fov, grey_levels=64))
+    assert command_table(six_bits)["T,2,N"].value_limits == (0, 63)
+    description = khepera_description(tsl)
+    assert (description.n_pixels, description.fov) == (128, TSL1401.fov)
+    with pytest.raises(InputError, match="unknown camera"):
+        DEFAULT_KHEPERA.with_camera("vga")
 
 
 def test_description_and_pitch():

@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 import serial
 
+from linescan.cameras import TSL1401
 from linescan.errors import InputError, SerialLinkError
 from linescan.platform.khepera.client import KheperaLink, KheperaPlatform
 from linescan.platform.khepera.config import DEFAULT_KHEPERA
@@ -145,6 +146,29 @@ def test_stalled_reader_loses_nothing(robot):
         for k in range(1, 61)
     ]
     assert lines == expected
+
+
+def test_a_tsl1401_robot_is_driven_over_the_link():
+    # The virtual robot answers T,2,N with its platform's camera; a client told that camera
+    # reads whole 128-pixel frames (519-character answers, beyond the K213's 263).
+    scripted = ScriptedPlatform(camera="tsl1401")
+    with VirtualKhepera(scripted) as virtual:
+        assert virtual.spec.sensors.camera == TSL1401
+        virtual.serve_in_thread()
+        spec = DEFAULT_KHEPERA.with_camera(TSL1401)
+        with KheperaPlatform(virtual.port, pace=False, spec=spec) as platform:
+            assert platform.description.n_pixels == 128
+            assert platform.description.fov == TSL1401.fov
+            assert platform.observe().scanline.shape == (1, 128)
+            observation = platform.step(MotionRequest(np.array([[0.1, 0.05]])))
+            assert observation.scanline[0].tolist() == scripted.scanline(scripted.k).tolist()
+            assert platform.link.stats.n_failures == 0
+        # A client that expects the K213 refuses the frame (whole: too many values; in parts:
+        # no line end within the K213's longest answer) rather than misreading it.
+        with KheperaLink(virtual.port, spec=STRICT) as k213:
+            with pytest.raises(SerialLinkError) as caught:
+                k213.scanline()
+            assert caught.value.kind in ("count", "garbled")
 
 
 def test_platform_drives_and_reads():

@@ -7,13 +7,14 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
+from linescan.cameras import TSL1401
 from linescan.cli import main
 from linescan.data.io import load_frames, load_scanlines_csv
 from linescan.errors import InputError, SerialLinkError
 from linescan.platform.khepera.client import KheperaLink
 from linescan.platform.khepera.config import DEFAULT_KHEPERA
 from linescan.platform.khepera.recording import record_scanlines
-from linescan.platform.khepera.virtual import VirtualKhepera
+from linescan.platform.khepera.virtual import VirtualKhepera, VirtualSpec
 from scripted_platform import ScriptedPlatform
 from test_khepera_serial import FaultyKhepera
 
@@ -46,6 +47,41 @@ def test_record_cli_writes_every_frame(robot, tmp_path, capsys):
     # predict reads it.
     assert main(["predict", str(out), "--method", "threshold"]) == 0
     assert len(capsys.readouterr().out.splitlines()) == 25
+
+
+class BrightScripted(ScriptedPlatform):
+    """Grey levels of three digits only, so that every frame has the longest answer."""
+
+    def scanline(self, k):
+        return (200 + super().scanline(k) % 56).astype(np.uint8)
+
+
+def test_a_tsl1401_robot_records_frames_that_read_back_with_their_camera(tmp_path, capsys):
+    out = tmp_path / "tsl1401.csv"
+    # At the line's speed, 256 characters at a time, a 519-character frame arrives in pieces
+    # and the first 512 have no line end: longer than any K213 answer, yet not garbled.
+    pieces = VirtualSpec(write_chunk=256)
+    scripted = BrightScripted(camera=TSL1401)
+    with VirtualKhepera(scripted, baud_rate=115200, virtual=pieces) as virtual:
+        virtual.serve_in_thread()
+        with KheperaLink(virtual.port, spec=DEFAULT_KHEPERA.with_camera(TSL1401)) as link:
+            summary = record_scanlines(link, out, n_frames=4)
+    assert summary.n_frames == 4 and summary.failures == 0
+    text = out.read_text()
+    assert text.startswith("# linescan record: TSL1401 frames (T,2,N) from ")
+    frames = load_frames(out)
+    assert frames.camera == TSL1401
+    assert frames.scanlines.tolist() == [scripted.scanline(k).tolist() for k in range(1, 5)]
+    assert len(text.splitlines()[-1]) == 128 * 4 - 1
+    # predict reads it with its camera.
+    assert main(["predict", str(out), "--method", "threshold"]) == 0
+    assert len(capsys.readouterr().out.splitlines()) == 4
+
+
+def test_a_k213_recording_records_no_camera(robot, tmp_path):
+    with KheperaLink(robot.port) as link:
+        record_scanlines(link, tmp_path / "k213.csv", n_frames=1)
+    assert "camera" not in (tmp_path / "k213.csv").read_text()
 
 
 def test_ctrl_c_keeps_the_frames_read(robot, tmp_path):

@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from linescan.cameras import TSL1401
 from linescan.data import paper_test, paper_train
 from linescan.errors import InputError
 from linescan.perception import make_recogniser
@@ -37,6 +38,18 @@ def test_bgra_bytes_become_the_scanline(frames):
         image = webots_image(row)
         assert len(image) == 256
         assert scanline_from_webots_image(image).tolist() == [row.tolist()]
+
+
+def test_any_line_camera_is_as_wide_as_its_pixels(recogniser):
+    row = (np.arange(TSL1401.n_pixels) * 2 % 256).astype(np.uint8)
+    image = webots_image(row)
+    assert len(image) == TSL1401.n_pixels * 4
+    grey = scanline_from_webots_image(image, TSL1401.n_pixels, 1)
+    assert grey.shape == (1, 128) and grey.tolist() == [row.tolist()]
+    with pytest.raises(InputError, match="a 128x1 Webots image has 512 bytes"):
+        scanline_from_webots_image(webots_image(row[:64]), TSL1401.n_pixels)
+    percept = recogniser.predict(grey, camera=TSL1401)
+    assert len(describe_percept(percept).split("  ")[0]) == 128
 
 
 def test_grey_is_the_integer_mean_of_red_green_blue():

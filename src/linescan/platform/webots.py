@@ -1,17 +1,19 @@
 """The Webots-free half of a Webots controller for the ``khepera_k213`` world.
 
-Webots' ``Camera.getImage()`` gives the K213's 64 × 1 image as BGRA bytes, four per pixel;
-:func:`scanline_from_webots_image` turns them into the grey levels a recogniser reads, the way
-Webots' own ``Camera.imageGetGray`` does (the integer mean of red, green and blue), for a whole
-image at once. :func:`describe_percept` is the line the example controller prints each step.
+Webots' ``Camera.getImage()`` gives a camera's ``width × height`` image as BGRA bytes, four
+per pixel (the K213's is 64 × 1; a line camera of another pixel count is as wide as it has
+pixels); :func:`scanline_from_webots_image` turns them into the grey levels a recogniser reads,
+the way Webots' own ``Camera.imageGetGray`` does (the integer mean of red, green and blue), for a
+whole image at once. :func:`describe_percept` is the line the example controller prints each step.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from linescan.cameras import K213
 from linescan.errors import InputError
-from linescan.labels import N_PIXELS, labels_to_letters
+from linescan.labels import labels_to_letters
 from linescan.representations.percept import Percept
 
 __all__ = ["BYTES_PER_PIXEL", "describe_percept", "scanline_from_webots_image", "webots_image"]
@@ -20,7 +22,9 @@ __all__ = ["BYTES_PER_PIXEL", "describe_percept", "scanline_from_webots_image", 
 BYTES_PER_PIXEL = 4
 
 
-def scanline_from_webots_image(image: bytes, width: int = N_PIXELS, height: int = 1) -> np.ndarray:
+def scanline_from_webots_image(
+    image: bytes, width: int = K213.n_pixels, height: int = 1
+) -> np.ndarray:
     """Grey levels of a Webots camera image, row 0.
 
     Parameters
@@ -28,7 +32,8 @@ def scanline_from_webots_image(image: bytes, width: int = N_PIXELS, height: int 
     image : bytes
         ``Camera.getImage()``: ``width · height · 4`` bytes, BGRA, row by row.
     width, height : int
-        The camera's ``getWidth()`` and ``getHeight()`` (64 and 1 for the K213).
+        The camera's ``getWidth()`` and ``getHeight()``: its pixels and rows (default: the
+        K213's 64 × 1).
 
     Returns
     -------
@@ -50,7 +55,8 @@ def scanline_from_webots_image(image: bytes, width: int = N_PIXELS, height: int 
 
 
 def webots_image(scanlines: np.ndarray) -> bytes:
-    """The BGRA bytes Webots would give for a grey scanline, shape (64,) (for tests and replays)."""
+    """The BGRA bytes Webots would give for a grey scanline of any camera, shape (n_pixels,)
+    (for tests and replays)."""
     grey = np.asarray(scanlines, dtype=np.uint8).reshape(-1)
     pixels = np.stack([grey, grey, grey, np.full_like(grey, 255)], axis=1)
     return pixels.tobytes()

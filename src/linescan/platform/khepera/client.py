@@ -23,7 +23,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from linescan.cameras import as_camera
 from linescan.errors import InputError, SerialLinkError
 from linescan.platform.khepera.config import DEFAULT_KHEPERA, KheperaSpec
 from linescan.platform.khepera.protocol import (
@@ -57,7 +56,8 @@ STEP_COMMANDS = ("D", "N", "H", "T,2,N")
 
 
 def khepera_description(spec: KheperaSpec = DEFAULT_KHEPERA) -> RobotDescription:
-    """The nominal numbers of a Khepera I with a K213, as a controller sees them."""
+    """The nominal numbers of a Khepera I with the spec's camera (a K213), as a controller
+    sees them."""
     units, sensors = spec.units, spec.sensors
     return RobotDescription(
         body_radius=units.body_radius,
@@ -67,7 +67,7 @@ def khepera_description(spec: KheperaSpec = DEFAULT_KHEPERA) -> RobotDescription
         control_period=units.control_period,
         proximity_angles=tuple(math.radians(a) for a in sensors.proximity_angles_deg),
         proximity_max=sensors.proximity_max,
-        camera=as_camera(sensors),
+        camera=sensors.camera,
     )
 
 
@@ -226,6 +226,8 @@ class KheperaLink:
         self.on_failure = on_failure
         serial_spec = spec.serial
         longest = max(answer_length(key, spec) for key in ("T,2,N", "N", "H"))
+        # Room for the camera's whole frame, however many pixels it has.
+        self._max_line = max(spec.link.max_line, longest)
         self._timeout = spec.link.answer_timeout + serial_spec.transfer_time(
             longest, self.timing.baud_rate
         )
@@ -269,7 +271,7 @@ class KheperaLink:
         newline = self._end[-1:]
         deadline = time.monotonic() + self._timeout
         while newline not in self._pending:
-            if len(self._pending) >= self.spec.link.max_line:
+            if len(self._pending) >= self._max_line:
                 raise SerialLinkError(
                     "garbled", f"answer to {key} has no line end in {len(self._pending)} bytes"
                 )
@@ -371,7 +373,7 @@ class KheperaLink:
         raise AssertionError("unreachable")  # pragma: no cover
 
     def scanline(self) -> np.ndarray:
-        """One K213 frame (``T,2,N``), uint8 of shape (64,)."""
+        """One camera frame (``T,2,N``), uint8 of shape (n_pixels,) of the spec's camera."""
         return self.query("T,2,N").astype(np.uint8)
 
 

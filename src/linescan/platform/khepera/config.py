@@ -9,9 +9,10 @@ wheel base.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, replace
 from dataclasses import field as _field
+
+from linescan.cameras import K213, LineCameraSpec, as_camera
 
 __all__ = [
     "DEFAULT_KHEPERA",
@@ -106,7 +107,7 @@ class UnitSpec:
 
 @dataclass(frozen=True)
 class SensorRangeSpec:
-    """The sensors' value ranges and mounting as the protocol reports them.
+    """The sensors' value ranges and mounting as the protocol reports them, and the camera.
 
     Attributes
     ----------
@@ -120,10 +121,10 @@ class SensorRangeSpec:
         Direction of each sensor from the heading, degrees, counter-clockwise positive.
     light_max : int
         10-bit ambient light readings (``O``): 0 is brightest.
-    n_pixels, grey_levels : int
-        The K213's 64 pixels of 256 grey levels (``T,2,N``).
-    fov : float
-        The K213's horizontal field of view, radians (Webots' ``k213``: 0.6283).
+    camera : LineCameraSpec
+        The line camera ``T,2,N`` reads: its pixels are the answer's values, its grey levels
+        their range. The K213 (64 pixels of 256 grey levels, 36°: Webots' ``k213`` has a field
+        of view of 0.6283 rad); :meth:`KheperaSpec.with_camera` sets another.
     light_level_max : int
         The K213 light level ``hi·256 + lo`` of ``T,2,L`` (two bytes).
     """
@@ -133,9 +134,7 @@ class SensorRangeSpec:
     proximity_range: float = 0.05
     proximity_angles_deg: tuple[float, ...] = (85.0, 45.0, 0.0, 0.0, -45.0, -85.0, 180.0, 180.0)
     light_max: int = 1023
-    n_pixels: int = 64
-    grey_levels: int = 256
-    fov: float = math.radians(36.0)
+    camera: LineCameraSpec = K213
     light_level_max: int = 65535
 
 
@@ -153,7 +152,8 @@ class LinkSpec:
         Resynchronising: the line must stay silent this long (seconds) before a command is sent
         again, so that the rest of a late answer is not taken for the next one.
     max_line : int
-        Longest answer accepted (a ``T,2,N`` answer is at most 263 characters).
+        Longest answer accepted, or the longest answer of the table if that is longer (a
+        ``T,2,N`` answer of the K213 is at most 263 characters; one of 128 pixels, 519).
     """
 
     answer_timeout: float = 0.25
@@ -179,6 +179,31 @@ class KheperaSpec:
 
         seconds = as_number(seconds, "answer timeout", minimum=0, strict=True)
         return replace(self, link=replace(self.link, answer_timeout=seconds))
+
+    def with_camera(self, camera: object) -> KheperaSpec:
+        """This spec with another camera behind ``T,2,N`` (:attr:`SensorRangeSpec.camera`).
+
+        Parameters
+        ----------
+        camera : LineCameraSpec, str or RobotDescription
+            As :func:`linescan.cameras.as_camera` reads it: a camera, a preset's name
+            (``"tsl1401"``) or anything with ``n_pixels``, ``fov`` and ``grey_levels`` (a
+            platform's description); None is the K213.
+
+        Returns
+        -------
+        KheperaSpec
+            ``self`` when its camera is that camera already.
+
+        Raises
+        ------
+        InputError
+            On an unknown name or numbers no camera may have.
+        """
+        camera = as_camera(camera)
+        if camera == self.sensors.camera:
+            return self
+        return replace(self, sensors=replace(self.sensors, camera=camera))
 
 
 #: The Khepera I with a K213 turret, as the sources in ``docs/khepera.md`` describe it.

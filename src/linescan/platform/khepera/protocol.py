@@ -20,6 +20,9 @@ command    answer                  meaning
 ``T,2,L``  ``t,2,l,hi,lo``         the K213's light level ``hi·256 + lo``
 =========  ======================  =====================================================
 
+``T,2,N`` answers one value a pixel of the spec's camera
+(:attr:`~linescan.platform.khepera.config.SensorRangeSpec.camera`): 64 for the K213, as above.
+
 Nothing here touches a port: :mod:`linescan.platform.khepera.client` (the client) and
 :mod:`linescan.platform.khepera.virtual` (the robot on a pseudo-terminal) both speak through it.
 """
@@ -131,7 +134,7 @@ def command_table(spec: KheperaSpec = DEFAULT_KHEPERA) -> dict[str, CommandSpec]
         CommandSpec("N", (), b"n", sensors.n_proximity, (0, sensors.proximity_max)),
         CommandSpec("O", (), b"o", sensors.n_proximity, (0, sensors.light_max)),
         CommandSpec("L", ((0, 1), (0, 2)), b"l", 0, None),
-        CommandSpec("T,2,N", (), b"t,2,n", sensors.n_pixels, (0, sensors.grey_levels - 1)),
+        CommandSpec("T,2,N", (), b"t,2,n", sensors.camera.n_pixels, (0, sensors.camera.max_level)),
         CommandSpec("T,2,L", (), b"t,2,l", 2, byte),
         CommandSpec("Y", (), b"y", 4, (-(10**10 - 1), 10**10 - 1)),
     ]
@@ -318,7 +321,8 @@ def _show(line: bytes, limit: int = 60) -> str:
 
 
 def answer_length(key: str, spec: KheperaSpec = DEFAULT_KHEPERA) -> int:
-    """Characters of the longest answer to ``key``, line end included (263 for ``T,2,N``)."""
+    """Characters of the longest answer to ``key``, line end included (263 for the K213's
+    ``T,2,N``)."""
     row = _row(key, spec)
     if row.value_limits is None:
         digits = len("999.999") if row.n_values else 0

@@ -1,13 +1,19 @@
-"""Recording K213 frames off a robot's serial link into the CSV that ``linescan predict`` reads.
+"""Recording camera frames off a robot's serial link into the CSV that ``linescan predict`` reads.
 
 :func:`record_scanlines` polls ``T,2,N`` as fast as the link answers and appends each frame to
 a temporary file beside the target, flushed at once, so that a crash keeps every frame read; the
 temporary file replaces the target when recording ends, by count, by time, by Ctrl-C or by a
 link failure that retries did not cure (then the error is raised after the frames are saved).
+
+A frame has as many pixels as the link's camera
+(:attr:`~linescan.platform.khepera.config.SensorRangeSpec.camera`); a camera other than the
+K213 is recorded in the file (:data:`~linescan.data.io.CSV_CAMERA_PREFIX`), as
+:func:`~linescan.data.io.save_csv` records it, so that the file is read back with its camera.
 """
 
 from __future__ import annotations
 
+import json
 import os
 import time
 from collections.abc import Callable
@@ -16,6 +22,8 @@ from pathlib import Path
 
 import numpy as np
 
+from linescan.cameras import K213, LineCameraSpec
+from linescan.data.io import CSV_CAMERA_PREFIX
 from linescan.errors import InputError, SerialLinkError
 from linescan.files import temporary_file_beside
 from linescan.platform.khepera.client import KheperaLink
@@ -35,19 +43,25 @@ class FrameFileWriter:
         The CSV to write.
     header : str
         A comment written first (``# `` is prefixed to each line; readers skip such lines).
+    camera : LineCameraSpec
+        The camera of the frames; one other than the K213 is recorded after the header.
     """
 
-    def __init__(self, path: str | Path, header: str = "") -> None:
+    def __init__(self, path: str | Path, header: str = "", camera: LineCameraSpec = K213) -> None:
         self.path = Path(path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
         fd, self._tmp = temporary_file_beside(self.path)
         self._handle = os.fdopen(fd, "w")
         self.n_frames = 0
+        self.camera = camera
         for line in header.splitlines():
             self._handle.write(f"# {line}\n")
+        if camera != K213:
+            # The K213's files keep the bytes they had before cameras were recorded.
+            self._handle.write(f"{CSV_CAMERA_PREFIX} {json.dumps(camera.to_dict())}\n")
 
     def write(self, scanline: np.ndarray) -> None:
-        """Append one frame, shape (64,) of grey levels, and flush it."""
+        """Append one frame, shape (n_pixels,) of the camera's grey levels, and flush it."""
         self._handle.write(",".join(map(str, np.asarray(scanline).tolist())) + "\n")
         self._handle.flush()
         self.n_frames += 1
@@ -103,7 +117,7 @@ def record_scanlines(
     Parameters
     ----------
     link : KheperaLink
-        The robot's link.
+        The robot's link; its spec's camera is the frames' camera.
     path : str or pathlib.Path
         The CSV to write (replaced only when the recording ends with at least one frame).
     n_frames : int, optional
@@ -127,11 +141,12 @@ def record_scanlines(
     """
     if Path(path).resolve() == Path(link.port_name).resolve():
         raise InputError(f"--out {path} is the port being read; choose another file")
+    camera = link.spec.sensors.camera
     header = (
-        f"linescan record: K213 frames (T,2,N) from {link.port_name} at "
+        f"linescan record: {camera.name.upper()} frames (T,2,N) from {link.port_name} at "
         f"{link.timing.baud_rate} baud, started {time.strftime('%Y-%m-%d %H:%M:%S')}"
     )
-    writer = FrameFileWriter(path, header)
+    writer = FrameFileWriter(path, header, camera)
     started = time.monotonic()
     interrupted = False
     try:

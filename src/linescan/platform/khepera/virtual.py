@@ -108,6 +108,9 @@ class VirtualKhepera:
     on_step : callable, optional
         ``on_step(observation)`` after each step of the platform (to record the match).
     spec : KheperaSpec
+        Limits, units and line ends; its camera is the platform's (``T,2,N`` answers the
+        platform's scanline, whatever its pixel count), set by
+        :meth:`~linescan.platform.khepera.config.KheperaSpec.with_camera`.
     virtual : VirtualSpec
     """
 
@@ -129,7 +132,7 @@ class VirtualKhepera:
                 f"got {baud_rate}"
             )
         self.platform = platform
-        self.spec = spec
+        self.spec = spec.with_camera(platform.description.camera)
         self.virtual = virtual
         self.real_time = real_time
         self.baud_rate = baud_rate
