@@ -115,8 +115,6 @@ class SensorRangeSpec:
         Infra-red sensors answered by ``N`` (and ``O``).
     proximity_max : int
         10-bit readings: 1023 at contact, 0 when nothing is in range.
-    proximity_range : float
-        Distance (metres) beyond which a proximity sensor reads 0 (Webots' Khepera: 0.05 m).
     proximity_angles_deg : tuple of float
         Direction of each sensor from the heading, degrees, counter-clockwise positive.
     light_max : int
@@ -131,7 +129,6 @@ class SensorRangeSpec:
 
     n_proximity: int = 8
     proximity_max: int = 1023
-    proximity_range: float = 0.05
     proximity_angles_deg: tuple[float, ...] = (85.0, 45.0, 0.0, 0.0, -45.0, -85.0, 180.0, 180.0)
     light_max: int = 1023
     camera: LineCameraSpec = K213
