@@ -1,7 +1,7 @@
 """A simulated match behind a virtual Khepera: what ``linescan serve-serial`` runs.
 
 :class:`VirtualMatch` puts robot 0 of a :class:`~linescan.platform.simulated.SimulatedPlatform`
-behind a :class:`~linescan.platform.virtual_khepera.VirtualKhepera`, so a client on the
+behind a :class:`~linescan.platform.khepera.virtual.VirtualKhepera`, so a client on the
 pseudo-terminal plays it; the opponent, if any, is driven here. A :class:`MatchRecorder` keeps
 the simulator's truth of every step (poses, ball, score, each pixel's true class), so that the
 frames the client saw can be scored afterwards with ``linescan evaluate`` (:meth:`save_truth`).
@@ -88,7 +88,7 @@ class VirtualMatch:
     kickoff : {"rules", "random"}
         The first kick-off.
     real_time, baud_rate, link
-        As :class:`~linescan.platform.virtual_khepera.VirtualKhepera`.
+        As :class:`~linescan.platform.khepera.virtual.VirtualKhepera`.
     """
 
     def __init__(
