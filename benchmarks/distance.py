@@ -25,7 +25,7 @@ import time
 import numpy as np
 
 from linescan.data import large_test, paper_train
-from linescan.evaluation import median_interval, score_set, summarise
+from linescan.evaluation import median_interval_normal, score_set, summarise
 from linescan.labels import POSITION_WORDS, DistanceClass, distance_class
 from linescan.perception.distance import estimate_ball_distance
 from linescan.perception.registry import RECOGNISERS, make_recogniser
@@ -42,7 +42,7 @@ def true_extents(frames) -> None:
     with np.errstate(invalid="ignore"):
         judged = whole & (truth < POSITION_WORDS.far_from)
     error = np.abs(found.distance - truth)[judged] * CM
-    low, high = median_interval(error)
+    low, high = median_interval_normal(error)
     print("1. from the true extents (the estimator alone)")
     print(
         f"   whole balls < 0.40 m: n = {judged.sum()}, median error {np.median(error):.2f} cm"

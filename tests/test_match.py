@@ -10,7 +10,7 @@ from PIL import Image
 
 from linescan.cli import main
 from linescan.errors import InputError
-from linescan.evaluation.match import median_interval, summarise_episodes
+from linescan.evaluation.match import summarise_episodes
 from linescan.figures.match import check_video_path, write_match_video
 from linescan.perception.registry import BEST_METHOD, resolve_method
 from linescan.play.match import TRUTH, Condition, MatchConfig, play_matches, record_match
@@ -51,13 +51,6 @@ def test_summaries_name_their_figures(golden):
     assert records["scoring_share"].dataset == "match-truth"
     assert "conceded" not in records
     assert set(records) >= {"first_goal", "collisions", "stuck_time", "time_to_ball"}
-
-
-def test_median_interval_counts_missing_events_as_late():
-    median, low, high = median_interval(np.array([1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0]))
-    assert median == 5.0 and low == 2.0 and high == 8.0
-    median, low, high = median_interval(np.array([1.0, np.nan, np.nan]))
-    assert math.isinf(median) and low == 1.0 and math.isinf(high)
 
 
 def test_best_resolves_in_one_place():

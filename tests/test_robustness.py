@@ -1,6 +1,6 @@
 """The robustness study (its table of worlds, a tiny seeded run, the CLI) and the metrics it and
-the opponent and distance figures rest on (robot presence, distance error, paired loss, median
-interval)."""
+the opponent and distance figures rest on (robot presence, distance error); their intervals are
+in tests/test_stats.py."""
 
 from __future__ import annotations
 
@@ -14,7 +14,7 @@ import pytest
 
 from linescan.cli import main
 from linescan.errors import InputError
-from linescan.evaluation import median_interval, score_frames, summarise
+from linescan.evaluation import score_frames, summarise
 from linescan.evaluation.benchmark import BenchmarkConfig, run_benchmark
 from linescan.evaluation.report import print_benchmark, print_robustness
 from linescan.evaluation.robustness import (
@@ -23,7 +23,6 @@ from linescan.evaluation.robustness import (
     distinct_methods,
     run_robustness,
 )
-from linescan.evaluation.stats import paired_loss
 from linescan.labels import Label
 from linescan.perception import registry
 from linescan.representations.percept import Percept
@@ -203,27 +202,6 @@ def test_robot_presence_and_distance_error() -> None:
     assert np.isnan(empty["ball_distance_error"].value) and empty["ball_distance_error"].n == 2
     with pytest.raises(InputError, match=r"percept\.robot_extent"):
         score_frames(truth, replace(percept, robot_extent=np.zeros((5, 3), int)))
-
-
-def test_median_interval_order_statistics() -> None:
-    # n = 100: the 40th and 61st values (Conover's table for 95 %); n = 10: the extremes
-    assert median_interval(np.arange(1.0, 101.0)) == (40.0, 61.0)
-    assert median_interval(np.arange(10.0, 0.0, -1.0)) == (1.0, 10.0)
-    assert median_interval([3.0]) == (3.0, 3.0)
-    with pytest.raises(InputError):
-        median_interval([])
-    with pytest.raises(InputError):
-        median_interval([1.0, np.nan])
-
-
-def test_paired_loss() -> None:
-    loss, low, high = paired_loss([1, 1, 0, 1], [0, 1, 0, 0])
-    assert loss == pytest.approx(50.0)
-    half = 1.959963984540054 * np.std([100, 0, 0, 100], ddof=1) / 2.0
-    assert (low, high) == pytest.approx((50.0 - half, 50.0 + half))
-    assert paired_loss([1.0], [0.0]) == (100.0, 100.0, 100.0)
-    with pytest.raises(InputError, match="paired"):
-        paired_loss([1, 0], [1])
 
 
 def test_benchmark_carries_opponents_and_distance() -> None:

@@ -11,25 +11,22 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.stats import binom
 
 from linescan.behaviour import BEHAVIOURS
 from linescan.evaluation.benchmark import Record
-from linescan.evaluation.stats import CONFIDENCE, mean_sd, wilson_interval
+from linescan.evaluation.stats import (
+    bootstrap_mean_interval,
+    mean_sd,
+    median_with_exact_interval,
+    wilson_interval,
+)
 from linescan.play.match import EpisodeResults, MatchConfig, play_study
 
 __all__ = [
-    "BOOTSTRAP_RESAMPLES",
-    "BOOTSTRAP_SEED",
     "MatchStudy",
-    "median_interval",
     "run_match_study",
     "summarise_episodes",
 ]
-
-#: Bootstrap resamples for the interval of a mean, and their seed (a fixed figure).
-BOOTSTRAP_RESAMPLES = 2000
-BOOTSTRAP_SEED = 0
 
 
 @dataclass(frozen=True, eq=False)
@@ -73,48 +70,6 @@ def run_match_study(config: MatchConfig | None = None, quiet: bool = False) -> M
     return MatchStudy(config=config, results=results, records=records)
 
 
-def median_interval(
-    values: np.ndarray, confidence: float = CONFIDENCE
-) -> tuple[float, float, float]:
-    """Median with a distribution-free (order-statistic) interval; NaN counts as +inf.
-
-    The interval is ``(x_(j), x_(k))`` with ``j, k`` the binomial(n, ½) quantiles that cover at
-    least ``confidence``; an episode without the event (NaN: censored at its end) sorts last, so
-    a median or bound beyond every observed time is infinite.
-
-    Parameters
-    ----------
-    values : numpy.ndarray of float, shape (n,)
-
-    Returns
-    -------
-    median, low, high : float
-    """
-    x = np.sort(np.where(np.isnan(values), np.inf, np.asarray(values, dtype=float)))
-    n = x.size
-    if n == 0:
-        return math.nan, math.nan, math.nan
-    median = float(np.median(x)) if np.isfinite(np.median(x)) else math.inf
-    alpha = 1.0 - confidence
-    low_rank = int(binom.ppf(alpha / 2.0, n, 0.5))
-    high_rank = int(binom.ppf(1.0 - alpha / 2.0, n, 0.5))
-    low = float(x[max(low_rank - 1, 0)])
-    high = float(x[min(high_rank, n - 1)])
-    return median, low, high
-
-
-def _bootstrap_mean(values: np.ndarray, confidence: float = CONFIDENCE) -> tuple[float, float]:
-    x = np.asarray(values, dtype=float)
-    x = x[np.isfinite(x)]
-    if x.size == 0:
-        return math.nan, math.nan
-    rng = np.random.default_rng(BOOTSTRAP_SEED)
-    means = x[rng.integers(0, x.size, size=(BOOTSTRAP_RESAMPLES, x.size))].mean(axis=1)
-    tail = 100.0 * (1.0 - confidence) / 2.0
-    low, high = np.percentile(means, [tail, 100.0 - tail])
-    return float(low), float(high)
-
-
 def _finite_or_none(value: float) -> float | None:
     return None if not math.isfinite(value) else value
 
@@ -152,13 +107,13 @@ def summarise_episodes(result: EpisodeResults, seed: int | None = None) -> list[
 
     def mean(metric: str, values: np.ndarray) -> None:
         stats = mean_sd(values)
-        low, high = _bootstrap_mean(values)
+        low, high = bootstrap_mean_interval(values)
         records.append(
             Record(method, metric, dataset, seed, stats.mean, low, high, sd=stats.sd, n=stats.n)
         )
 
     def median(metric: str, values: np.ndarray) -> None:
-        centre, low, high = median_interval(values)
+        centre, low, high = median_with_exact_interval(values)
         records.append(
             Record(
                 method,

@@ -23,7 +23,7 @@ Definitions (exact):
   the image border) truly nearer than the far class (0.40 m) that the method gives a distance
   for; its ``k`` counts those frames and its ``n`` all such whole balls, its interval is the
   distribution-free one of a median (order statistics,
-  :func:`~linescan.evaluation.stats.median_interval`);
+  :func:`~linescan.evaluation.stats.median_interval_normal`);
 - ball distance given: the share of those whole balls the method gives a distance for;
 - robot presence correct: the method's robot seen (``robot_extent``) equals truth (at least one
   ROBOT pixel);
@@ -51,7 +51,7 @@ from dataclasses import dataclass, fields
 import numpy as np
 
 from linescan.errors import InputError
-from linescan.evaluation.stats import CONFIDENCE, median_interval, wilson_interval
+from linescan.evaluation.stats import CONFIDENCE, median_interval_normal, wilson_interval
 from linescan.labels import POSITION_WORDS, DistanceClass, Label, label_runs_extent
 from linescan.representations.percept import Percept
 from linescan.validation import as_array, as_labels
@@ -380,7 +380,7 @@ def _median_error(name: str, scores: FrameScores, confidence: float) -> Metric:
     given = error[~np.isnan(error)]
     if given.size == 0:
         return Metric(name, float("nan"), 0, int(judged.sum()), float("nan"), float("nan"))
-    low, high = median_interval(given, confidence)
+    low, high = median_interval_normal(given, confidence)
     return Metric(
         name,
         _CM * float(np.median(given)),

@@ -30,7 +30,6 @@ trial by trial, on the shipped recogniser and on the true labels.
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -38,8 +37,12 @@ import numpy as np
 from linescan.behaviour import BEHAVIOURS, DEFAULT_BEHAVIOUR, BehaviourConfig
 from linescan.errors import InputError
 from linescan.evaluation.benchmark import Record
-from linescan.evaluation.match import BOOTSTRAP_RESAMPLES, BOOTSTRAP_SEED
-from linescan.evaluation.stats import CONFIDENCE, mean_sd, paired_loss, wilson_interval
+from linescan.evaluation.stats import (
+    mean_sd,
+    paired_change_bootstrap,
+    paired_change_normal,
+    wilson_interval,
+)
 from linescan.modeling.ball_track import DEFAULT_BALL_TRACK, BallTrackConfig
 from linescan.perception.registry import resolve_method
 from linescan.play.match import (
@@ -119,16 +122,6 @@ class SearchComparison:
     def measure(self, name: str) -> dict[str, np.ndarray]:
         """The per-episode figures of one metric of :data:`SEARCH_MEASURES`, by arm."""
         return getattr(self, name)
-
-
-def _paired_change(after: np.ndarray, before: np.ndarray) -> tuple[float, float, float, int]:
-    """``100 · mean(after − before) / mean(before)`` and its interval, over finite pairs."""
-    both = np.isfinite(after) & np.isfinite(before)
-    if not both.any() or before[both].mean() == 0:
-        return float("nan"), float("nan"), float("nan"), 0
-    # paired_loss gives 100 · mean(after − before) and its interval: as a share of before.
-    change, low, high = (v / before[both].mean() for v in paired_loss(after[both], before[both]))
-    return change, low, high, int(both.sum())
 
 
 def compare_search(
@@ -218,7 +211,7 @@ def compare_search(
         )
     for metric, _, _ in SEARCH_MEASURES:
         for other, suffix in SEARCH_CHANGES:
-            change, low, high, n = _paired_change(
+            change, low, high, n = paired_change_normal(
                 comparison[metric]["ball track"], comparison[metric][other]
             )
             if n:
@@ -320,25 +313,6 @@ class SearchTrials:
     records: list[Record]
 
 
-def _paired_bootstrap_change(
-    after: np.ndarray, before: np.ndarray, statistic: Callable[..., np.ndarray]
-) -> tuple[float, float, float]:
-    """``100 · (s(after) − s(before)) / s(before)`` and its paired bootstrap interval."""
-
-    def change(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        base = statistic(b, axis=-1)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            return 100.0 * (statistic(a, axis=-1) - base) / base
-
-    rng = np.random.default_rng(BOOTSTRAP_SEED)
-    # The same resampled trials for both arms: the pairing survives the resampling.
-    index = rng.integers(0, after.size, size=(BOOTSTRAP_RESAMPLES, after.size))
-    resampled = change(after[index], before[index])
-    tail = 100.0 * (1.0 - CONFIDENCE) / 2.0
-    low, high = np.nanpercentile(resampled, [tail, 100.0 - tail])
-    return float(change(after, before)), float(low), float(high)
-
-
 def run_search_trials(
     n_trials: int = 300,
     seed: int = 7,
@@ -429,7 +403,7 @@ def _trial_records(
     if ran.sum() > 1:
         for arm in SEARCH_ARMS[1:]:
             for name, statistic in (("mean", np.mean), ("median", np.median)):
-                change = _paired_bootstrap_change(times[arm], times[SEARCH_ARMS[0]], statistic)
+                change = paired_change_bootstrap(times[arm], times[SEARCH_ARMS[0]], statistic)
                 add(arm, f"search_time_{name}_change", *change, n=int(ran.sum()))
     return records
 
