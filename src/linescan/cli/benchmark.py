@@ -177,7 +177,8 @@ def run(args: argparse.Namespace) -> int:
     if args.episodes:
         return _run_episodes(args)
     from linescan.evaluation.benchmark import BenchmarkConfig, run_benchmark
-    from linescan.evaluation.report import plot_benchmark, print_benchmark, write_json
+    from linescan.evaluation.report import print_benchmark, write_json
+    from linescan.figures.benchmark import plot_benchmark
 
     # Unset options keep the config's defaults (one place for them).
     given = {"large_n": args.large, "large_seed": args.large_seed}
@@ -194,8 +195,9 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _run_robustness(args: argparse.Namespace) -> int:
-    from linescan.evaluation.report import plot_robustness, print_robustness, write_json
+    from linescan.evaluation.report import print_robustness, write_json
     from linescan.evaluation.robustness import RobustnessConfig, run_robustness
+    from linescan.figures.robustness import plot_robustness
 
     if args.large == 0:
         raise InputError("--large must be >= 1 with --robustness (frames of each world's set)")

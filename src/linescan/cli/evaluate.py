@@ -3,13 +3,11 @@
 from __future__ import annotations
 
 import argparse
-import json
 import math
 from dataclasses import replace
 from pathlib import Path
 
 from linescan.cli.common import add_frames_command, input_files, read_frames, recogniser_for
-from linescan.files import atomic_write
 from linescan.validation import check_output
 
 
@@ -53,6 +51,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 def _run_tracked(args: argparse.Namespace, frames, recogniser) -> int:
     from linescan.evaluation.benchmark import Record
+    from linescan.evaluation.report import write_records
     from linescan.evaluation.sequences import (
         SequenceBenchmarkConfig,
         SequenceBenchmarkResult,
@@ -86,8 +85,7 @@ def _run_tracked(args: argparse.Namespace, frames, recogniser) -> int:
     result = SequenceBenchmarkResult(benchmark, (recogniser.name, tracker.name), records)
     print_sequence_benchmark(result, title=f"{args.data} ({len(frames)} frames)")
     if args.json is not None:
-        with atomic_write(args.json, "w") as handle:
-            handle.write(json.dumps([r.to_dict() for r in records], indent=1) + "\n")
+        write_records(records, args.json)
         print(f"wrote {args.json}: {len(records)} records")
     if args.png is not None:
         from linescan.figures.tracking import plot_sequence
@@ -106,6 +104,7 @@ def run(args: argparse.Namespace) -> int:
     from linescan.errors import InputError
     from linescan.evaluation.benchmark import Record, predict_set, score_set
     from linescan.evaluation.metrics import summarise
+    from linescan.evaluation.report import write_records
 
     if args.png is not None and not args.track:
         raise InputError("--png draws a sequence: it needs --track")
@@ -134,10 +133,9 @@ def run(args: argparse.Namespace) -> int:
     Console(highlight=False).print(table)
     if args.json is not None:
         records = [
-            Record(recogniser.name, m.name, dataset, seed, m.value, m.low, m.high, n=m.n).to_dict()
+            Record(recogniser.name, m.name, dataset, seed, m.value, m.low, m.high, n=m.n)
             for m in metrics
         ]
-        with atomic_write(args.json, "w") as handle:
-            handle.write(json.dumps(records, indent=1) + "\n")
+        write_records(records, args.json)
         print(f"wrote {args.json}: {len(records)} records")
     return 0

@@ -57,11 +57,9 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     """Run the study the arguments describe, print it, and write what was asked."""
     from linescan.evaluation.match import run_match_study
-    from linescan.evaluation.match_report import (
-        plot_match_study,
-        print_match_study,
-        write_match_json,
-    )
+    from linescan.evaluation.match_report import print_match_study
+    from linescan.evaluation.report import write_json
+    from linescan.figures.match_study import plot_match_study
     from linescan.play.match import MatchConfig
 
     if args.png and Path(args.png).suffix.lower() != ".png":
@@ -81,7 +79,7 @@ def run(args: argparse.Namespace) -> int:
     study = run_match_study(config, quiet=args.quiet)
     print_match_study(study)
     if args.json:
-        write_match_json(study, args.json)
+        write_json(study, args.json)
         print(f"wrote {args.json}")
     if args.png:
         plot_match_study(study, args.png)

@@ -1,29 +1,59 @@
-"""Reports of a match study: the table with the targets, JSON records, a PNG plot."""
+"""Reports of a match study: the table, and the verdicts on the project's targets for it.
+
+The targets (:data:`TARGETS`) are the match study's own: what ``linescan match`` is judged
+against. Its JSON records are written by :func:`linescan.evaluation.report.write_json`, its
+drawing by :func:`linescan.figures.match_study.plot_match_study`.
+"""
 
 from __future__ import annotations
 
-import json
 import math
 import sys
-from pathlib import Path
+from dataclasses import dataclass
 from typing import TextIO
 
-import numpy as np
-
 from linescan.evaluation.match import MatchStudy
-from linescan.files import atomic_write
 from linescan.play.match import EpisodeResults
 
-__all__ = ["TARGETS", "format_episode", "plot_match_study", "print_match_study", "write_match_json"]
+__all__ = ["TARGETS", "Target", "format_episode", "print_match_study"]
 
-#: The targets of the match study: percept scores in this share of episodes (percent) ...
-TARGET_SCORING_SHARE = 60.0
-#: ... with own goals in at most this share (percent) ...
-TARGET_OWN_GOAL_SHARE = 5.0
-#: ... and at least this share of truth's goals (percent); percept must outscore fuzzy-v2.
-TARGET_GOALS_VS_TRUTH = 80.0
 
-TARGETS = (TARGET_SCORING_SHARE, TARGET_OWN_GOAL_SHARE, TARGET_GOALS_VS_TRUTH)
+@dataclass(frozen=True)
+class Target:
+    """One target of the match study: a bound on one of its figures.
+
+    Attributes
+    ----------
+    bound : float
+        The bound, in percent.
+    at_least : bool
+        True: the figure must reach the bound (≥); False: it must not exceed it (≤).
+    what : str
+        The figure, and the records of :func:`~linescan.evaluation.match.summarise_episodes`
+        it is read from.
+    """
+
+    bound: float
+    at_least: bool
+    what: str
+
+    def __str__(self) -> str:
+        """The target as the verdicts print it, e.g. ``target ≥ 60 %``."""
+        return f"target {'≥' if self.at_least else '≤'} {self.bound:.0f} %"
+
+    def met(self, value: float) -> bool:
+        """Whether ``value`` meets the target (the bound itself does)."""
+        return value >= self.bound if self.at_least else value <= self.bound
+
+
+#: The targets ``linescan match`` prints its verdicts on, by name; condition percept plays on the
+#: best recogniser's percept, truth on the true labels. Besides these, percept must score more
+#: goals per episode than fuzzy-v2.
+TARGETS = {
+    "scoring_share": Target(60.0, True, "percept's episodes with a goal, % (scoring_share)"),
+    "own_goal_share": Target(5.0, False, "percept's episodes with an own goal, % (own_goal_share)"),
+    "goals_vs_truth": Target(80.0, True, "percept's goals per episode, % of truth's (goals)"),
+}
 
 
 def _num(value: float | None, digits: int = 1) -> str:
@@ -75,20 +105,18 @@ def _targets(study: MatchStudy) -> list[str]:
     a, b, c = (study.find(n, "goals") for n in ("percept", "truth", "fuzzy-v2"))
     share, own = study.find("percept", "scoring_share"), study.find("percept", "own_goal_share")
     if share is not None and own is not None:
-        met = share.value >= TARGET_SCORING_SHARE and own.value <= TARGET_OWN_GOAL_SHARE
+        scoring, own_goals = TARGETS["scoring_share"], TARGETS["own_goal_share"]
+        met = scoring.met(share.value) and own_goals.met(own.value)
         lines.append(
-            f"percept scores in {share.value:.0f} % of episodes"
-            f" (target ≥ {TARGET_SCORING_SHARE:.0f} %),"
-            f" own goals in {own.value:.0f} % (target ≤ {TARGET_OWN_GOAL_SHARE:.0f} %):"
+            f"percept scores in {share.value:.0f} % of episodes ({scoring}),"
+            f" own goals in {own.value:.0f} % ({own_goals}):"
             f" {'met' if met else 'MISSED'}"
         )
     if a is not None and b is not None and b.value > 0:
-        ratio = 100.0 * a.value / b.value
-        met = ratio >= TARGET_GOALS_VS_TRUTH
+        ratio, target = 100.0 * a.value / b.value, TARGETS["goals_vs_truth"]
         lines.append(
-            f"percept scores {ratio:.0f} % of truth's goals"
-            f" (target ≥ {TARGET_GOALS_VS_TRUTH:.0f} %):"
-            f" {'met' if met else 'MISSED'}"
+            f"percept scores {ratio:.0f} % of truth's goals ({target}):"
+            f" {'met' if target.met(ratio) else 'MISSED'}"
         )
     if a is not None and c is not None:
         met = a.value > c.value
@@ -133,51 +161,3 @@ def format_episode(result: EpisodeResults, episode: int = 0) -> str:
     if result.condition.opponent:
         lines.insert(1, f"conceded {int(result.conceded[episode])}")
     return "\n".join(lines)
-
-
-def write_match_json(study: MatchStudy, path: str | Path) -> None:
-    """Write every record as a JSON list of objects (written whole, or not at all)."""
-    text = json.dumps([r.to_dict() for r in study.records], indent=1)
-    with atomic_write(path, "w") as handle:
-        handle.write(text + "\n")
-
-
-def plot_match_study(study: MatchStudy, path: str | Path) -> None:
-    """Goals per episode and scoring share per condition, and the time to the first goal."""
-    from linescan.figures.scene import pyplot
-
-    plt = pyplot()
-    fig, (left, right) = plt.subplots(1, 2, figsize=(11.0, 4.2))
-    names = [f"({r.condition.name}) {r.condition.title}" for r in study.results]
-    x = np.arange(len(names))
-    goals = [study.find(r.condition.name, "goals") for r in study.results]
-    shares = [study.find(r.condition.name, "scoring_share") for r in study.results]
-    values = np.array([g.value for g in goals])
-    err = np.array([[g.value - g.low, g.high - g.value] for g in goals]).T
-    left.bar(x - 0.2, values, 0.4, yerr=err, color="#2060c0", capsize=3, label="goals / episode")
-    left.set_ylabel("goals per episode (mean, 95 % bootstrap CI)")
-    twin = left.twinx()
-    share_values = np.array([s.value for s in shares])
-    share_err = np.array([[s.value - s.low, s.high - s.value] for s in shares]).T
-    twin.bar(x + 0.2, share_values, 0.4, yerr=share_err, color="#f2c200", capsize=3)
-    twin.set_ylabel("episodes with a goal, % (Wilson 95 %)")
-    twin.set_ylim(0, 100)
-    left.set_xticks(x, names, rotation=15, fontsize=8)
-    left.set_title("goals per episode (blue) and scoring share (yellow)")
-    duration = study.config.duration
-    for name, result in zip(names, study.results, strict=True):
-        times = np.sort(np.where(np.isnan(result.first_goal), np.inf, result.first_goal))
-        shown = np.concatenate([[0.0], times[np.isfinite(times)], [duration]])
-        reached = np.concatenate([[0.0], np.arange(1, np.isfinite(times).sum() + 1), [np.nan]])
-        reached[-1] = reached[-2]
-        right.step(shown, 100.0 * reached / len(result), where="post", label=name)
-    right.set_xlim(0, duration)
-    right.set_ylim(0, 100)
-    right.set_xlabel("simulated time (s)")
-    right.set_ylabel("episodes with a goal by then, %")
-    right.set_title("time to the first goal")
-    right.legend(fontsize=8, loc="lower right")
-    fig.tight_layout()
-    with atomic_write(path, "wb") as handle:
-        fig.savefig(handle, format="png", dpi=110)
-    plt.close(fig)

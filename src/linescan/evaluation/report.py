@@ -1,14 +1,16 @@
-"""Reports of a benchmark run: side-by-side tables, JSON records, a PNG of bars and edges."""
+"""Reports of a benchmark run and of the robustness study: side-by-side tables and JSON records.
+
+Their drawings are in :mod:`linescan.figures.benchmark` and :mod:`linescan.figures.robustness`.
+"""
 
 from __future__ import annotations
 
 import json
 import math
 import sys
+from collections.abc import Iterable
 from pathlib import Path
-from typing import TextIO
-
-import numpy as np
+from typing import Protocol, TextIO
 
 from linescan.cameras import K213, camera_by_name
 from linescan.evaluation.benchmark import (
@@ -28,13 +30,21 @@ from linescan.perception.registry import BEST_METHOD, PAPER_METHODS
 __all__ = [
     "METHOD_TITLES",
     "METRIC_TITLES",
+    "ROBUSTNESS_TITLES",
     "TABLE2_EXTRA",
-    "plot_benchmark",
-    "plot_robustness",
+    "HasRecords",
     "print_benchmark",
     "print_robustness",
     "write_json",
+    "write_records",
 ]
+
+
+class HasRecords(Protocol):
+    """A study's result: anything with the records it measured."""
+
+    records: list[Record]
+
 
 #: Column titles of the paper's Table 2.
 METHOD_TITLES = {
@@ -378,105 +388,32 @@ def _print_failures(result: BenchmarkResult, console) -> None:
     console.print(_column_table(result, _FAILURE_COLUMNS, title, caption))
 
 
-def write_json(result: BenchmarkResult | RobustnessResult, path: str | Path) -> None:
-    """Write every record as a JSON list of objects (written whole, or not at all)."""
-    text = json.dumps([r.to_dict() for r in result.records], indent=1)
+def write_records(records: Iterable[Record], path: str | Path) -> None:
+    """Write records as a JSON list of objects, one-space indent (written whole, or not at all).
+
+    Parameters
+    ----------
+    records : iterable of Record
+        Each written as :meth:`Record.to_dict` gives it, in order.
+    path : str or pathlib.Path
+        The JSON file.
+    """
+    text = json.dumps([r.to_dict() for r in records], indent=1)
     with atomic_write(path, "w") as handle:
         handle.write(text + "\n")
 
 
-def _example_frame(result: BenchmarkResult) -> int:
-    """A frame of the example set showing wall, ball and goal (like Figure 5), else the first."""
-    frames = result.example
-    labels = frames.labels
-    has_all = (labels == 0).any(1) & (labels == 1).any(1) & (labels == 2).any(1)
-    wide = (labels == 1).sum(axis=1) >= 6
-    candidates = np.flatnonzero(has_all & wide & (frames.turn_rate == 0))
-    return int(candidates[0]) if candidates.size else 0
+def write_json(result: HasRecords, path: str | Path) -> None:
+    """Write every record of a study's result as JSON (:func:`write_records` of its ``records``).
 
-
-def plot_benchmark(
-    result: BenchmarkResult, path: str | Path, records: list[Record] | None = None
-) -> None:
-    """Draw the benchmark as a PNG.
-
-    Top: grouped bars of the three Table-2 metrics per method (paper-test mean, error bars ±
-    sd), the paper's figures marked. Bottom: a Figure-5-style plot of one paper-test frame: raw
-    data dotted, the two filter responses solid, accepted edges marked, the true labels coloured.
+    Parameters
+    ----------
+    result : BenchmarkResult, RobustnessResult, SequenceBenchmarkResult, MatchStudy, ...
+        Anything with a ``records`` list of :class:`~linescan.evaluation.benchmark.Record`.
+    path : str or pathlib.Path
+        The JSON file.
     """
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from linescan.perception.edges import edge_responses
-
-    cfg = result.config
-    methods = list(cfg.methods)
-    fig, (bars, edges) = plt.subplots(2, 1, figsize=(12, 9), gridspec_kw={"height_ratios": [3, 2]})
-    width = 0.8 / len(methods)
-    x = np.arange(len(TABLE2_METRICS))
-    colours = plt.get_cmap("tab20")(np.linspace(0, 1, max(len(methods), 2)))
-    for i, method in enumerate(methods):
-        recs = [result.find(method, metric, "paper-test") for metric in TABLE2_METRICS]
-        values = [np.nan if r is None else r.value for r in recs]
-        errors = [0.0 if r is None or r.sd is None else r.sd for r in recs]
-        pos = x - 0.4 + width * (i + 0.5)
-        bars.bar(pos, values, width, yerr=errors, capsize=2, color=colours[i], label=method)
-        paper = [PAPER_TABLE2[m].get(method, np.nan) for m in TABLE2_METRICS]
-        bars.scatter(
-            pos,
-            paper,
-            marker="D",
-            s=36,
-            color="black",
-            zorder=3,
-            label="paper (Table 2)" if i == 0 else None,
-        )
-    bars.set_xticks(x, [METRIC_TITLES[m] for m in TABLE2_METRICS])
-    bars.set_ylabel("percent")
-    bars.set_ylim(0, 122)  # room above the bars for the legend
-    bars.set_title(f"paper-test, mean ± sd over {len(cfg.seeds)} seed(s); diamonds: the paper")
-    bars.legend(ncol=5, fontsize=8, loc="upper center")
-
-    frames = result.example
-    index = _example_frame(result)
-    raw = frames.scanlines[index] / 255.0
-    resp = edge_responses(raw)
-    resp0 = edge_responses(raw, edge_threshold=0.0)
-    pixels = np.arange(raw.size)
-    edges.plot(pixels, raw, ":", color="grey", label="raw data")
-    edges.plot(pixels, resp.rising[0], "-", color="tab:red", label="rising mask [-1 -1 1 1]")
-    edges.plot(pixels, resp.falling[0], "-", color="tab:blue", label="falling mask [1 1 -1 -1]")
-    for mask, response, marker, colour in (
-        (resp.rising_edges[0], resp.rising[0], "*", "tab:red"),
-        (resp.falling_edges[0], resp.falling[0], "v", "tab:blue"),
-    ):
-        edges.scatter(pixels[mask], response[mask], marker=marker, s=90, color=colour, zorder=3)
-    for dropped, response in (
-        (resp0.rising_edges[0] & ~resp.rising_edges[0], resp.rising[0]),
-        (resp0.falling_edges[0] & ~resp.falling_edges[0], resp.falling[0]),
-    ):
-        edges.scatter(pixels[dropped], response[dropped], marker="x", s=16, color="dimgrey")
-    edges.scatter(
-        [], [], marker="x", s=16, color="dimgrey", label="peaks dropped by the edge threshold"
-    )
-    label_colours = np.array(["lightgrey", "gold", "black", "tab:purple"])
-    edges.scatter(
-        pixels, raw, c=label_colours[frames.labels[index]], s=14, zorder=2, edgecolors="none"
-    )
-    edges.set_xlabel("pixel")
-    edges.set_title(
-        f"Figure 5 style: paper-test seed {cfg.seeds[0]}, frame {index} "
-        "(dots coloured by true label: wall grey, ball gold, goal black)"
-    )
-    edges.legend(fontsize=8, loc="upper right")
-    fig.tight_layout()
-    try:
-        with atomic_write(path) as handle:
-            fig.savefig(handle, dpi=110, format="png")
-    finally:
-        plt.close(fig)
+    write_records(result.records, path)
 
 
 def _loss_cell(result: RobustnessResult, method: str, metric: str, world: str) -> str:
@@ -534,44 +471,3 @@ def print_robustness(result: RobustnessResult, stream: TextIO | None = None) -> 
                 method, *(_loss_cell(result, method, metric, c.name) for c in cfg.changes)
             )
         console.print(table)
-
-
-def plot_robustness(result: RobustnessResult, path: str | Path) -> None:
-    """Draw the losses as a PNG: one panel per metric, bars per change and method (± interval)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    cfg = result.config
-    changes = [c.name for c in cfg.changes[1:]]
-    methods = list(cfg.methods)
-    rows = len(ROBUSTNESS_METRICS)
-    fig, panels = plt.subplots(rows, 1, figsize=(14, 4 * rows))
-    colours = plt.get_cmap("tab20")(np.linspace(0, 1, max(len(methods), 2)))
-    width = 0.8 / len(methods)
-    x = np.arange(len(changes))
-    for panel, metric in zip(np.atleast_1d(panels), ROBUSTNESS_METRICS, strict=True):
-        for i, method in enumerate(methods):
-            recs = [result.find(method, f"{metric}_loss", c) for c in changes]
-            if all(r is None for r in recs):
-                continue
-            change = np.array([np.nan if r is None else -r.value for r in recs])
-            below = np.array([0.0 if r is None else r.high - r.value for r in recs])
-            above = np.array([0.0 if r is None else r.value - r.low for r in recs])
-            pos = x - 0.4 + width * (i + 0.5)
-            panel.bar(
-                pos, change, width, yerr=[below, above], capsize=1.5, color=colours[i], label=method
-            )
-        panel.axhline(0.0, color="black", linewidth=0.8)
-        panel.set_xticks(x, changes)
-        panel.set_ylabel("points vs standard world")
-        title = ROBUSTNESS_TITLES[metric]
-        panel.set_title(f"{title}: change against the standard world ({cfg.n_frames:,} frames)")
-    np.atleast_1d(panels)[0].legend(ncol=5, fontsize=8, loc="lower left")
-    fig.tight_layout()
-    try:
-        with atomic_write(path) as handle:
-            fig.savefig(handle, dpi=110, format="png")
-    finally:
-        plt.close(fig)

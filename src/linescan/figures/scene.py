@@ -1,7 +1,8 @@
 """The paper's Figures 3 and 4: a scene from above over its scanline, and the scanline as text.
 
 The field, robot and camera-cone drawing is split into pieces (:func:`draw_field`,
-:func:`draw_robot`, :func:`draw_rays`) that the match view (:mod:`linescan.figures.match`) reuses.
+:func:`draw_robot`, :func:`draw_rays`) that the match view (:mod:`linescan.figures.match`) reuses;
+:func:`pyplot` and :func:`save_png` are how every figure module gets matplotlib and writes a PNG.
 """
 
 from __future__ import annotations
@@ -11,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
+from linescan.files import atomic_write
 from linescan.labels import LETTERS, Label, distance_class, image_third, labels_to_letters
 from linescan.optics import pixel_angles
 from linescan.paper import FIGURE_6_7
@@ -27,6 +29,7 @@ __all__ = [
     "draw_robot",
     "format_rendering",
     "pyplot",
+    "save_png",
     "summarise_rendering",
 ]
 
@@ -97,6 +100,22 @@ def pyplot():
     import matplotlib.pyplot as plt
 
     return plt
+
+
+def save_png(fig, path: str | Path, dpi: int = 110) -> None:
+    """Write a matplotlib figure to ``path`` as a PNG, whole or not at all.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        The figure (left open: the caller closes it).
+    path : str or pathlib.Path
+        The file; a temporary file beside it replaces it only once the PNG is written.
+    dpi : int
+        Resolution (every PNG of linescan is drawn at 110).
+    """
+    with atomic_write(path) as handle:
+        fig.savefig(handle, dpi=dpi, format="png")
 
 
 def draw_field(ax, world: WorldSpec = DEFAULT_WORLD) -> None:

@@ -8,8 +8,7 @@ import numpy as np
 
 from linescan.data.frames import FrameSet
 from linescan.errors import InputError
-from linescan.figures.scene import pyplot
-from linescan.files import atomic_write
+from linescan.figures.scene import pyplot, save_png
 from linescan.perception.tracking import TrackedSequence
 from linescan.representations.percept import Percept
 
@@ -95,6 +94,5 @@ def plot_sequence(
     ax_turn.set_ylabel("turn rate, rad/s")
     ax_turn.set_xlabel("time in the episode, s")
     fig.tight_layout()
-    with atomic_write(path) as handle:
-        fig.savefig(handle, dpi=110, format="png")
+    save_png(fig, path)
     plt.close(fig)
