@@ -288,11 +288,11 @@ def test_batched_robots_are_independent():
 def test_the_kernel_reads_extents_as_ball_in_view_does(a, b, remembered):
     # The compiled measurement against the behaviours' ball geometry (modeling.ball), the oracle.
     from linescan.modeling.ball import ball_in_view
-    from linescan.modeling.ball_track import _measure_row
+    from linescan.modeling.ball_track.kernel import measure_row
+    from linescan.modeling.ball_track.layout import parameter_vector
     from linescan.optics import pixel_edges
 
     first, last = min(a, b), max(a, b)
-    tracker = BallTracker(KHEPERA)
     percept = Percept(
         ball_seen=np.array([True]),
         ball_centre=np.array([(first + last) / 2.0]),
@@ -300,14 +300,14 @@ def test_the_kernel_reads_extents_as_ball_in_view_does(a, b, remembered):
     )
     _, bearing, distance = ball_in_view(percept, KHEPERA, RADIUS, np.array([remembered]))
     tracked = not math.isnan(remembered)
-    got = _measure_row(
+    got = measure_row(
         first,
         last,
         pixel_edges(KHEPERA),
         0.0 if not tracked else remembered,
         tracked,
         0.0,
-        tracker._params,
+        parameter_vector(KHEPERA, DEFAULT_BALL_TRACK),
     )
     cfg = DEFAULT_BALL_TRACK
     expected_distance = min(max(distance[0], cfg.min_distance), cfg.max_distance)
@@ -390,3 +390,39 @@ def test_hits_count_the_sightings_a_track_took_in():
         for k in range(2)
     ]
     assert before > 2 and [int(t.hits[0]) for t in restarted] == [before, 2]
+
+
+def test_the_kernel_layout_names_each_column_once():
+    from linescan.modeling.ball_track.layout import (
+        N_TRACK_SLOTS,
+        ROBOT_NUMBERS,
+        Count,
+        Out,
+        Param,
+        Slot,
+        columns,
+        parameter_vector,
+    )
+
+    assert columns("C", ("a", "b")).b == 1
+    for layout in (Slot, Count, Out, Param):
+        assert tuple(layout) == tuple(range(len(layout)))
+        assert len(set(layout._fields)) == len(layout)
+    # a reset clears the filter and when it was seen, not the clock nor the counters
+    assert Slot._fields[N_TRACK_SLOTS - 1] == "seen_at" and Slot.time >= N_TRACK_SLOTS
+    # the flags are neighbours (one comparison reads them), the extent too
+    assert (Out.measured, Out.reset) == (Out.in_view + 1, Out.in_view + 2)
+    assert Out.last == Out.first + 1
+    assert Slot.encoder_right == Slot.encoder_left + 1
+    config = BallTrackConfig(gate=9.0, confirm_hits=2)
+    p = parameter_vector(KHEPERA, config)
+    assert p.dtype == np.float64 and p.shape == (len(Param),)
+    assert Param._fields == (*(f.name for f in fields(BallTrackConfig)), *ROBOT_NUMBERS)
+    assert (p[Param.gate], p[Param.confirm_hits]) == (9.0, 2.0)
+    assert p[Param.ball_radius] == 0.5 * config.ball_diameter == RADIUS
+    assert (p[Param.wheel_base], p[Param.pulse_length]) == (
+        KHEPERA.wheel_base,
+        KHEPERA.pulse_length,
+    )
+    assert p[Param.n_pixels] == KHEPERA.n_pixels
+    assert p[Param.half_fov] == 0.5 * KHEPERA.fov

@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 
 from khepera import KHEPERA, observation
 from linescan.errors import InputError
-from linescan.modeling import Odometry, integrate_arcs, wrap_angle
+from linescan.modeling import Odometry, integrate_arcs, wheel_turn, wrap_angle
 
 PULSE = KHEPERA.pulse_length
 BASE = KHEPERA.wheel_base
@@ -129,3 +129,16 @@ def test_wrap_angle():
     np.testing.assert_allclose(
         wrap_angle([math.pi, -math.pi, 3 * math.pi / 2]), [-math.pi] * 2 + [-math.pi / 2]
     )
+
+
+def test_wheel_turn_is_the_arc_of_the_two_wheels():
+    # the right wheel 0.052 m ahead of the left over a 0.052 m base: one radian to the left
+    assert wheel_turn(0.0, 0.052, 0.052) == 1.0
+    assert wheel_turn(0.01, 0.01, 0.052) == 0.0
+    travel = np.array([[0.01, -0.01], [0.0, 0.026]])
+    np.testing.assert_array_equal(
+        wheel_turn(travel[:, 0], travel[:, 1], 0.052), (travel[:, 1] - travel[:, 0]) / 0.052
+    )
+    # the odometry turns by it
+    pose = integrate_arcs(np.zeros((2, 3)), travel, 0.052)
+    np.testing.assert_array_equal(pose[:, 2], wrap_angle(wheel_turn(*travel.T, 0.052)))

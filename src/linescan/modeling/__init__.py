@@ -7,7 +7,13 @@ model.
 
 from linescan.modeling.ball import BallBelief, BallMemory, ball_in_view
 from linescan.modeling.landmarks import goal_heading_error, label_span
-from linescan.modeling.odometry import Odometry, PoseBelief, integrate_arcs, wrap_angle
+from linescan.modeling.odometry import (
+    Odometry,
+    PoseBelief,
+    integrate_arcs,
+    wheel_turn,
+    wrap_angle,
+)
 
 __all__ = [
     "BallBelief",
@@ -18,5 +24,6 @@ __all__ = [
     "goal_heading_error",
     "integrate_arcs",
     "label_span",
+    "wheel_turn",
     "wrap_angle",
 ]

@@ -21,12 +21,37 @@ import numpy as np
 from linescan.errors import InputError
 from linescan.representations.robot import Observation, RobotDescription
 
-__all__ = ["Odometry", "PoseBelief", "integrate_arcs", "wrap_angle"]
+__all__ = ["Odometry", "PoseBelief", "integrate_arcs", "wheel_turn", "wrap_angle"]
 
 
 def wrap_angle(angle: np.ndarray | float) -> np.ndarray:
     """Angles wrapped to ``[-π, π)``, any shape."""
     return (np.asarray(angle, dtype=np.float64) + np.pi) % (2.0 * np.pi) - np.pi
+
+
+def wheel_turn(
+    travel_left: np.ndarray | float, travel_right: np.ndarray | float, wheel_base: float
+) -> np.ndarray | float:
+    """The turn of the arc that two wheel travels describe, radians: ``(d_r − d_l) / wheel_base``.
+
+    The package's one formula from the encoders to the turn: the odometry, the ball filter's
+    compiled kernel (:mod:`linescan.modeling.ball_track.kernel`) and the tracking recogniser's
+    turn rates (:func:`linescan.modeling.tracking.encoder_turn_rates`) all take it; a turn rate
+    is this turn over the time of the step.
+
+    Parameters
+    ----------
+    travel_left, travel_right : float or numpy.ndarray of float, any shape (broadcast)
+        Each wheel's travel, metres (forward positive; pulses times the pulse length).
+    wheel_base : float
+        Distance between the wheels, metres.
+
+    Returns
+    -------
+    float or numpy.ndarray of float
+        Left (counter-clockwise) positive, the shape of the travels broadcast.
+    """
+    return (travel_right - travel_left) / wheel_base
 
 
 def integrate_arcs(pose: np.ndarray, wheel_travel: np.ndarray, wheel_base: float) -> np.ndarray:
@@ -47,7 +72,7 @@ def integrate_arcs(pose: np.ndarray, wheel_travel: np.ndarray, wheel_base: float
         The poses after the move, headings wrapped to ``[-π, π)``.
     """
     travel = 0.5 * (wheel_travel[:, 0] + wheel_travel[:, 1])
-    turn = (wheel_travel[:, 1] - wheel_travel[:, 0]) / wheel_base
+    turn = wheel_turn(wheel_travel[:, 0], wheel_travel[:, 1], wheel_base)
     # np.sinc(u) = sin(πu)/(πu): the chord of an arc of length s turning by Δθ is s·sinc(Δθ/2).
     chord = travel * np.sinc(turn / (2.0 * np.pi))
     direction = pose[:, 2] + 0.5 * turn
@@ -152,7 +177,7 @@ class Odometry:
         elapsed = observation.time - self._time
         rate = 1.0 / elapsed if elapsed > 0 else 0.0
         speed = 0.5 * (travel[:, 0] + travel[:, 1]) * rate
-        turn_rate = (travel[:, 1] - travel[:, 0]) / self.description.wheel_base * rate
+        turn_rate = wheel_turn(travel[:, 0], travel[:, 1], self.description.wheel_base) * rate
         placement = np.asarray(observation.placement, dtype=np.float64)
         if placement.shape != (n_robots, 3):
             raise InputError(f"placement must have shape ({n_robots}, 3); got {placement.shape}")
