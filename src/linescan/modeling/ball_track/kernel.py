@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 
 from linescan.jit import jit
-from linescan.modeling.ball_track.layout import N_TRACK_SLOTS, Count, Out, Param, Slot
+from linescan.modeling.ball_track.layout import FILTERS, N_TRACK_SLOTS, Count, Out, Param, Slot
 from linescan.modeling.odometry import wheel_turn
 
 __all__ = ["agrees_with_candidate", "measure_row", "moved_point", "track_kernel"]
@@ -196,28 +196,12 @@ def _predict(state, counts, i, now, dt, travel_left, travel_right, turn, p):  # 
     state[i, Slot.bearing] = _wrap_scalar(bearing + dt * state[i, Slot.bearing_rate])
     distance = moved_distance + dt * state[i, Slot.distance_rate]
     state[i, Slot.distance] = _clip(distance, p[Param.min_distance], p[Param.max_distance])
-    (
-        state[i, Slot.var_bearing],
-        state[i, Slot.cov_bearing_rate],
-        state[i, Slot.var_bearing_rate],
-    ) = _grown(
-        state[i, Slot.var_bearing],
-        state[i, Slot.cov_bearing_rate],
-        state[i, Slot.var_bearing_rate],
-        dt,
-        p[Param.bearing_accel],
-    )
-    (
-        state[i, Slot.var_distance],
-        state[i, Slot.cov_distance_rate],
-        state[i, Slot.var_distance_rate],
-    ) = _grown(
-        state[i, Slot.var_distance],
-        state[i, Slot.cov_distance_rate],
-        state[i, Slot.var_distance_rate],
-        dt,
-        p[Param.distance_accel],
-    )
+    accels = (p[Param.bearing_accel], p[Param.distance_accel])
+    for k in range(len(FILTERS)):
+        _, _, pxx, pxr, prr = FILTERS[k]
+        state[i, pxx], state[i, pxr], state[i, prr] = _grown(
+            state[i, pxx], state[i, pxr], state[i, prr], dt, accels[k]
+        )
     # The odometry's own error: each wheel slips by `slip` of its travel.
     wheel_sd = p[Param.slip] * math.hypot(travel_left, travel_right)
     shift_var = (0.5 * wheel_sd) ** 2
@@ -249,42 +233,21 @@ def _gate(state, i, z_b, z_d, r_b, r_d, p):  # pragma: no cover - compiled
     s_d = state[i, Slot.var_distance] + r_d
     nu_b = _wrap_scalar(z_b - state[i, Slot.bearing])
     nu_d = z_d - state[i, Slot.distance]
-    if nu_b * nu_b / s_b + nu_d * nu_d / s_d > p[Param.gate]:
+    if not nu_b * nu_b / s_b + nu_d * nu_d / s_d <= p[Param.gate]:
         return False
-    (
-        bearing,
-        state[i, Slot.bearing_rate],
-        state[i, Slot.var_bearing],
-        state[i, Slot.cov_bearing_rate],
-        state[i, Slot.var_bearing_rate],
-    ) = _corrected(
-        state[i, Slot.bearing],
-        state[i, Slot.bearing_rate],
-        state[i, Slot.var_bearing],
-        state[i, Slot.cov_bearing_rate],
-        state[i, Slot.var_bearing_rate],
-        nu_b,
-        s_b,
-    )
-    (
-        distance,
-        distance_rate,
-        state[i, Slot.var_distance],
-        state[i, Slot.cov_distance_rate],
-        state[i, Slot.var_distance_rate],
-    ) = _corrected(
-        state[i, Slot.distance],
-        state[i, Slot.distance_rate],
-        state[i, Slot.var_distance],
-        state[i, Slot.cov_distance_rate],
-        state[i, Slot.var_distance_rate],
-        nu_d,
-        s_d,
-    )
-    state[i, Slot.bearing] = _wrap_scalar(bearing)
+    innovations = ((nu_b, s_b), (nu_d, s_d))
+    for k in range(len(FILTERS)):
+        x, rate, pxx, pxr, prr = FILTERS[k]
+        nu, s = innovations[k]
+        state[i, x], state[i, rate], state[i, pxx], state[i, pxr], state[i, prr] = _corrected(
+            state[i, x], state[i, rate], state[i, pxx], state[i, pxr], state[i, prr], nu, s
+        )
+    state[i, Slot.bearing] = _wrap_scalar(state[i, Slot.bearing])
     max_rate, max_distance_rate = p[Param.max_bearing_rate], p[Param.max_distance_rate]
     state[i, Slot.bearing_rate] = _clip(state[i, Slot.bearing_rate], -max_rate, max_rate)
-    state[i, Slot.distance] = _clip(distance, p[Param.min_distance], p[Param.max_distance])
+    low, high = p[Param.min_distance], p[Param.max_distance]
+    state[i, Slot.distance] = _clip(state[i, Slot.distance], low, high)
+    distance_rate = state[i, Slot.distance_rate]
     state[i, Slot.distance_rate] = _clip(distance_rate, -max_distance_rate, max_distance_rate)
     return True
 

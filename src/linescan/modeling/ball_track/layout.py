@@ -31,6 +31,7 @@ from linescan.modeling.ball_track.config import BallTrackConfig
 from linescan.representations.robot import RobotDescription
 
 __all__ = [
+    "FILTERS",
     "N_TRACK_SLOTS",
     "ROBOT_NUMBERS",
     "Count",
@@ -92,6 +93,15 @@ _BOOK_SLOTS = (
 Slot = columns("Slot", _TRACK_SLOTS + _BOOK_SLOTS)
 #: The first slots, a track's own filter (a reset clears them).
 N_TRACK_SLOTS = len(_TRACK_SLOTS)
+#: The slots of each two-state filter, the bearing's then the distance's: the quantity, its rate,
+#: and their covariance ``(P_xx, P_xr, P_rr)``.
+FILTERS = tuple(
+    tuple(
+        getattr(Slot, name.format(quantity))
+        for name in ("{}", "{}_rate", "var_{}", "cov_{}_rate", "var_{}_rate")
+    )
+    for quantity in ("bearing", "distance")
+)
 #: Column of each counter of a robot's track.
 Count = columns("Count", ("status", "hits", "refused", "misses", "side", "candidate"))
 #: Row of each number of one frame's answer (``in_view``, ``measured``, ``reset`` are flags,
