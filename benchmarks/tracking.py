@@ -24,8 +24,8 @@ import time
 import numpy as np
 
 from linescan.modeling.ball_track import BallTracker
+from linescan.modeling.tracking import TrackingRecogniser
 from linescan.perception.registry import make_recogniser
-from linescan.perception.tracking import TrackingRecogniser
 from linescan.platform.simulated import robot_description
 from linescan.play.episodes import episodes
 from linescan.representations.robot import Observation

@@ -19,7 +19,7 @@ frame without a ball: whether a prior from the track could tip them.
 ``--model`` takes a method name (``pixelnet-motion``, ``pixelnet-sim``, ``neuro-fuzzy`` fitted on
 ``episodes`` seed 100 as the benchmark fits it) or a saved model file. A value ``none`` turns an
 optional rule off; ``default`` in ``--grid`` stands for the inner recogniser's own defaults
-(:func:`linescan.perception.tracking.tracking_config_for`).
+(:func:`linescan.modeling.tracking.tracking_config_for`).
 """
 
 from __future__ import annotations
@@ -34,13 +34,13 @@ import numpy as np
 from linescan.evaluation import score_set
 from linescan.evaluation.sequences import error_breakdown, sequence_splits
 from linescan.labels import Label
-from linescan.perception.registry import load_recogniser, make_recogniser
-from linescan.perception.tracking import (
+from linescan.modeling.odometry import encoder_turn_rates
+from linescan.modeling.tracking import (
     TrackingConfig,
     TrackingRecogniser,
-    encoder_turn_rates,
     tracking_config_for,
 )
+from linescan.perception.registry import load_recogniser, make_recogniser
 from linescan.platform.simulated import robot_description
 from linescan.play.episodes import episodes
 from linescan.world.render import render

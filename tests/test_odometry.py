@@ -12,6 +12,7 @@ from hypothesis import strategies as st
 from khepera import KHEPERA, observation
 from linescan.errors import InputError
 from linescan.modeling import Odometry, integrate_arcs, wheel_turn, wrap_angle
+from linescan.modeling.odometry import encoder_turn_rates
 
 PULSE = KHEPERA.pulse_length
 BASE = KHEPERA.wheel_base
@@ -142,3 +143,14 @@ def test_wheel_turn_is_the_arc_of_the_two_wheels():
     # the odometry turns by it
     pose = integrate_arcs(np.zeros((2, 3)), travel, 0.052)
     np.testing.assert_array_equal(pose[:, 2], wrap_angle(wheel_turn(*travel.T, 0.052)))
+
+
+def test_encoder_turn_rates_by_hand() -> None:
+    # 624 pulses of the right wheel alone: 624 · 0.0833 mm / 52 mm = 1 rad, in 50 ms
+    encoders = np.array([[0, 0], [0, 624], [0, 624], [10, 10], [10, -614]])
+    time = np.array([0.0, 0.05, 0.10, 0.0, 0.05])
+    episode = np.array([0, 0, 0, 1, 1])
+    rates = encoder_turn_rates(encoders, time, episode, KHEPERA)
+    # an episode's first frame is at rest, whatever the counters read
+    np.testing.assert_allclose(rates, [0.0, 20.0, 0.0, 0.0, -20.0], atol=1e-9)
+    assert encoder_turn_rates(encoders[:1], time[:1], episode[:1], KHEPERA) == [0.0]

@@ -21,17 +21,18 @@ from linescan.evaluation.sequences import (
     sequence_table,
 )
 from linescan.labels import Label
-from linescan.perception import make_recogniser
-from linescan.perception.tracking import (
+from linescan.modeling.odometry import encoder_turn_rates
+from linescan.modeling.tracking import (
     DEFAULT_TRACKING,
     MOTION_TRACKING,
     TrackingConfig,
     TrackingRecogniser,
-    encoder_turn_rates,
+    decide_sequence,
     episode_grid,
     inner_answer,
     tracking_config_for,
 )
+from linescan.perception import make_recogniser
 from linescan.platform.simulated import robot_description
 from linescan.play.episodes import EpisodeSpec, episodes
 
@@ -85,6 +86,33 @@ def test_config_defaults_are_pinned():
 def test_config_refuses_bad_values(change):
     with pytest.raises(InputError, match="TrackingConfig"):
         TrackingConfig(**change)
+
+
+def test_decide_sequence_is_the_walk_behind_track_sequence(small, fuzzy, tracked):
+    from linescan.modeling.ball_track import DEFAULT_BALL_TRACK
+    from linescan.perception.edges import find_regions
+
+    x = small.scanlines / 255.0
+    rates = encoder_turn_rates(small.encoders, small.time, small.episode, robot_description())
+    base, evidence = inner_answer(fuzzy, x, rates)
+    seen, extent, centre, status, in_view = decide_sequence(
+        base,
+        find_regions(x, DEFAULT_TRACKING.edge_threshold),
+        evidence,
+        rates,
+        small.encoders,
+        small.time,
+        small.episode,
+        robot_description(),
+        DEFAULT_BALL_TRACK,
+        DEFAULT_TRACKING,
+    )
+    np.testing.assert_array_equal(seen, tracked.percept.ball_seen)
+    np.testing.assert_array_equal(extent[seen], tracked.percept.ball_extent[seen])
+    assert (extent[~seen] == -1).all()
+    np.testing.assert_array_equal(centre, tracked.track_centre)
+    np.testing.assert_array_equal(status, tracked.track_status)
+    np.testing.assert_array_equal(in_view, tracked.track_in_view)
 
 
 def test_episode_grid_lays_out_frames_by_episode_and_step():
@@ -499,17 +527,6 @@ def test_error_breakdown_counts_every_wrong_frame_once(small, fuzzy, tracked):
     assert next(iter(table.items())) == (("false", "wrong", "confirmed", "slow", "-"), 9)
     with pytest.raises(InputError, match="turn_rate"):
         error_breakdown(replace(small, turn_rate=None), single, tracked, splits)
-
-
-def test_encoder_turn_rates_by_hand() -> None:
-    # 624 pulses of the right wheel alone: 624 · 0.0833 mm / 52 mm = 1 rad, in 50 ms
-    encoders = np.array([[0, 0], [0, 624], [0, 624], [10, 10], [10, -614]])
-    time = np.array([0.0, 0.05, 0.10, 0.0, 0.05])
-    episode = np.array([0, 0, 0, 1, 1])
-    rates = encoder_turn_rates(encoders, time, episode, robot_description())
-    # an episode's first frame is at rest, whatever the counters read
-    np.testing.assert_allclose(rates, [0.0, 20.0, 0.0, 0.0, -20.0], atol=1e-9)
-    assert encoder_turn_rates(encoders[:1], time[:1], episode[:1], robot_description()) == [0.0]
 
 
 def test_a_turn_input_inner_gets_the_encoders_turn_rate(small) -> None:

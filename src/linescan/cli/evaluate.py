@@ -59,7 +59,7 @@ def _run_tracked(args: argparse.Namespace, frames, recogniser) -> int:
         score_sequence,
         sequence_splits,
     )
-    from linescan.perception.tracking import TrackingRecogniser, tracking_config_for
+    from linescan.modeling.tracking import TrackingRecogniser, tracking_config_for
     from linescan.platform.simulated import robot_description
     from linescan.play.episodes import sequence_starts
 

@@ -26,8 +26,8 @@ from linescan.errors import InputError
 from linescan.evaluation.benchmark import Record, fit_recogniser, score_set
 from linescan.evaluation.metrics import Metric, summarise
 from linescan.labels import Label
+from linescan.modeling.tracking import TrackedSequence, TrackingRecogniser
 from linescan.perception.registry import resolve_method
-from linescan.perception.tracking import TrackedSequence, TrackingRecogniser
 from linescan.play.episodes import episodes, sequence_starts
 from linescan.progress import Progress
 from linescan.representations.percept import Percept

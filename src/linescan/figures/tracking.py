@@ -9,7 +9,7 @@ import numpy as np
 from linescan.data.frames import FrameSet
 from linescan.errors import InputError
 from linescan.figures.scene import pyplot, save_png
-from linescan.perception.tracking import TrackedSequence
+from linescan.modeling.tracking import TrackedSequence
 from linescan.representations.percept import Percept
 
 __all__ = ["plot_sequence"]

@@ -21,7 +21,14 @@ import numpy as np
 from linescan.errors import InputError
 from linescan.representations.robot import Observation, RobotDescription
 
-__all__ = ["Odometry", "PoseBelief", "integrate_arcs", "wheel_turn", "wrap_angle"]
+__all__ = [
+    "Odometry",
+    "PoseBelief",
+    "encoder_turn_rates",
+    "integrate_arcs",
+    "wheel_turn",
+    "wrap_angle",
+]
 
 
 def wrap_angle(angle: np.ndarray | float) -> np.ndarray:
@@ -36,7 +43,7 @@ def wheel_turn(
 
     The package's one formula from the encoders to the turn: the odometry, the ball filter's
     compiled kernel (:mod:`linescan.modeling.ball_track.kernel`) and the tracking recogniser's
-    turn rates (:func:`linescan.modeling.tracking.encoder_turn_rates`) all take it; a turn rate
+    turn rates (:func:`encoder_turn_rates`) all take it; a turn rate
     is this turn over the time of the step.
 
     Parameters
@@ -52,6 +59,39 @@ def wheel_turn(
         Left (counter-clockwise) positive, the shape of the travels broadcast.
     """
     return (travel_right - travel_left) / wheel_base
+
+
+def encoder_turn_rates(
+    encoders: np.ndarray, time: np.ndarray, episode: np.ndarray, description: RobotDescription
+) -> np.ndarray:
+    """Each frame's rate of turn by the wheel encoders, rad/s (an episode's first frame at rest).
+
+    Parameters
+    ----------
+    encoders : numpy.ndarray of int, shape (N, 2)
+        Wheel counters (left, right) of each frame, episode after episode, in time order.
+    time : numpy.ndarray of float, shape (N,)
+    episode : numpy.ndarray of int, shape (N,)
+    description : RobotDescription
+        Pulse length and wheel base.
+
+    Returns
+    -------
+    numpy.ndarray of float, shape (N,)
+        The turn since the frame before over the time since it; 0 where there is none before in
+        the episode, or no time between.
+    """
+    n = encoders.shape[0]
+    rates = np.zeros(n)
+    if n < 2:
+        return rates
+    same = episode[1:] == episode[:-1]
+    travel = np.diff(encoders, axis=0) * description.pulse_length
+    turned = wheel_turn(travel[:, 0], travel[:, 1], description.wheel_base)
+    elapsed = np.diff(time)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        rates[1:] = np.where(same & (elapsed > 0), turned / elapsed, 0.0)
+    return rates
 
 
 def integrate_arcs(pose: np.ndarray, wheel_travel: np.ndarray, wheel_base: float) -> np.ndarray:
