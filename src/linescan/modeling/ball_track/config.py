@@ -8,11 +8,11 @@ also the names of the kernel's parameters, :mod:`linescan.modeling.ball_track.la
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 from enum import IntEnum
 
 from linescan.errors import InputError
+from linescan.validation import Count, Number, check_fields, checked
 
 __all__ = ["DEFAULT_BALL_TRACK", "BallTrackConfig", "Side", "TrackStatus"]
 
@@ -33,12 +33,18 @@ class Side(IntEnum):
     RIGHT = -1
 
 
+#: What the filter's numbers may be: finite and ≥ 0, some of them > 0.
+_NON_NEGATIVE = Number(0.0)
+_POSITIVE = Number(0.0, above=True)
+
+
 @dataclass(frozen=True)
 class BallTrackConfig:
     """Every number of the ball filter, with its default (sources in ``docs/tracking.md``).
 
-    Every field is a finite number ≥ 0; those in :attr:`POSITIVE` are > 0; ``confirm_hits`` is
-    an int ≥ 1, ``coast_frames`` an int, and ``max_distance`` exceeds ``min_distance``.
+    Every field is a finite number ≥ 0, declared beside it (:func:`linescan.validation.checked`):
+    the noises, the gate and the bounds of doubt and time are > 0, ``confirm_hits`` is an int
+    ≥ 1, ``coast_frames`` an int; and ``max_distance`` exceeds ``min_distance``.
 
     Attributes
     ----------
@@ -105,71 +111,38 @@ class BallTrackConfig:
         the encoder reading (0.11 rad, 11 pixels, at 11 rad/s).
     """
 
-    ball_diameter: float = 0.066
-    camera_offset: float = 0.013
-    bearing_noise: float = 0.01
-    cut_bearing_noise: float = 0.03
-    partial_bearing_noise: float = 0.5
-    distance_noise: float = 0.4
-    cut_distance_noise: float = 0.6
-    blur_distance_noise: float = 0.05
-    bearing_accel: float = 1.5
-    distance_accel: float = 1.0
-    slip: float = 0.02
-    initial_bearing_rate_sd: float = 1.0
-    initial_distance_rate_sd: float = 0.3
-    max_bearing_rate: float = 6.0
-    max_distance_rate: float = 1.5
-    min_distance: float = 0.035
-    max_distance: float = 1.3
-    gate: float = 13.8
-    confirm_hits: int = 3
-    coast_frames: int = 4
-    view_margin: float = 0.0
-    coast_bearing_sd: float = 0.04
-    max_bearing_sd: float = 0.8
-    gate_bearing_sd: float = 0.3
-    max_age: float = 6.0
-    max_step_turn: float = 1.5
-    max_step_time: float = 0.5
-    confident_bearing_sd: float = 0.05
-    image_lag: float = 0.010
-
-    #: The fields that must be > 0 (a zero would divide, or take in nothing).
-    POSITIVE = (
-        "ball_diameter",
-        "bearing_noise",
-        "cut_bearing_noise",
-        "distance_noise",
-        "cut_distance_noise",
-        "gate",
-        "max_bearing_sd",
-        "gate_bearing_sd",
-        "max_age",
-        "max_step_turn",
-        "max_step_time",
-        "confident_bearing_sd",
-        "min_distance",
-    )
+    ball_diameter: float = checked(0.066, _POSITIVE)
+    camera_offset: float = checked(0.013, _NON_NEGATIVE)
+    bearing_noise: float = checked(0.01, _POSITIVE)
+    cut_bearing_noise: float = checked(0.03, _POSITIVE)
+    partial_bearing_noise: float = checked(0.5, _NON_NEGATIVE)
+    distance_noise: float = checked(0.4, _POSITIVE)
+    cut_distance_noise: float = checked(0.6, _POSITIVE)
+    blur_distance_noise: float = checked(0.05, _NON_NEGATIVE)
+    bearing_accel: float = checked(1.5, _NON_NEGATIVE)
+    distance_accel: float = checked(1.0, _NON_NEGATIVE)
+    slip: float = checked(0.02, _NON_NEGATIVE)
+    initial_bearing_rate_sd: float = checked(1.0, _NON_NEGATIVE)
+    initial_distance_rate_sd: float = checked(0.3, _NON_NEGATIVE)
+    max_bearing_rate: float = checked(6.0, _NON_NEGATIVE)
+    max_distance_rate: float = checked(1.5, _NON_NEGATIVE)
+    min_distance: float = checked(0.035, _POSITIVE)
+    max_distance: float = checked(1.3, _NON_NEGATIVE)
+    gate: float = checked(13.8, _POSITIVE)
+    confirm_hits: int = checked(3, Count(1))
+    coast_frames: int = checked(4, Count(0))
+    view_margin: float = checked(0.0, _NON_NEGATIVE)
+    coast_bearing_sd: float = checked(0.04, _NON_NEGATIVE)
+    max_bearing_sd: float = checked(0.8, _POSITIVE)
+    gate_bearing_sd: float = checked(0.3, _POSITIVE)
+    max_age: float = checked(6.0, _POSITIVE)
+    max_step_turn: float = checked(1.5, _POSITIVE)
+    max_step_time: float = checked(0.5, _POSITIVE)
+    confident_bearing_sd: float = checked(0.05, _POSITIVE)
+    image_lag: float = checked(0.010, _NON_NEGATIVE)
 
     def __post_init__(self) -> None:
-        for item in fields(self):
-            value = getattr(self, item.name)
-            if isinstance(value, bool) or not isinstance(value, int | float):
-                raise InputError(f"BallTrackConfig.{item.name} must be a number; got {value!r}")
-            if not math.isfinite(value) or value < 0:
-                raise InputError(f"BallTrackConfig.{item.name} must be finite and ≥ 0; got {value}")
-        for name in self.POSITIVE:
-            if getattr(self, name) == 0:
-                raise InputError(f"BallTrackConfig.{name} must be > 0")
-        if not isinstance(self.confirm_hits, int) or self.confirm_hits < 1:
-            raise InputError(
-                f"BallTrackConfig.confirm_hits must be an int ≥ 1; got {self.confirm_hits!r}"
-            )
-        if not isinstance(self.coast_frames, int):
-            raise InputError(
-                f"BallTrackConfig.coast_frames must be an int; got {self.coast_frames!r}"
-            )
+        check_fields(self)
         if self.max_distance <= self.min_distance:
             raise InputError("BallTrackConfig.max_distance must exceed min_distance")
 

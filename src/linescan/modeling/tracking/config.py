@@ -7,13 +7,21 @@ filter's own numbers are :class:`~linescan.modeling.ball_track.BallTrackConfig`.
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass, fields, replace
+from dataclasses import dataclass, replace
 
 from linescan.errors import InputError
 from linescan.perception.base import Recogniser
+from linescan.validation import Instance, Number, check_fields, checked
 
 __all__ = ["DEFAULT_TRACKING", "MOTION_TRACKING", "TrackingConfig", "tracking_config_for"]
+
+
+#: What the rules' numbers may be: flags, finite numbers ≥ 0 (the edge threshold > 0) and
+#: probabilities.
+_FLAG = Instance(bool)
+_NON_NEGATIVE = Number(0.0)
+_POSITIVE = Number(0.0, above=True)
+_PROBABILITY = Number(0.0, 1.0, meaning="it is a probability")
 
 
 @dataclass(frozen=True)
@@ -58,39 +66,26 @@ class TrackingConfig:
         off by default, like ``sure_evidence``, whose calibration it trusts.
     """
 
-    report_tentative: bool = False
-    edge_threshold: float = 0.15
-    min_width_ratio: float = 0.4
-    max_width_ratio: float = 2.5
-    min_region_mean: float = 0.3
-    coast_predicted: bool = True
-    search_bearing_sd: float = 0.04
-    steady_turn_rate: float = 2.0
-    sure_evidence: float | None = None
-    steady_evidence: float = 0.7
-    track_evidence: float | None = None
+    report_tentative: bool = checked(False, _FLAG)
+    edge_threshold: float = checked(0.15, _POSITIVE)
+    min_width_ratio: float = checked(0.4, _NON_NEGATIVE)
+    max_width_ratio: float = checked(2.5, _NON_NEGATIVE)
+    min_region_mean: float = checked(0.3, _NON_NEGATIVE)
+    coast_predicted: bool = checked(True, _FLAG)
+    search_bearing_sd: float = checked(0.04, _NON_NEGATIVE)
+    steady_turn_rate: float = checked(2.0, _NON_NEGATIVE)
+    sure_evidence: float | None = None  # None (off), or a probability: __post_init__
+    steady_evidence: float = checked(0.7, _PROBABILITY)
+    track_evidence: float | None = None  # the same
 
     def __post_init__(self) -> None:
-        for item in fields(self):
-            value = getattr(self, item.name)
-            if value is None and item.name in ("sure_evidence", "track_evidence"):
-                continue
-            if item.type in ("bool", bool):
-                if not isinstance(value, bool):
-                    raise InputError(f"TrackingConfig.{item.name} must be a bool; got {value!r}")
-                continue
-            if isinstance(value, bool) or not isinstance(value, int | float):
-                raise InputError(f"TrackingConfig.{item.name} must be a number; got {value!r}")
-            if not math.isfinite(value) or value < 0:
-                raise InputError(f"TrackingConfig.{item.name} must be finite and ≥ 0; got {value}")
+        check_fields(self)
+        for name in ("sure_evidence", "track_evidence"):
+            value = getattr(self, name)
+            if value is not None:
+                _PROBABILITY(value, f"TrackingConfig.{name}")
         if self.min_width_ratio > self.max_width_ratio:
             raise InputError("TrackingConfig.min_width_ratio must not exceed max_width_ratio")
-        if not 0 < self.edge_threshold:
-            raise InputError("TrackingConfig.edge_threshold must be > 0")
-        for name in ("sure_evidence", "steady_evidence", "track_evidence"):
-            value = getattr(self, name)
-            if value is not None and value > 1:
-                raise InputError(f"TrackingConfig.{name} is a probability, ≤ 1; got {value}")
 
 
 #: The tracking recogniser's defaults.
