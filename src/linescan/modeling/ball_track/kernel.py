@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 
 from linescan.jit import jit
+from linescan.modeling.ball_track.config import Side, TrackStatus
 from linescan.modeling.ball_track.layout import FILTERS, N_TRACK_SLOTS, Count, Out, Param, Slot
 from linescan.modeling.odometry import wheel_turn
 
@@ -164,7 +165,7 @@ def _odometry(state, counts, i, now, encoders, placed, p):  # pragma: no cover -
     odd = odd or (not first and not (0.0 < dt <= p[Param.max_step_time])) or (first and moved)
     reset = False
     if odd:
-        reset = counts[i, Count.status] != 0
+        reset = counts[i, Count.status] != TrackStatus.NONE
         _clear_row(state, counts, i)
         travel_left = travel_right = turn = 0.0
     if odd or first:
@@ -287,7 +288,7 @@ def _restart(state, counts, i, hits, z_b, z_d, r_b, r_d, now, p):  # pragma: no 
     state[i, Slot.var_distance] = r_d
     state[i, Slot.var_distance_rate] = p[Param.initial_distance_rate_sd] ** 2
     counts[i, Count.hits] = hits
-    counts[i, Count.status] = 1
+    counts[i, Count.status] = TrackStatus.TENTATIVE
     state[i, Slot.seen_at] = now
 
 
@@ -297,18 +298,18 @@ def _books(state, counts, out, i, now, measured, reset, lag_turn, p):  # pragma:
     bearing, distance = state[i, Slot.bearing], state[i, Slot.distance]
     # Where this frame's image shows it (centre, extent, in view), not where it is now.
     shown = bearing + lag_turn
-    tracked = counts[i, Count.status] != 0
+    tracked = counts[i, Count.status] != TrackStatus.NONE
     in_fov = abs(shown) < p[Param.half_fov] - p[Param.view_margin]
-    if tracked and not in_fov and counts[i, Count.side] == 0:
-        counts[i, Count.side] = 1 if bearing > 0 else -1
+    if tracked and not in_fov and counts[i, Count.side] == Side.NONE:
+        counts[i, Count.side] = Side.LEFT if bearing > 0 else Side.RIGHT
         state[i, Slot.left_at] = now
     if tracked and in_fov:
-        counts[i, Count.side] = 0
+        counts[i, Count.side] = Side.NONE
     coasting = (
         counts[i, Count.misses] <= p[Param.coast_frames]
         and state[i, Slot.var_bearing] <= p[Param.coast_bearing_sd] ** 2
     )
-    in_view = counts[i, Count.status] == 2 and in_fov and (measured or coasting)
+    in_view = counts[i, Count.status] == TrackStatus.CONFIRMED and in_fov and (measured or coasting)
     out[i, Out.bearing] = bearing
     out[i, Out.bearing_rate] = state[i, Slot.bearing_rate]
     out[i, Out.distance] = distance
@@ -328,7 +329,8 @@ def _books(state, counts, out, i, now, measured, reset, lag_turn, p):  # pragma:
     share = min(counts[i, Count.hits], p[Param.confirm_hits]) / p[Param.confirm_hits]
     sharpness = confident / (confident + state[i, Slot.var_bearing])
     out[i, Out.confidence] = share * sharpness if tracked else 0.0
-    out[i, Out.since_left] = now - state[i, Slot.left_at] if counts[i, Count.side] != 0 else 0.0
+    left = counts[i, Count.side] != Side.NONE
+    out[i, Out.since_left] = now - state[i, Slot.left_at] if left else 0.0
     out[i, Out.since_seen] = now - state[i, Slot.seen_at] if tracked else 0.0
     out[i, Out.in_view] = 1.0 if in_view else 0.0
     out[i, Out.measured] = 1.0 if measured else 0.0
@@ -355,7 +357,7 @@ def track_kernel(
         now, dt, travel_left, travel_right, turn, reset = _odometry(
             state, counts, i, time[i], encoders, placed[i], p
         )
-        tracked = counts[i, Count.status] != 0
+        tracked = counts[i, Count.status] != TrackStatus.NONE
         if tracked and _predict(state, counts, i, now, dt, travel_left, travel_right, turn, p):
             reset = True
             tracked = False
@@ -396,13 +398,14 @@ def track_kernel(
         restart = valid and (
             not tracked
             or not (gated or outside)
-            or (outside and status == 1)
+            or (outside and status == TrackStatus.TENTATIVE)
             or (outside and counts[i, Count.refused] >= p[Param.confirm_hits])
         )
         if restart:
             # A restart on agreeing refusals has seen the new ball that often: confirmed.
-            hits = counts[i, Count.refused] if outside and status == 2 else 1
+            hits = counts[i, Count.refused] if outside and status == TrackStatus.CONFIRMED else 1
             _restart(state, counts, i, hits, z_b, z_d, r_b, r_d, now, p)
-        if counts[i, Count.status] != 0 and counts[i, Count.hits] >= p[Param.confirm_hits]:
-            counts[i, Count.status] = 2
+        started = counts[i, Count.status] != TrackStatus.NONE
+        if started and counts[i, Count.hits] >= p[Param.confirm_hits]:
+            counts[i, Count.status] = TrackStatus.CONFIRMED
         _books(state, counts, out, i, now, gated or restart, reset, lag_turn, p)
