@@ -294,7 +294,7 @@ def _restart(state, counts, i, hits, z_b, z_d, r_b, r_d, now, p):  # pragma: no 
 
 @jit(inline=True)
 def _books(state, counts, out, i, now, measured, reset, lag_turn, p):  # pragma: no cover
-    """Keep the books of a robot's track and write its answer (row ``i`` of ``out``)."""
+    """Keep the books of a robot's track and write its answer (column ``i`` of ``out``)."""
     bearing, distance = state[i, Slot.bearing], state[i, Slot.distance]
     # Where this frame's image shows it (centre, extent, in view), not where it is now.
     shown = bearing + lag_turn
@@ -310,12 +310,12 @@ def _books(state, counts, out, i, now, measured, reset, lag_turn, p):  # pragma:
         and state[i, Slot.var_bearing] <= p[Param.coast_bearing_sd] ** 2
     )
     in_view = counts[i, Count.status] == TrackStatus.CONFIRMED and in_fov and (measured or coasting)
-    out[i, Out.bearing] = bearing
-    out[i, Out.bearing_rate] = state[i, Slot.bearing_rate]
-    out[i, Out.distance] = distance
+    out[Out.bearing, i] = bearing
+    out[Out.bearing_rate, i] = state[i, Slot.bearing_rate]
+    out[Out.distance, i] = distance
     limit = 0.5 * math.pi - 1e-3
-    out[i, Out.centre] = _to_pixel(_clip(shown, -limit, limit), p) - 0.5 if tracked else -1.0
-    out[i, Out.first] = out[i, Out.last] = -1.0
+    out[Out.centre, i] = _to_pixel(_clip(shown, -limit, limit), p) - 0.5 if tracked else -1.0
+    out[Out.first, i] = out[Out.last, i] = -1.0
     if in_view:
         last_pixel = p[Param.n_pixels] - 1.0
         half = math.asin(min(p[Param.ball_radius] / max(distance, 1e-9), 1.0))
@@ -323,19 +323,19 @@ def _books(state, counts, out, i, now, measured, reset, lag_turn, p):  # pragma:
         right_edge = _to_pixel(_clip(shown - half, -1.5, 1.5), p)
         shown_first = _clip(math.floor(left_edge), 0.0, last_pixel)
         shown_last = _clip(math.ceil(right_edge) - 1.0, 0.0, last_pixel)
-        out[i, Out.first] = shown_first
-        out[i, Out.last] = max(shown_first, shown_last)
+        out[Out.first, i] = shown_first
+        out[Out.last, i] = max(shown_first, shown_last)
     confident = p[Param.confident_bearing_sd] ** 2
     share = min(counts[i, Count.hits], p[Param.confirm_hits]) / p[Param.confirm_hits]
     sharpness = confident / (confident + state[i, Slot.var_bearing])
-    out[i, Out.confidence] = share * sharpness if tracked else 0.0
+    out[Out.confidence, i] = share * sharpness if tracked else 0.0
     left = counts[i, Count.side] != Side.NONE
-    out[i, Out.since_left] = now - state[i, Slot.left_at] if left else 0.0
-    out[i, Out.since_seen] = now - state[i, Slot.seen_at] if tracked else 0.0
-    out[i, Out.in_view] = 1.0 if in_view else 0.0
-    out[i, Out.measured] = 1.0 if measured else 0.0
-    out[i, Out.reset] = 1.0 if reset else 0.0
-    out[i, Out.bearing_sd] = math.sqrt(state[i, Slot.var_bearing]) if tracked else 0.0
+    out[Out.since_left, i] = now - state[i, Slot.left_at] if left else 0.0
+    out[Out.since_seen, i] = now - state[i, Slot.seen_at] if tracked else 0.0
+    out[Out.in_view, i] = 1.0 if in_view else 0.0
+    out[Out.measured, i] = 1.0 if measured else 0.0
+    out[Out.reset, i] = 1.0 if reset else 0.0
+    out[Out.bearing_sd, i] = math.sqrt(state[i, Slot.var_bearing]) if tracked else 0.0
 
 
 @jit
@@ -345,9 +345,9 @@ def track_kernel(
     """One frame of every robot's filter: odometry, prediction, gate, correction, books.
 
     ``state`` (B, len(Slot)) and ``counts`` (B, len(Count)) are the robots' tracks, updated in
-    place; ``out`` (B, len(Out)) receives the frame's answer; ``p`` is the parameter vector
-    (:func:`~linescan.modeling.ball_track.layout.parameter_vector`), ``edges`` the pixels'
-    edge angles. The other arrays are the frame's inputs of :meth:`BallTracker.step`.
+    place; ``out`` (len(Out), B) receives the frame's answer, a row per output; ``p`` is the
+    parameter vector (:func:`~linescan.modeling.ball_track.layout.parameter_vector`), ``edges``
+    the pixels' edge angles. The other arrays are the frame's inputs of :meth:`BallTracker.step`.
     """
     last_pixel = p[Param.n_pixels] - 1.0
     for i in range(state.shape[0]):

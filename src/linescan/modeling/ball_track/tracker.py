@@ -252,7 +252,7 @@ class BallTracker:
         elif self._state.shape[0] != n:
             raise InputError(f"the tracker follows {self._state.shape[0]} robots; got {n}")
         placed = np.zeros(n, dtype=bool) if placed is None else np.asarray(placed, dtype=bool)
-        out = np.empty((n, len(Out)))
+        out = np.empty((len(Out), n))
         track_kernel(
             self._state,
             self._counts,
@@ -266,21 +266,21 @@ class BallTracker:
             out,
         )
         # The three flags in one comparison (they are neighbours in the output).
-        flags = out[:, Out.in_view : Out.reset + 1] > 0
+        flags = out[Out.in_view : Out.reset + 1] > 0
         return BallTrack._unchecked(
             status=self._counts[:, Count.status].astype(np.int8),
-            in_view=flags[:, Out.in_view - Out.in_view],
-            measured=flags[:, Out.measured - Out.in_view],
-            bearing=out[:, Out.bearing],
-            bearing_rate=out[:, Out.bearing_rate],
-            distance=out[:, Out.distance],
-            centre=out[:, Out.centre],
-            extent=out[:, Out.first : Out.last + 1].astype(np.int64),
-            confidence=out[:, Out.confidence],
+            in_view=flags[Out.in_view - Out.in_view],
+            measured=flags[Out.measured - Out.in_view],
+            bearing=out[Out.bearing],
+            bearing_rate=out[Out.bearing_rate],
+            distance=out[Out.distance],
+            centre=out[Out.centre],
+            extent=out[Out.first : Out.last + 1].T.astype(np.int64, order="C"),
+            confidence=out[Out.confidence],
             left_side=self._counts[:, Count.side].astype(np.int8),
-            since_left=out[:, Out.since_left],
-            since_seen=out[:, Out.since_seen],
-            reset=flags[:, Out.reset - Out.in_view],
-            bearing_sd=out[:, Out.bearing_sd],
+            since_left=out[Out.since_left],
+            since_seen=out[Out.since_seen],
+            reset=flags[Out.reset - Out.in_view],
+            bearing_sd=out[Out.bearing_sd],
             hits=self._counts[:, Count.hits].copy(),
         )
