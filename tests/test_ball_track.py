@@ -394,6 +394,7 @@ def test_hits_count_the_sightings_a_track_took_in():
 
 def test_the_kernel_layout_names_each_column_once():
     from linescan.modeling.ball_track.layout import (
+        FILTERS,
         N_TRACK_SLOTS,
         ROBOT_NUMBERS,
         Count,
@@ -414,6 +415,23 @@ def test_the_kernel_layout_names_each_column_once():
     assert (Out.measured, Out.reset) == (Out.in_view + 1, Out.in_view + 2)
     assert Out.last == Out.first + 1
     assert Slot.encoder_right == Slot.encoder_left + 1
+    # each filter's slots: the quantity, its rate, and their covariance
+    assert FILTERS == (
+        (
+            Slot.bearing,
+            Slot.bearing_rate,
+            Slot.var_bearing,
+            Slot.cov_bearing_rate,
+            Slot.var_bearing_rate,
+        ),
+        (
+            Slot.distance,
+            Slot.distance_rate,
+            Slot.var_distance,
+            Slot.cov_distance_rate,
+            Slot.var_distance_rate,
+        ),
+    )
     config = BallTrackConfig(gate=9.0, confirm_hits=2)
     p = parameter_vector(KHEPERA, config)
     assert p.dtype == np.float64 and p.shape == (len(Param),)

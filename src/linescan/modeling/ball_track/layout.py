@@ -1,7 +1,8 @@
 """The record layout of the ball filter's kernel: its state, counters, outputs and parameters.
 
 The compiled kernel (:mod:`linescan.modeling.ball_track.kernel`) reads and writes plain float and
-int arrays, one row per robot; each column has a name. Every name is written once, in the lists
+int arrays: the state and the counters a row per robot, the answer a row per output (a column
+per robot); each column, or row, has a name. Every name is written once, in the lists
 below, and :func:`columns` makes of each list a named tuple of column indices (numba reads a
 global tuple as a constant, so ``state[i, Slot.bearing]`` compiles to a fixed offset, and numpy
 takes its plain ints at full speed):
