@@ -12,13 +12,13 @@ from hypothesis import strategies as st
 
 from linescan.errors import InputError
 from linescan.labels import Label
+from linescan.optics import pixel_angles
 from linescan.world import (
     DEFAULT_WORLD,
     Rendering,
     camera_position,
     fixed_pattern,
     illumination,
-    pixel_angles,
     render,
     sample_ball_positions,
     sample_robot_poses,

@@ -536,7 +536,7 @@ class NeuroFuzzyRecogniser(RegionRecogniser):
     def predict_with_ball_probability(self, scanlines: object) -> tuple[Percept, np.ndarray]:
         """:meth:`predict` (of the fitted camera) and each pixel's probability of being ball
         (its region's), from one pass over the regions: the optional evidence hook of
-        :class:`~linescan.perception.tracking.TrackingRecogniser`.
+        :class:`~linescan.modeling.tracking.TrackingRecogniser`.
 
         Returns
         -------

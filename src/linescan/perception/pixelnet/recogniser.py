@@ -429,7 +429,7 @@ class PixelNetRecogniser(Recogniser):
     ) -> tuple[Percept, np.ndarray]:
         """:meth:`predict` (of the fitted camera) and each pixel's probability of being ball,
         from one forward pass: the optional evidence hook of
-        :class:`~linescan.perception.tracking.TrackingRecogniser`. A ``turn_input`` model reads
+        :class:`~linescan.modeling.tracking.TrackingRecogniser`. A ``turn_input`` model reads
         ``turn_rate`` (shape (N,), rad/s; standing still when None); the others ignore it.
 
         Returns
