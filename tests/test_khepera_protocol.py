@@ -193,7 +193,7 @@ def test_answers_round_trip(data):
             line = format_answer(row.key, values)
             assert line.endswith(b"\r\n")
             parsed = parse_answer(row.key, line[:-2])
-            assert parsed.tolist() == [float(v) for v in values]
+            assert parsed.tolist() == list(values)
             continue
         low, high = row.value_limits
         values = data.draw(
@@ -214,6 +214,35 @@ def test_format_answer_examples_and_refusals():
         format_answer("N", [1024] * 8)
     with pytest.raises(InputError, match="takes 2 values; got 1"):
         format_answer("B", ["5.02"])
+
+
+@pytest.mark.parametrize(
+    ("line", "version"),
+    [
+        (b"b,5.02,5.01", ["5.02", "5.01"]),
+        (b"b,5.02C,5.01", ["5.02C", "5.01"]),
+        (b"b,2.2.0,2.2.0", ["2.2.0", "2.2.0"]),
+        (b"b,5.02 ", ["5.02"]),
+        (b"b,Rev 6,x", ["Rev 6", "x"]),
+    ],
+)
+def test_any_version_text_is_a_version(line, version):
+    assert parse_answer("B", line).tolist() == version
+
+
+def test_tolerant_where_it_does_not_matter_strict_where_it_does():
+    assert parse_answer("H", b"h,12,-3  ").tolist() == [12, -3]
+    assert parse_answer("H", b" h,12,-3").tolist() == [12, -3]
+    limit = 2**31
+    assert parse_answer("H", b"h,%d,%d" % (-limit, limit - 1)).tolist() == [-limit, limit - 1]
+    assert format_command("G", (-limit, limit - 1)) == b"G,%d,%d\r" % (-limit, limit - 1)
+    with pytest.raises(SerialLinkError, match="outside"):
+        parse_answer("H", b"h,%d,0" % limit)
+    with pytest.raises(SerialLinkError) as caught:
+        parse_answer("H", b"b,5.02,5.01")
+    assert caught.value.kind == "wrong-answer"
+    with pytest.raises(SerialLinkError):
+        parse_answer("B", b"b,")
 
 
 @pytest.mark.parametrize(

@@ -177,7 +177,7 @@ def test_platform_drives_and_reads():
         virtual.serve_in_thread()
         with KheperaPlatform(virtual.port, pace=False) as platform:
             assert platform.n_robots == 1
-            assert platform.version == (0.1, 5.01)
+            assert platform.version == ("0.1", "5.01")
             first = platform.observe()
             assert first.placement.tolist() == [[-0.2625, 0.0, 0.0]]
             assert first.encoders.tolist() == [[0, 0]]
@@ -262,7 +262,6 @@ def _twice(answer):
     [
         (_garble, "garbled"),
         (_drop_comma, "count"),
-        (_drop_cr, "garbled"),
         (_truncate, "timeout"),
         (_silence, "timeout"),
         (_other_answer, "wrong-answer"),
@@ -286,6 +285,30 @@ def test_faults_are_detected_and_recovered(fault, kind):
             assert observation.scanline[0].tolist() == scripted.scanline(scripted.k).tolist()
             assert platform.link.stats.failures[kind] == 1
             assert [error.kind for error in seen] == [kind]
+
+
+def _cr_only(answer):
+    return answer.replace(b"\n", b"")
+
+
+def _trailing_spaces(answer):
+    return answer.replace(b"\r\n", b"  \r\n")
+
+
+def _echo(answer):
+    return b"T,2,N\r" + answer
+
+
+@pytest.mark.parametrize("variant", [_drop_cr, _cr_only, _trailing_spaces, _echo])
+def test_answers_that_are_the_robot_s_own_ways_are_no_failures(variant):
+    scripted = ScriptedPlatform()
+    faults = {n: variant for n in range(4, 12)} if variant is not _echo else {10: _echo}
+    with FaultyKhepera(scripted, faults) as virtual:
+        virtual.serve_in_thread()
+        with KheperaPlatform(virtual.port, pace=False, spec=QUICK) as platform:
+            observation = platform.step(MotionRequest.stop())
+            assert observation.scanline[0].tolist() == scripted.scanline(scripted.k).tolist()
+            assert platform.link.stats.n_failures == 0
 
 
 @pytest.mark.parametrize(

@@ -22,13 +22,46 @@ from linescan.errors import InputError
 from linescan.representations.robot import Observation, RobotDescription
 
 __all__ = [
+    "COUNTER_BITS",
     "Odometry",
     "PoseBelief",
     "encoder_turn_rates",
+    "counter_difference",
     "integrate_arcs",
     "wheel_turn",
     "wrap_angle",
 ]
+
+
+#: Width of a wheel's position counter (a Khepera's ``H`` answer is a signed 32-bit integer that
+#: wraps around): encoder differences are taken modulo ``2**COUNTER_BITS``.
+COUNTER_BITS = 32
+
+
+def counter_difference(
+    later: np.ndarray, earlier: np.ndarray, bits: int = COUNTER_BITS
+) -> np.ndarray:
+    """Pulses counted from ``earlier`` to ``later``, across a counter's rollover.
+
+    A counter of ``bits`` bits wraps from its largest value to its smallest (``2**31 - 1`` to
+    ``-2**31``); the difference is taken modulo ``2**bits`` into ``[-2**(bits-1), 2**(bits-1))``,
+    so a wheel that turned less than half the counter's range between two reads is counted
+    right whatever the counters read. Differences that small are returned unchanged.
+
+    Parameters
+    ----------
+    later, earlier : numpy.ndarray of int, any shape (broadcast)
+        Counter readings.
+    bits : int
+        The counters' width.
+
+    Returns
+    -------
+    numpy.ndarray of int64
+    """
+    half = np.int64(1) << np.int64(bits - 1)
+    raw = np.asarray(later, dtype=np.int64) - np.asarray(earlier, dtype=np.int64)
+    return (raw + half) % (half * 2) - half
 
 
 def wrap_angle(angle: np.ndarray | float) -> np.ndarray:
@@ -69,7 +102,8 @@ def encoder_turn_rates(
     Parameters
     ----------
     encoders : numpy.ndarray of int, shape (N, 2)
-        Wheel counters (left, right) of each frame, episode after episode, in time order.
+        Wheel counters (left, right) of each frame, episode after episode, in time order
+        (differences across a counter's rollover are unwrapped, :func:`counter_difference`).
     time : numpy.ndarray of float, shape (N,)
     episode : numpy.ndarray of int, shape (N,)
     description : RobotDescription
@@ -86,7 +120,7 @@ def encoder_turn_rates(
     if n < 2:
         return rates
     same = episode[1:] == episode[:-1]
-    travel = np.diff(encoders, axis=0) * description.pulse_length
+    travel = counter_difference(encoders[1:], encoders[:-1]) * description.pulse_length
     turned = wheel_turn(travel[:, 0], travel[:, 1], description.wheel_base)
     elapsed = np.diff(time)
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -184,6 +218,8 @@ class Odometry:
     def update(self, observation: Observation) -> PoseBelief:
         """Integrate the encoder counts since the last observation; reset to finite placements.
 
+        The counts are unwrapped across a counter's rollover (:func:`counter_difference`).
+
         Parameters
         ----------
         observation : Observation
@@ -211,7 +247,7 @@ class Odometry:
             raise InputError(
                 f"odometry tracks {self._pose.shape[0]} robots; the observation has {n_robots}"
             )
-        travel = (encoders - self._encoders) * self.description.pulse_length
+        travel = counter_difference(encoders, self._encoders) * self.description.pulse_length
         before = self._pose
         pose = integrate_arcs(before, travel, self.description.wheel_base)
         elapsed = observation.time - self._time

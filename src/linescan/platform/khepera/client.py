@@ -27,7 +27,9 @@ from linescan.errors import InputError, SerialLinkError
 from linescan.platform.khepera.config import DEFAULT_KHEPERA, KheperaSpec
 from linescan.platform.khepera.protocol import (
     PLACEMENT_SCALE,
+    LINE_ENDS,
     answer_length,
+    find_line_end,
     format_command,
     parse_answer,
 )
@@ -246,7 +248,6 @@ class KheperaLink:
         except (serial.SerialException, ValueError) as exc:
             raise SerialLinkError("port", f"cannot open {port}: {exc}") from None
         self.port_name = port
-        self._end = serial_spec.answer_end
         self._pending = b""
         self._port.reset_input_buffer()
 
@@ -260,17 +261,20 @@ class KheperaLink:
     def __exit__(self, *exc: object) -> None:
         self.close()
 
-    def _read_line(self, key: str) -> bytes:
-        """One answer line without its end; a timeout or a missing ``\\r`` is an error.
+    def _read_line(self, key: str, deadline: float) -> bytes:
+        """One answer line without its end (``\\r\\n``, ``\\n`` or ``\\r``); a timeout is an error.
 
+        Empty lines (the rest of a ``\\r\\n`` whose ``\\r`` ended the line before) are skipped.
         Reads whatever has arrived at once rather than a byte a call (pyserial's ``read_until``
         costs a system call per byte: about 1 ms for a frame).
         """
         import serial
 
-        newline = self._end[-1:]
-        deadline = time.monotonic() + self._timeout
-        while newline not in self._pending:
+        while True:
+            self._pending = self._pending.lstrip(LINE_ENDS)
+            cut = find_line_end(self._pending)
+            if cut >= 0:
+                break
             if len(self._pending) >= self._max_line:
                 raise SerialLinkError(
                     "garbled", f"answer to {key} has no line end in {len(self._pending)} bytes"
@@ -286,17 +290,25 @@ class KheperaLink:
                 self._pending += self._port.read(max(waiting, 1))
             except serial.SerialException as exc:
                 raise SerialLinkError("port", f"reading {self.port_name}: {exc}") from None
-        cut = self._pending.index(newline) + 1
-        raw, self._pending = self._pending[:cut], self._pending[cut:]
-        if not raw.endswith(self._end):
-            raise SerialLinkError(
-                "garbled", f"answer to {key} lost its {self._end!r}: {raw[:40]!r}"
-            )
-        return raw[: -len(self._end)]
+        line, self._pending = self._pending[:cut], self._pending[cut + 1 :]
+        return line
+
+    def _read_answer(self, key: str, command: bytes) -> bytes:
+        """The answer line to ``command``, an echo of the command itself skipped."""
+        deadline = time.monotonic() + self._timeout
+        echo = command.strip(LINE_ENDS + b" ")
+        while True:
+            line = self._read_line(key, deadline)
+            if line.strip(b" ") != echo:
+                return line
 
     def _unasked_bytes(self) -> int:
-        """Bytes received that no answer has claimed."""
-        return len(self._pending) + self._port.in_waiting
+        """Bytes received that no answer has claimed (line ends alone do not count)."""
+        waiting = self._port.in_waiting
+        if waiting:
+            self._pending += self._port.read(waiting)
+        self._pending = self._pending.lstrip(LINE_ENDS)
+        return len(self._pending)
 
     def _resynchronise(self) -> None:
         """Discard input until the line has been quiet for ``quiet_time``."""
@@ -348,7 +360,7 @@ class KheperaLink:
                     # Bytes nobody asked for: the tail of an answer given up on.
                     raise SerialLinkError("garbled", f"{stray} stray bytes before {key}")
                 self._port.write(command)
-                values = parse_answer(key, self._read_line(key), self.spec)
+                values = parse_answer(key, self._read_answer(key, command), self.spec)
                 if self._unasked_bytes():
                     # More came than one answer: the line above may be a late answer to an
                     # earlier command, so trust neither.

@@ -41,6 +41,7 @@ from linescan.platform.khepera.config import DEFAULT_KHEPERA, KheperaSpec
 __all__ = [
     "COMMANDS",
     "EXTENSIONS",
+    "LINE_ENDS",
     "PLACEMENT_SCALE",
     "PROTOCOL_ERROR",
     "CommandSpec",
@@ -48,6 +49,7 @@ __all__ = [
     "Request",
     "answer_length",
     "command_table",
+    "find_line_end",
     "format_answer",
     "format_command",
     "parse_answer",
@@ -69,9 +71,13 @@ PLACEMENT_SCALE = 1e9
 #: The robot's answer to a line it cannot execute (without its line end).
 PROTOCOL_ERROR = b"z,Protocol error"
 
+#: The bytes that end a line, alone or as ``\r\n``: a command or an answer ends at either.
+LINE_ENDS = b"\r\n"
+
 _SIGNED = rb"-?\d{1,10}"
 _UNSIGNED = rb"\d{1,10}"
-_VERSION = rb"\d{1,3}(?:\.\d{1,3})?"
+#: A version field: any printable text without a comma (``5.02``, ``5.02C``, KiKS' ``2.2.0``).
+_VERSION = rb"[!-+\--~][ -+\--~]*"
 
 
 class ProtocolError(ValueError):
@@ -93,7 +99,8 @@ class CommandSpec:
     n_values : int
         Values after the prefix.
     value_limits : (int, int) or None
-        Inclusive bounds of every value; None for ``B``'s version numbers.
+        Inclusive bounds of every value; None for a version answer (``B``), whose fields are
+        text, any number of them from one up (``n_values`` is what :func:`format_answer` writes).
     """
 
     key: str
@@ -110,11 +117,12 @@ class CommandSpec:
 
 @cache
 def _answer_pattern(spec: CommandSpec) -> re.Pattern[bytes]:
+    if spec.n_values == 0:
+        return re.compile(re.escape(spec.prefix))
     if spec.value_limits is None:
-        field = _VERSION
-    else:
-        field = _SIGNED if spec.value_limits[0] < 0 else _UNSIGNED
-    body = b"" if spec.n_values == 0 else b"(?:," + field + b"){%d}" % spec.n_values
+        return re.compile(re.escape(spec.prefix) + b"(?:," + _VERSION + b")+")
+    field = _SIGNED if spec.value_limits[0] < 0 else _UNSIGNED
+    body = b"(?:," + field + b"){%d}" % spec.n_values
     return re.compile(re.escape(spec.prefix) + body)
 
 
@@ -123,7 +131,7 @@ def command_table(spec: KheperaSpec = DEFAULT_KHEPERA) -> dict[str, CommandSpec]
     """The protocol table with the limits of ``spec``, by command key (see :data:`COMMANDS`)."""
     units, sensors = spec.units, spec.sensors
     speed = (-units.max_speed_units, units.max_speed_units)
-    counter = (-(units.counter_limit - 1), units.counter_limit - 1)
+    counter = (-units.counter_limit, units.counter_limit - 1)
     byte = (0, 255)
     rows = [
         CommandSpec("B", (), b"b", 2, None),
@@ -139,6 +147,12 @@ def command_table(spec: KheperaSpec = DEFAULT_KHEPERA) -> dict[str, CommandSpec]
         CommandSpec("Y", (), b"y", 4, (-(10**10 - 1), 10**10 - 1)),
     ]
     return {row.key: row for row in rows}
+
+
+def find_line_end(data: bytes) -> int:
+    """Index of the first line end (``\\r`` or ``\\n``, see :data:`LINE_ENDS`) in ``data``, or -1."""
+    ends = [i for i in (data.find(b"\r"), data.find(b"\n")) if i >= 0]
+    return min(ends) if ends else -1
 
 
 def _row(key: str, spec: KheperaSpec) -> CommandSpec:
@@ -264,12 +278,13 @@ def parse_answer(key: str, line: bytes, spec: KheperaSpec = DEFAULT_KHEPERA) -> 
     key : str
         The command the answer is to (one of :data:`COMMANDS`).
     line : bytes
-        The answer line, without its line end.
+        The answer line, without its line end; spaces around it are ignored.
 
     Returns
     -------
     numpy.ndarray of int64, shape (n_values,)
-        The values after the prefix (for ``B`` the two version numbers as float64).
+        The values after the prefix (for ``B`` the version fields as text, ``str``, as many as
+        the robot sent: ``b,5.02C,5.01`` and ``b,2.2.0,2.2.0`` are versions too).
 
     Raises
     ------
@@ -279,12 +294,13 @@ def parse_answer(key: str, line: bytes, spec: KheperaSpec = DEFAULT_KHEPERA) -> 
         too many values; ``garbled`` for anything else, including a value out of range.
     """
     row = _row(key, spec)
+    line = line.strip(b" \t")
     if row.answer_pattern.fullmatch(line):
         if row.n_values == 0:
             return np.zeros(0, dtype=np.int64)
         fields = np.array(line[len(row.prefix) + 1 :].split(b","))
         if row.value_limits is None:
-            return fields.astype(np.float64)
+            return np.array([f.decode("ascii").strip() for f in fields.tolist()])
         values = fields.astype(np.int64)
         low, high = row.value_limits
         if values.min() < low or values.max() > high:

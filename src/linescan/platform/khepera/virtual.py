@@ -50,6 +50,7 @@ from linescan.platform.khepera.protocol import (
     PROTOCOL_ERROR,
     ProtocolError,
     Request,
+    find_line_end,
     format_answer,
     parse_command,
 )
@@ -286,10 +287,7 @@ class VirtualKhepera:
         """Complete command lines in the buffer (ended by ``\\r`` or ``\\n``)."""
         lines = []
         while True:
-            cut = min(
-                (i for i in (self._buffer.find(b"\r"), self._buffer.find(b"\n")) if i >= 0),
-                default=-1,
-            )
+            cut = find_line_end(self._buffer)
             if cut < 0:
                 return lines
             line, self._buffer = self._buffer[:cut], self._buffer[cut + 1 :]
