@@ -26,8 +26,8 @@ import numpy as np
 from linescan.errors import InputError, SerialLinkError
 from linescan.platform.khepera.config import DEFAULT_KHEPERA, KheperaSpec
 from linescan.platform.khepera.protocol import (
-    PLACEMENT_SCALE,
     LINE_ENDS,
+    PLACEMENT_SCALE,
     answer_length,
     find_line_end,
     format_command,

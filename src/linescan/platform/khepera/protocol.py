@@ -150,7 +150,7 @@ def command_table(spec: KheperaSpec = DEFAULT_KHEPERA) -> dict[str, CommandSpec]
 
 
 def find_line_end(data: bytes) -> int:
-    """Index of the first line end (``\\r`` or ``\\n``, see :data:`LINE_ENDS`) in ``data``, or -1."""
+    """Index of the first line end (``\\r`` or ``\\n``: :data:`LINE_ENDS`) in ``data``, or -1."""
     ends = [i for i in (data.find(b"\r"), data.find(b"\n")) if i >= 0]
     return min(ends) if ends else -1
 
