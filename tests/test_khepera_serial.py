@@ -117,6 +117,32 @@ def test_line_feed_ends_a_command_too(robot):
     assert robot.commands == 3
 
 
+def test_counters_wrap_as_a_32_bit_counter_does(robot):
+    with raw_port(robot) as port:
+        assert ask(port, b"G,2147483600,-2147483600\r") == b"g\r\n"
+        assert ask(port, b"D,36,-36\r") == b"d\r\n"
+        assert ask(port, b"T,2,N\r").startswith(b"t,2,n,")
+        # 180 pulses a step forward on the left, back on the right: past 2**31 - 1 and -2**31.
+        assert ask(port, b"D,36,-36\r") == b"d\r\n"
+        assert ask(port, b"H\r") == b"h,-2147483516,2147483516\r\n"
+    assert robot.rejected == 0
+
+
+def test_every_complete_line_is_answered_whatever_its_end(robot):
+    with raw_port(robot, timeout=2.0) as port:
+        for end in (b"\n", b"\r"):
+            port.write(b"B" + end * 1 + (b"B" + end) * 599)
+            answers = b""
+            deadline = time.monotonic() + 5.0
+            while answers.count(b"\n") < 600 and time.monotonic() < deadline:
+                answers += port.read(max(port.in_waiting, 1))
+            assert answers == b"b,0.1,5.01\r\n" * 600
+        # A line that never ends is dropped once it outgrows the longest answer; then all is well.
+        port.write(b"X" * 600)
+        time.sleep(0.1)
+        assert ask(port, b"\rB\r").endswith(b"b,0.1,5.01\r\n")
+
+
 def test_command_split_across_writes(robot):
     with raw_port(robot, timeout=0.3) as port:
         port.write(b"T,2")

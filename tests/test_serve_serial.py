@@ -50,6 +50,17 @@ def test_the_client_sees_the_simulator(recogniser):
     assert match.virtual.steps == 11  # ten steps and the stop at close
 
 
+def test_a_match_that_keeps_no_truth_grows_nothing():
+    with VirtualMatch(seed=3, keep_truth=False) as match:
+        serve(match)
+        with KheperaPlatform(match.port, pace=False) as platform:
+            for _ in range(5):
+                platform.step(MotionRequest.stop())
+        assert match.recorder is None
+        with pytest.raises(InputError, match="keeps no truth"):
+            match.trace()
+
+
 def test_same_bytes_as_the_simulator_run_directly(recogniser):
     # The client's frames over the pty are the simulator's, byte for byte, for the same
     # (quantised) commands: nothing is lost or changed on the way.

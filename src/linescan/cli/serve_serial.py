@@ -92,6 +92,7 @@ def run(args: argparse.Namespace) -> int:
         real_time=args.real_time,
         baud_rate=args.baud,
         link=args.link,
+        keep_truth=args.truth is not None or args.video is not None,
     ) as match:
         where = f"{match.port}" + (f" (linked from {args.link})" if args.link else "")
         clock = "real time" if args.real_time else "simulated time"

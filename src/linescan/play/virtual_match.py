@@ -89,6 +89,9 @@ class VirtualMatch:
         The first kick-off.
     real_time, baud_rate, link
         As :class:`~linescan.platform.khepera.virtual.VirtualKhepera`.
+    keep_truth : bool
+        Keep the simulator's truth of every step (:attr:`recorder`), for :meth:`save_truth` and
+        :meth:`trace`; off, nothing grows with the match (hours of serving in flat memory).
     """
 
     def __init__(
@@ -101,6 +104,7 @@ class VirtualMatch:
         real_time: bool = False,
         baud_rate: int | None = None,
         link: str | Path | None = None,
+        keep_truth: bool = True,
     ) -> None:
         if opponent not in OPPONENTS:
             raise InputError(f"opponent must be one of {', '.join(OPPONENTS)}; got {opponent!r}")
@@ -125,7 +129,7 @@ class VirtualMatch:
         if recogniser is not None:
             # Compile the recogniser's kernels now, not while a client waits for an answer.
             recogniser.predict(self.platform.observe().scanline, camera=self.platform.description)
-        self.recorder = MatchRecorder(self.platform)
+        self.recorder = MatchRecorder(self.platform) if keep_truth else None
         self.stop_time: float | None = None
         self.virtual = VirtualKhepera(
             self.platform,
@@ -153,11 +157,15 @@ class VirtualMatch:
             placement=observation.placement[1:],
         )
         _, request = self.loop.decide(own)
-        self.recorder.rows.setdefault("opponent_behaviour", []).append(self.loop.player.active[0])
+        if self.recorder is not None:
+            self.recorder.rows.setdefault("opponent_behaviour", []).append(
+                self.loop.player.active[0]
+            )
         return request.checked(1, self.platform.description.max_wheel_speed)
 
     def _stepped(self, observation: Observation) -> None:
-        self.recorder.record(observation)
+        if self.recorder is not None:
+            self.recorder.record(observation)
         if self.stop_time is not None and observation.time >= self.stop_time - 1e-9:
             self.virtual.finish()
 
@@ -191,7 +199,7 @@ class VirtualMatch:
         """The match for the match view (:mod:`linescan.figures.match`): poses, ball, frames and
         score of every step. The pixels are tinted by the simulator's true classes (the client's
         percept does not come back over the line); robot 0's behaviour is ``"serial client"``."""
-        arrays = self.recorder.arrays()
+        arrays = self._recorded().arrays()
         steps = len(arrays["time"])
         behaviour = np.full((steps, self.platform.n_robots), "serial client", dtype=object)
         if self.opponent == "still":
@@ -212,7 +220,12 @@ class VirtualMatch:
 
     def save_truth(self, path: str | Path) -> None:
         """Write the frames robot 0 saw with the simulator's truth, for ``linescan evaluate``."""
-        save_npz(self.recorder.frames(0), path)
+        save_npz(self._recorded().frames(0), path)
+
+    def _recorded(self) -> MatchRecorder:
+        if self.recorder is None:
+            raise InputError("this match keeps no truth (keep_truth=False)")
+        return self.recorder
 
     def close(self) -> None:
         """Close the pseudo-terminal."""

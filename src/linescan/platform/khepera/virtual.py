@@ -211,6 +211,12 @@ class VirtualKhepera:
         limit = self.spec.units.max_speed_units
         return np.clip(np.rint(travelled / periods), -limit, limit).astype(np.int64)
 
+    def _counters(self) -> np.ndarray:
+        """``H``: the encoders plus the offset ``G`` set, wrapped as a 32-bit counter wraps."""
+        limit = self.spec.units.counter_limit
+        counted = self.observation.encoders[0].astype(np.int64) + self._counter_offset
+        return (counted + limit) % (2 * limit) - limit
+
     def _light_level(self) -> tuple[int, int]:
         mean = float(np.mean(self.observation.scanline[0]))
         level = min(round(mean * 256.0), self.spec.sensors.light_level_max)
@@ -245,7 +251,7 @@ class VirtualKhepera:
         answers = {
             "B": lambda: self.virtual.version,
             "E": self._measured_speed_units,
-            "H": lambda: self.observation.encoders[0] + self._counter_offset,
+            "H": self._counters,
             "N": lambda: self.observation.proximity[0],
             "O": lambda: np.full(self.spec.sensors.n_proximity, self.virtual.ambient_light),
             "T,2,L": self._light_level,
@@ -319,9 +325,10 @@ class VirtualKhepera:
                 self._buffer += os.read(self._master, self.virtual.read_size)
             except (OSError, ValueError):
                 return  # the pseudo-terminal was closed
-            if len(self._buffer) > self.spec.link.max_line and b"\r" not in self._buffer:
+            lines = self._take_lines()
+            if len(self._buffer) > self.spec.link.max_line:
                 self._buffer = b""  # a line that never ends is noise, not a command
-            for line in self._take_lines():
+            for line in lines:
                 if self._stop.is_set():
                     break
                 if self.baud_rate is not None:
