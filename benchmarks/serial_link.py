@@ -30,8 +30,8 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))
 
 from linescan.data.io import load_scanlines_csv
-from linescan.platform.khepera.client import KheperaLink, link_timing
 from linescan.platform.khepera.config import DEFAULT_KHEPERA
+from linescan.platform.khepera.link import KheperaLink, link_timing
 from linescan.platform.khepera.protocol import (
     format_answer,
     format_command,

@@ -16,10 +16,10 @@ from linescan.platform.khepera.client import (
     default_start_pose,
     khepera_description,
     kheperasot_pitch,
-    link_timing,
     speeds_to_units,
 )
 from linescan.platform.khepera.config import DEFAULT_KHEPERA
+from linescan.platform.khepera.link import link_timing
 from linescan.platform.khepera.protocol import (
     COMMANDS,
     PROTOCOL_ERROR,
@@ -133,7 +133,8 @@ def test_format_command():
     assert format_command("T,2,N") == b"T,2,N\r"
     assert format_command("L", (1, 2)) == b"L,1,2\r"
     assert format_command("G", (np.int64(-5), 0)) == b"G,-5,0\r"
-    lines = [format_command(k, (0, 0) if k in "DGL" else ()) for k in COMMANDS]
+    arguments = {"D": (0, 0), "G": (0, 0), "L": (0, 0), "T,2,Q": (1,), "T,2,R": (1,), "T,2,U": (0,)}
+    lines = [format_command(k, arguments.get(k, ())) for k in COMMANDS]
     assert lines == [
         b"B\r",
         b"D,0,0\r",
@@ -143,7 +144,16 @@ def test_format_command():
         b"N\r",
         b"O\r",
         b"L,0,0\r",
+        b"T,2,B\r",
         b"T,2,N\r",
+        b"T,2,M\r",
+        b"T,2,O\r",
+        b"T,2,P\r",
+        b"T,2,Q,1\r",
+        b"T,2,R,1\r",
+        b"T,2,S\r",
+        b"T,2,T\r",
+        b"T,2,U,0\r",
         b"T,2,L\r",
     ]
 
@@ -151,7 +161,8 @@ def test_format_command():
 @pytest.mark.parametrize(
     ("key", "args", "match"),
     [
-        ("X", (), "unknown Khepera command 'X'; known: B, D, E, G, H, N, O, L, T,2,N, T,2,L, Y"),
+        ("X", (), "unknown Khepera command 'X'; known: B, D, E, G, H, N, O, L, T,2,B, T,2,N, "),
+        ("T,2,Q", (58,), r"must lie in 1\.\.57"),
         ("D", (1,), "takes 2 argument"),
         ("D", (1.0, 2), "must be an integer"),
         ("D", (True, 2), "must be an integer"),

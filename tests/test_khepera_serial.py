@@ -16,8 +16,9 @@ import serial
 
 from linescan.cameras import TSL1401
 from linescan.errors import InputError, SerialLinkError
-from linescan.platform.khepera.client import KheperaLink, KheperaPlatform
+from linescan.platform.khepera.client import KheperaPlatform
 from linescan.platform.khepera.config import DEFAULT_KHEPERA
+from linescan.platform.khepera.link import KheperaLink
 from linescan.platform.khepera.virtual import VirtualKhepera
 from linescan.representations.robot import MotionRequest
 from scripted_platform import ScriptedPlatform
@@ -75,10 +76,29 @@ def test_every_command_of_the_table(robot):
             == b"t,2,n," + ",".join(str((7 + 3 * i) % 256) for i in range(64)).encode() + b"\r\n"
         )
         assert robot.steps == 1
-        # Mean grey level of that frame: 101.5 → hi 101, lo 128.
-        assert ask(port, b"T,2,L\r") == b"t,2,l,101,128\r\n"
+        # KiKS' light level of the frame: (255 - 196)·7 + 200 + (196 - 101.5) = 707.5 → 2·256 + 196
+        assert ask(port, b"T,2,L\r") == b"t,2,l,2,196\r\n"
+        pixels = [(7 + 3 * i) % 256 for i in range(64)]
+
+        def values(answer):
+            return [int(v) for v in answer.strip().split(b",")[3:]]
+
+        assert ask(port, b"T,2,B\r") == b"t,2,b,1,0\r\n"
+        assert ask(port, b"T,2,O\r") == b"t,2,o,64\r\n"
+        assert ask(port, b"T,2,P\r") == b"t,2,p,1\r\n"
+        assert values(ask(port, b"T,2,Q,3\r")) == pixels[2:10]
+        assert values(ask(port, b"T,2,R,49\r")) == pixels[48:64]
+        assert values(ask(port, b"T,2,S\r")) == pixels[0::2]
+        assert values(ask(port, b"T,2,T\r")) == pixels[0::4]
+        packed = [16 * (a >> 4) + (b >> 4) for a, b in zip(pixels[0::2], pixels[1::2], strict=True)]
+        assert values(ask(port, b"T,2,M\r")) == packed
+        # S, T and M read whole lines: each was a client's cycle, a step of 50 ms; within the
+        # scan period (200 ms at power-on) none made a new scan.
+        assert robot.scans == 1 and robot.steps == 4
+        assert ask(port, b"T,2,U,1\r") == b"t,2,u\r\n"
+        assert robot.scan_period == 0.05
         assert ask(port, b"D,12,-12\r") == b"d\r\n"
-        assert robot.steps == 2
+        assert robot.steps == 5
         # 0.1 m/s for 50 ms is 60 pulses: 12 pulses per 10 ms.
         assert ask(port, b"H\r") == b"h,60,-60\r\n"
         assert ask(port, b"E\r") == b"e,12,-12\r\n"
@@ -95,7 +115,7 @@ def test_every_command_of_the_table(robot):
         # A D after the D: one step each; a T,2,N after a D does not step again.
         ask(port, b"D,0,0\r")
         ask(port, b"T,2,N\r")
-        assert robot.steps == 3
+        assert robot.steps == 6
 
 
 @pytest.mark.parametrize("line", [b"X\r", b"D,500,0\r", b"T,2,Q\r", b"n\r", b"D,1\r"])
@@ -164,6 +184,8 @@ def test_stalled_reader_loses_nothing(robot):
     # 60 frames (about 15 kB) asked for at once and not read: more than the pty holds, so the
     # robot waits; once the reader reads, every answer arrives, in order and whole.
     with raw_port(robot) as port:
+        # A scan period of 50 ms, a step: every frame a new scan.
+        assert ask(port, b"T,2,U,1\r") == b"t,2,u\r\n"
         port.write(b"T,2,N\r" * 60)
         time.sleep(0.3)
         lines = [port.read_until(b"\n") for _ in range(60)]
@@ -297,9 +319,9 @@ def _twice(answer):
 )
 def test_faults_are_detected_and_recovered(fault, kind):
     scripted = ScriptedPlatform()
-    # Command 4 is the first frame read after B, D, G at start-up: N H T,2,N are 4, 5, 6; the
-    # step's D is 7, its N 8, H 9, T,2,N 10. Corrupt the step's frame.
-    faults = {10: fault}
+    # Command 6 is the first read after B, T,2,B, T,2,U, D, G at start-up: N H T,2,N are 6, 7,
+    # 8; the step's D is 9, its N 10, H 11, T,2,N 12. Corrupt the step's frame.
+    faults = {12: fault}
     with FaultyKhepera(scripted, faults) as virtual:
         virtual.serve_in_thread()
         seen = []
@@ -328,7 +350,7 @@ def _echo(answer):
 @pytest.mark.parametrize("variant", [_drop_cr, _cr_only, _trailing_spaces, _echo])
 def test_answers_that_are_the_robot_s_own_ways_are_no_failures(variant):
     scripted = ScriptedPlatform()
-    faults = {n: variant for n in range(4, 12)} if variant is not _echo else {10: _echo}
+    faults = {n: variant for n in range(4, 14)} if variant is not _echo else {12: _echo}
     with FaultyKhepera(scripted, faults) as virtual:
         virtual.serve_in_thread()
         with KheperaPlatform(virtual.port, pace=False, spec=QUICK) as platform:

@@ -11,8 +11,8 @@ from linescan.cameras import TSL1401
 from linescan.cli import main
 from linescan.data.io import load_frames, load_scanlines_csv
 from linescan.errors import InputError, SerialLinkError
-from linescan.platform.khepera.client import KheperaLink
 from linescan.platform.khepera.config import DEFAULT_KHEPERA
+from linescan.platform.khepera.link import KheperaLink
 from linescan.platform.khepera.recording import record_scanlines
 from linescan.platform.khepera.virtual import VirtualKhepera, VirtualSpec
 from scripted_platform import ScriptedPlatform
@@ -107,7 +107,8 @@ def test_duration_ends_a_recording(robot, tmp_path):
 
 def test_link_failure_saves_frames_then_raises(tmp_path):
     out = tmp_path / "frames.csv"
-    silent = {n: (lambda answer: b"") for n in range(4, 100)}
+    # T,2,B and T,2,U, then three frames, then silence.
+    silent = {n: (lambda answer: b"") for n in range(6, 100)}
     with FaultyKhepera(ScriptedPlatform(), silent) as virtual:
         virtual.serve_in_thread()
         with KheperaLink(virtual.port, spec=STRICT) as link:

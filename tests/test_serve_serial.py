@@ -105,7 +105,8 @@ def test_duration_ends_the_match_and_truth_is_written(recogniser, tmp_path, caps
             assert thread.is_alive()
         thread.join(timeout=5)
         assert not thread.is_alive()
-        assert match.virtual.steps == 10 and match.virtual.commands == 6 + 10 * 4 + 1
+        # Connecting: B, T,2,B, T,2,U, D, G, N, H, T,2,N; then 4 a step; the stop.
+        assert match.virtual.steps == 10 and match.virtual.commands == 8 + 10 * 4 + 1
         match.save_truth(truth)
         assert "10 steps, 0.50 s of match; score 0 : 0" in match.summary()
     frames = load_frames(truth)

@@ -44,7 +44,7 @@ def run(args: argparse.Namespace) -> int:
     from linescan.cli.common import recogniser_for
     from linescan.errors import InputError
     from linescan.figures.live_view import ScanlineView
-    from linescan.platform.khepera.client import KheperaLink
+    from linescan.platform.khepera.link import KheperaLink
     from linescan.platform.khepera.recording import record_scanlines
     from linescan.validation import as_count, as_number
 

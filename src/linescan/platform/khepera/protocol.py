@@ -2,25 +2,43 @@
 
 One command a line, an upper-case letter with comma-separated integer arguments, ended by
 ``\\r`` (``\\n`` accepted); the answer starts with the same letter in lower case and ends with
-``\\r\\n``. The robot answers anything it does not know with ``z,Protocol error``. The table
-(keys as :data:`COMMANDS` names them):
+``\\r\\n`` (a reader here accepts ``\\r\\n``, ``\\n`` or ``\\r``, and spaces around it). The robot
+answers anything it does not know with ``z,Protocol error``. A turret's commands are ``T`` with
+the turret's number (2: the K213 line camera) and a sub-command letter; the answer repeats
+them in lower case. The table (keys as :data:`COMMANDS` names them; pixels numbered 1 to 64, as
+KiKS numbers them):
 
-=========  ======================  =====================================================
-command    answer                  meaning
-=========  ======================  =====================================================
-``B``      ``b,<bios>,<proto>``    version (two decimal numbers)
-``D,l,r``  ``d``                   wheel speeds, pulses per 10 ms
-``E``      ``e,l,r``               read the wheel speeds
-``G,l,r``  ``g``                   set the position counters
-``H``      ``h,l,r``               read the position counters, pulses
-``N``      ``n,v0,…,v7``           proximity, 10 bits, 1023 = very close
-``O``      ``o,v0,…,v7``           ambient light, 10 bits, 0 = brightest
-``L,i,a``  ``l``                   LED i off (0), on (1) or toggled (2)
-``T,2,N``  ``t,2,n,v0,…,v63``      the K213's 64 grey levels
-``T,2,L``  ``t,2,l,hi,lo``         the K213's light level ``hi·256 + lo``
-=========  ======================  =====================================================
+===========  =======================  ==================================================
+command      answer                   meaning
+===========  =======================  ==================================================
+``B``        ``b,<bios>,<proto>``     version (text: ``5.02``, ``5.02C``, ``2.2.0``)
+``D,l,r``    ``d``                    wheel speeds, pulses per speed period (10 ms)
+``E``        ``e,l,r``                read the wheel speeds
+``G,l,r``    ``g``                    set the position counters
+``H``        ``h,l,r``                read the position counters, pulses (signed 32-bit,
+                                      wrapping)
+``N``        ``n,v0,…,v7``            proximity, 10 bits, 1023 = very close
+``O``        ``o,v0,…,v7``            ambient light, 10 bits, 0 = brightest
+``L,i,a``    ``l``                    LED i off (0), on (1) or toggled (2)
+``T,2,B``    ``t,2,b,<ver>,<rev>``    the K213's software version (KiKS: ``t,2,b,1,0``)
+``T,2,N``    ``t,2,n,v1,…,v64``       the image: 64 grey levels, 0 = dark
+``T,2,M``    ``t,2,m,w1,…,w32``       the image at 4 bits: ``w = 16·(v_odd ≫ 4) + (v_even ≫ 4)``
+``T,2,O``    ``t,2,o,i``              the brightest pixel's number
+``T,2,P``    ``t,2,p,i``              the darkest pixel's number
+``T,2,Q,s``  ``t,2,q,v_s,…,v_s+7``    8 pixels from pixel s (1 ≤ s ≤ 57)
+``T,2,R,s``  ``t,2,r,v_s,…,v_s+15``   16 pixels from pixel s (1 ≤ s ≤ 49)
+``T,2,S``    ``t,2,s,v1,v3,…,v63``    every 2nd pixel (32)
+``T,2,T``    ``t,2,t,v1,v5,…,v61``    every 4th pixel (16)
+``T,2,U,n``  ``t,2,u``                scan period n: 0 = 200 ms (at power-on), 1 = 50,
+                                      2 = 100, 3 = 150, 4 = 250, 5 = 500, 6 = 1000,
+                                      7 = 5000 ms (:data:`SCAN_PERIODS`)
+``T,2,L``    ``t,2,l,hi,lo``          light level ``hi·256 + lo``: about 200 in bright
+                                      light, up to about 2,000 in the dark (KiKS' model)
+===========  =======================  ==================================================
 
-``T,2,N`` answers one value a pixel of the spec's camera
+The image commands answer from the image the camera last scanned: it scans again only when a
+scan period has passed since its last scan (so a client that reads faster than its scan period
+gets the same image again). Every pixel command answers in the pixels of the spec's camera
 (:attr:`~linescan.platform.khepera.config.SensorRangeSpec.camera`): 64 for the K213, as above.
 
 Nothing here touches a port: :mod:`linescan.platform.khepera.client` (the client) and
@@ -42,8 +60,11 @@ __all__ = [
     "COMMANDS",
     "EXTENSIONS",
     "LINE_ENDS",
+    "LINE_READS",
     "PLACEMENT_SCALE",
     "PROTOCOL_ERROR",
+    "SCAN_PERIODS",
+    "WINDOW_READS",
     "CommandSpec",
     "ProtocolError",
     "Request",
@@ -57,7 +78,39 @@ __all__ = [
 ]
 
 #: Every command of the table, by key.
-COMMANDS = ("B", "D", "E", "G", "H", "N", "O", "L", "T,2,N", "T,2,L")
+COMMANDS = (
+    "B",
+    "D",
+    "E",
+    "G",
+    "H",
+    "N",
+    "O",
+    "L",
+    "T,2,B",
+    "T,2,N",
+    "T,2,M",
+    "T,2,O",
+    "T,2,P",
+    "T,2,Q",
+    "T,2,R",
+    "T,2,S",
+    "T,2,T",
+    "T,2,U",
+    "T,2,L",
+)
+
+#: The K213's scan periods in seconds, by the argument of ``T,2,U`` (KiKS' table; 0, 200 ms,
+#: is the period at power-on).
+SCAN_PERIODS = (0.200, 0.050, 0.100, 0.150, 0.250, 0.500, 1.000, 5.000)
+
+#: The whole-line image reads by command, with the step between the pixels they answer (from the
+#: first pixel: ``T,2,S`` answers every 2nd pixel, ``T,2,T`` every 4th). With ``T,2,M`` these are
+#: the reads that mark a client's cycle on the virtual robot.
+LINE_READS = {"T,2,N": 1, "T,2,S": 2, "T,2,T": 4}
+
+#: Pixels answered by ``T,2,Q,s`` and ``T,2,R,s``.
+WINDOW_READS = {"T,2,Q": 8, "T,2,R": 16}
 
 #: linescan's extension, answered only by the virtual Khepera (a real one answers
 #: ``z,Protocol error``): ``Y`` → ``y,placed,x,y,θ``, where the simulator last placed the robot
@@ -130,6 +183,7 @@ def _answer_pattern(spec: CommandSpec) -> re.Pattern[bytes]:
 def command_table(spec: KheperaSpec = DEFAULT_KHEPERA) -> dict[str, CommandSpec]:
     """The protocol table with the limits of ``spec``, by command key (see :data:`COMMANDS`)."""
     units, sensors = spec.units, spec.sensors
+    pixels, grey = sensors.camera.n_pixels, (0, sensors.camera.max_level)
     speed = (-units.max_speed_units, units.max_speed_units)
     counter = (-units.counter_limit, units.counter_limit - 1)
     byte = (0, 255)
@@ -142,7 +196,19 @@ def command_table(spec: KheperaSpec = DEFAULT_KHEPERA) -> dict[str, CommandSpec]
         CommandSpec("N", (), b"n", sensors.n_proximity, (0, sensors.proximity_max)),
         CommandSpec("O", (), b"o", sensors.n_proximity, (0, sensors.light_max)),
         CommandSpec("L", ((0, 1), (0, 2)), b"l", 0, None),
-        CommandSpec("T,2,N", (), b"t,2,n", sensors.camera.n_pixels, (0, sensors.camera.max_level)),
+        CommandSpec("T,2,B", (), b"t,2,b", 2, None),
+        *(
+            CommandSpec(key, (), key.lower().encode(), len(range(0, pixels, step)), grey)
+            for key, step in LINE_READS.items()
+        ),
+        CommandSpec("T,2,M", (), b"t,2,m", pixels // 2, byte),
+        CommandSpec("T,2,O", (), b"t,2,o", 1, (1, pixels)),
+        CommandSpec("T,2,P", (), b"t,2,p", 1, (1, pixels)),
+        *(
+            CommandSpec(key, ((1, pixels - n + 1),), key.lower().encode(), n, grey)
+            for key, n in WINDOW_READS.items()
+        ),
+        CommandSpec("T,2,U", ((0, len(SCAN_PERIODS) - 1),), b"t,2,u", 0, None),
         CommandSpec("T,2,L", (), b"t,2,l", 2, byte),
         CommandSpec("Y", (), b"y", 4, (-(10**10 - 1), 10**10 - 1)),
     ]
@@ -216,8 +282,8 @@ def parse_command(line: bytes, spec: KheperaSpec = DEFAULT_KHEPERA) -> Request:
     """
     fields = line.strip(b" ").split(b",")
     key = fields[0].decode("ascii", "replace")
-    if key == "T" and len(fields) == 3:
-        key, fields = b",".join(fields).decode("ascii", "replace"), []
+    if key == "T" and len(fields) >= 3:
+        key, fields = b",".join(fields[:3]).decode("ascii", "replace"), fields[3:]
     else:
         fields = fields[1:]
     table = command_table(spec)

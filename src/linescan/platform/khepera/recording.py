@@ -1,6 +1,8 @@
 """Recording camera frames off a robot's serial link into the CSV that ``linescan predict`` reads.
 
-:func:`record_scanlines` polls ``T,2,N`` as fast as the link answers and appends each frame to
+:func:`record_scanlines` sets the camera's shortest scan period (``T,2,U``, 50 ms), polls
+``T,2,N`` as fast as the link answers but never within a scan period of the last frame (so no
+scan is recorded twice), and appends each frame, after a comment with its capture time, to
 a temporary file beside the target, flushed at once, so that a crash keeps every frame read; the
 temporary file replaces the target when recording ends, by count, by time, by Ctrl-C or by a
 link failure that retries did not cure (then the error is raised after the frames are saved).
@@ -26,9 +28,13 @@ from linescan.cameras import K213, LineCameraSpec
 from linescan.data.io import CSV_CAMERA_PREFIX
 from linescan.errors import InputError, SerialLinkError
 from linescan.files import temporary_file_beside
-from linescan.platform.khepera.client import KheperaLink
+from linescan.platform.khepera.link import KheperaLink
 
-__all__ = ["FrameFileWriter", "RecordSummary", "record_scanlines"]
+__all__ = ["CAPTURE_PREFIX", "FrameFileWriter", "RecordSummary", "record_scanlines"]
+
+#: The comment before each recorded frame: the seconds from the recording's start to the moment
+#: the frame was asked for, the scan it is (a comment, so readers of the CSV skip it).
+CAPTURE_PREFIX = "# capture s:"
 
 
 class FrameFileWriter:
@@ -60,8 +66,14 @@ class FrameFileWriter:
             # The K213's files keep the bytes they had before cameras were recorded.
             self._handle.write(f"{CSV_CAMERA_PREFIX} {json.dumps(camera.to_dict())}\n")
 
-    def write(self, scanline: np.ndarray) -> None:
-        """Append one frame, shape (n_pixels,) of the camera's grey levels, and flush it."""
+    def write(self, scanline: np.ndarray, capture_time: float | None = None) -> None:
+        """Append one frame, shape (n_pixels,) of the camera's grey levels, and flush it.
+
+        ``capture_time`` (seconds), if given, is written first as a comment line
+        (:data:`CAPTURE_PREFIX`), which readers of the CSV skip.
+        """
+        if capture_time is not None:
+            self._handle.write(f"{CAPTURE_PREFIX} {capture_time:.4f}\n")
         self._handle.write(",".join(map(str, np.asarray(scanline).tolist())) + "\n")
         self._handle.flush()
         self.n_frames += 1
@@ -142,9 +154,16 @@ def record_scanlines(
     if Path(path).resolve() == Path(link.port_name).resolve():
         raise InputError(f"--out {path} is the port being read; choose another file")
     camera = link.spec.sensors.camera
+    try:
+        version = ",".join(link.probe_camera())
+        period = link.set_scan_period(0.0)
+    except SerialLinkError as exc:
+        raise _kept(exc, 0, path) from None
     header = (
         f"linescan record: {camera.name.upper()} frames (T,2,N) from {link.port_name} at "
-        f"{link.timing.baud_rate} baud, started {time.strftime('%Y-%m-%d %H:%M:%S')}"
+        f"{link.timing.baud_rate} baud, started {time.strftime('%Y-%m-%d %H:%M:%S')}\n"
+        f"turret version {version}; scan period {period * 1000:.0f} ms (T,2,U), one new scan a "
+        "frame; before each frame its capture time"
     )
     writer = FrameFileWriter(path, header, camera)
     started = time.monotonic()
@@ -153,18 +172,15 @@ def record_scanlines(
         while n_frames is None or writer.n_frames < n_frames:
             if duration is not None and time.monotonic() - started >= duration:
                 break
-            scanline = link.scanline()
-            writer.write(scanline)
+            scanline = link.scanline(wait_for_scan=True)
+            writer.write(scanline, link.last_capture - started)
             if on_frame is not None:
                 on_frame(scanline, writer.n_frames - 1)
     except KeyboardInterrupt:
         interrupted = True
     except SerialLinkError as exc:
         _finish(writer)
-        raise SerialLinkError(
-            exc.kind,
-            f"{str(exc).split(': ', 1)[1]}; the {writer.n_frames} frames read are in {path}",
-        ) from None
+        raise _kept(exc, writer.n_frames, path) from None
     except BaseException:
         _finish(writer)
         raise
@@ -175,6 +191,12 @@ def record_scanlines(
         interrupted=interrupted,
         failures=link.stats.n_failures,
     )
+
+
+def _kept(error: SerialLinkError, n_frames: int, path: str | Path) -> SerialLinkError:
+    """``error`` saying where the frames read before it are."""
+    message = str(error).split(": ", 1)[1]
+    return SerialLinkError(error.kind, f"{message}; the {n_frames} frames read are in {path}")
 
 
 def _finish(writer: FrameFileWriter) -> None:

@@ -8,11 +8,11 @@ is robot 0 of the platform; the others (an opponent) are driven by an ``others``
 Time runs in one of two ways:
 
 - **simulated** (default): the platform steps once per control cycle of the client. A cycle is
-  marked by a ``D`` command, or by a ``T,2,N`` read when no ``D`` came since the previous
-  ``T,2,N`` (so a client that only reads frames, such as ``linescan record``, sees time flow).
-  A ``D`` before the first ``T,2,N`` (a client stopping the robot as it connects) is not a
-  step: a client that connects, stops the wheels and reads its sensors sees the kick-off, as a
-  controller run on the simulator directly does.
+  marked by a ``D`` command, or by a whole-line image read (``T,2,N``, ``T,2,M``, ``T,2,S``,
+  ``T,2,T``) when no ``D`` came since the previous one (so a client that only reads frames,
+  such as ``linescan record``, sees time flow). A ``D`` before the first image read (a client
+  stopping the robot as it connects) is not a step: a client that connects, stops the wheels
+  and reads its sensors sees the kick-off, as a controller run on the simulator directly does.
   A client then runs as fast as it can and the match is the same whatever the machine's speed.
 - **real time**: the platform steps every ``control_period`` of wall time, with the wheel
   speeds last commanded, whatever the client does.
@@ -22,10 +22,15 @@ and the answer leaves at that line's speed (11 bits a character, 8N2), so a clie
 real robot's frame rate before it meets the robot. The robot's own processing time is not
 modelled.
 
-What the simulator does not model is answered from settings: ambient light (``O``) reads
-:attr:`VirtualSpec.ambient_light`; the K213 light level (``T,2,L``) is the scanline's mean grey
-level as ``hi`` with its fraction in 256ths as ``lo``; ``E`` reports the wheel speeds the
-encoders measured over the last step. The extension ``Y`` (not a Khepera command) tells a
+The camera behaves as KiKS models the K213: it holds the image of its last scan and scans anew
+only when a scan period (``T,2,U``; 200 ms at power-on) has passed on the robot's clock, so a
+client reading faster than its period gets the same image again; every image command answers
+from that image (:func:`image_answer`). The counters wrap as a signed 32-bit counter does.
+
+What the simulator does not model is answered from settings or models: ambient light (``O``)
+reads :attr:`VirtualSpec.ambient_light`; the K213 light level (``T,2,L``) is KiKS' model of it
+(:func:`light_level`: larger is darker); ``E`` reports the wheel speeds the encoders measured
+over the last step. The extension ``Y`` (not a Khepera command) tells a
 client that asks where the simulator last placed the robot: at the start and at each kick-off.
 """
 
@@ -46,8 +51,11 @@ import numpy as np
 from linescan.errors import InputError
 from linescan.platform.khepera.config import DEFAULT_KHEPERA, KheperaSpec
 from linescan.platform.khepera.protocol import (
+    LINE_READS,
     PLACEMENT_SCALE,
     PROTOCOL_ERROR,
+    SCAN_PERIODS,
+    WINDOW_READS,
     ProtocolError,
     Request,
     find_line_end,
@@ -56,7 +64,71 @@ from linescan.platform.khepera.protocol import (
 )
 from linescan.representations.robot import MotionRequest, Observation, Platform
 
-__all__ = ["VirtualKhepera", "VirtualSpec"]
+__all__ = ["VirtualKhepera", "VirtualSpec", "image_answer", "light_level"]
+
+#: The image reads that mark a client's cycle in simulated time (whole-line reads).
+FRAME_READS = (*LINE_READS, "T,2,M")
+
+
+def light_level(image: np.ndarray, grey_levels: int = 256) -> int:
+    """The K213's light level (``T,2,L``) of an image, as KiKS models it.
+
+    KiKS computes ``(255 − max)·7 + 175 + 50·u + (max − mean)`` of the image in 256 grey levels,
+    ``u`` uniform in [0, 1): about 200 in bright light, about 2,000 in the dark, so a larger
+    level is a darker scene. Here ``u`` is its mean, 1/2, so the level is a function of the image.
+
+    Parameters
+    ----------
+    image : numpy.ndarray of int, shape (n_pixels,)
+    grey_levels : int
+        The camera's grey levels (the image is scaled to 256 first).
+
+    Returns
+    -------
+    int
+    """
+    grey = np.asarray(image, dtype=np.float64) * (256.0 / grey_levels)
+    brightest = float(grey.max())
+    return round((255.0 - brightest) * 7.0 + 200.0 + (brightest - float(grey.mean())))
+
+
+def image_answer(key: str, image: np.ndarray, args: tuple[int, ...], spec: KheperaSpec) -> object:
+    """The values the K213 answers to an image command, from the image it holds.
+
+    Parameters
+    ----------
+    key : str
+        ``T,2,N``, ``T,2,M``, ``T,2,O``, ``T,2,P``, ``T,2,Q``, ``T,2,R``, ``T,2,S``, ``T,2,T``
+        or ``T,2,L`` (the table in :mod:`~linescan.platform.khepera.protocol`).
+    image : numpy.ndarray of int, shape (n_pixels,)
+        The camera's last scan.
+    args : tuple of int
+        The command's arguments (``s`` of ``T,2,Q`` and ``T,2,R``, 1-based).
+    spec : KheperaSpec
+        The camera (grey levels, for the 4-bit read and the light level).
+
+    Returns
+    -------
+    numpy.ndarray of int64 or tuple of int
+    """
+    pixels = np.asarray(image, dtype=np.int64)
+    camera = spec.sensors.camera
+    if key in LINE_READS:
+        return pixels[:: LINE_READS[key]]
+    if key in WINDOW_READS:
+        start = args[0] - 1
+        return pixels[start : start + WINDOW_READS[key]]
+    if key == "T,2,M":
+        nibbles = pixels * 16 // camera.grey_levels
+        return 16 * nibbles[0::2][: pixels.size // 2] + nibbles[1::2][: pixels.size // 2]
+    if key == "T,2,O":
+        return (int(np.argmax(pixels)) + 1,)
+    if key == "T,2,P":
+        return (int(np.argmin(pixels)) + 1,)
+    if key == "T,2,L":
+        level = min(max(light_level(pixels, camera.grey_levels), 0), spec.sensors.light_level_max)
+        return divmod(level, 256)
+    raise InputError(f"{key} is not an image command")
 
 
 class _MatchOver(Exception):
@@ -72,6 +144,8 @@ class VirtualSpec:
     version : tuple of str
         The ``B`` answer: linescan's major.minor as the "BIOS", and the protocol revision it
         speaks (5.01, as a Khepera I ROM of 1998 announces).
+    camera_version : tuple of str
+        The ``T,2,B`` answer (KiKS' K213 answers ``t,2,b,1,0``).
     ambient_light : int
         The ``O`` reading of every sensor (500: Webots' Khepera light sensor in the dark).
     read_size : int
@@ -83,6 +157,7 @@ class VirtualSpec:
     """
 
     version: tuple[str, str] = ("0.1", "5.01")
+    camera_version: tuple[str, str] = ("1", "0")
     ambient_light: int = 500
     read_size: int = 4096
     write_chunk: int = 16
@@ -149,6 +224,12 @@ class VirtualKhepera:
         self._speeds = np.zeros(2)
         self._counter_offset = np.zeros(2, dtype=np.int64)
         self._leds = [0, 0]
+        #: The camera's scan period, seconds (``T,2,U``; 200 ms at power-on).
+        self.scan_period = SCAN_PERIODS[0]
+        #: Scans the camera made (a read within a scan period of the last one makes none).
+        self.scans = 0
+        self._image: np.ndarray | None = None
+        self._image_time = 0.0
         self._driven_since_frame = False
         self._framed = False
         self._buffer = b""
@@ -217,10 +298,15 @@ class VirtualKhepera:
         counted = self.observation.encoders[0].astype(np.int64) + self._counter_offset
         return (counted + limit) % (2 * limit) - limit
 
-    def _light_level(self) -> tuple[int, int]:
-        mean = float(np.mean(self.observation.scanline[0]))
-        level = min(round(mean * 256.0), self.spec.sensors.light_level_max)
-        return divmod(level, 256)
+    def _scan(self) -> np.ndarray:
+        """The image the camera holds: scanned anew once a scan period has passed since the last
+        scan (on the robot's clock), else the last scan again."""
+        now = self.observation.time
+        if self._image is None or now - self._image_time >= self.scan_period - 1e-9:
+            self._image = np.array(self.observation.scanline[0])
+            self._image_time = now
+            self.scans += 1
+        return self._image
 
     def answer(self, line: bytes) -> bytes:
         """The robot's answer to one command line (without its line end), line end included."""
@@ -242,19 +328,23 @@ class VirtualKhepera:
                     self._advance()
                 self._driven_since_frame = True
             return ()
-        if key == "T,2,N":
+        if key in FRAME_READS:
             if not self.real_time and not self._driven_since_frame:
                 self._advance()
             self._driven_since_frame = False
             self._framed = True
-            return self.observation.scanline[0]
+        if key.startswith("T,2,") and key not in ("T,2,B", "T,2,U"):
+            return image_answer(key, self._scan(), args, self.spec)
+        if key == "T,2,U":
+            self.scan_period = SCAN_PERIODS[args[0]]
+            return ()
         answers = {
             "B": lambda: self.virtual.version,
+            "T,2,B": lambda: self.virtual.camera_version,
             "E": self._measured_speed_units,
             "H": self._counters,
             "N": lambda: self.observation.proximity[0],
             "O": lambda: np.full(self.spec.sensors.n_proximity, self.virtual.ambient_light),
-            "T,2,L": self._light_level,
             "Y": self._placement_answer,
         }
         if key in answers:
