@@ -1,9 +1,10 @@
 """The real Khepera over its serial line: the robot contract of :mod:`linescan.representations`.
 
 :class:`KheperaPlatform` drives one robot over a
-:class:`~linescan.platform.khepera.link.KheperaLink`: wheel speeds in m/s become ``D`` units, the position counters (``H``, zeroed with ``G`` at the
-start) are the encoders, ``N`` the proximity sensors and ``T,2,N`` the scanline; at connecting
-it probes the camera (``T,2,B``) and sets its scan period (``T,2,U``) to the control period.
+:class:`~linescan.platform.khepera.link.KheperaLink`: wheel speeds in m/s become ``D`` units,
+the position counters (``H``, zeroed with ``G`` at the start) are the encoders, ``N`` the
+proximity sensors and ``T,2,N`` the scanline; at connecting it probes the camera (``T,2,B``)
+and sets its scan period (``T,2,U``) to the control period.
 """
 
 from __future__ import annotations
