@@ -454,3 +454,28 @@ def test_close_stops_best_effort_when_the_robot_end_is_gone():
         platform = KheperaPlatform(virtual.port, pace=False)
     platform.close()
     assert not platform.link._port.is_open
+
+
+class SlowCamera(VirtualKhepera):
+    """A virtual Khepera whose camera takes 400 ms to answer an image read."""
+
+    def answer(self, line):
+        if line.startswith(b"T,2,N"):
+            time.sleep(0.4)
+        return super().answer(line)
+
+
+def test_a_slow_camera_costs_time_not_failures():
+    scripted = ScriptedPlatform()
+    with SlowCamera(scripted) as virtual:
+        virtual.serve_in_thread()
+        with KheperaPlatform(virtual.port, pace=False) as platform:
+            for _ in range(3):
+                observation = platform.step(MotionRequest.stop())
+            assert observation.scanline[0].tolist() == scripted.scanline(scripted.k).tolist()
+            stats = platform.link.stats
+            assert stats.n_failures == 0
+            # One T,2,N a frame (the first at connecting): none sent again, none queued.
+            assert stats.sent["T,2,N"] == 4
+            # The first came after its time-out and was taken; the next had time enough.
+            assert stats.late == 1
