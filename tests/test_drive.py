@@ -86,7 +86,8 @@ def test_drive_cli(world, tmp_path, capsys):
     assert f"wrote {out} and {out.with_suffix('.csv')}" in printed
     arrays, meta = load_drive_log(out)
     assert arrays["placement"][0].tolist() == [-0.3, 0.1, 0.0]
-    assert meta["method"] == "threshold" and meta["baud_rate"] == 38400
+    assert meta["method"] == "threshold" and meta["baud_rate"] == 9600
+    assert meta["robot"] == "khepera1" and meta["robot_version"] == ["0.1", "5.01"]
     # predict reads the frames the drive saw.
     assert main(["predict", str(out.with_suffix(".csv")), "--method", "threshold"]) == 0
     assert len(capsys.readouterr().out.splitlines()) == 20

@@ -36,7 +36,7 @@ from linescan.platform.khepera.protocol import (
 
 def test_settings_are_pinned():
     serial, units, sensors = DEFAULT_KHEPERA.serial, DEFAULT_KHEPERA.units, DEFAULT_KHEPERA.sensors
-    assert serial.baud_rate == 38400
+    assert serial.baud_rate == 9600
     assert serial.baud_rates == (9600, 19200, 38400, 57600, 115200)
     assert (serial.data_bits, serial.parity, serial.stop_bits) == (8, "N", 2)
     assert serial.bits_per_character == 11
@@ -118,7 +118,7 @@ def test_answer_lengths_and_link_timing():
     fast = link_timing(115200)
     assert fast.camera_rate == pytest.approx(38.93, abs=0.01)
     assert fast.step_rate == pytest.approx(29.25, abs=0.01)
-    assert link_timing().baud_rate == 38400
+    assert link_timing().baud_rate == 9600
     with pytest.raises(InputError, match="baud rate must be one of"):
         link_timing(12345)
 

@@ -469,7 +469,8 @@ def test_a_slow_camera_costs_time_not_failures():
     scripted = ScriptedPlatform()
     with SlowCamera(scripted) as virtual:
         virtual.serve_in_thread()
-        with KheperaPlatform(virtual.port, pace=False) as platform:
+        # At 38400 baud a frame's time-out (0.38 s) is shorter than the camera's 400 ms.
+        with KheperaPlatform(virtual.port, baud_rate=38400, pace=False) as platform:
             for _ in range(3):
                 observation = platform.step(MotionRequest.stop())
             assert observation.scanline[0].tolist() == scripted.scanline(scripted.k).tolist()
@@ -479,3 +480,26 @@ def test_a_slow_camera_costs_time_not_failures():
             assert stats.sent["T,2,N"] == 4
             # The first came after its time-out and was taken; the next had time enough.
             assert stats.late == 1
+
+
+def test_robot_presets():
+    from linescan.platform.khepera.config import ROBOTS, robot_spec
+
+    assert set(ROBOTS) == {"khepera1", "khepera2"}
+    assert robot_spec("khepera1") == DEFAULT_KHEPERA
+    two = robot_spec("khepera2").units
+    assert two.pulse_length == pytest.approx(0.08e-3)
+    assert two.speed_unit == pytest.approx(0.008)
+    assert two.counter_limit == 2**31
+    with pytest.raises(InputError, match="unknown robot 'khepera3'"):
+        robot_spec("khepera3")
+
+
+def test_a_mute_line_says_what_to_change():
+    # A robot that never answers: a wrong baud rate looks like this.
+    with VirtualKhepera(ScriptedPlatform()) as virtual:
+        with pytest.raises(SerialLinkError) as caught:
+            KheperaPlatform(virtual.port, spec=STRICT)
+    message = str(caught.value)
+    assert "at 9600 baud" in message and "--baud" in message and "mode switch" in message
+    assert "\n" not in message

@@ -107,8 +107,8 @@ def test_duration_ends_a_recording(robot, tmp_path):
 
 def test_link_failure_saves_frames_then_raises(tmp_path):
     out = tmp_path / "frames.csv"
-    # T,2,B and T,2,U, then three frames, then silence.
-    silent = {n: (lambda answer: b"") for n in range(6, 100)}
+    # B, T,2,B and T,2,U, then three frames, then silence.
+    silent = {n: (lambda answer: b"") for n in range(7, 100)}
     with FaultyKhepera(ScriptedPlatform(), silent) as virtual:
         virtual.serve_in_thread()
         with KheperaLink(virtual.port, spec=STRICT) as link:

@@ -11,6 +11,7 @@ from linescan.perception.base import Recogniser
 from linescan.perception.registry import DEFAULT_METHOD
 
 if TYPE_CHECKING:
+    from linescan.platform.khepera.config import KheperaSpec
     from linescan.world import WorldSpec
 
 
@@ -37,6 +38,26 @@ def add_camera_argument(parser: argparse.ArgumentParser, what: str) -> None:
     parser.add_argument(
         "--camera", default=None, metavar="NAME", help=f"{what}; one of: {', '.join(CAMERAS)}"
     )
+
+
+def add_robot_argument(parser: argparse.ArgumentParser) -> None:
+    """``--robot khepera1|khepera2``: the robot's units (pulse length, speed unit) and rates."""
+    from linescan.platform.khepera.config import ROBOTS
+
+    parser.add_argument(
+        "--robot",
+        choices=tuple(ROBOTS),
+        default="khepera1",
+        help="the robot: khepera1 (1/12 mm a pulse) or khepera2 (0.08 mm a pulse); "
+        "default khepera1",
+    )
+
+
+def robot_spec_for(args: argparse.Namespace) -> KheperaSpec:
+    """The spec of ``--robot`` with ``--timeout`` applied."""
+    from linescan.platform.khepera.config import robot_spec
+
+    return robot_spec(args.robot).with_answer_timeout(args.timeout)
 
 
 def world_for(args: argparse.Namespace) -> WorldSpec:

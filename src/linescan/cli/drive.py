@@ -25,7 +25,7 @@ def _triple(text: str) -> tuple[float, float, float]:
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
-    from linescan.cli.common import add_recogniser_arguments
+    from linescan.cli.common import add_recogniser_arguments, add_robot_argument
 
     parser = sub.add_parser(
         "drive",
@@ -36,7 +36,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "on the centre spot, +x towards the goal it attacks; negative values need no '='.",
     )
     parser.add_argument("--port", required=True, help="serial port or pyserial URL")
-    parser.add_argument("--baud", type=int, default=None, help="baud rate (default 38400)")
+    parser.add_argument("--baud", type=int, default=None, help="baud rate (default 9600)")
     parser.add_argument(
         "--timeout",
         type=float,
@@ -73,6 +73,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         help="draw the drive: the believed pose over the field, the frames and their labels",
     )
     parser.add_argument("--quiet", "-q", action="store_true", help="no progress bar")
+    add_robot_argument(parser)
     add_recogniser_arguments(parser, data_files=False)
     parser.set_defaults(func=run)
 
@@ -95,13 +96,13 @@ def run(args: argparse.Namespace) -> int:
         outputs = (args.log.resolve(), args.log.with_suffix(".csv").resolve())
         if any(out in inputs for out in outputs):
             raise InputError(f"--log {args.log} would write over one of this command's inputs")
-    from linescan.platform.khepera.config import DEFAULT_KHEPERA
+    from linescan.cli.common import robot_spec_for
 
     if args.video is not None:
         from linescan.figures.match import check_video_path
 
         check_video_path(args.video)
-    spec = DEFAULT_KHEPERA.with_answer_timeout(args.timeout)
+    spec = robot_spec_for(args)
     recogniser = recogniser_for(args)
     with KheperaPlatform(
         args.port,
@@ -128,6 +129,7 @@ def run(args: argparse.Namespace) -> int:
                 on_step=lambda step, log: progress.advance(task),
                 meta={
                     "port": args.port,
+                    "robot": args.robot,
                     "baud_rate": platform.timing.baud_rate,
                     "method": recogniser.name,
                     "robot_version": list(platform.version),

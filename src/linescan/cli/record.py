@@ -14,7 +14,7 @@ from pathlib import Path
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
-    from linescan.cli.common import add_recogniser_arguments
+    from linescan.cli.common import add_recogniser_arguments, add_robot_argument
 
     parser = sub.add_parser(
         "record",
@@ -26,7 +26,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     )
     parser.add_argument("--port", required=True, help="serial port or pyserial URL")
     parser.add_argument("--out", required=True, type=Path, metavar="FILE.csv", help="CSV to write")
-    parser.add_argument("--baud", type=int, default=None, help="baud rate (default 38400)")
+    parser.add_argument("--baud", type=int, default=None, help="baud rate (default 9600)")
     parser.add_argument(
         "--timeout",
         type=float,
@@ -36,6 +36,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     parser.add_argument("--frames", "-n", type=int, default=None, help="stop after N frames")
     parser.add_argument("--duration", type=float, default=None, help="stop after S seconds")
     parser.add_argument("--quiet", "-q", action="store_true", help="no live view")
+    add_robot_argument(parser)
     add_recogniser_arguments(parser, data_files=False)
     parser.set_defaults(func=run)
 
@@ -61,9 +62,9 @@ def run(args: argparse.Namespace) -> int:
     )
     view = ScanlineView(f"K213 on {args.port}", quiet=args.quiet)
     recogniser = recogniser_for(args) if view.enabled else None
-    from linescan.platform.khepera.config import DEFAULT_KHEPERA
+    from linescan.cli.common import robot_spec_for
 
-    spec = DEFAULT_KHEPERA.with_answer_timeout(args.timeout)
+    spec = robot_spec_for(args)
     with KheperaLink(args.port, baud_rate=args.baud, spec=spec) as link:
         allowed = link.timing.camera_rate
         started = time.monotonic()
@@ -88,6 +89,7 @@ def run(args: argparse.Namespace) -> int:
                 n_frames=n_frames,
                 duration=duration,
                 on_frame=show if view.enabled else None,
+                robot=args.robot,
             )
     how = " (stopped by Ctrl-C)" if summary.interrupted else ""
     print(

@@ -94,7 +94,7 @@ class KheperaPlatform(Platform):
     port : str
         The robot's serial port or a pyserial URL.
     baud_rate : int, optional
-        Default: the spec's (38400).
+        Default: the spec's (9600).
     start_pose : array_like, shape (3,), optional
         ``(x, y, θ)`` where the robot stands at the start, in its attack frame; default: own half,
         facing the attacked goal (:func:`default_start_pose`). It is the first observation's
@@ -147,7 +147,7 @@ class KheperaPlatform(Platform):
         self.pace = pace
         self.link = KheperaLink(port, baud_rate=baud_rate, spec=spec, on_failure=on_failure)
         try:
-            self.version = tuple(self.link.query("B").tolist())
+            self.version = self.link.hello()
             self.camera_version = self.link.probe_camera()
             # A new scan each control step (the virtual robot steps a control period a step).
             self.link.set_scan_period(self.description.control_period)

@@ -16,11 +16,13 @@ from linescan.cameras import K213, LineCameraSpec, as_camera
 
 __all__ = [
     "DEFAULT_KHEPERA",
+    "ROBOTS",
     "KheperaSpec",
     "LinkSpec",
     "SensorRangeSpec",
     "SerialSpec",
     "UnitSpec",
+    "robot_spec",
 ]
 
 
@@ -31,7 +33,8 @@ class SerialSpec:
     Attributes
     ----------
     baud_rate : int
-        Default speed (38400: the Khepera's usual "sercom" mode and the Player driver's).
+        Default speed (9600: what K-Team's FAQ, KiKS and kMatlab's examples use; the Player
+        driver and the K6300 manual's "sercom" mode use 38400).
     baud_rates : tuple of int
         Speeds a Khepera can be set to by its mode jumpers.
     data_bits, stop_bits : int
@@ -44,7 +47,7 @@ class SerialSpec:
         What the robot ends an answer with (``\\r\\n``).
     """
 
-    baud_rate: int = 38400
+    baud_rate: int = 9600
     baud_rates: tuple[int, ...] = (9600, 19200, 38400, 57600, 115200)
     data_bits: int = 8
     parity: str = "N"
@@ -77,7 +80,7 @@ class UnitSpec:
     max_speed_units : int
         Largest speed command, pulses per 10 ms (about 1 m/s).
     counter_limit : int
-        Position counters are signed 32-bit: |value| < 2³¹.
+        Position counters are signed 32-bit, wrapping: ``-2³¹ <= value < 2³¹``.
     wheel_base : float
         Distance between the wheels' contact points, metres (Webots 0.052; KiKS 0.053).
     body_radius : float
@@ -205,3 +208,28 @@ class KheperaSpec:
 
 #: The Khepera I with a K213 turret, as the sources in ``docs/khepera.md`` describe it.
 DEFAULT_KHEPERA = KheperaSpec()
+
+#: The robots ``--robot`` names: the Khepera I (1/12 mm a pulse, about 8.3 mm/s a speed unit)
+#: and the Khepera II (0.08 mm a pulse, 8 mm/s a speed unit, K-Team's Khepera II manual), both
+#: with signed 32-bit counters, the same serial protocol and a K213.
+ROBOTS = {
+    "khepera1": DEFAULT_KHEPERA,
+    "khepera2": replace(
+        DEFAULT_KHEPERA, units=replace(DEFAULT_KHEPERA.units, pulse_length=0.08e-3)
+    ),
+}
+
+
+def robot_spec(name: str) -> KheperaSpec:
+    """The spec of a robot of :data:`ROBOTS` by name (``"khepera1"``, ``"khepera2"``).
+
+    Raises
+    ------
+    InputError
+        On an unknown name.
+    """
+    if name not in ROBOTS:
+        from linescan.errors import InputError
+
+        raise InputError(f"unknown robot {name!r}; known: {', '.join(ROBOTS)}")
+    return ROBOTS[name]

@@ -139,7 +139,7 @@ class KheperaLink:
     port : str
         A device (``/dev/ttyUSB0``, ``COM3``, a pseudo-terminal) or a pyserial URL.
     baud_rate : int, optional
-        Default: the spec's (38400).
+        Default: the spec's (9600).
     spec : KheperaSpec
         Framing, limits, time-outs and retries.
     on_failure : callable, optional
@@ -367,6 +367,28 @@ class KheperaLink:
             # earlier command, so trust neither.
             raise SerialLinkError("garbled", f"bytes beyond the answer to {key}")
         return values
+
+    def hello(self) -> tuple[str, ...]:
+        """The robot's version (``B``), the first thing asked.
+
+        Raises
+        ------
+        SerialLinkError
+            When nothing sensible answers, in one line that names the baud rate tried, the
+            ``--baud`` option and the robot's mode switch (a wrong rate gives silence or noise).
+        """
+        try:
+            return tuple(self.query("B").tolist())
+        except SerialLinkError as exc:
+            if exc.kind in ("port", "rejected"):
+                raise
+            rates = ", ".join(map(str, self.spec.serial.baud_rates))
+            raise SerialLinkError(
+                exc.kind,
+                f"no Khepera answers B on {self.port_name} at {self.timing.baud_rate} baud "
+                f"({exc.kind}): give the robot's rate with --baud ({rates}) and check its mode "
+                "switch is on a serial-protocol mode of that rate",
+            ) from None
 
     def probe_camera(self) -> tuple[str, ...]:
         """The K213's version (``T,2,B``): whether a camera answers at all.

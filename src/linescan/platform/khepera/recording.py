@@ -123,6 +123,7 @@ def record_scanlines(
     n_frames: int | None = None,
     duration: float | None = None,
     on_frame: Callable[[np.ndarray, int], None] | None = None,
+    robot: str = "khepera1",
 ) -> RecordSummary:
     """Read frames from ``link`` into a CSV at ``path``, one frame a line.
 
@@ -138,6 +139,8 @@ def record_scanlines(
         Stop after this many seconds.
     on_frame : callable, optional
         ``on_frame(scanline, index)`` after each frame is written (a live view).
+    robot : str
+        The robot's preset (:data:`~linescan.platform.khepera.config.ROBOTS`), for the header.
 
     Returns
     -------
@@ -155,12 +158,13 @@ def record_scanlines(
         raise InputError(f"--out {path} is the port being read; choose another file")
     camera = link.spec.sensors.camera
     try:
+        link.hello()
         version = ",".join(link.probe_camera())
         period = link.set_scan_period(0.0)
     except SerialLinkError as exc:
         raise _kept(exc, 0, path) from None
     header = (
-        f"linescan record: {camera.name.upper()} frames (T,2,N) from {link.port_name} at "
+        f"linescan record: {camera.name.upper()} frames (T,2,N) from {link.port_name} ({robot}) at "
         f"{link.timing.baud_rate} baud, started {time.strftime('%Y-%m-%d %H:%M:%S')}\n"
         f"turret version {version}; scan period {period * 1000:.0f} ms (T,2,U), one new scan a "
         "frame; before each frame its capture time"
