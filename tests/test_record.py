@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import time
 from dataclasses import replace
 
 import numpy as np
@@ -181,3 +182,30 @@ def test_live_view_draws_in_a_terminal(monkeypatch, capsys):
     with quiet:
         quiet.update(expected_frames(1, 1)[0], None, "nothing")
     assert capsys.readouterr().err == ""
+
+
+def test_sigterm_ends_a_recording_and_keeps_its_frames(robot, tmp_path):
+    import os
+    import signal
+    import subprocess
+    import sys
+
+    out = tmp_path / "frames.csv"
+    recorder = subprocess.Popen(
+        [sys.executable, "-m", "linescan", "record", "--port", robot.port, "--out", str(out), "-q"],
+        stdout=subprocess.PIPE,
+        text=True,
+        env={**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)},
+    )
+    try:
+        deadline = time.monotonic() + 30
+        while robot.scans < 5 and time.monotonic() < deadline:
+            time.sleep(0.05)
+        recorder.send_signal(signal.SIGTERM)
+        assert recorder.wait(timeout=30) == 0
+    finally:
+        if recorder.poll() is None:
+            recorder.kill()
+    assert "(stopped by Ctrl-C)" in recorder.stdout.read()
+    assert len(load_scanlines_csv(out)) >= 5
+    assert [p.name for p in tmp_path.iterdir()] == ["frames.csv"]

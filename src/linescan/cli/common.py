@@ -3,6 +3,9 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
+import signal
+from collections.abc import Iterator
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -58,6 +61,26 @@ def robot_spec_for(args: argparse.Namespace) -> KheperaSpec:
     from linescan.platform.khepera.config import robot_spec
 
     return robot_spec(args.robot).with_answer_timeout(args.timeout)
+
+
+@contextlib.contextmanager
+def terminate_as_interrupt() -> Iterator[None]:
+    """Within the block SIGTERM acts as Ctrl-C (a ``KeyboardInterrupt``), so that ``kill`` ends
+    ``serve-serial``, ``record`` and ``drive`` as Ctrl-C does: the link removed, the truth, the
+    log or the frames so far written. The previous handler is restored afterwards."""
+
+    def interrupt(signum: int, frame: object) -> None:
+        raise KeyboardInterrupt
+
+    try:
+        previous = signal.signal(signal.SIGTERM, interrupt)
+    except ValueError:  # not the main thread: leave SIGTERM alone
+        yield
+        return
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
 
 
 def world_for(args: argparse.Namespace) -> WorldSpec:

@@ -96,7 +96,7 @@ def run(args: argparse.Namespace) -> int:
         outputs = (args.log.resolve(), args.log.with_suffix(".csv").resolve())
         if any(out in inputs for out in outputs):
             raise InputError(f"--log {args.log} would write over one of this command's inputs")
-    from linescan.cli.common import robot_spec_for
+    from linescan.cli.common import robot_spec_for, terminate_as_interrupt
 
     if args.video is not None:
         from linescan.figures.match import check_video_path
@@ -118,7 +118,7 @@ def run(args: argparse.Namespace) -> int:
             # Unpaced steps are simulated time (serve-serial): the duration is a count of steps.
             steps = round(duration / period)
         total = steps if steps is not None else round(duration / period)
-        with Progress(quiet=args.quiet) as progress:
+        with Progress(quiet=args.quiet) as progress, terminate_as_interrupt():
             task = progress.add_task(f"driving {args.port}", total=total)
             log = drive(
                 platform,

@@ -62,7 +62,7 @@ def run(args: argparse.Namespace) -> int:
     )
     view = ScanlineView(f"K213 on {args.port}", quiet=args.quiet)
     recogniser = recogniser_for(args) if view.enabled else None
-    from linescan.cli.common import robot_spec_for
+    from linescan.cli.common import robot_spec_for, terminate_as_interrupt
 
     spec = robot_spec_for(args)
     with KheperaLink(args.port, baud_rate=args.baud, spec=spec) as link:
@@ -82,7 +82,7 @@ def run(args: argparse.Namespace) -> int:
                 f"link failures recovered {link.stats.n_failures}",
             )
 
-        with view:
+        with view, terminate_as_interrupt():
             summary = record_scanlines(
                 link,
                 args.out,

@@ -65,6 +65,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from linescan.cli.common import terminate_as_interrupt
     from linescan.errors import InputError
     from linescan.play.virtual_match import VirtualMatch
     from linescan.validation import as_number, as_seed
@@ -98,7 +99,8 @@ def run(args: argparse.Namespace) -> int:
         clock = "real time" if args.real_time else "simulated time"
         print(f"virtual Khepera on {where}, {clock}; Ctrl-C ends the match", flush=True)
         try:
-            match.serve(duration)
+            with terminate_as_interrupt():
+                match.serve(duration)
         except KeyboardInterrupt:
             print("", file=sys.stderr)
         print(match.summary(), flush=True)
