@@ -16,10 +16,10 @@ from linescan.platform.khepera.client import (
     default_start_pose,
     khepera_description,
     kheperasot_pitch,
-    link_timing,
     speeds_to_units,
 )
 from linescan.platform.khepera.config import DEFAULT_KHEPERA
+from linescan.platform.khepera.link import link_timing
 from linescan.platform.khepera.protocol import (
     COMMANDS,
     PROTOCOL_ERROR,
@@ -36,7 +36,7 @@ from linescan.platform.khepera.protocol import (
 
 def test_settings_are_pinned():
     serial, units, sensors = DEFAULT_KHEPERA.serial, DEFAULT_KHEPERA.units, DEFAULT_KHEPERA.sensors
-    assert serial.baud_rate == 38400
+    assert serial.baud_rate == 9600
     assert serial.baud_rates == (9600, 19200, 38400, 57600, 115200)
     assert (serial.data_bits, serial.parity, serial.stop_bits) == (8, "N", 2)
     assert serial.bits_per_character == 11
@@ -118,7 +118,7 @@ def test_answer_lengths_and_link_timing():
     fast = link_timing(115200)
     assert fast.camera_rate == pytest.approx(38.93, abs=0.01)
     assert fast.step_rate == pytest.approx(29.25, abs=0.01)
-    assert link_timing().baud_rate == 38400
+    assert link_timing().baud_rate == 9600
     with pytest.raises(InputError, match="baud rate must be one of"):
         link_timing(12345)
 
@@ -133,7 +133,8 @@ def test_format_command():
     assert format_command("T,2,N") == b"T,2,N\r"
     assert format_command("L", (1, 2)) == b"L,1,2\r"
     assert format_command("G", (np.int64(-5), 0)) == b"G,-5,0\r"
-    lines = [format_command(k, (0, 0) if k in "DGL" else ()) for k in COMMANDS]
+    arguments = {"D": (0, 0), "G": (0, 0), "L": (0, 0), "T,2,Q": (1,), "T,2,R": (1,), "T,2,U": (0,)}
+    lines = [format_command(k, arguments.get(k, ())) for k in COMMANDS]
     assert lines == [
         b"B\r",
         b"D,0,0\r",
@@ -143,7 +144,16 @@ def test_format_command():
         b"N\r",
         b"O\r",
         b"L,0,0\r",
+        b"T,2,B\r",
         b"T,2,N\r",
+        b"T,2,M\r",
+        b"T,2,O\r",
+        b"T,2,P\r",
+        b"T,2,Q,1\r",
+        b"T,2,R,1\r",
+        b"T,2,S\r",
+        b"T,2,T\r",
+        b"T,2,U,0\r",
         b"T,2,L\r",
     ]
 
@@ -151,7 +161,8 @@ def test_format_command():
 @pytest.mark.parametrize(
     ("key", "args", "match"),
     [
-        ("X", (), "unknown Khepera command 'X'; known: B, D, E, G, H, N, O, L, T,2,N, T,2,L, Y"),
+        ("X", (), "unknown Khepera command 'X'; known: B, D, E, G, H, N, O, L, T,2,B, T,2,N, "),
+        ("T,2,Q", (58,), r"must lie in 1\.\.57"),
         ("D", (1,), "takes 2 argument"),
         ("D", (1.0, 2), "must be an integer"),
         ("D", (True, 2), "must be an integer"),
@@ -193,7 +204,7 @@ def test_answers_round_trip(data):
             line = format_answer(row.key, values)
             assert line.endswith(b"\r\n")
             parsed = parse_answer(row.key, line[:-2])
-            assert parsed.tolist() == [float(v) for v in values]
+            assert parsed.tolist() == list(values)
             continue
         low, high = row.value_limits
         values = data.draw(
@@ -214,6 +225,35 @@ def test_format_answer_examples_and_refusals():
         format_answer("N", [1024] * 8)
     with pytest.raises(InputError, match="takes 2 values; got 1"):
         format_answer("B", ["5.02"])
+
+
+@pytest.mark.parametrize(
+    ("line", "version"),
+    [
+        (b"b,5.02,5.01", ["5.02", "5.01"]),
+        (b"b,5.02C,5.01", ["5.02C", "5.01"]),
+        (b"b,2.2.0,2.2.0", ["2.2.0", "2.2.0"]),
+        (b"b,5.02 ", ["5.02"]),
+        (b"b,Rev 6,x", ["Rev 6", "x"]),
+    ],
+)
+def test_any_version_text_is_a_version(line, version):
+    assert parse_answer("B", line).tolist() == version
+
+
+def test_tolerant_where_it_does_not_matter_strict_where_it_does():
+    assert parse_answer("H", b"h,12,-3  ").tolist() == [12, -3]
+    assert parse_answer("H", b" h,12,-3").tolist() == [12, -3]
+    limit = 2**31
+    assert parse_answer("H", b"h,%d,%d" % (-limit, limit - 1)).tolist() == [-limit, limit - 1]
+    assert format_command("G", (-limit, limit - 1)) == b"G,%d,%d\r" % (-limit, limit - 1)
+    with pytest.raises(SerialLinkError, match="outside"):
+        parse_answer("H", b"h,%d,0" % limit)
+    with pytest.raises(SerialLinkError) as caught:
+        parse_answer("H", b"b,5.02,5.01")
+    assert caught.value.kind == "wrong-answer"
+    with pytest.raises(SerialLinkError):
+        parse_answer("B", b"b,")
 
 
 @pytest.mark.parametrize(

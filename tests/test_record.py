@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import time
 from dataclasses import replace
 
 import numpy as np
@@ -11,8 +12,8 @@ from linescan.cameras import TSL1401
 from linescan.cli import main
 from linescan.data.io import load_frames, load_scanlines_csv
 from linescan.errors import InputError, SerialLinkError
-from linescan.platform.khepera.client import KheperaLink
 from linescan.platform.khepera.config import DEFAULT_KHEPERA
+from linescan.platform.khepera.link import KheperaLink
 from linescan.platform.khepera.recording import record_scanlines
 from linescan.platform.khepera.virtual import VirtualKhepera, VirtualSpec
 from scripted_platform import ScriptedPlatform
@@ -107,7 +108,8 @@ def test_duration_ends_a_recording(robot, tmp_path):
 
 def test_link_failure_saves_frames_then_raises(tmp_path):
     out = tmp_path / "frames.csv"
-    silent = {n: (lambda answer: b"") for n in range(4, 100)}
+    # B, T,2,B and T,2,U, then three frames, then silence.
+    silent = {n: (lambda answer: b"") for n in range(7, 100)}
     with FaultyKhepera(ScriptedPlatform(), silent) as virtual:
         virtual.serve_in_thread()
         with KheperaLink(virtual.port, spec=STRICT) as link:
@@ -180,3 +182,30 @@ def test_live_view_draws_in_a_terminal(monkeypatch, capsys):
     with quiet:
         quiet.update(expected_frames(1, 1)[0], None, "nothing")
     assert capsys.readouterr().err == ""
+
+
+def test_sigterm_ends_a_recording_and_keeps_its_frames(robot, tmp_path):
+    import os
+    import signal
+    import subprocess
+    import sys
+
+    out = tmp_path / "frames.csv"
+    recorder = subprocess.Popen(
+        [sys.executable, "-m", "linescan", "record", "--port", robot.port, "--out", str(out), "-q"],
+        stdout=subprocess.PIPE,
+        text=True,
+        env={**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)},
+    )
+    try:
+        deadline = time.monotonic() + 30
+        while robot.scans < 5 and time.monotonic() < deadline:
+            time.sleep(0.05)
+        recorder.send_signal(signal.SIGTERM)
+        assert recorder.wait(timeout=30) == 0
+    finally:
+        if recorder.poll() is None:
+            recorder.kill()
+    assert "(stopped by Ctrl-C)" in recorder.stdout.read()
+    assert len(load_scanlines_csv(out)) >= 5
+    assert [p.name for p in tmp_path.iterdir()] == ["frames.csv"]

@@ -2,25 +2,43 @@
 
 One command a line, an upper-case letter with comma-separated integer arguments, ended by
 ``\\r`` (``\\n`` accepted); the answer starts with the same letter in lower case and ends with
-``\\r\\n``. The robot answers anything it does not know with ``z,Protocol error``. The table
-(keys as :data:`COMMANDS` names them):
+``\\r\\n`` (a reader here accepts ``\\r\\n``, ``\\n`` or ``\\r``, and spaces around it). The robot
+answers anything it does not know with ``z,Protocol error``. A turret's commands are ``T`` with
+the turret's number (2: the K213 line camera) and a sub-command letter; the answer repeats
+them in lower case. The table (keys as :data:`COMMANDS` names them; pixels numbered 1 to 64, as
+KiKS numbers them):
 
-=========  ======================  =====================================================
-command    answer                  meaning
-=========  ======================  =====================================================
-``B``      ``b,<bios>,<proto>``    version (two decimal numbers)
-``D,l,r``  ``d``                   wheel speeds, pulses per 10 ms
-``E``      ``e,l,r``               read the wheel speeds
-``G,l,r``  ``g``                   set the position counters
-``H``      ``h,l,r``               read the position counters, pulses
-``N``      ``n,v0,…,v7``           proximity, 10 bits, 1023 = very close
-``O``      ``o,v0,…,v7``           ambient light, 10 bits, 0 = brightest
-``L,i,a``  ``l``                   LED i off (0), on (1) or toggled (2)
-``T,2,N``  ``t,2,n,v0,…,v63``      the K213's 64 grey levels
-``T,2,L``  ``t,2,l,hi,lo``         the K213's light level ``hi·256 + lo``
-=========  ======================  =====================================================
+===========  =======================  ==================================================
+command      answer                   meaning
+===========  =======================  ==================================================
+``B``        ``b,<bios>,<proto>``     version (text: ``5.02``, ``5.02C``, ``2.2.0``)
+``D,l,r``    ``d``                    wheel speeds, pulses per speed period (10 ms)
+``E``        ``e,l,r``                read the wheel speeds
+``G,l,r``    ``g``                    set the position counters
+``H``        ``h,l,r``                read the position counters, pulses (signed 32-bit,
+                                      wrapping)
+``N``        ``n,v0,…,v7``            proximity, 10 bits, 1023 = very close
+``O``        ``o,v0,…,v7``            ambient light, 10 bits, 0 = brightest
+``L,i,a``    ``l``                    LED i off (0), on (1) or toggled (2)
+``T,2,B``    ``t,2,b,<ver>,<rev>``    the K213's software version (KiKS: ``t,2,b,1,0``)
+``T,2,N``    ``t,2,n,v1,…,v64``       the image: 64 grey levels, 0 = dark
+``T,2,M``    ``t,2,m,w1,…,w32``       the image at 4 bits: ``w = 16·(v_odd ≫ 4) + (v_even ≫ 4)``
+``T,2,O``    ``t,2,o,i``              the brightest pixel's number
+``T,2,P``    ``t,2,p,i``              the darkest pixel's number
+``T,2,Q,s``  ``t,2,q,v_s,…,v_s+7``    8 pixels from pixel s (1 ≤ s ≤ 57)
+``T,2,R,s``  ``t,2,r,v_s,…,v_s+15``   16 pixels from pixel s (1 ≤ s ≤ 49)
+``T,2,S``    ``t,2,s,v1,v3,…,v63``    every 2nd pixel (32)
+``T,2,T``    ``t,2,t,v1,v5,…,v61``    every 4th pixel (16)
+``T,2,U,n``  ``t,2,u``                scan period n: 0 = 200 ms (at power-on), 1 = 50,
+                                      2 = 100, 3 = 150, 4 = 250, 5 = 500, 6 = 1000,
+                                      7 = 5000 ms (:data:`SCAN_PERIODS`)
+``T,2,L``    ``t,2,l,hi,lo``          light level ``hi·256 + lo``: about 200 in bright
+                                      light, up to about 2,000 in the dark (KiKS' model)
+===========  =======================  ==================================================
 
-``T,2,N`` answers one value a pixel of the spec's camera
+The image commands answer from the image the camera last scanned: it scans again only when a
+scan period has passed since its last scan (so a client that reads faster than its scan period
+gets the same image again). Every pixel command answers in the pixels of the spec's camera
 (:attr:`~linescan.platform.khepera.config.SensorRangeSpec.camera`): 64 for the K213, as above.
 
 Nothing here touches a port: :mod:`linescan.platform.khepera.client` (the client) and
@@ -41,13 +59,18 @@ from linescan.platform.khepera.config import DEFAULT_KHEPERA, KheperaSpec
 __all__ = [
     "COMMANDS",
     "EXTENSIONS",
+    "LINE_ENDS",
+    "LINE_READS",
     "PLACEMENT_SCALE",
     "PROTOCOL_ERROR",
+    "SCAN_PERIODS",
+    "WINDOW_READS",
     "CommandSpec",
     "ProtocolError",
     "Request",
     "answer_length",
     "command_table",
+    "find_line_end",
     "format_answer",
     "format_command",
     "parse_answer",
@@ -55,7 +78,39 @@ __all__ = [
 ]
 
 #: Every command of the table, by key.
-COMMANDS = ("B", "D", "E", "G", "H", "N", "O", "L", "T,2,N", "T,2,L")
+COMMANDS = (
+    "B",
+    "D",
+    "E",
+    "G",
+    "H",
+    "N",
+    "O",
+    "L",
+    "T,2,B",
+    "T,2,N",
+    "T,2,M",
+    "T,2,O",
+    "T,2,P",
+    "T,2,Q",
+    "T,2,R",
+    "T,2,S",
+    "T,2,T",
+    "T,2,U",
+    "T,2,L",
+)
+
+#: The K213's scan periods in seconds, by the argument of ``T,2,U`` (KiKS' table; 0, 200 ms,
+#: is the period at power-on).
+SCAN_PERIODS = (0.200, 0.050, 0.100, 0.150, 0.250, 0.500, 1.000, 5.000)
+
+#: The whole-line image reads by command, with the step between the pixels they answer (from the
+#: first pixel: ``T,2,S`` answers every 2nd pixel, ``T,2,T`` every 4th). With ``T,2,M`` these are
+#: the reads that mark a client's cycle on the virtual robot.
+LINE_READS = {"T,2,N": 1, "T,2,S": 2, "T,2,T": 4}
+
+#: Pixels answered by ``T,2,Q,s`` and ``T,2,R,s``.
+WINDOW_READS = {"T,2,Q": 8, "T,2,R": 16}
 
 #: linescan's extension, answered only by the virtual Khepera (a real one answers
 #: ``z,Protocol error``): ``Y`` → ``y,placed,x,y,θ``, where the simulator last placed the robot
@@ -69,9 +124,13 @@ PLACEMENT_SCALE = 1e9
 #: The robot's answer to a line it cannot execute (without its line end).
 PROTOCOL_ERROR = b"z,Protocol error"
 
+#: The bytes that end a line, alone or as ``\r\n``: a command or an answer ends at either.
+LINE_ENDS = b"\r\n"
+
 _SIGNED = rb"-?\d{1,10}"
 _UNSIGNED = rb"\d{1,10}"
-_VERSION = rb"\d{1,3}(?:\.\d{1,3})?"
+#: A version field: any printable text without a comma (``5.02``, ``5.02C``, KiKS' ``2.2.0``).
+_VERSION = rb"[!-+\--~][ -+\--~]*"
 
 
 class ProtocolError(ValueError):
@@ -93,7 +152,8 @@ class CommandSpec:
     n_values : int
         Values after the prefix.
     value_limits : (int, int) or None
-        Inclusive bounds of every value; None for ``B``'s version numbers.
+        Inclusive bounds of every value; None for a version answer (``B``), whose fields are
+        text, any number of them from one up (``n_values`` is what :func:`format_answer` writes).
     """
 
     key: str
@@ -110,11 +170,12 @@ class CommandSpec:
 
 @cache
 def _answer_pattern(spec: CommandSpec) -> re.Pattern[bytes]:
+    if spec.n_values == 0:
+        return re.compile(re.escape(spec.prefix))
     if spec.value_limits is None:
-        field = _VERSION
-    else:
-        field = _SIGNED if spec.value_limits[0] < 0 else _UNSIGNED
-    body = b"" if spec.n_values == 0 else b"(?:," + field + b"){%d}" % spec.n_values
+        return re.compile(re.escape(spec.prefix) + b"(?:," + _VERSION + b")+")
+    field = _SIGNED if spec.value_limits[0] < 0 else _UNSIGNED
+    body = b"(?:," + field + b"){%d}" % spec.n_values
     return re.compile(re.escape(spec.prefix) + body)
 
 
@@ -122,8 +183,9 @@ def _answer_pattern(spec: CommandSpec) -> re.Pattern[bytes]:
 def command_table(spec: KheperaSpec = DEFAULT_KHEPERA) -> dict[str, CommandSpec]:
     """The protocol table with the limits of ``spec``, by command key (see :data:`COMMANDS`)."""
     units, sensors = spec.units, spec.sensors
+    pixels, grey = sensors.camera.n_pixels, (0, sensors.camera.max_level)
     speed = (-units.max_speed_units, units.max_speed_units)
-    counter = (-(units.counter_limit - 1), units.counter_limit - 1)
+    counter = (-units.counter_limit, units.counter_limit - 1)
     byte = (0, 255)
     rows = [
         CommandSpec("B", (), b"b", 2, None),
@@ -134,11 +196,29 @@ def command_table(spec: KheperaSpec = DEFAULT_KHEPERA) -> dict[str, CommandSpec]
         CommandSpec("N", (), b"n", sensors.n_proximity, (0, sensors.proximity_max)),
         CommandSpec("O", (), b"o", sensors.n_proximity, (0, sensors.light_max)),
         CommandSpec("L", ((0, 1), (0, 2)), b"l", 0, None),
-        CommandSpec("T,2,N", (), b"t,2,n", sensors.camera.n_pixels, (0, sensors.camera.max_level)),
+        CommandSpec("T,2,B", (), b"t,2,b", 2, None),
+        *(
+            CommandSpec(key, (), key.lower().encode(), len(range(0, pixels, step)), grey)
+            for key, step in LINE_READS.items()
+        ),
+        CommandSpec("T,2,M", (), b"t,2,m", pixels // 2, byte),
+        CommandSpec("T,2,O", (), b"t,2,o", 1, (1, pixels)),
+        CommandSpec("T,2,P", (), b"t,2,p", 1, (1, pixels)),
+        *(
+            CommandSpec(key, ((1, pixels - n + 1),), key.lower().encode(), n, grey)
+            for key, n in WINDOW_READS.items()
+        ),
+        CommandSpec("T,2,U", ((0, len(SCAN_PERIODS) - 1),), b"t,2,u", 0, None),
         CommandSpec("T,2,L", (), b"t,2,l", 2, byte),
         CommandSpec("Y", (), b"y", 4, (-(10**10 - 1), 10**10 - 1)),
     ]
     return {row.key: row for row in rows}
+
+
+def find_line_end(data: bytes) -> int:
+    """Index of the first line end (``\\r`` or ``\\n``: :data:`LINE_ENDS`) in ``data``, or -1."""
+    ends = [i for i in (data.find(b"\r"), data.find(b"\n")) if i >= 0]
+    return min(ends) if ends else -1
 
 
 def _row(key: str, spec: KheperaSpec) -> CommandSpec:
@@ -202,8 +282,8 @@ def parse_command(line: bytes, spec: KheperaSpec = DEFAULT_KHEPERA) -> Request:
     """
     fields = line.strip(b" ").split(b",")
     key = fields[0].decode("ascii", "replace")
-    if key == "T" and len(fields) == 3:
-        key, fields = b",".join(fields).decode("ascii", "replace"), []
+    if key == "T" and len(fields) >= 3:
+        key, fields = b",".join(fields[:3]).decode("ascii", "replace"), fields[3:]
     else:
         fields = fields[1:]
     table = command_table(spec)
@@ -264,12 +344,13 @@ def parse_answer(key: str, line: bytes, spec: KheperaSpec = DEFAULT_KHEPERA) -> 
     key : str
         The command the answer is to (one of :data:`COMMANDS`).
     line : bytes
-        The answer line, without its line end.
+        The answer line, without its line end; spaces around it are ignored.
 
     Returns
     -------
     numpy.ndarray of int64, shape (n_values,)
-        The values after the prefix (for ``B`` the two version numbers as float64).
+        The values after the prefix (for ``B`` the version fields as text, ``str``, as many as
+        the robot sent: ``b,5.02C,5.01`` and ``b,2.2.0,2.2.0`` are versions too).
 
     Raises
     ------
@@ -279,12 +360,13 @@ def parse_answer(key: str, line: bytes, spec: KheperaSpec = DEFAULT_KHEPERA) -> 
         too many values; ``garbled`` for anything else, including a value out of range.
     """
     row = _row(key, spec)
+    line = line.strip(b" \t")
     if row.answer_pattern.fullmatch(line):
         if row.n_values == 0:
             return np.zeros(0, dtype=np.int64)
         fields = np.array(line[len(row.prefix) + 1 :].split(b","))
         if row.value_limits is None:
-            return fields.astype(np.float64)
+            return np.array([f.decode("ascii").strip() for f in fields.tolist()])
         values = fields.astype(np.int64)
         low, high = row.value_limits
         if values.min() < low or values.max() > high:
