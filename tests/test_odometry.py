@@ -154,3 +154,47 @@ def test_encoder_turn_rates_by_hand() -> None:
     # an episode's first frame is at rest, whatever the counters read
     np.testing.assert_allclose(rates, [0.0, 20.0, 0.0, 0.0, -20.0], atol=1e-9)
     assert encoder_turn_rates(encoders[:1], time[:1], episode[:1], KHEPERA) == [0.0]
+
+
+def test_wrap_counts_is_the_one_rollover_formula():
+    from linescan.modeling.odometry import wrap_counts
+
+    half = 2.0**31
+    assert wrap_counts(5.0, half) == 5.0
+    assert wrap_counts(-7.0, half) == -7.0
+    # 2**31 - 10 to -2**31 + 20: 30 pulses forward across the rollover.
+    assert wrap_counts(float(-(2**31) + 20 - (2**31 - 10)), half) == 30.0
+    assert np.isnan(wrap_counts(np.nan, half))
+
+
+def test_the_ball_filter_takes_counts_across_the_rollover():
+    """A filter whose counters wrap between two frames keeps its track (no turn no wheel can
+    make), as when they do not wrap."""
+    from linescan.modeling.ball_track import BallTracker
+
+    from khepera import KHEPERA
+
+    def run(offset):
+        tracker = BallTracker(KHEPERA)
+        labels = np.zeros((1, 64), dtype=np.int8)
+        labels[0, 30:36] = 1
+        from linescan.representations.percept import Percept
+        from linescan.representations.robot import Observation
+
+        tracks = []
+        for k in range(4):
+            counts = np.array([[offset + 3 * k, offset + 3 * k]], dtype=np.int64)
+            counts = (counts + 2**31) % 2**32 - 2**31
+            observation = Observation(
+                time=0.05 * k,
+                scanline=np.zeros((1, 64), dtype=np.uint8),
+                proximity=np.zeros((1, 8), dtype=np.int16),
+                encoders=counts,
+                placement=np.full((1, 3), np.nan),
+            )
+            tracks.append(tracker.update(observation, Percept.from_labels(labels)))
+        return [t.status.tolist() for t in tracks], [
+            np.round(t.bearing, 9).tolist() for t in tracks
+        ]
+
+    assert run(2**31 - 4) == run(0)

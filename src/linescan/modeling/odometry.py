@@ -19,6 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from linescan.errors import InputError
+from linescan.jit import jit
 from linescan.representations.robot import Observation, RobotDescription
 
 __all__ = [
@@ -30,6 +31,7 @@ __all__ = [
     "integrate_arcs",
     "wheel_turn",
     "wrap_angle",
+    "wrap_counts",
 ]
 
 
@@ -61,7 +63,15 @@ def counter_difference(
     """
     half = np.int64(1) << np.int64(bits - 1)
     raw = np.asarray(later, dtype=np.int64) - np.asarray(earlier, dtype=np.int64)
-    return (raw + half) % (half * 2) - half
+    return wrap_counts(raw, half)
+
+
+@jit(inline=True)
+def wrap_counts(pulses, half):
+    """A raw counter difference taken into ``[-half, half)`` modulo ``2 · half``: the one formula
+    of the rollover, for :func:`counter_difference` and the ball filter's compiled kernel
+    (NaN stays NaN; a difference already in range is returned unchanged)."""
+    return (pulses + half) % (2 * half) - half
 
 
 def wrap_angle(angle: np.ndarray | float) -> np.ndarray:

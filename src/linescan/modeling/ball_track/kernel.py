@@ -14,7 +14,7 @@ import math
 from linescan.jit import jit
 from linescan.modeling.ball_track.config import Side, TrackStatus
 from linescan.modeling.ball_track.layout import FILTERS, N_TRACK_SLOTS, Count, Out, Param, Slot
-from linescan.modeling.odometry import wheel_turn
+from linescan.modeling.odometry import COUNTER_BITS, wheel_turn, wrap_counts
 
 __all__ = ["agrees_with_candidate", "measure_row", "moved_point", "track_kernel"]
 
@@ -137,6 +137,10 @@ def agrees_with_candidate(state, i, z_b, z_d, r_b, r_d, now, p):  # pragma: no c
     return nu_b * nu_b / s_b + nu_d * nu_d / s_d <= p[Param.gate]
 
 
+#: Half the range of the robot's wheel counters (:data:`linescan.modeling.odometry.COUNTER_BITS`).
+_HALF_COUNTER = float(2 ** (COUNTER_BITS - 1))
+
+
 @jit(inline=True)
 def _odometry(state, counts, i, now, encoders, placed, p):  # pragma: no cover - compiled
     """The step since the last frame: ``(now, dt, travel_left, travel_right, turn, reset)``.
@@ -147,8 +151,11 @@ def _odometry(state, counts, i, now, encoders, placed, p):  # pragma: no cover -
     is no motion; ``reset`` says whether it cleared a track.
     """
     dt = now - state[i, Slot.time] if math.isfinite(now) else -1.0
-    travel_left = (encoders[i, 0] - state[i, Slot.encoder_left]) * p[Param.pulse_length]
-    travel_right = (encoders[i, 1] - state[i, Slot.encoder_right]) * p[Param.pulse_length]
+    # Differences across the counters' rollover (the one formula, odometry.wrap_counts).
+    pulses_left = wrap_counts(encoders[i, 0] - state[i, Slot.encoder_left], _HALF_COUNTER)
+    pulses_right = wrap_counts(encoders[i, 1] - state[i, Slot.encoder_right], _HALF_COUNTER)
+    travel_left = pulses_left * p[Param.pulse_length]
+    travel_right = pulses_right * p[Param.pulse_length]
     if math.isfinite(encoders[i, 0]) and math.isfinite(encoders[i, 1]):
         state[i, Slot.encoder_left], state[i, Slot.encoder_right] = encoders[i, 0], encoders[i, 1]
     if math.isfinite(now):
