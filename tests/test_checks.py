@@ -30,6 +30,7 @@ class Tunables:
     mode: str = checked("rules", OneOf(("rules", "random")))
     pair: tuple[float, float] = checked((0.1, 0.2), Interval(0.0, 1.0))
     free_pair: tuple[float, float] = checked((0.3, 0.1), Interval(0.0, ordered=False))
+    open_pair: tuple[float, float] = checked((0.1, 0.2), Interval(0.0, above=True, strict=True))
     inner: object = checked(None, Instance(type(None)))
     unchecked: object = "anything"
 
@@ -60,6 +61,11 @@ def test_the_defaults_pass():
         ),
         ({"pair": (0.3, 2.0)}, "Tunables.pair must lie in [0.0, 1.0]; got (0.3, 2.0)"),
         ({"pair": (-0.1, 0.2)}, "Tunables.pair must be >= 0.0; got -0.1"),
+        ({"open_pair": (0.0, 0.2)}, "Tunables.open_pair must be > 0.0; got 0.0"),
+        (
+            {"open_pair": (0.2, 0.2)},
+            "Tunables.open_pair must be (low, high) with low < high; got (0.2, 0.2)",
+        ),
         ({"inner": 3}, "Tunables.inner must be a NoneType; got int"),
     ],
 )
@@ -71,6 +77,10 @@ def test_each_check_names_the_field_and_the_value(change, message):
 
 def test_an_unordered_pair_and_an_unchecked_field_pass():
     assert Tunables(free_pair=(0.9, 0.1), unchecked=object()).free_pair == (0.9, 0.1)
+
+
+def test_a_closed_interval_takes_its_bounds_and_an_open_one_values_inside():
+    assert Tunables(pair=(0.0, 0.0), open_pair=(1e-9, 2e-9)).pair == (0.0, 0.0)
 
 
 def test_the_first_failing_field_in_declaration_order_is_named():

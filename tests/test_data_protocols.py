@@ -187,8 +187,8 @@ def test_train_spec_is_validated(kwargs: dict, words: str) -> None:
 @pytest.mark.parametrize(
     ("kwargs", "words"),
     [
-        ({"turning": 1.5}, "turning must be a fraction"),
-        ({"no_ball": -0.1}, "no_ball must be a fraction"),
+        ({"turning": 1.5}, r"PaperTestMix\.turning must be <= 1\.0 \(a fraction\); got 1\.5"),
+        ({"no_ball": -0.1}, r"PaperTestMix\.no_ball must be >= 0\.0; got -0\.1"),
         ({"border": float("inf")}, "finite"),
         ({"no_ball": 0.5, "border": 0.3, "goal_mouth": 0.3}, "at most 1"),
         ({"turn_rate": (4.0, 0.5)}, "turn_rate"),

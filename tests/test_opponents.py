@@ -117,9 +117,14 @@ def test_every_frame_and_none() -> None:
     [
         ({"opponents": 1.5}, "fraction"),
         ({"opponents": float("nan")}, "finite"),
-        ({"opponents": -0.1}, "fraction"),
+        ({"opponents": -0.1}, r"opponents must be >= 0\.0"),
         ({"opponent_distance": (0.5, 0.2)}, "opponent_distance"),
         ({"opponent_distance": (0.5,)}, "opponent_distance"),
+        (
+            {"opponent_distance": (0.3, 0.3)},
+            r"opponent_distance must be \(low, high\) with low < high",
+        ),
+        ({"opponent_distance": (0.0, 0.3)}, r"opponent_distance must be > 0\.0"),
         ({"opponent_spread": 0.0}, "opponent_spread"),
     ],
 )

@@ -447,18 +447,26 @@ class Instance(Check):
 @dataclass(frozen=True)
 class Interval(Check):
     """A pair ``(low, high)`` of finite numbers with ``low <= high``, each in ``[low, high]`` of
-    the check (``ordered=False`` lets the pair be any two such numbers)."""
+    the check (``ordered=False`` lets the pair be any two such numbers).
+
+    ``above`` excludes the check's ``low`` (each number must be > it, as :class:`Number`'s), and
+    ``strict`` asks for ``low < high``.
+    """
 
     low: float | None = 0.0
     high: float | None = None
     ordered: bool = True
+    above: bool = False
+    strict: bool = False
 
     def __call__(self, value: object, name: str) -> None:
         if not isinstance(value, tuple | list) or len(value) != 2:
             raise InputError(f"{name} must be a pair of numbers; got {short_repr(value)}")
-        low, high = (as_number(v, name, minimum=self.low) for v in value)
+        low, high = (as_number(v, name, minimum=self.low, strict=self.above) for v in value)
         if self.high is not None and max(low, high) > self.high:
             raise InputError(f"{name} must lie in [{self.low}, {self.high}]; got {value!r}")
+        if self.strict and not low < high:
+            raise InputError(f"{name} must be (low, high) with low < high; got {value!r}")
         if self.ordered and low > high:
             raise InputError(f"{name} must be (low, high) with low <= high; got {value!r}")
 

@@ -42,7 +42,15 @@ from linescan.data.scenes import (
 )
 from linescan.errors import InputError
 from linescan.labels import POSITION_WORDS, DistanceClass, Label, Third, distance_class
-from linescan.validation import as_count, as_number, as_seed
+from linescan.validation import (
+    Interval,
+    Number,
+    as_count,
+    as_number,
+    as_seed,
+    check_fields,
+    checked,
+)
 from linescan.world import DEFAULT_WORLD, WorldSpec, points_ahead, sample_robot_poses
 
 __all__ = [
@@ -59,6 +67,11 @@ __all__ = [
     "paper_test",
     "paper_train",
 ]
+
+
+#: What a share of a test set's frames may be, and a distance or a spread.
+FRACTION = Number(0.0, 1.0, meaning="a fraction")
+POSITIVE = Number(0.0, above=True)
 
 
 @dataclass(frozen=True)
@@ -148,58 +161,35 @@ class PaperTestMix:
         ``0 < min < max``, or an opponent spread that is not a positive number.
     """
 
-    no_ball: float = 0.25
-    border: float = 0.10
-    goal_mouth: float = 0.15
-    turning: float = 0.40
-    turn_rate: tuple[float, float] = (0.5, 4.0)
-    min_ball_distance: float = 0.05
-    max_ball_distance: float = 0.90
-    opponents: float = 0.0
-    opponent_distance: tuple[float, float] = (0.10, 0.60)
-    opponent_spread: float = 1.25
+    no_ball: float = checked(0.25, FRACTION)
+    border: float = checked(0.10, FRACTION)
+    goal_mouth: float = checked(0.15, FRACTION)
+    turning: float = checked(0.40, FRACTION)
+    turn_rate: tuple[float, float] = checked((0.5, 4.0), Interval(0.0, above=True))
+    min_ball_distance: float = checked(0.05, POSITIVE)
+    max_ball_distance: float = checked(0.90, POSITIVE)
+    opponents: float = checked(0.0, FRACTION)
+    opponent_distance: tuple[float, float] = checked(
+        (0.10, 0.60), Interval(0.0, above=True, strict=True)
+    )
+    opponent_spread: float = checked(1.25, POSITIVE)
 
     def __post_init__(self) -> None:
-        kinds = ("no_ball", "border", "goal_mouth")
-        for name in (*kinds, "turning", "opponents"):
-            value = as_number(getattr(self, name), name)
-            if not 0.0 <= value <= 1.0:
-                raise InputError(f"{name} must be a fraction in [0, 1]; got {value:g}")
-        share = sum(getattr(self, k) for k in kinds)
+        check_fields(self)
+        share = self.no_ball + self.border + self.goal_mouth
         if share > 1.0 + 1e-9:
             raise InputError(
                 f"no_ball + border + goal_mouth must be at most 1 (the rest is in-view);"
                 f" got {share:g}"
             )
-        try:
-            low, high = (as_number(v, "turn_rate") for v in self.turn_rate)
-        except (TypeError, ValueError):
-            raise InputError(
-                f"turn_rate must be a (low, high) pair of rad/s; got {self.turn_rate!r}"
-            ) from None
-        if not 0.0 < low <= high:
-            raise InputError(f"turn_rate must be 0 < low <= high rad/s; got {self.turn_rate!r}")
-        object.__setattr__(self, "turn_rate", (low, high))
-        near = as_number(self.min_ball_distance, "min_ball_distance")
-        far = as_number(self.max_ball_distance, "max_ball_distance")
-        if not 0.0 < near < far:
+        near, far = self.min_ball_distance, self.max_ball_distance
+        if not near < far:
             raise InputError(
                 f"ball distances must be 0 < min_ball_distance < max_ball_distance; got"
                 f" {near:g}, {far:g}"
             )
-        try:
-            low, high = (as_number(v, "opponent_distance") for v in self.opponent_distance)
-        except (TypeError, ValueError):
-            raise InputError(
-                f"opponent_distance must be a (min, max) pair of metres; got"
-                f" {self.opponent_distance!r}"
-            ) from None
-        if not 0.0 < low < high:
-            raise InputError(
-                f"opponent_distance must be 0 < min < max metres; got {self.opponent_distance!r}"
-            )
-        object.__setattr__(self, "opponent_distance", (low, high))
-        as_number(self.opponent_spread, "opponent_spread", minimum=0.0, strict=True)
+        for name in ("turn_rate", "opponent_distance"):
+            object.__setattr__(self, name, tuple(float(v) for v in getattr(self, name)))
 
 
 PAPER_TRAIN_SPEC = PaperTrainSpec()
@@ -251,6 +241,34 @@ def _no_ball_in_view(c: SceneCandidates) -> np.ndarray:
     return ~c.ball_seen
 
 
+def _robots(r: np.random.Generator, m: int, w: WorldSpec, facing_goal: bool) -> np.ndarray:
+    """``m`` robot poses anywhere on the field, turned to face a goal when ``facing_goal``."""
+    pose = sample_robot_poses(m, r, world=w)
+    return face_a_goal(r, pose, w) if facing_goal else pose
+
+
+def _ball_ahead(
+    distances: tuple[float, float], half_angle: float, *, facing_goal: bool = False
+) -> Proposer:
+    """Robots (:func:`_robots`) with a ball ahead of each camera (:func:`points_ahead`)."""
+
+    def propose(r: np.random.Generator, m: int, w: WorldSpec) -> tuple[np.ndarray, ...]:
+        pose = _robots(r, m, w, facing_goal)
+        return pose, points_ahead(r, pose, distances, half_angle, w)
+
+    return propose
+
+
+def _ball_elsewhere(*, facing_goal: bool = False) -> Proposer:
+    """Robots (:func:`_robots`) with a ball out of each one's view (:func:`balls_elsewhere`)."""
+
+    def propose(r: np.random.Generator, m: int, w: WorldSpec) -> tuple[np.ndarray, ...]:
+        pose = _robots(r, m, w, facing_goal)
+        return pose, balls_elsewhere(r, pose, w)
+
+    return propose
+
+
 def _train_kinds(
     spec: PaperTrainSpec, world: WorldSpec
 ) -> list[tuple[str, int, Proposer, Acceptor]]:
@@ -259,15 +277,8 @@ def _train_kinds(
     Wall-ball, wall-goal, then the 9 ball-goal cells (near-left, near-centre, ..., far-right).
     """
     half_fov = world.camera.fov / 2.0
-    d_range = (spec.min_ball_distance, spec.max_ball_distance)
-
-    def ball_in_view(r: np.random.Generator, m: int, w: WorldSpec) -> tuple[np.ndarray, ...]:
-        pose = sample_robot_poses(m, r, world=w)
-        return pose, points_ahead(r, pose, d_range, half_fov, w)
-
-    def goal_no_ball(r: np.random.Generator, m: int, w: WorldSpec) -> tuple[np.ndarray, ...]:
-        pose = face_a_goal(r, sample_robot_poses(m, r, world=w), w)
-        return pose, balls_elsewhere(r, pose, w)
+    ball_in_view = _ball_ahead((spec.min_ball_distance, spec.max_ball_distance), half_fov)
+    goal_no_ball = _ball_elsewhere(facing_goal=True)
 
     kinds: list[tuple[str, int, Proposer, Acceptor]] = [
         ("wall-ball", spec.n_wall_ball, ball_in_view, lambda c: c.ball_seen & ~c.goal_seen),
@@ -280,13 +291,8 @@ def _train_kinds(
         DistanceClass.FAR: (words.far_from, spec.max_ball_distance),
     }
     for dist in (DistanceClass.NEAR, DistanceClass.MIDDLE, DistanceClass.FAR):
+        ball_before_goal = _ball_ahead(bounds[dist], half_fov, facing_goal=True)
         for third in (Third.LEFT, Third.CENTRE, Third.RIGHT):
-
-            def ball_before_goal(
-                r: np.random.Generator, m: int, w: WorldSpec, _d: DistanceClass = dist
-            ) -> tuple[np.ndarray, ...]:
-                pose = face_a_goal(r, sample_robot_poses(m, r, world=w), w)
-                return pose, points_ahead(r, pose, bounds[_d], half_fov, w)
 
             def in_cell(
                 c: SceneCandidates, _d: DistanceClass = dist, _t: Third = third
@@ -355,21 +361,12 @@ def _test_kinds(mix: PaperTestMix, world: WorldSpec) -> list[tuple[str, Proposer
     """The test sets' kinds of frame, in order: (name, how to propose, what to accept)."""
     half_fov = world.camera.fov / 2.0
     d_range = (mix.min_ball_distance, mix.max_ball_distance)
-
-    def in_view(r: np.random.Generator, m: int, w: WorldSpec) -> tuple[np.ndarray, ...]:
-        pose = sample_robot_poses(m, r, world=w)
-        return pose, points_ahead(r, pose, d_range, half_fov, w)
-
-    def at_border(r: np.random.Generator, m: int, w: WorldSpec) -> tuple[np.ndarray, ...]:
-        pose = sample_robot_poses(m, r, world=w)
-        return pose, points_ahead(r, pose, d_range, half_fov * 1.3, w)
-
-    def nothing(r: np.random.Generator, m: int, w: WorldSpec) -> tuple[np.ndarray, ...]:
-        pose = sample_robot_poses(m, r, world=w)
-        return pose, balls_elsewhere(r, pose, w)
+    in_view = _ball_ahead(d_range, half_fov)
+    at_border = _ball_ahead(d_range, half_fov * 1.3)
+    nothing = _ball_elsewhere()
 
     def before_goal(r: np.random.Generator, m: int, w: WorldSpec) -> tuple[np.ndarray, ...]:
-        pose = face_a_goal(r, sample_robot_poses(m, r, world=w), w)
+        pose = _robots(r, m, w, facing_goal=True)
         side = np.sign(np.cos(pose[:, 2]))
         gx = side * (w.field.half_length - r.uniform(w.ball.radius, 0.12, size=m))
         gy = r.uniform(-1, 1, size=m) * w.field.goal_half_width
