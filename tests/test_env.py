@@ -97,6 +97,20 @@ def test_bad_constructor_arguments_are_input_errors() -> None:
         KheperaSotVectorEnv(2, render_mode="human")
 
 
+def test_both_environments_check_their_arguments_in_one_place() -> None:
+    from linescan.env.episodes import RENDER_MODES, check_arguments
+    from linescan.world import DEFAULT_WORLD
+
+    spec = EnvSpec()
+    assert check_arguments(None, spec, "all", DEFAULT_WORLD) == (None, spec, "all", DEFAULT_WORLD)
+    assert KheperaSotEnv.metadata["render_modes"] == list(RENDER_MODES)
+    assert KheperaSotVectorEnv.metadata["render_modes"] == list(RENDER_MODES)
+    message = r"^render_mode must be None or 'rgb_array'; got 'human'$"
+    for make in (KheperaSotEnv, lambda **kw: KheperaSotVectorEnv(2, **kw)):
+        with pytest.raises(InputError, match=message):
+            make(render_mode="human")
+
+
 def test_a_goal_terminates_with_the_bonus_and_the_limit_truncates() -> None:
     env = KheperaSotEnv(spec=EnvSpec(time_limit=0.5))
     env.reset(seed=0)

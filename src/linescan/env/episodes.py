@@ -20,24 +20,53 @@ from linescan.representations.robot import MotionRequest, Observation
 from linescan.world.config import DEFAULT_WORLD, WorldSpec
 from linescan.world.rules import goal_outcomes
 
-__all__ = ["OBSERVATIONS", "Episodes", "check_spec", "observation_space"]
+__all__ = ["OBSERVATIONS", "RENDER_MODES", "Episodes", "check_arguments", "observation_space"]
 
 #: What an observation holds: the scanline alone, or a Dict with the IR and the encoders too.
 OBSERVATIONS = ("scanline", "all")
 
+#: What ``render`` can draw besides nothing (None): the top view as an RGB array.
+RENDER_MODES = ("rgb_array",)
+
 _INT64 = np.iinfo(np.int64)
 
 
-def check_spec(spec: object, observe: object, world: object) -> tuple[EnvSpec, str, WorldSpec]:
-    """Validate the environments' constructor arguments (one clear InputError each; an
-    :class:`EnvSpec` checks its own fields)."""
+def check_arguments(
+    render_mode: object, spec: object, observe: object, world: object
+) -> tuple[str | None, EnvSpec, str, WorldSpec]:
+    """Validate the environments' constructor arguments (one clear InputError each).
+
+    Parameters
+    ----------
+    render_mode : {None, "rgb_array"}
+        What ``render`` draws (:data:`RENDER_MODES`).
+    spec : EnvSpec
+        The episodes' numbers (it checks its own fields).
+    observe : {"scanline", "all"}
+        What an observation holds (:data:`OBSERVATIONS`).
+    world : WorldSpec
+        The simulated world.
+
+    Returns
+    -------
+    (render_mode, spec, observe, world)
+        As given, ``observe`` as a str.
+
+    Raises
+    ------
+    InputError
+        On an unknown render mode or observation, or a spec or world of another type.
+    """
+    if render_mode is not None and render_mode not in RENDER_MODES:
+        known = " or ".join(repr(mode) for mode in RENDER_MODES)
+        raise InputError(f"render_mode must be None or {known}; got {render_mode!r}")
     if not isinstance(spec, EnvSpec):
         raise InputError(f"spec must be an EnvSpec; got {type(spec).__name__}")
     if observe not in OBSERVATIONS:
         raise InputError(f"observe must be one of {', '.join(OBSERVATIONS)}; got {observe!r}")
     if not isinstance(world, WorldSpec):
         raise InputError(f"world must be a WorldSpec; got {type(world).__name__}")
-    return spec, str(observe), world
+    return render_mode, spec, str(observe), world
 
 
 def observation_space(observe: str, world: WorldSpec = DEFAULT_WORLD) -> spaces.Space:

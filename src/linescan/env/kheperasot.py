@@ -17,7 +17,13 @@ import gymnasium as gym
 import numpy as np
 
 from linescan.env.config import EnvSpec
-from linescan.env.episodes import Episodes, action_space, check_spec, observation_space
+from linescan.env.episodes import (
+    RENDER_MODES,
+    Episodes,
+    action_space,
+    check_arguments,
+    observation_space,
+)
 from linescan.errors import InputError
 from linescan.figures.topview import top_view
 from linescan.world.config import DEFAULT_WORLD, WorldSpec
@@ -50,7 +56,7 @@ class KheperaSotEnv(gym.Env):
         On an unknown render mode or observation, or a bad spec or world.
     """
 
-    metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array"], "render_fps": 20}
+    metadata: ClassVar[dict[str, Any]] = {"render_modes": list(RENDER_MODES), "render_fps": 20}
 
     def __init__(
         self,
@@ -60,10 +66,8 @@ class KheperaSotEnv(gym.Env):
         spec: EnvSpec = EnvSpec(),  # noqa: B008 (frozen, so a shared default is safe)
         world: WorldSpec = DEFAULT_WORLD,
     ) -> None:
-        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise InputError(f"render_mode must be None or 'rgb_array'; got {render_mode!r}")
-        self.episode_spec, self.observe, self.world = check_spec(spec, observe, world)
-        self.render_mode = render_mode
+        checked = check_arguments(render_mode, spec, observe, world)
+        self.render_mode, self.episode_spec, self.observe, self.world = checked
         self.observation_space = observation_space(self.observe, world)
         self.action_space = action_space()
         self.metadata = {**self.metadata, "render_fps": round(1.0 / world.control.period)}

@@ -17,7 +17,13 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from linescan.env.config import EnvSpec
-from linescan.env.episodes import Episodes, action_space, check_spec, observation_space
+from linescan.env.episodes import (
+    RENDER_MODES,
+    Episodes,
+    action_space,
+    check_arguments,
+    observation_space,
+)
 from linescan.errors import InputError
 from linescan.figures.topview import top_view
 from linescan.validation import as_count, as_seed
@@ -42,7 +48,7 @@ class KheperaSotVectorEnv(VectorEnv):
     """
 
     metadata: ClassVar[dict[str, Any]] = {
-        "render_modes": ["rgb_array"],
+        "render_modes": list(RENDER_MODES),
         "autoreset_mode": AutoresetMode.NEXT_STEP,
     }
 
@@ -56,10 +62,8 @@ class KheperaSotVectorEnv(VectorEnv):
         world: WorldSpec = DEFAULT_WORLD,
     ) -> None:
         self.num_envs = as_count(num_envs, "num_envs", minimum=1)
-        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise InputError(f"render_mode must be None or 'rgb_array'; got {render_mode!r}")
-        self.episode_spec, self.observe, self.world = check_spec(spec, observe, world)
-        self.render_mode = render_mode
+        checked = check_arguments(render_mode, spec, observe, world)
+        self.render_mode, self.episode_spec, self.observe, self.world = checked
         self.single_observation_space = observation_space(self.observe, world)
         self.single_action_space = action_space()
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
