@@ -209,3 +209,29 @@ def test_sigterm_ends_a_recording_and_keeps_its_frames(robot, tmp_path):
     assert "(stopped by Ctrl-C)" in recorder.stdout.read()
     assert len(load_scanlines_csv(out)) >= 5
     assert [p.name for p in tmp_path.iterdir()] == ["frames.csv"]
+
+
+def test_a_terminal_display_is_opened_and_closed_only_in_a_terminal(monkeypatch):
+    from linescan.progress import TerminalDisplay
+
+    events = []
+
+    class Fake:
+        def __enter__(self):
+            events.append("enter")
+
+        def __exit__(self, *exc):
+            events.append("exit")
+
+    class Shown(TerminalDisplay):
+        def open(self, console):
+            assert console.stderr
+            return Fake()
+
+    monkeypatch.setattr("sys.stderr.isatty", lambda: True, raising=False)
+    with Shown() as shown:
+        assert isinstance(shown.display, Fake)
+    assert events == ["enter", "exit"] and shown.display is None
+    with Shown(quiet=True) as quiet:
+        assert quiet.display is None
+    assert events == ["enter", "exit"]

@@ -1,14 +1,22 @@
-"""Progress bars for long work: shown in a terminal, silent when piped or asked to be quiet."""
+"""Progress bars for long work: shown in a terminal, silent when piped or asked to be quiet.
+
+:class:`TerminalDisplay` is what every such display shares (drawn with rich on stderr only when
+stderr is a terminal and not asked to be quiet); :class:`Progress` is the task counter built on it.
+"""
 
 from __future__ import annotations
 
 import sys
+from typing import Any, Self
 
-__all__ = ["Progress"]
+__all__ = ["Progress", "TerminalDisplay"]
 
 
-class Progress:
-    """A task counter that draws a rich progress bar only when stderr is a terminal.
+class TerminalDisplay:
+    """A rich display on stderr, drawn only when stderr is a terminal and not asked to be quiet.
+
+    A subclass says what is drawn (:meth:`open`); used as a context manager, the display is
+    entered with the block and closed after it, and is None (nothing drawn) when not enabled.
 
     Parameters
     ----------
@@ -18,47 +26,62 @@ class Progress:
 
     def __init__(self, quiet: bool = False) -> None:
         self.enabled = not quiet and sys.stderr.isatty()
-        self._bar = None
+        self.display: Any = None
 
-    def __enter__(self) -> Progress:
+    def open(self, console: Any) -> Any:
+        """The rich display to draw on ``console`` (a ``rich.console.Console`` on stderr): a
+        ``rich.progress.Progress``, a ``rich.live.Live``."""
+        raise NotImplementedError
+
+    def __enter__(self) -> Self:
         if self.enabled:
             from rich.console import Console
-            from rich.progress import (
-                BarColumn,
-                MofNCompleteColumn,
-                TextColumn,
-                TimeElapsedColumn,
-            )
-            from rich.progress import Progress as RichProgress
 
-            self._bar = RichProgress(
-                TextColumn("{task.description}"),
-                BarColumn(),
-                MofNCompleteColumn(),
-                TimeElapsedColumn(),
-                console=Console(stderr=True),
-                transient=True,
-            )
-            self._bar.__enter__()
+            self.display = self.open(Console(stderr=True))
+            self.display.__enter__()
         return self
 
     def __exit__(self, *exc: object) -> None:
-        if self._bar is not None:
-            self._bar.__exit__(*exc)
-            self._bar = None
+        if self.display is not None:
+            self.display.__exit__(*exc)
+            self.display = None
+
+
+class Progress(TerminalDisplay):
+    """A task counter that draws a rich progress bar only when stderr is a terminal.
+
+    Parameters
+    ----------
+    quiet : bool
+        Never draw anything.
+    """
+
+    def open(self, console: Any) -> Any:
+        """The bar: the task's description, a bar, done of total and the time elapsed."""
+        from rich.progress import BarColumn, MofNCompleteColumn, TextColumn, TimeElapsedColumn
+        from rich.progress import Progress as RichProgress
+
+        return RichProgress(
+            TextColumn("{task.description}"),
+            BarColumn(),
+            MofNCompleteColumn(),
+            TimeElapsedColumn(),
+            console=console,
+            transient=True,
+        )
 
     def add_task(self, description: str, total: int) -> int | None:
         """Start a task of ``total`` steps; returns its id (None when not drawing)."""
-        if self._bar is None:
+        if self.display is None:
             return None
-        return self._bar.add_task(description, total=total)
+        return self.display.add_task(description, total=total)
 
     def describe(self, task: int | None, description: str) -> None:
         """Change what the bar of ``task`` says it is doing."""
-        if self._bar is not None and task is not None:
-            self._bar.update(task, description=description)
+        if self.display is not None and task is not None:
+            self.display.update(task, description=description)
 
     def advance(self, task: int | None, steps: int = 1) -> None:
         """Count ``steps`` more steps of ``task`` done."""
-        if self._bar is not None and task is not None:
-            self._bar.advance(task, steps)
+        if self.display is not None and task is not None:
+            self.display.advance(task, steps)

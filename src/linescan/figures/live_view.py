@@ -6,11 +6,12 @@ piped run prints nothing; rich throttles the redraws, so updating it every frame
 
 from __future__ import annotations
 
-import sys
+from typing import Any
 
 import numpy as np
 
 from linescan.labels import LETTERS
+from linescan.progress import TerminalDisplay
 
 __all__ = ["ScanlineView"]
 
@@ -21,7 +22,7 @@ LABEL_STYLES = ("grey62", "bold yellow", "bold blue", "magenta")
 REFRESH_PER_SECOND = 10
 
 
-class ScanlineView:
+class ScanlineView(TerminalDisplay):
     """The latest frame as 64 grey cells, the recogniser's letters under them, and a status line.
 
     Parameters
@@ -33,27 +34,18 @@ class ScanlineView:
     """
 
     def __init__(self, title: str, quiet: bool = False) -> None:
-        self.enabled = not quiet and sys.stderr.isatty()
+        super().__init__(quiet)
         self.title = title
-        self._live = None
 
-    def __enter__(self) -> ScanlineView:
-        if self.enabled:
-            from rich.console import Console
-            from rich.live import Live
+    def open(self, console: Any) -> Any:
+        """The live area, redrawn at most :data:`REFRESH_PER_SECOND` times a second."""
+        from rich.live import Live
 
-            self._live = Live(
-                console=Console(stderr=True),
-                refresh_per_second=REFRESH_PER_SECOND,
-                transient=False,
-            )
-            self._live.__enter__()
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        if self._live is not None:
-            self._live.__exit__(*exc)
-            self._live = None
+        return Live(
+            console=console,
+            refresh_per_second=REFRESH_PER_SECOND,
+            transient=False,
+        )
 
     def update(self, scanline: np.ndarray, labels: np.ndarray | None, status: str) -> None:
         """Show one frame.
@@ -66,7 +58,7 @@ class ScanlineView:
         status : str
             The progress line (frames, rate, link failures).
         """
-        if self._live is None:
+        if self.display is None:
             return
         from rich.text import Text
 
@@ -79,4 +71,4 @@ class ScanlineView:
                 text.append(LETTERS[code], style=LABEL_STYLES[code])
             text.append("\n")
         text.append(status)
-        self._live.update(text)
+        self.display.update(text)
