@@ -34,6 +34,28 @@ SPLIT_BALL = scene((WALL_GREY, 5, 20, W), (150, 15, 12, B), (110, 15, 12, B), (W
 ALL_BLACK = (np.zeros(64, dtype=np.uint8), np.full(64, G, dtype=np.int8))
 ALL_WHITE = (np.full(64, 255, dtype=np.uint8), np.full(64, W, dtype=np.int8))
 
+#: Every hand-made scene by name, in one order.
+SCENES = {
+    "flat wall": FLAT_WALL,
+    "goal between walls": GOAL_BETWEEN_WALLS,
+    "ball before wall": BALL_BEFORE_WALL,
+    "ball at border": BALL_AT_BORDER,
+    "split ball": SPLIT_BALL,
+    "all black": ALL_BLACK,
+    "all white": ALL_WHITE,
+}
+
+
+def noisy_copies(n: int, seed: int = 0, noise: float = 3.0) -> tuple[np.ndarray, np.ndarray]:
+    """``n`` copies of every scene in :data:`SCENES` (scene after scene) with Gaussian read
+    noise of ``noise`` grey levels, as uint8 frames, and their labels."""
+    rng = np.random.default_rng(seed)
+    frames = np.stack([grey for grey, _ in SCENES.values()]).astype(float)
+    labels = np.stack([lab for _, lab in SCENES.values()])
+    noisy = np.repeat(frames, n, axis=0) + rng.normal(0, noise, size=(n * len(frames), 64))
+    return np.clip(np.rint(noisy), 0, 255).astype(np.uint8), np.repeat(labels, n, axis=0)
+
+
 #: The paper's region-labelling recognisers (CLI names).
 REGION_METHODS = (
     "threshold",

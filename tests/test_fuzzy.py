@@ -30,15 +30,7 @@ from linescan.perception.membership import (
     triangle,
 )
 from linescan.perception.registry import make_recogniser
-from recogniser_scenes import (
-    ALL_BLACK,
-    ALL_WHITE,
-    BALL_AT_BORDER,
-    BALL_BEFORE_WALL,
-    FLAT_WALL,
-    GOAL_BETWEEN_WALLS,
-    SPLIT_BALL,
-)
+from recogniser_scenes import FLAT_WALL, SCENES, SPLIT_BALL
 
 simpful = pytest.importorskip("simpful")
 
@@ -169,21 +161,9 @@ def test_names_and_paper_defaults() -> None:
 
 
 @pytest.mark.parametrize("method", FUZZY_METHODS)
-@pytest.mark.parametrize(
-    "case",
-    [
-        FLAT_WALL,
-        GOAL_BETWEEN_WALLS,
-        BALL_BEFORE_WALL,
-        BALL_AT_BORDER,
-        SPLIT_BALL,
-        ALL_BLACK,
-        ALL_WHITE,
-    ],
-    ids=["flat-wall", "goal", "ball", "ball-at-border", "split-ball", "black", "white"],
-)
-def test_known_scenes(method: str, case) -> None:
-    scanline, truth = case
+@pytest.mark.parametrize("scene", list(SCENES))
+def test_known_scenes(method: str, scene: str) -> None:
+    scanline, truth = SCENES[scene]
     percept = make_recogniser(method).predict(scanline)
     np.testing.assert_array_equal(percept.labels[0], truth)
 

@@ -178,28 +178,10 @@ def test_centre_output_tracks_the_ball(toy: tuple[np.ndarray, np.ndarray]) -> No
 def test_table_1_network_answers_the_hand_made_scenes() -> None:
     """Trained with Table 1's settings on noisy copies of the hand-made scenes, it gets each
     fresh copy right: presence, and the centre within the ball's extent (± 1 pixel)."""
-    from recogniser_scenes import (
-        ALL_BLACK,
-        ALL_WHITE,
-        BALL_AT_BORDER,
-        BALL_BEFORE_WALL,
-        FLAT_WALL,
-        GOAL_BETWEEN_WALLS,
-        SPLIT_BALL,
-    )
+    from recogniser_scenes import noisy_copies
 
-    scenes = (FLAT_WALL, GOAL_BETWEEN_WALLS, BALL_BEFORE_WALL, BALL_AT_BORDER, SPLIT_BALL)
-    scenes += (ALL_BLACK, ALL_WHITE)
-
-    def noisy_copies(k: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
-        rng = np.random.default_rng(seed)
-        scan = np.concatenate([np.repeat(x[None], k, axis=0) for x, _ in scenes])
-        labels = np.concatenate([np.repeat(y[None], k, axis=0) for _, y in scenes])
-        noisy = np.clip(np.rint(scan + rng.normal(0.0, 4.0, scan.shape)), 0, 255)
-        return noisy.astype(np.uint8), labels
-
-    net = make_recogniser("neural", seed=0).fit(*noisy_copies(20, seed=0))
-    scan, labels = noisy_copies(5, seed=1)
+    net = make_recogniser("neural", seed=0).fit(*noisy_copies(20, seed=0, noise=4.0))
+    scan, labels = noisy_copies(5, seed=1, noise=4.0)
     percept = net.predict(scan)
     truth = (labels == Label.BALL).any(axis=1)
     np.testing.assert_array_equal(percept.ball_seen, truth)

@@ -23,41 +23,15 @@ from linescan.perception.neurofuzzy import (
 )
 from linescan.perception.registry import load_recogniser
 from linescan.validation import as_scanlines
-from recogniser_scenes import (
-    ALL_BLACK,
-    ALL_WHITE,
-    BALL_AT_BORDER,
-    BALL_BEFORE_WALL,
-    FLAT_WALL,
-    GOAL_BETWEEN_WALLS,
-    SPLIT_BALL,
-)
+from recogniser_scenes import BALL_BEFORE_WALL, FLAT_WALL, SCENES, noisy_copies
 
 W, B, G = Label.WALL, Label.BALL, Label.GOAL
-SCENES = {
-    "flat wall": FLAT_WALL,
-    "goal between walls": GOAL_BETWEEN_WALLS,
-    "ball before wall": BALL_BEFORE_WALL,
-    "ball at border": BALL_AT_BORDER,
-    "split ball": SPLIT_BALL,
-    "all black": ALL_BLACK,
-    "all white": ALL_WHITE,
-}
-
-
-def _noisy_copies(n: int, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
-    """``n`` copies of every scene with read noise of 3 grey levels."""
-    rng = np.random.default_rng(seed)
-    frames = np.stack([grey for grey, _ in SCENES.values()]).astype(float)
-    labels = np.stack([lab for _, lab in SCENES.values()])
-    noisy = np.repeat(frames, n, axis=0) + rng.normal(0, 3, size=(n * len(frames), 64))
-    return np.clip(np.rint(noisy), 0, 255).astype(np.uint8), np.repeat(labels, n, axis=0)
 
 
 @pytest.fixture(scope="module")
 def trained() -> NeuroFuzzyRecogniser:
     train = paper_train(0)
-    noisy, noisy_labels = _noisy_copies(10)
+    noisy, noisy_labels = noisy_copies(10)
     frames = np.concatenate([train.scanlines, noisy])
     labels = np.concatenate([train.labels, noisy_labels])
     return NeuroFuzzyRecogniser().fit(frames, labels)
@@ -211,7 +185,7 @@ def test_filter_without_balls_changes_nothing() -> None:
 
 # -- the contract ------------------------------------------------------------------------------
 def _small_fit(**params) -> NeuroFuzzyRecogniser:
-    frames, labels = _noisy_copies(3)
+    frames, labels = noisy_copies(3)
     return NeuroFuzzyRecogniser(n_steps=50, **params).fit(frames, labels)
 
 
@@ -226,7 +200,7 @@ def test_json_round_trip_gives_identical_predictions(tmp_path: Path) -> None:
     model = _small_fit()
     model.save(tmp_path / "nf.json")
     loaded = NeuroFuzzyRecogniser.from_dict(json.loads((tmp_path / "nf.json").read_text()))
-    frames, _ = _noisy_copies(2, seed=9)
+    frames, _ = noisy_copies(2, seed=9)
     np.testing.assert_array_equal(model.predict(frames).labels, loaded.predict(frames).labels)
     assert loaded.get_params() == model.get_params()
     assert len(model.rules()) == model.n_rules and model.rules()[0].startswith("rule 1: if mean")
@@ -254,7 +228,7 @@ def test_mean_std_features_and_no_filter_work() -> None:
     ],
 )
 def test_bad_hyper_parameters_raise(params: dict) -> None:
-    frames, labels = _noisy_copies(1)
+    frames, labels = noisy_copies(1)
     with pytest.raises(InputError):
         NeuroFuzzyRecogniser(**params).fit(frames, labels)
 

@@ -16,16 +16,7 @@ from linescan.perception.threshold import (
     label_regions_threshold,
 )
 from linescan.validation import as_scanlines
-from recogniser_scenes import (
-    ALL_BLACK,
-    ALL_WHITE,
-    BALL_AT_BORDER,
-    BALL_BEFORE_WALL,
-    FLAT_WALL,
-    GOAL_BETWEEN_WALLS,
-    SPLIT_BALL,
-    scene,
-)
+from recogniser_scenes import BALL_BEFORE_WALL, FLAT_WALL, SCENES, SPLIT_BALL, scene
 
 W, B, G = Label.WALL, Label.BALL, Label.GOAL
 METHODS = ("threshold", "threshold-std")
@@ -42,13 +33,9 @@ def test_defaults_are_the_papers() -> None:
 
 
 @pytest.mark.parametrize("method", METHODS)
-@pytest.mark.parametrize(
-    "case",
-    [FLAT_WALL, GOAL_BETWEEN_WALLS, BALL_BEFORE_WALL, BALL_AT_BORDER, ALL_BLACK, ALL_WHITE],
-    ids=["flat-wall", "goal-between-walls", "ball-before-wall", "ball-at-border", "black", "white"],
-)
-def test_known_scenes(method: str, case) -> None:
-    scanline, truth = case
+@pytest.mark.parametrize("name", [name for name in SCENES if name != "split ball"])
+def test_known_scenes(method: str, name: str) -> None:
+    scanline, truth = SCENES[name]  # the split ball fails as the pseudo-code says (below)
     percept = make_recogniser(method).predict(scanline)
     np.testing.assert_array_equal(percept.labels[0], truth)
 
