@@ -9,6 +9,9 @@ integrate the commanded wheel speeds exactly (``rint(v · period / pulse)`` a st
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+from contextlib import contextmanager
+
 import numpy as np
 
 from linescan.platform.khepera.client import khepera_description, kheperasot_pitch
@@ -60,3 +63,14 @@ class ScriptedPlatform(Platform):
         self.k += 1
         self._observation = self._observe(placed=False)
         return self._observation
+
+
+@contextmanager
+def served(platform: Platform | None = None, **options: object) -> Iterator[object]:
+    """A virtual Khepera (``VirtualKhepera(platform, **options)``, by default in front of a fresh
+    :class:`ScriptedPlatform`) answering on its pty in a thread for the block."""
+    from linescan.platform.khepera.virtual import VirtualKhepera
+
+    with VirtualKhepera(ScriptedPlatform() if platform is None else platform, **options) as robot:
+        robot.serve_in_thread()
+        yield robot

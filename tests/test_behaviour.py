@@ -388,12 +388,19 @@ def test_narrow_runs_are_noise():
     assert not seen[0]
 
 
-def test_a_ball_not_where_believed_is_forgotten():
+def _believing_a_ball_ahead(distance: float):
+    """A gated memory of a robot at the centre that has seen a ball ``distance`` ahead twice
+    (at 0 and 0.05 s: confirmed); with the robot's pose and its ``placed`` flags (none)."""
     memory = _gated_memory()
     pose, no = np.array([[0.0, 0.0, 0.0]]), np.array([False])
-    ball = _percept(_labels_with_ball(0.0, 0.3))
+    ball = _percept(_labels_with_ball(0.0, distance))
     memory.update(0.0, ball, pose, no)
     memory.update(0.05, ball, pose, no)
+    return memory, pose, no
+
+
+def test_a_ball_not_where_believed_is_forgotten():
+    memory, pose, no = _believing_a_ball_ahead(0.3)
     t = 0.1
     while t < 0.1 + CFG.ball_vanish_time - 0.05:
         assert memory.update(t, _percept(_empty()), pose, no).known[0]
@@ -403,11 +410,7 @@ def test_a_ball_not_where_believed_is_forgotten():
 
 
 def test_a_pushed_ball_is_held_in_front():
-    memory = _gated_memory()
-    pose, no = np.array([[0.0, 0.0, 0.0]]), np.array([False])
-    ball = _percept(_labels_with_ball(0.0, 0.08))
-    memory.update(0.0, ball, pose, no)
-    memory.update(0.05, ball, pose, no)
+    memory, _, no = _believing_a_ball_ahead(0.08)
     moved = np.array([[0.05, 0.0, 0.0]])
     belief = memory.update(0.1, _percept(_empty()), moved, no, touching=np.array([True]))
     reach = KHEPERA.body_radius + RADIUS
@@ -472,11 +475,7 @@ def test_a_cut_ball_is_not_placed_beyond_the_wall():
 
 
 def test_blurred_frames_do_not_make_a_ball_vanish():
-    memory = _gated_memory()
-    pose, no = np.array([[0.0, 0.0, 0.0]]), np.array([False])
-    ball = _percept(_labels_with_ball(0.0, 0.3))
-    memory.update(0.0, ball, pose, no)
-    memory.update(0.05, ball, pose, no)
+    memory, pose, no = _believing_a_ball_ahead(0.3)
     fast = np.array([2 * CFG.sighting_turn_rate])
     for t in np.arange(0.1, 0.1 + 2 * CFG.ball_vanish_time, 0.05):
         belief = memory.update(float(t), _percept(_empty()), pose, no, turn_rate=fast)

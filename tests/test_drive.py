@@ -16,15 +16,13 @@ from linescan.data.io import load_scanlines_csv
 from linescan.errors import DataFileError, InputError
 from linescan.perception import make_recogniser
 from linescan.platform.khepera.client import KheperaPlatform, speeds_to_units
-from linescan.platform.khepera.virtual import VirtualKhepera
-from scripted_platform import ScriptedPlatform
+from scripted_platform import ScriptedPlatform, served
 
 
 @pytest.fixture
 def world():
     scripted = ScriptedPlatform()
-    with VirtualKhepera(scripted) as virtual:
-        virtual.serve_in_thread()
+    with served(scripted) as virtual:
         yield scripted, virtual
 
 

@@ -47,14 +47,6 @@ class FaultyKhepera(VirtualKhepera):
         return out + (good if fault is None else fault(good))
 
 
-@pytest.fixture
-def robot():
-    platform = ScriptedPlatform()
-    with VirtualKhepera(platform) as virtual:
-        virtual.serve_in_thread()
-        yield virtual
-
-
 def raw_port(virtual, timeout=1.0):
     return serial.Serial(virtual.port, 38400, stopbits=2, timeout=timeout)
 

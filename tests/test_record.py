@@ -22,14 +22,6 @@ from test_khepera_serial import FaultyKhepera
 STRICT = replace(DEFAULT_KHEPERA, link=replace(DEFAULT_KHEPERA.link, retries=0, answer_timeout=0.1))
 
 
-@pytest.fixture
-def robot():
-    scripted = ScriptedPlatform()
-    with VirtualKhepera(scripted) as virtual:
-        virtual.serve_in_thread()
-        yield virtual
-
-
 def expected_frames(first, count):
     scripted = ScriptedPlatform()
     return np.stack([scripted.scanline(k) for k in range(first, first + count)])

@@ -8,6 +8,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
+from khepera import PITCH
 from linescan.cameras import K213
 from linescan.errors import InputError
 from linescan.platform.simulated import SimulatedPlatform, pitch_description, robot_description
@@ -32,13 +33,7 @@ def test_descriptions_come_from_the_world() -> None:
     assert robot.n_proximity == 8 and robot.proximity_max == 1023
     assert (robot.n_pixels, robot.grey_levels) == (64, 256) and robot.camera is K213
     assert robot.fov == pytest.approx(math.radians(36))
-    pitch = pitch_description()
-    assert (pitch.length, pitch.width, pitch.goal_width, pitch.corner_cut) == (
-        1.050,
-        0.680,
-        0.30,
-        0.050,
-    )
+    assert pitch_description() == PITCH  # the KheperaSot pitch of the behaviour tests
 
 
 @pytest.mark.parametrize(("n_matches", "k"), [(1, 1), (3, 2)])

@@ -216,22 +216,8 @@ def test_evaluate_track_cli(small, tmp_path, capsys):
     data = tmp_path / "ep.npz"
     save_npz(small, data)
     png, out = tmp_path / "seq.png", tmp_path / "seq.json"
-    code = main(
-        [
-            "evaluate",
-            str(data),
-            "--track",
-            "--method",
-            "fuzzy-v2",
-            "--png",
-            str(png),
-            "--episode",
-            "2",
-            "--json",
-            str(out),
-        ]
-    )
-    assert code == 0
+    options = ["--track", "--method", "fuzzy-v2", "--png", str(png), "--episode", "2"]
+    assert main(["evaluate", str(data), *options, "--json", str(out)]) == 0
     printed = capsys.readouterr().out
     assert "fuzzy-v2+track" in printed and "false ball (no-ball" in printed
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
@@ -316,22 +302,8 @@ def test_search_comparison_on_a_tiny_run():
 
 def test_benchmark_episodes_cli_on_a_tiny_run(capsys, tmp_path):
     out = tmp_path / "seq.json"
-    code = main(
-        [
-            "benchmark",
-            "--episodes",
-            "--large",
-            "100",
-            "--large-seed",
-            "7",
-            "--methods",
-            "fuzzy-v2",
-            "-q",
-            "--json",
-            str(out),
-        ]
-    )
-    assert code == 0
+    options = ["--episodes", "--large", "100", "--large-seed", "7", "--methods", "fuzzy-v2", "-q"]
+    assert main(["benchmark", *options, "--json", str(out)]) == 0
     printed = capsys.readouterr().out
     assert "episodes seed 7 (100 frames)" in printed and "fuzzy-v2+track" in printed
     records = json.loads(out.read_text())

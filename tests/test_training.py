@@ -134,11 +134,17 @@ def test_occluding_opponents_stand_between_the_camera_and_the_ball() -> None:
 GOLDEN_OCCLUDERS = 200
 
 
+def _trained_by_cli(path, *options: str):
+    """``linescan train`` of 30 frames and one epoch with ``options``, to ``path``, loaded."""
+    args = ["train", "--frames", "30", "--epochs", "1", *options, "--quiet"]
+    assert main([*args, "--out", str(path)]) == 0
+    return load_recogniser(path)
+
+
 def test_train_cli_takes_the_motion_set(tmp_path) -> None:
     out = tmp_path / "motion.json"
-    args = ["train", "--frames", "30", "--epochs", "1", "--set", "motion", "--quiet"]
-    assert main([*args, "--out", str(out)]) == 0
-    assert load_recogniser(out).training_loss_ == pytest.approx(GOLDEN_MOTION_LOSS, abs=1e-6)
+    model = _trained_by_cli(out, "--set", "motion")
+    assert model.training_loss_ == pytest.approx(GOLDEN_MOTION_LOSS, abs=1e-6)
     with pytest.raises(SystemExit):
         main(["train", "--out", str(out), "--set", "sepia"])
 
@@ -147,14 +153,10 @@ GOLDEN_MOTION_LOSS = 1.4015700
 
 
 def test_train_cli_takes_the_default_world_set(tmp_path) -> None:
-    out = tmp_path / "default.json"
-    args = ["train", "--frames", "30", "--epochs", "1", "--set", "default-world", "--quiet"]
-    assert main([*args, "--out", str(out)]) == 0
-    assert load_recogniser(out).training_loss_ == pytest.approx(GOLDEN_DEFAULT_LOSS, abs=1e-6)
-    wide = tmp_path / "wide.json"
-    args = [*args[:-2], "prior", "--channels", "8", "--mirror-average", "--quiet"]
-    assert main([*args, "--out", str(wide)]) == 0
-    model = load_recogniser(wide)
+    model = _trained_by_cli(tmp_path / "default.json", "--set", "default-world")
+    assert model.training_loss_ == pytest.approx(GOLDEN_DEFAULT_LOSS, abs=1e-6)
+    options = ("--set", "prior", "--channels", "8", "--mirror-average")
+    model = _trained_by_cli(tmp_path / "wide.json", *options)
     assert model.channels == 8 and model.mirror_average is True
 
 
