@@ -29,6 +29,7 @@ from linescan.evaluation import median_interval_normal, score_set, summarise
 from linescan.labels import POSITION_WORDS, DistanceClass, distance_class
 from linescan.perception.distance import estimate_ball_distance
 from linescan.perception.registry import RECOGNISERS, make_recogniser
+from timing import seconds_per_call
 
 N_SPEED = 100_000
 CM = 100.0
@@ -105,11 +106,7 @@ def speed(frames, train) -> None:
     estimate_ball_distance(extent)
     batched = N_SPEED / (time.perf_counter() - start)
     one = extent[:1]
-    repeats = 2000
-    start = time.perf_counter()
-    for _ in range(repeats):
-        estimate_ball_distance(one)
-    single = (time.perf_counter() - start) / repeats * 1e6
+    single = seconds_per_call(lambda: estimate_ball_distance(one)) * 1e6
     recogniser = make_recogniser("neuro-fuzzy").fit(train.scanlines, train.labels)
     scanlines = np.tile(frames.scanlines, (N_SPEED // len(frames) + 1, 1))[:N_SPEED]
     recogniser.predict(scanlines[:10])

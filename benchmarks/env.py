@@ -16,13 +16,13 @@ from __future__ import annotations
 
 import argparse
 import multiprocessing as mp
-import time
 
 import gymnasium as gym
 import numpy as np
 
 import linescan  # noqa: F401 (registers the environment)
 from linescan.env import ENV_ID, KheperaSotVectorEnv
+from timing import calls_per_second
 
 
 def single_env(seconds: float) -> float:
@@ -30,14 +30,13 @@ def single_env(seconds: float) -> float:
     env.reset(seed=0)
     rng = np.random.default_rng(0)
     actions = rng.uniform(-1, 1, (1000, 2)).astype(np.float32)
-    steps = 0
-    start = time.perf_counter()
-    while time.perf_counter() - start < seconds:
-        _, _, terminated, truncated, _ = env.step(actions[steps % 1000])
+
+    def step(k: int) -> None:
+        _, _, terminated, truncated, _ = env.step(actions[k % 1000])
         if terminated or truncated:
             env.reset()
-        steps += 1
-    return steps / (time.perf_counter() - start)
+
+    return calls_per_second(step, seconds)
 
 
 def async_env(seconds: float, workers: int) -> float:
@@ -46,12 +45,7 @@ def async_env(seconds: float, workers: int) -> float:
         envs.reset(seed=0)
         rng = np.random.default_rng(0)
         actions = rng.uniform(-1, 1, (1000, workers, 2)).astype(np.float32)
-        steps = 0
-        start = time.perf_counter()
-        while time.perf_counter() - start < seconds:
-            envs.step(actions[steps % 1000])
-            steps += 1
-        return steps * workers / (time.perf_counter() - start)
+        return workers * calls_per_second(lambda k: envs.step(actions[k % 1000]), seconds)
     finally:
         envs.close()
 
@@ -61,12 +55,7 @@ def batched_env(num_envs: int, seconds: float, seed: int = 0) -> float:
     envs.reset(seed=seed)
     rng = np.random.default_rng(seed)
     actions = rng.uniform(-1, 1, (100, num_envs, 2))
-    steps = 0
-    start = time.perf_counter()
-    while time.perf_counter() - start < seconds:
-        envs.step(actions[steps % 100])
-        steps += 1
-    return steps * num_envs / (time.perf_counter() - start)
+    return num_envs * calls_per_second(lambda k: envs.step(actions[k % 100]), seconds)
 
 
 def _worker(args: tuple[int, float, int]) -> float:

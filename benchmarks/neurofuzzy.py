@@ -27,6 +27,7 @@ from linescan.evaluation import score_set, summarise
 from linescan.perception.edges import DEFAULT_EDGE_THRESHOLD, resolve_backend
 from linescan.perception.neurofuzzy import NeuroFuzzyRecogniser
 from linescan.perception.registry import make_recogniser
+from timing import best_time, seconds_per_call
 
 BALL_METRICS = ("ball_presence", "ball_location", "rate")
 PAPER_FES_V2 = (83.0, 79.0, 95.0)
@@ -112,13 +113,9 @@ def speed(frames, train) -> None:
     for method, backend in [(m, b) for m in ("neuro-fuzzy", "fuzzy-v2") for b in backends]:
         recogniser = fitted(method, train, backend=backend)
         recogniser.predict(batch[:10])  # compile / warm up
-        best = min(_timed(lambda r=recogniser: r.predict(batch)) for _ in range(3))
+        best = best_time(lambda r=recogniser: r.predict(batch))
         one = batch[0]
-        calls = 2000
-        start = time.perf_counter()
-        for _ in range(calls):
-            recogniser.predict(one)
-        latency = (time.perf_counter() - start) / calls
+        latency = seconds_per_call(lambda r=recogniser, one=one: r.predict(one))
         print(
             f"  {method:14s} {len(batch) / best:12,.0f} frames/s  {latency * 1e6:7.1f} µs/frame"
             f"  (region kernels: {resolve_backend(recogniser.backend)})"
@@ -150,12 +147,6 @@ def ceiling(frames) -> None:
         everything = 100 * scores.ball_location_ok.mean()
         blurred = 100 * scores.ball_location_ok[turning].mean()
         print(f"  edge threshold {threshold:.2f}: {everything:.1f} (turning frames {blurred:.1f})")
-
-
-def _timed(run) -> float:
-    start = time.perf_counter()
-    run()
-    return time.perf_counter() - start
 
 
 def main() -> None:

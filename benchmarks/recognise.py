@@ -17,7 +17,6 @@ from __future__ import annotations
 import argparse
 import sys
 import time
-from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -26,6 +25,7 @@ from linescan.jit import HAVE_NUMBA
 from linescan.perception.edges import find_regions, paint_regions
 from linescan.perception.registry import make_recogniser
 from linescan.validation import as_scanlines
+from timing import best_time, seconds_per_call
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 import oracles
@@ -46,15 +46,6 @@ def realistic_frames(n: int, seed: int = 1) -> tuple[np.ndarray, np.ndarray | No
     frames = large_test(seed=seed, n=10_000)
     reps = -(-n // len(frames))
     return np.tile(frames.scanlines, (reps, 1))[:n], frames.labels, "rendered large-test"
-
-
-def best_time(run: Callable[[], object], repeat: int = 3) -> float:
-    best = np.inf
-    for _ in range(repeat):
-        start = time.perf_counter()
-        run()
-        best = min(best, time.perf_counter() - start)
-    return best
 
 
 def speed(frames: np.ndarray) -> None:
@@ -83,11 +74,7 @@ def speed(frames: np.ndarray) -> None:
             t_label = best_time(label)
         t_predict = best_time(lambda rec=rec: rec.predict(frames))
         one = frames[0]
-        calls = 2000
-        start = time.perf_counter()
-        for _ in range(calls):
-            rec.predict(one)
-        latency = (time.perf_counter() - start) / calls
+        latency = seconds_per_call(lambda rec=rec, one=one: rec.predict(one))
         label_fps = "-" if np.isnan(t_label) else f"{len(x) / t_label:,.0f}"
         print(
             f"{method:16s} {backend:7s} {label_fps:>11s} {len(x) / t_predict:12,.0f}"
