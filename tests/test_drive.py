@@ -58,27 +58,18 @@ def test_drive_logs_every_step_and_commands_reach_the_robot(world, recogniser, t
     assert "drove 30 steps" in log.summary()
 
 
+def _drive_cli(virtual, *options: str) -> int:
+    """``linescan drive`` of the threshold method on the virtual robot, unpaced and quiet."""
+    return main(
+        ["drive", "--port", virtual.port, "--no-pace", "--method", "threshold", "-q", *options]
+    )
+
+
 def test_drive_cli(world, tmp_path, capsys):
     _, virtual = world
     out = tmp_path / "run.npz"
-    status = main(
-        [
-            "drive",
-            "--port",
-            virtual.port,
-            "--no-pace",
-            "--duration",
-            "1",
-            "--log",
-            str(out),
-            "--method",
-            "threshold",
-            "-q",
-            "--start-pose",
-            "-0.3,0.1,0",
-        ]
-    )
-    assert status == 0
+    start = ["--start-pose", "-0.3,0.1,0"]
+    assert _drive_cli(virtual, "--duration", "1", "--log", str(out), *start) == 0
     printed = capsys.readouterr().out
     assert printed.startswith("drove 20 steps")
     assert f"wrote {out} and {out.with_suffix('.csv')}" in printed
@@ -96,27 +87,11 @@ def test_drive_video(world, tmp_path, capsys):
 
     _, virtual = world
     video = tmp_path / "drive.gif"
-    status = main(
-        [
-            "drive",
-            "--port",
-            virtual.port,
-            "--no-pace",
-            "--steps",
-            "12",
-            "--method",
-            "threshold",
-            "-q",
-            "--video",
-            str(video),
-            "--log",
-            str(tmp_path / "run.npz"),
-        ]
-    )
-    assert status == 0
+    log = tmp_path / "run.npz"
+    assert _drive_cli(virtual, "--steps", "12", "--video", str(video), "--log", str(log)) == 0
     assert f"wrote {video}: " in capsys.readouterr().out
     assert video.read_bytes()[:6] == b"GIF89a"
-    arrays, meta = load_drive_log(tmp_path / "run.npz")
+    arrays, meta = load_drive_log(log)
     trace = drive_trace(arrays, meta)
     assert trace.robot_pose.shape == (12, 1, 3) and np.isnan(trace.ball_xy).all()
     assert set(trace.behaviour[:, 0]) <= {"avoid", "dribble", "approach", "search"}
