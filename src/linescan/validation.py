@@ -16,6 +16,8 @@ from linescan.labels import Label
 from linescan.limits import LIMITS, as_integer, is_integer, short_repr
 
 __all__ = [
+    "NON_NEGATIVE",
+    "POSITIVE",
     "Check",
     "Count",
     "Instance",
@@ -400,6 +402,11 @@ class Number(Check):
         if self.high is not None and number > self.high:
             why = f" ({self.meaning})" if self.meaning else ""
             raise InputError(f"{name} must be <= {self.high}{why}; got {value!r}")
+
+
+#: The checks most numbers of a config declare: finite and >= 0, and finite and > 0.
+NON_NEGATIVE = Number(0.0)
+POSITIVE = Number(0.0, above=True)
 
 
 @dataclass(frozen=True)

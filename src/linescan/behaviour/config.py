@@ -5,14 +5,13 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from linescan.validation import Number, check_fields, checked
+from linescan.validation import NON_NEGATIVE, POSITIVE, Number, check_fields, checked
 
 __all__ = ["DEFAULT_BEHAVIOUR", "BehaviourConfig", "middle_pixels", "pixels_spanning"]
 
-#: What the behaviours' numbers may be: lengths, times, rates and gains are finite and >= 0,
-#: some of them > 0, and speeds given as shares of the top speed at most 1.
-NON_NEGATIVE = Number(0.0)
-POSITIVE = Number(0.0, above=True)
+#: What the behaviours' numbers may be: lengths, times, rates and gains are finite and >= 0
+#: (NON_NEGATIVE), some of them > 0 (POSITIVE), and speeds given as shares of the top speed at
+#: most 1.
 SHARE = Number(0.0, 1.0, meaning="a share of the top speed")
 
 

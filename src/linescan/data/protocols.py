@@ -43,6 +43,7 @@ from linescan.data.scenes import (
 from linescan.errors import InputError
 from linescan.labels import POSITION_WORDS, DistanceClass, Label, Third, distance_class
 from linescan.validation import (
+    POSITIVE,
     Interval,
     Number,
     as_count,
@@ -69,9 +70,8 @@ __all__ = [
 ]
 
 
-#: What a share of a test set's frames may be, and a distance or a spread.
+#: What a share of a test set's frames may be.
 FRACTION = Number(0.0, 1.0, meaning="a fraction")
-POSITIVE = Number(0.0, above=True)
 
 
 @dataclass(frozen=True)

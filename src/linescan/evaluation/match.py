@@ -89,55 +89,31 @@ def summarise_episodes(result: EpisodeResults, seed: int | None = None) -> list[
     n = len(result)
     records: list[Record] = []
 
+    def add(
+        metric: str, value: float, low: float | None, high: float | None, **more: float
+    ) -> None:
+        records.append(Record(method, metric, dataset, seed, value, low, high, **more))
+
     def share(metric: str, hits: np.ndarray) -> None:
         k = int(np.count_nonzero(hits))
         low, high = wilson_interval(k, n)
-        records.append(
-            Record(
-                method,
-                metric,
-                dataset,
-                seed,
-                100.0 * k / n,
-                100 * float(low),
-                100 * float(high),
-                n=n,
-            )
-        )
+        add(metric, 100.0 * k / n, 100 * float(low), 100 * float(high), n=n)
 
     def mean(metric: str, values: np.ndarray) -> None:
         stats = mean_sd(values)
         low, high = bootstrap_mean_interval(values)
-        records.append(
-            Record(method, metric, dataset, seed, stats.mean, low, high, sd=stats.sd, n=stats.n)
-        )
+        add(metric, stats.mean, low, high, sd=stats.sd, n=stats.n)
 
     def median(metric: str, values: np.ndarray) -> None:
         centre, low, high = median_with_exact_interval(values)
-        records.append(
-            Record(
-                method,
-                metric,
-                dataset,
-                seed,
-                centre if math.isfinite(centre) else math.nan,
-                _finite_or_none(low),
-                _finite_or_none(high),
-                n=n,
-            )
-        )
+        value = centre if math.isfinite(centre) else math.nan
+        add(metric, value, _finite_or_none(low), _finite_or_none(high), n=n)
 
     mean("goals", result.goals)
     share("scoring_share", result.goals > 0)
     share("own_goal_share", result.own_goals > 0)
-    records.append(
-        Record(method, "goals_total", dataset, seed, float(result.goals.sum()), None, None, n=n)
-    )
-    records.append(
-        Record(
-            method, "own_goals_total", dataset, seed, float(result.own_goals.sum()), None, None, n=n
-        )
-    )
+    add("goals_total", float(result.goals.sum()), None, None, n=n)
+    add("own_goals_total", float(result.own_goals.sum()), None, None, n=n)
     median("first_goal", result.first_goal)
     if cond.opponent:
         mean("conceded", result.conceded)

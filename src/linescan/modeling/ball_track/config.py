@@ -12,7 +12,7 @@ from dataclasses import dataclass
 from enum import IntEnum
 
 from linescan.errors import InputError
-from linescan.validation import Count, Number, check_fields, checked
+from linescan.validation import NON_NEGATIVE, POSITIVE, Count, check_fields, checked
 
 __all__ = ["DEFAULT_BALL_TRACK", "BallTrackConfig", "Side", "TrackStatus"]
 
@@ -31,11 +31,6 @@ class Side(IntEnum):
     NONE = 0
     LEFT = 1
     RIGHT = -1
-
-
-#: What the filter's numbers may be: finite and ≥ 0, some of them > 0.
-_NON_NEGATIVE = Number(0.0)
-_POSITIVE = Number(0.0, above=True)
 
 
 @dataclass(frozen=True)
@@ -111,35 +106,35 @@ class BallTrackConfig:
         the encoder reading (0.11 rad, 11 pixels, at 11 rad/s).
     """
 
-    ball_diameter: float = checked(0.066, _POSITIVE)
-    camera_offset: float = checked(0.013, _NON_NEGATIVE)
-    bearing_noise: float = checked(0.01, _POSITIVE)
-    cut_bearing_noise: float = checked(0.03, _POSITIVE)
-    partial_bearing_noise: float = checked(0.5, _NON_NEGATIVE)
-    distance_noise: float = checked(0.4, _POSITIVE)
-    cut_distance_noise: float = checked(0.6, _POSITIVE)
-    blur_distance_noise: float = checked(0.05, _NON_NEGATIVE)
-    bearing_accel: float = checked(1.5, _NON_NEGATIVE)
-    distance_accel: float = checked(1.0, _NON_NEGATIVE)
-    slip: float = checked(0.02, _NON_NEGATIVE)
-    initial_bearing_rate_sd: float = checked(1.0, _NON_NEGATIVE)
-    initial_distance_rate_sd: float = checked(0.3, _NON_NEGATIVE)
-    max_bearing_rate: float = checked(6.0, _NON_NEGATIVE)
-    max_distance_rate: float = checked(1.5, _NON_NEGATIVE)
-    min_distance: float = checked(0.035, _POSITIVE)
-    max_distance: float = checked(1.3, _NON_NEGATIVE)
-    gate: float = checked(13.8, _POSITIVE)
+    ball_diameter: float = checked(0.066, POSITIVE)
+    camera_offset: float = checked(0.013, NON_NEGATIVE)
+    bearing_noise: float = checked(0.01, POSITIVE)
+    cut_bearing_noise: float = checked(0.03, POSITIVE)
+    partial_bearing_noise: float = checked(0.5, NON_NEGATIVE)
+    distance_noise: float = checked(0.4, POSITIVE)
+    cut_distance_noise: float = checked(0.6, POSITIVE)
+    blur_distance_noise: float = checked(0.05, NON_NEGATIVE)
+    bearing_accel: float = checked(1.5, NON_NEGATIVE)
+    distance_accel: float = checked(1.0, NON_NEGATIVE)
+    slip: float = checked(0.02, NON_NEGATIVE)
+    initial_bearing_rate_sd: float = checked(1.0, NON_NEGATIVE)
+    initial_distance_rate_sd: float = checked(0.3, NON_NEGATIVE)
+    max_bearing_rate: float = checked(6.0, NON_NEGATIVE)
+    max_distance_rate: float = checked(1.5, NON_NEGATIVE)
+    min_distance: float = checked(0.035, POSITIVE)
+    max_distance: float = checked(1.3, NON_NEGATIVE)
+    gate: float = checked(13.8, POSITIVE)
     confirm_hits: int = checked(3, Count(1))
     coast_frames: int = checked(4, Count(0))
-    view_margin: float = checked(0.0, _NON_NEGATIVE)
-    coast_bearing_sd: float = checked(0.04, _NON_NEGATIVE)
-    max_bearing_sd: float = checked(0.8, _POSITIVE)
-    gate_bearing_sd: float = checked(0.3, _POSITIVE)
-    max_age: float = checked(6.0, _POSITIVE)
-    max_step_turn: float = checked(1.5, _POSITIVE)
-    max_step_time: float = checked(0.5, _POSITIVE)
-    confident_bearing_sd: float = checked(0.05, _POSITIVE)
-    image_lag: float = checked(0.010, _NON_NEGATIVE)
+    view_margin: float = checked(0.0, NON_NEGATIVE)
+    coast_bearing_sd: float = checked(0.04, NON_NEGATIVE)
+    max_bearing_sd: float = checked(0.8, POSITIVE)
+    gate_bearing_sd: float = checked(0.3, POSITIVE)
+    max_age: float = checked(6.0, POSITIVE)
+    max_step_turn: float = checked(1.5, POSITIVE)
+    max_step_time: float = checked(0.5, POSITIVE)
+    confident_bearing_sd: float = checked(0.05, POSITIVE)
+    image_lag: float = checked(0.010, NON_NEGATIVE)
 
     def __post_init__(self) -> None:
         check_fields(self)

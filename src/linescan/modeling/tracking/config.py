@@ -11,16 +11,14 @@ from dataclasses import dataclass, replace
 
 from linescan.errors import InputError
 from linescan.perception.base import Recogniser
-from linescan.validation import Instance, Number, check_fields, checked
+from linescan.validation import NON_NEGATIVE, POSITIVE, Instance, Number, check_fields, checked
 
 __all__ = ["DEFAULT_TRACKING", "MOTION_TRACKING", "TrackingConfig", "tracking_config_for"]
 
 
-#: What the rules' numbers may be: flags, finite numbers ≥ 0 (the edge threshold > 0) and
-#: probabilities.
+#: What the rules' numbers may be: flags, finite numbers ≥ 0 (NON_NEGATIVE; the edge threshold
+#: > 0, POSITIVE) and probabilities.
 _FLAG = Instance(bool)
-_NON_NEGATIVE = Number(0.0)
-_POSITIVE = Number(0.0, above=True)
 _PROBABILITY = Number(0.0, 1.0, meaning="it is a probability")
 
 
@@ -67,13 +65,13 @@ class TrackingConfig:
     """
 
     report_tentative: bool = checked(False, _FLAG)
-    edge_threshold: float = checked(0.15, _POSITIVE)
-    min_width_ratio: float = checked(0.4, _NON_NEGATIVE)
-    max_width_ratio: float = checked(2.5, _NON_NEGATIVE)
-    min_region_mean: float = checked(0.3, _NON_NEGATIVE)
+    edge_threshold: float = checked(0.15, POSITIVE)
+    min_width_ratio: float = checked(0.4, NON_NEGATIVE)
+    max_width_ratio: float = checked(2.5, NON_NEGATIVE)
+    min_region_mean: float = checked(0.3, NON_NEGATIVE)
     coast_predicted: bool = checked(True, _FLAG)
-    search_bearing_sd: float = checked(0.04, _NON_NEGATIVE)
-    steady_turn_rate: float = checked(2.0, _NON_NEGATIVE)
+    search_bearing_sd: float = checked(0.04, NON_NEGATIVE)
+    steady_turn_rate: float = checked(2.0, NON_NEGATIVE)
     sure_evidence: float | None = None  # None (off), or a probability: __post_init__
     steady_evidence: float = checked(0.7, _PROBABILITY)
     track_evidence: float | None = None  # the same
