@@ -170,9 +170,8 @@ def test_wrap_counts_is_the_one_rollover_formula():
 def test_the_ball_filter_takes_counts_across_the_rollover():
     """A filter whose counters wrap between two frames keeps its track (no turn no wheel can
     make), as when they do not wrap."""
-    from linescan.modeling.ball_track import BallTracker
-
     from khepera import KHEPERA
+    from linescan.modeling.ball_track import BallTracker
 
     def run(offset):
         tracker = BallTracker(KHEPERA)
