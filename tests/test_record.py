@@ -177,28 +177,15 @@ def test_live_view_draws_in_a_terminal(monkeypatch, capsys):
 
 
 def test_sigterm_ends_a_recording_and_keeps_its_frames(robot, tmp_path):
-    import os
-    import signal
-    import subprocess
-    import sys
+    from processes import ended_by_sigterm, linescan_process
 
     out = tmp_path / "frames.csv"
-    recorder = subprocess.Popen(
-        [sys.executable, "-m", "linescan", "record", "--port", robot.port, "--out", str(out), "-q"],
-        stdout=subprocess.PIPE,
-        text=True,
-        env={**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)},
-    )
-    try:
+    with linescan_process("record", "--port", robot.port, "--out", str(out), "-q") as recorder:
         deadline = time.monotonic() + 30
         while robot.scans < 5 and time.monotonic() < deadline:
             time.sleep(0.05)
-        recorder.send_signal(signal.SIGTERM)
-        assert recorder.wait(timeout=30) == 0
-    finally:
-        if recorder.poll() is None:
-            recorder.kill()
-    assert "(stopped by Ctrl-C)" in recorder.stdout.read()
+        printed = ended_by_sigterm(recorder)
+    assert "(stopped by Ctrl-C)" in printed
     assert len(load_scanlines_csv(out)) >= 5
     assert [p.name for p in tmp_path.iterdir()] == ["frames.csv"]
 

@@ -268,29 +268,16 @@ def test_a_drive_over_the_pty_scores():
 
 
 def test_sigterm_ends_serve_serial_as_ctrl_c_does(tmp_path):
-    import os
-    import signal
-    import subprocess
-    import sys
+    from processes import ended_by_sigterm, linescan_process
 
     link, truth = tmp_path / "khepera", tmp_path / "truth.npz"
-    command = [sys.executable, "-m", "linescan", "serve-serial", "--link", str(link)]
-    server = subprocess.Popen(
-        [*command, "--seed", "2", "--truth", str(truth)],
-        stdout=subprocess.PIPE,
-        text=True,
-        env={**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)},
-    )
-    try:
+    argv = ["serve-serial", "--link", str(link), "--seed", "2", "--truth", str(truth)]
+    with linescan_process(*argv) as server:
         server.stdout.readline()  # the pty is open once this is printed
         with KheperaPlatform(str(link), pace=False) as platform:
             for _ in range(3):
                 platform.step(MotionRequest.stop())
-        server.send_signal(signal.SIGTERM)
-        assert server.wait(timeout=30) == 0
-    finally:
-        if server.poll() is None:
-            server.kill()
-    assert "4 steps" in server.stdout.read()
+        printed = ended_by_sigterm(server)
+    assert "4 steps" in printed
     assert len(load_frames(truth)) == 5
     assert not link.exists() and not link.is_symlink()
