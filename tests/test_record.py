@@ -22,14 +22,6 @@ from test_khepera_serial import FaultyKhepera
 STRICT = replace(DEFAULT_KHEPERA, link=replace(DEFAULT_KHEPERA.link, retries=0, answer_timeout=0.1))
 
 
-@pytest.fixture
-def robot():
-    scripted = ScriptedPlatform()
-    with VirtualKhepera(scripted) as virtual:
-        virtual.serve_in_thread()
-        yield virtual
-
-
 def expected_frames(first, count):
     scripted = ScriptedPlatform()
     return np.stack([scripted.scanline(k) for k in range(first, first + count)])
@@ -185,27 +177,40 @@ def test_live_view_draws_in_a_terminal(monkeypatch, capsys):
 
 
 def test_sigterm_ends_a_recording_and_keeps_its_frames(robot, tmp_path):
-    import os
-    import signal
-    import subprocess
-    import sys
+    from processes import ended_by_sigterm, linescan_process
 
     out = tmp_path / "frames.csv"
-    recorder = subprocess.Popen(
-        [sys.executable, "-m", "linescan", "record", "--port", robot.port, "--out", str(out), "-q"],
-        stdout=subprocess.PIPE,
-        text=True,
-        env={**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)},
-    )
-    try:
+    with linescan_process("record", "--port", robot.port, "--out", str(out), "-q") as recorder:
         deadline = time.monotonic() + 30
         while robot.scans < 5 and time.monotonic() < deadline:
             time.sleep(0.05)
-        recorder.send_signal(signal.SIGTERM)
-        assert recorder.wait(timeout=30) == 0
-    finally:
-        if recorder.poll() is None:
-            recorder.kill()
-    assert "(stopped by Ctrl-C)" in recorder.stdout.read()
+        printed = ended_by_sigterm(recorder)
+    assert "(stopped by Ctrl-C)" in printed
     assert len(load_scanlines_csv(out)) >= 5
     assert [p.name for p in tmp_path.iterdir()] == ["frames.csv"]
+
+
+def test_a_terminal_display_is_opened_and_closed_only_in_a_terminal(monkeypatch):
+    from linescan.progress import TerminalDisplay
+
+    events = []
+
+    class Fake:
+        def __enter__(self):
+            events.append("enter")
+
+        def __exit__(self, *exc):
+            events.append("exit")
+
+    class Shown(TerminalDisplay):
+        def open(self, console):
+            assert console.stderr
+            return Fake()
+
+    monkeypatch.setattr("sys.stderr.isatty", lambda: True, raising=False)
+    with Shown() as shown:
+        assert isinstance(shown.display, Fake)
+    assert events == ["enter", "exit"] and shown.display is None
+    with Shown(quiet=True) as quiet:
+        assert quiet.display is None
+    assert events == ["enter", "exit"]
