@@ -116,7 +116,9 @@ def test_link_failure_saves_frames_then_raises(tmp_path):
 def test_failure_before_any_frame_leaves_the_target_alone(tmp_path):
     out = tmp_path / "frames.csv"
     out.write_text("old\n")
-    with FaultyKhepera(ScriptedPlatform(), {1: lambda answer: b""}) as virtual:
+    # B unanswered at the link's rate and at each rate tried after it (one attempt each).
+    silent = {n: lambda answer: b"" for n in range(1, 6)}
+    with FaultyKhepera(ScriptedPlatform(), silent) as virtual:
         virtual.serve_in_thread()
         with KheperaLink(virtual.port, spec=STRICT) as link:
             with pytest.raises(SerialLinkError, match="the 0 frames read"):

@@ -8,6 +8,7 @@ believed pose and command (and the frames as ``RUN.csv`` for ``predict`` and ``e
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 
 
@@ -111,6 +112,7 @@ def run(args: argparse.Namespace) -> int:
         pace=not args.no_pace,
         virtual_placement=args.virtual,
         spec=spec,
+        on_note=lambda text: print(f"linescan drive: {text}", file=sys.stderr),
     ) as platform:
         player = Player(platform.description, platform.pitch)
         period = platform.description.control_period

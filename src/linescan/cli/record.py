@@ -65,8 +65,11 @@ def run(args: argparse.Namespace) -> int:
     from linescan.cli.common import robot_spec_for, terminate_as_interrupt
 
     spec = robot_spec_for(args)
-    with KheperaLink(args.port, baud_rate=args.baud, spec=spec) as link:
-        allowed = link.timing.camera_rate
+
+    def note(text: str) -> None:
+        print(f"linescan record: {text}", file=sys.stderr)
+
+    with KheperaLink(args.port, baud_rate=args.baud, spec=spec, on_note=note) as link:
         started = time.monotonic()
 
         def show(scanline, index):
@@ -78,7 +81,8 @@ def run(args: argparse.Namespace) -> int:
             view.update(
                 scanline,
                 labels,
-                f"frame {index + 1}  {rate:5.1f} frames/s (link allows {allowed:.1f})  "
+                f"frame {index + 1}  {rate:5.1f} frames/s (link allows "
+                f"{link.timing.camera_rate:.1f})  "
                 f"link failures recovered {link.stats.n_failures}",
             )
 
@@ -91,6 +95,8 @@ def run(args: argparse.Namespace) -> int:
                 on_frame=show if view.enabled else None,
                 robot=args.robot,
             )
+        # The rate the robot answered at (hello may have found another than --baud).
+        allowed = link.timing.camera_rate
     how = " (stopped by Ctrl-C)" if summary.interrupted else ""
     print(
         f"wrote {args.out}: {summary.n_frames} frames in {summary.seconds:.1f} s, "

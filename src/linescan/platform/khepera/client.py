@@ -94,7 +94,7 @@ class KheperaPlatform(Platform):
     port : str
         The robot's serial port or a pyserial URL.
     baud_rate : int, optional
-        Default: the spec's (9600).
+        Default: the spec's (9600); the other rates are tried when nothing answers at it.
     start_pose : array_like, shape (3,), optional
         ``(x, y, θ)`` where the robot stands at the start, in its attack frame; default: own half,
         facing the attacked goal (:func:`default_start_pose`). It is the first observation's
@@ -110,14 +110,14 @@ class KheperaPlatform(Platform):
         replaces ``start_pose``. Never for a real robot (it answers ``z,Protocol error``).
     spec : KheperaSpec
         Units, limits and link settings.
-    on_failure : callable, optional
-        See :class:`KheperaLink`.
+    on_failure, on_note : callable, optional
+        See :class:`KheperaLink` (``on_note`` hears of a baud rate found by probing).
 
     Raises
     ------
     SerialLinkError
-        When the port cannot be opened, the robot does not answer ``B`` or no camera answers
-        ``T,2,B``.
+        When the port cannot be opened, the robot does not answer ``B`` at any rate
+        (:meth:`KheperaLink.hello`) or no camera answers ``T,2,B``.
 
     At connecting it reads the versions (``B``, :attr:`version`; ``T,2,B``,
     :attr:`camera_version`), sets the scan period to the control period (``T,2,U``), stops the
@@ -134,6 +134,7 @@ class KheperaPlatform(Platform):
         virtual_placement: bool = False,
         spec: KheperaSpec = DEFAULT_KHEPERA,
         on_failure: Callable[[SerialLinkError], None] | None = None,
+        on_note: Callable[[str], None] | None = None,
     ) -> None:
         self.spec = spec
         self.virtual_placement = virtual_placement
@@ -145,7 +146,9 @@ class KheperaPlatform(Platform):
         if pose.shape != (3,) or not np.all(np.isfinite(pose)):
             raise InputError(f"start_pose must be three finite numbers x, y, θ; got {start_pose!r}")
         self.pace = pace
-        self.link = KheperaLink(port, baud_rate=baud_rate, spec=spec, on_failure=on_failure)
+        self.link = KheperaLink(
+            port, baud_rate=baud_rate, spec=spec, on_failure=on_failure, on_note=on_note
+        )
         try:
             self.version = self.link.hello()
             self.camera_version = self.link.probe_camera()

@@ -37,6 +37,9 @@ class SerialSpec:
         driver and the K6300 manual's "sercom" mode use 38400).
     baud_rates : tuple of int
         Speeds a Khepera can be set to by its mode jumpers.
+    probe_rates : tuple of int
+        The rates tried, in this order, when nothing answers ``B`` at the rate asked for (that
+        one skipped): 38400 first (the Player driver's and the K6300 manual's), then upwards.
     data_bits, stop_bits : int
         Framing: 8 data bits, no parity, 2 stop bits, no flow control.
     parity : str
@@ -49,6 +52,7 @@ class SerialSpec:
 
     baud_rate: int = 9600
     baud_rates: tuple[int, ...] = (9600, 19200, 38400, 57600, 115200)
+    probe_rates: tuple[int, ...] = (38400, 19200, 57600, 115200, 9600)
     data_bits: int = 8
     parity: str = "N"
     stop_bits: int = 2

@@ -10,12 +10,17 @@ when ``retries`` attempts in a row fail does it raise a :class:`~linescan.errors
 a frame is either read whole and checked, or not returned at all. Time-outs follow from the baud
 rate, each command's time on the line and, for an image read, the camera's scan period.
 
+Connecting (:meth:`KheperaLink.hello`) skips what the robot prints by itself (its ROM banner)
+and, when nothing answers at the rate asked for, tries the other rates
+(:attr:`~linescan.platform.khepera.config.SerialSpec.probe_rates`) and keeps the one that answers.
+
 :func:`link_timing` says what frame rate a baud rate allows.
 """
 
 from __future__ import annotations
 
 import math
+import re
 import time
 from collections import Counter
 from collections.abc import Callable
@@ -38,6 +43,10 @@ __all__ = ["STEP_COMMANDS", "KheperaLink", "LinkStats", "LinkTiming", "link_timi
 
 #: The commands of one control step, in the order :meth:`KheperaPlatform.step` sends them.
 STEP_COMMANDS = ("D", "N", "H", "T,2,N")
+
+#: How every answer starts: a lower-case letter, then a comma or nothing. A line before the answer
+#: to ``B`` that does not is text the robot printed by itself (its ROM banner at power-on).
+_ANSWER_START = re.compile(rb"[a-z](?:,|$)")
 
 
 @dataclass(frozen=True)
@@ -116,6 +125,8 @@ class LinkStats:
         command was not sent again).
     sent : collections.Counter
         Commands written to the line, by key (one a query unless a failure made it retry).
+    text_lines : int
+        Lines of text before the answer to ``B`` that were skipped (a ROM banner).
     """
 
     answered: int = 0
@@ -124,6 +135,7 @@ class LinkStats:
     last_error: str = ""
     late: int = 0
     sent: Counter = field(default_factory=Counter)
+    text_lines: int = 0
 
     @property
     def n_failures(self) -> int:
@@ -145,6 +157,9 @@ class KheperaLink:
     on_failure : callable, optional
         Called with each :class:`~linescan.errors.SerialLinkError` that a retry recovers from
         (for a log); the last one of a run of failures is raised instead.
+    on_note : callable, optional
+        Called with one line when the link changes what it was asked for: the baud rate that
+        :meth:`hello` found when nothing answered at the rate asked for.
 
     Raises
     ------
@@ -159,6 +174,7 @@ class KheperaLink:
         baud_rate: int | None = None,
         spec: KheperaSpec = DEFAULT_KHEPERA,
         on_failure: Callable[[SerialLinkError], None] | None = None,
+        on_note: Callable[[str], None] | None = None,
     ) -> None:
         import serial
 
@@ -166,13 +182,12 @@ class KheperaLink:
         self.timing = link_timing(baud_rate, spec)
         self.stats = LinkStats()
         self.on_failure = on_failure
+        self.on_note = on_note
         serial_spec = spec.serial
         longest = max(answer_length(key, spec) for key in ("T,2,N", "N", "H"))
         # Room for the camera's whole frame, however many pixels it has.
         self._max_line = max(spec.link.max_line, longest)
-        self._timeout = spec.link.answer_timeout + serial_spec.transfer_time(
-            longest, self.timing.baud_rate
-        )
+        self._timeout = self._line_timeout()
         #: The camera's scan period, seconds, once :meth:`set_scan_period` set it (the K213's
         #: 200 ms at power-on is assumed until then).
         self.scan_period = SCAN_PERIODS[0]
@@ -197,6 +212,21 @@ class KheperaLink:
         self.port_name = port
         self._pending = b""
         self._port.reset_input_buffer()
+
+    def _line_timeout(self) -> float:
+        """The port's own time-out: the longest answer's time on the line and the answer time."""
+        longest = max(answer_length(key, self.spec) for key in ("T,2,N", "N", "H"))
+        transfer = self.spec.serial.transfer_time(longest, self.timing.baud_rate)
+        return self.spec.link.answer_timeout + transfer
+
+    def _set_baud_rate(self, baud_rate: int) -> None:
+        """Run the port at ``baud_rate`` from now on, whatever came at the old rate discarded."""
+        self.timing = link_timing(baud_rate, self.spec)
+        self._timeout = self._line_timeout()
+        self._port.baudrate = baud_rate
+        self._port.timeout = self._port.write_timeout = self._timeout
+        self._port.reset_input_buffer()
+        self._pending = b""
 
     def close(self) -> None:
         """Close the port."""
@@ -255,13 +285,18 @@ class KheperaLink:
         line, self._pending = self._pending[:cut], self._pending[cut + 1 :]
         return line
 
-    def _read_answer(self, key: str, command: bytes, deadline: float) -> bytes:
-        """The answer line to ``command``, an echo of the command itself skipped."""
+    def _read_answer(self, key: str, command: bytes, deadline: float, text: bool) -> bytes:
+        """The answer line to ``command``, an echo of the command itself skipped, and with
+        ``text`` any line that is no answer at all (:attr:`LinkStats.text_lines`)."""
         echo = command.strip(LINE_ENDS + b" ")
         while True:
             line = self._read_line(key, deadline)
-            if line.strip(b" ") != echo:
-                return line
+            if line.strip(b" ") == echo:
+                continue
+            if text and not _ANSWER_START.match(line.strip(b" ")):
+                self.stats.text_lines += 1
+                continue
+            return line
 
     def _unasked_bytes(self) -> int:
         """Bytes received that no answer has claimed (line ends alone do not count)."""
@@ -288,7 +323,14 @@ class KheperaLink:
             else:
                 time.sleep(quiet / 4.0)
 
-    def query(self, key: str, args: tuple[int, ...] = ()) -> np.ndarray:
+    def query(
+        self,
+        key: str,
+        args: tuple[int, ...] = (),
+        *,
+        retries: int | None = None,
+        text: bool = False,
+    ) -> np.ndarray:
         """Send one command and return the values of its checked answer.
 
         Parameters
@@ -297,6 +339,10 @@ class KheperaLink:
             One of :data:`~linescan.platform.khepera.protocol.COMMANDS`.
         args : tuple of int
             Its arguments.
+        retries : int, optional
+            Attempts after a failed one (default :attr:`LinkSpec.retries`).
+        text : bool
+            Skip lines of text before the answer (what a robot prints by itself at power-on).
 
         Returns
         -------
@@ -313,10 +359,10 @@ class KheperaLink:
         import serial
 
         command = format_command(key, args, self.spec)
-        attempts = self.spec.link.retries + 1
+        attempts = (self.spec.link.retries if retries is None else retries) + 1
         for attempt in range(attempts):
             try:
-                values = self._attempt(key, command)
+                values = self._attempt(key, command, text)
             except serial.SerialTimeoutException:
                 error = SerialLinkError("timeout", f"writing {key} to {self.port_name} timed out")
             except SerialLinkError as exc:
@@ -336,7 +382,7 @@ class KheperaLink:
                 self.on_failure(error)
         raise AssertionError("unreachable")  # pragma: no cover
 
-    def _attempt(self, key: str, command: bytes) -> np.ndarray:
+    def _attempt(self, key: str, command: bytes, text: bool = False) -> np.ndarray:
         """Send ``command`` once and return its checked answer's values.
 
         A time-out does not send it again at once: the answer may still be coming (a slow
@@ -353,11 +399,11 @@ class KheperaLink:
         self._port.write(command)
         self.stats.sent[key] += 1
         try:
-            line = self._read_answer(key, command, sent + timeout)
+            line = self._read_answer(key, command, sent + timeout, text)
         except SerialLinkError as exc:
             if exc.kind != "timeout":
                 raise
-            line = self._read_answer(key, command, sent + 2.0 * timeout)
+            line = self._read_answer(key, command, sent + 2.0 * timeout, text)
             self.stats.late += 1
             if key.startswith("T,2,"):
                 self._camera_extra = max(self._camera_extra, time.monotonic() - sent)
@@ -371,24 +417,58 @@ class KheperaLink:
     def hello(self) -> tuple[str, ...]:
         """The robot's version (``B``), the first thing asked.
 
+        Whatever the robot printed before it was asked, and lines of text before its answer
+        (the ROM banner of a robot switched on as the client connects), are skipped. When
+        nothing sensible answers at the link's rate (after its retries), the rates of
+        :attr:`~linescan.platform.khepera.config.SerialSpec.probe_rates` are tried in that
+        order, one attempt each; the first that answers is kept (:attr:`timing` says which),
+        ``on_note`` is told so in one line, and the attempts at the wrong rates are not counted
+        as failures.
+
         Raises
         ------
         SerialLinkError
-            When nothing sensible answers, in one line that names the baud rate tried, the
-            ``--baud`` option and the robot's mode switch (a wrong rate gives silence or noise).
+            When nothing sensible answers at any rate, in one line that names the rates tried,
+            the ``--baud`` option and the robot's mode switch (a wrong rate gives silence or
+            noise).
         """
+        self._unasked_bytes()
+        self.stats.discarded_bytes += len(self._pending)
+        self._pending = b""
+        failures, last_error = Counter(self.stats.failures), self.stats.last_error
         try:
-            return tuple(self.query("B").tolist())
+            return tuple(self.query("B", text=True).tolist())
         except SerialLinkError as exc:
             if exc.kind in ("port", "rejected"):
                 raise
-            rates = ", ".join(map(str, self.spec.serial.baud_rates))
-            raise SerialLinkError(
-                exc.kind,
-                f"no Khepera answers B on {self.port_name} at {self.timing.baud_rate} baud "
-                f"({exc.kind}): give the robot's rate with --baud ({rates}) and check its mode "
-                "switch is on a serial-protocol mode of that rate",
-            ) from None
+            first = exc
+        asked = self.timing.baud_rate
+        tried = [asked]
+        for rate in self.spec.serial.probe_rates:
+            if rate in tried:
+                continue
+            tried.append(rate)
+            self._set_baud_rate(rate)
+            try:
+                version = tuple(self.query("B", retries=0, text=True).tolist())
+            except SerialLinkError as exc:
+                if exc.kind == "port":
+                    raise
+                continue
+            self.stats.failures, self.stats.last_error = failures, last_error
+            if self.on_note is not None:
+                self.on_note(
+                    f"no answer on {self.port_name} at {asked} baud, but at {rate}: the link "
+                    f"runs at {rate} baud (give --baud {rate} to start there)"
+                )
+            return version
+        self._set_baud_rate(asked)
+        raise SerialLinkError(
+            first.kind,
+            f"no Khepera answers B on {self.port_name} at {asked} baud ({first.kind}), nor at "
+            f"{', '.join(map(str, tried[1:]))}: give the robot's rate with --baud and check its "
+            "mode switch is on a serial-protocol mode of that rate",
+        )
 
     def probe_camera(self) -> tuple[str, ...]:
         """The K213's version (``T,2,B``): whether a camera answers at all.
@@ -396,18 +476,20 @@ class KheperaLink:
         Raises
         ------
         SerialLinkError
-            ``rejected``, saying so in one line, when the robot refuses ``T,2,B``: no K213
-            turret is seated (or the robot's ROM does not pass turret commands on).
+            ``rejected`` or ``timeout``, saying so in one line, when the robot refuses ``T,2,B``
+            or nothing answers it: no K213 turret is seated (or the robot's ROM does not pass
+            turret commands on).
         """
         try:
             return tuple(self.query("T,2,B").tolist())
         except SerialLinkError as exc:
-            if exc.kind != "rejected":
+            if exc.kind not in ("rejected", "timeout"):
                 raise
+            how = "the robot refuses" if exc.kind == "rejected" else "nothing answers"
             raise SerialLinkError(
-                "rejected",
-                f"no K213 camera on {self.port_name}: the robot refuses T,2,B (is the turret "
-                "seated, and the robot switched on with it?)",
+                exc.kind,
+                f"no K213 camera on {self.port_name}: {how} T,2,B (is the turret seated, and "
+                "the robot switched on with it?)",
             ) from None
 
     def set_scan_period(self, frame_interval: float) -> float:
