@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import threading
 
 import numpy as np
@@ -281,3 +282,53 @@ def test_sigterm_ends_serve_serial_as_ctrl_c_does(tmp_path):
     assert "4 steps" in printed
     assert len(load_frames(truth)) == 5
     assert not link.exists() and not link.is_symlink()
+
+
+@pytest.mark.parametrize(("client", "factor"), [("khepera2", 1.0), ("khepera1", 1.0 / 12 / 0.08)])
+def test_a_khepera2_match_counts_in_khepera2_units(client, factor):
+    # The simulator counts 1/12 mm pulses; the virtual Khepera II answers in 0.08 mm pulses and
+    # takes 8 mm/s speed units, so a Khepera II client's odometry is the simulator's to a pulse.
+    from linescan.platform.khepera.config import robot_spec
+
+    with VirtualMatch(seed=3, spec=robot_spec("khepera2")) as match:
+        serve(match)
+        with KheperaPlatform(match.port, pace=False, spec=robot_spec(client)) as platform:
+            start = match.platform.observe().encoders[0].copy()
+            for _ in range(10):
+                observation = platform.step(MotionRequest(np.array([[0.2, 0.1]])))
+            true = (match.platform.observe().encoders[0] - start) * (1e-3 / 12)
+            believed = observation.encoders[0] * platform.description.pulse_length
+            # E: the speeds measured over the last step, in the robot's units.
+            measured = platform.link.query("E").tolist()
+    # A Khepera I client believes the Khepera II's pulses 1/12 mm long: 4 % too far.
+    assert believed == pytest.approx(true * factor, abs=0.1e-3)
+    assert measured == ([25, 12] if client == "khepera2" else [24, 12])
+
+
+def test_drive_khepera2_against_serve_serial_khepera2(tmp_path, capsys):
+    # The two commands in-process, serve-serial in a thread: the drive's odometry follows the
+    # simulator's path.
+    link, truth, log = tmp_path / "khepera", tmp_path / "truth.npz", tmp_path / "run.npz"
+    argv = ["serve-serial", "--link", str(link), "--robot", "khepera2", "--seed", "3"]
+    server = threading.Thread(
+        target=main, args=([*argv, "--duration", "2", "--truth", str(truth)],), daemon=True
+    )
+    server.start()
+    while not link.exists() and server.is_alive():
+        server.join(timeout=0.02)
+    argv = ["drive", "--port", str(link), "--robot", "khepera2", "--virtual", "--no-pace"]
+    assert main([*argv, "--duration", "2", "--method", "threshold", "-q", "--log", str(log)]) == 0
+    server.join(timeout=30)
+    printed = capsys.readouterr().out
+    assert "simulated time, khepera2 units; Ctrl-C ends the match" in printed
+    assert "40 steps, 2.00 s of match" in printed
+    true_path = np.load(truth)["robot_pose"][:41, :2]
+    believed = np.load(log)["pose"][:, :2]
+    assert json.loads(str(np.load(log)["meta"]))["robot"] == "khepera2"
+
+    def length(path):
+        return np.linalg.norm(np.diff(path, axis=0), axis=1).sum()
+
+    # Wheel slip apart, the same path (a Khepera I's units would make it 4 % longer).
+    assert length(believed) == pytest.approx(length(true_path[:-1]), rel=0.02)
+    assert np.linalg.norm(believed[-1] - true_path[-2]) < 1e-3

@@ -15,6 +15,7 @@ from pathlib import Path
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
+    from linescan.cli.common import add_robot_argument
     from linescan.perception.registry import RECOGNISERS
     from linescan.world.rules import KICKOFFS
 
@@ -61,12 +62,14 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         metavar="MATCH.gif",
         help="draw the match view when the match ends (.gif, or .mp4 with imageio-ffmpeg)",
     )
+    add_robot_argument(parser)
     parser.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
     from linescan.cli.common import terminate_as_interrupt
     from linescan.errors import InputError
+    from linescan.platform.khepera.config import robot_spec
     from linescan.play.virtual_match import VirtualMatch
     from linescan.validation import as_number, as_seed
 
@@ -94,9 +97,12 @@ def run(args: argparse.Namespace) -> int:
         baud_rate=args.baud,
         link=args.link,
         keep_truth=args.truth is not None or args.video is not None,
+        spec=robot_spec(args.robot),
     ) as match:
         where = f"{match.port}" + (f" (linked from {args.link})" if args.link else "")
         clock = "real time" if args.real_time else "simulated time"
+        if args.robot != "khepera1":
+            clock += f", {args.robot} units"
         print(f"virtual Khepera on {where}, {clock}; Ctrl-C ends the match", flush=True)
         try:
             with terminate_as_interrupt():

@@ -20,6 +20,7 @@ from linescan.data.frames import FrameSet
 from linescan.data.io import save_npz
 from linescan.errors import InputError
 from linescan.perception.base import Recogniser
+from linescan.platform.khepera.config import DEFAULT_KHEPERA, KheperaSpec
 from linescan.platform.khepera.virtual import VirtualKhepera
 from linescan.platform.simulated import SimulatedPlatform
 from linescan.representations.robot import Observation
@@ -92,6 +93,8 @@ class VirtualMatch:
     keep_truth : bool
         Keep the simulator's truth of every step (:attr:`recorder`), for :meth:`save_truth` and
         :meth:`trace`; off, nothing grows with the match (hours of serving in flat memory).
+    spec : KheperaSpec
+        The robot the client talks to (its units: ``ROBOTS["khepera2"]`` for a Khepera II).
     """
 
     def __init__(
@@ -105,6 +108,7 @@ class VirtualMatch:
         baud_rate: int | None = None,
         link: str | Path | None = None,
         keep_truth: bool = True,
+        spec: KheperaSpec = DEFAULT_KHEPERA,
     ) -> None:
         if opponent not in OPPONENTS:
             raise InputError(f"opponent must be one of {', '.join(OPPONENTS)}; got {opponent!r}")
@@ -138,6 +142,7 @@ class VirtualMatch:
             link=link,
             others=self._opponent_speeds if robots > 1 else None,
             on_step=self._stepped,
+            spec=spec,
         )
 
     @property

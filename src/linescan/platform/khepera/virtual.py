@@ -27,6 +27,11 @@ only when a scan period (``T,2,U``; 200 ms at power-on) has passed on the robot'
 client reading faster than its period gets the same image again; every image command answers
 from that image (:func:`image_answer`). The counters wrap as a signed 32-bit counter does.
 
+The robot speaks in its spec's units (:class:`~linescan.platform.khepera.config.UnitSpec`; a
+Khepera II's 0.08 mm pulses and 8 mm/s speed units with ``ROBOTS["khepera2"]``): ``D`` speeds
+become m/s for the platform, and the platform's encoder counts, in its own pulse length, become
+the robot's pulses in ``H``, ``G`` and ``E``.
+
 What the simulator does not model is answered from settings or models: ambient light (``O``)
 reads :attr:`VirtualSpec.ambient_light`; the K213 light level (``T,2,L``) is KiKS' model of it
 (:func:`light_level`: larger is darker); ``E`` reports the wheel speeds the encoders measured
@@ -184,7 +189,8 @@ class VirtualKhepera:
     on_step : callable, optional
         ``on_step(observation)`` after each step of the platform (to record the match).
     spec : KheperaSpec
-        Limits, units and line ends; its camera is the platform's (``T,2,N`` answers the
+        Limits, units (the robot's: ``ROBOTS["khepera2"]`` for a Khepera II) and line ends; its
+        camera is the platform's (``T,2,N`` answers the
         platform's scanline, whatever its pixel count), set by
         :meth:`~linescan.platform.khepera.config.KheperaSpec.with_camera`.
     virtual : VirtualSpec
@@ -286,8 +292,16 @@ class VirtualKhepera:
         self._placement = None
         return np.concatenate([[1], scaled])
 
+    def _pulses(self, observation: Observation) -> np.ndarray:
+        """Robot 0's encoders in the robot's pulses (the platform counts in its own)."""
+        counts = observation.encoders[0].astype(np.int64)
+        world, robot = self.platform.description.pulse_length, self.spec.units.pulse_length
+        if world == robot:
+            return counts
+        return np.rint(counts * (world / robot)).astype(np.int64)
+
     def _measured_speed_units(self) -> np.ndarray:
-        travelled = self.observation.encoders[0] - self.previous.encoders[0]
+        travelled = self._pulses(self.observation) - self._pulses(self.previous)
         periods = self.platform.description.control_period / self.spec.units.speed_period
         limit = self.spec.units.max_speed_units
         return np.clip(np.rint(travelled / periods), -limit, limit).astype(np.int64)
@@ -295,7 +309,7 @@ class VirtualKhepera:
     def _counters(self) -> np.ndarray:
         """``H``: the encoders plus the offset ``G`` set, wrapped as a 32-bit counter wraps."""
         limit = self.spec.units.counter_limit
-        counted = self.observation.encoders[0].astype(np.int64) + self._counter_offset
+        counted = self._pulses(self.observation) + self._counter_offset
         return (counted + limit) % (2 * limit) - limit
 
     def _scan(self) -> np.ndarray:
@@ -350,7 +364,7 @@ class VirtualKhepera:
         if key in answers:
             return answers[key]()
         if key == "G":
-            self._counter_offset = np.asarray(args, dtype=np.int64) - self.observation.encoders[0]
+            self._counter_offset = np.asarray(args, dtype=np.int64) - self._pulses(self.observation)
         elif key == "L":
             led, action = args
             self._leds[led] = 1 - self._leds[led] if action == 2 else action
