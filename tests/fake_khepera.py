@@ -140,7 +140,8 @@ class FakeKhepera:
     rates : list of (str, int)
         Each command's key with the baud rate the client's port was at when it came.
     images : list of list of int
-        Every ``T,2,N`` answer's 64 grey levels, in order.
+        The 64 grey levels behind every whole-image read (``T,2,N``, ``M``, ``S``, ``T``), in
+        order.
     """
 
     def __init__(self, variant: str | Variant = "documented") -> None:
@@ -275,8 +276,9 @@ class FakeKhepera:
         if self.variant.camera_delay:
             time.sleep(self.variant.camera_delay)
         v = self._image()
-        if sub == b"N":
+        if sub in (b"N", b"M", b"S", b"T"):
             self.images.append(v)
+        if sub == b"N":
             values = v
         elif sub == b"M":
             values = [16 * (v[i] >> 4) + (v[i + 1] >> 4) for i in range(0, 64, 2)]

@@ -17,7 +17,7 @@ import pytest
 from fake_khepera import VARIANTS, FakeKhepera, Variant
 from linescan.cli import main
 from linescan.data.drive_log import load_drive_log
-from linescan.data.io import load_scanlines_csv
+from linescan.data.io import load_frames, load_scanlines_csv
 from linescan.errors import SerialLinkError
 from linescan.platform.khepera.client import KheperaPlatform
 from linescan.platform.khepera.config import DEFAULT_KHEPERA
@@ -202,3 +202,23 @@ def test_a_mute_robot_leaves_the_link_at_the_rate_asked_for():
             link.hello()
         assert link.timing.baud_rate == 9600
         assert b_rates(robot) == [9600] * 4 + [38400, 19200, 57600, 115200]
+
+
+@pytest.mark.parametrize(
+    ("read", "command", "reduce"),
+    [
+        ("half", "T,2,S", lambda v: v[::2]),
+        ("quarter", "T,2,T", lambda v: v[::4]),
+        ("nibble", "T,2,M", lambda v: [x >> 4 for x in v]),
+    ],
+)
+def test_record_reads_the_reduced_images_as_documented(read, command, reduce, tmp_path, capsys):
+    out = tmp_path / "frames.csv"
+    with FakeKhepera("documented") as robot:
+        argv = ["record", "--port", robot.port, "--out", str(out), "-n", "3", "--read", read]
+        assert main([*argv, "-q"]) == 0
+        assert robot.heard[command] == 3 and robot.heard["T,2,N"] == 0
+    assert "; 0 link failures recovered" in capsys.readouterr().out
+    frames = load_frames(out)
+    assert frames.scanlines.tolist() == [reduce(v) for v in robot.images]
+    assert frames.camera.n_pixels == len(reduce(list(range(64))))

@@ -216,3 +216,51 @@ def test_a_terminal_display_is_opened_and_closed_only_in_a_terminal(monkeypatch)
     with Shown(quiet=True) as quiet:
         assert quiet.display is None
     assert events == ["enter", "exit"]
+
+
+@pytest.mark.parametrize(
+    ("read", "command", "reduce"),
+    [
+        ("half", "T,2,S", lambda frames: frames[:, ::2]),
+        ("quarter", "T,2,T", lambda frames: frames[:, ::4]),
+        ("nibble", "T,2,M", lambda frames: frames >> 4),
+    ],
+)
+def test_reduced_reads_record_their_camera(read, command, reduce, robot, tmp_path, capsys):
+    from linescan.platform.khepera.protocol import read_camera
+
+    out = tmp_path / f"{read}.csv"
+    argv = ["record", "--port", robot.port, "--out", str(out), "-n", "6", "--read", read, "-q"]
+    assert main(argv) == 0
+    assert "6 frames" in capsys.readouterr().out
+    frames = load_frames(out)
+    camera = read_camera(DEFAULT_KHEPERA.sensors.camera, read)
+    assert frames.camera == camera
+    assert frames.scanlines.tolist() == reduce(expected_frames(1, 6)).tolist()
+    # Each frame one reduced read, a step of the virtual robot, none asked twice.
+    assert robot.steps == 6
+    text = out.read_text()
+    assert text.startswith(f"# linescan record: {camera.name.upper()} frames ({command}) from ")
+    # predict reads it with its camera.
+    assert main(["predict", str(out), "--method", "threshold"]) == 0
+    assert len(capsys.readouterr().out.splitlines()) == 6
+
+
+def test_reduced_cameras():
+    from linescan.cameras import K213
+    from linescan.platform.khepera.protocol import read_camera, read_pixels
+
+    assert read_camera(K213, "full") is K213
+    half, quarter, nibble = (read_camera(K213, r) for r in ("half", "quarter", "nibble"))
+    assert (half.n_pixels, half.grey_levels, half.fov, half.name) == (
+        32,
+        256,
+        K213.fov,
+        "k213-half",
+    )
+    assert (quarter.n_pixels, quarter.name) == (16, "k213-quarter")
+    assert (nibble.n_pixels, nibble.grey_levels, nibble.name) == (64, 16, "k213-4bit")
+    assert read_pixels("nibble", np.array([0x12, 0xF0])).tolist() == [1, 2, 15, 0]
+    assert read_pixels("half", np.array([7, 200])).tolist() == [7, 200]
+    with pytest.raises(InputError, match="unknown image read 'double'"):
+        read_camera(K213, "double")

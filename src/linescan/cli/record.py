@@ -36,6 +36,14 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     parser.add_argument("--frames", "-n", type=int, default=None, help="stop after N frames")
     parser.add_argument("--duration", type=float, default=None, help="stop after S seconds")
     parser.add_argument("--quiet", "-q", action="store_true", help="no live view")
+    parser.add_argument(
+        "--read",
+        choices=("full", "half", "quarter", "nibble"),
+        default="full",
+        help="the image read: full (T,2,N: 64 pixels of 256 levels), half (T,2,S: every 2nd "
+        "pixel), quarter (T,2,T: every 4th) or nibble (T,2,M: 64 pixels of 16 levels); fewer "
+        "characters are faster frames, and the file records the reduced camera (default full)",
+    )
     add_robot_argument(parser)
     add_recogniser_arguments(parser, data_files=False)
     parser.set_defaults(func=run)
@@ -60,11 +68,13 @@ def run(args: argparse.Namespace) -> int:
         if args.duration is None
         else as_number(args.duration, "--duration", minimum=0, strict=True)
     )
-    view = ScanlineView(f"K213 on {args.port}", quiet=args.quiet)
-    recogniser = recogniser_for(args) if view.enabled else None
     from linescan.cli.common import robot_spec_for, terminate_as_interrupt
+    from linescan.platform.khepera.protocol import read_camera
 
     spec = robot_spec_for(args)
+    camera = read_camera(spec.sensors.camera, args.read)
+    view = ScanlineView(f"{camera.name.upper()} on {args.port}", quiet=args.quiet)
+    recogniser = recogniser_for(args, camera) if view.enabled else None
 
     def note(text: str) -> None:
         print(f"linescan record: {text}", file=sys.stderr)
@@ -79,10 +89,10 @@ def run(args: argparse.Namespace) -> int:
                 labels = None if labels is None else labels[0]
             rate = (index + 1) / max(time.monotonic() - started, 1e-9)
             view.update(
-                scanline,
+                scanline.astype(int) * 255 // camera.max_level,
                 labels,
                 f"frame {index + 1}  {rate:5.1f} frames/s (link allows "
-                f"{link.timing.camera_rate:.1f})  "
+                f"{link.frame_rate(args.read):.1f})  "
                 f"link failures recovered {link.stats.n_failures}",
             )
 
@@ -94,9 +104,10 @@ def run(args: argparse.Namespace) -> int:
                 duration=duration,
                 on_frame=show if view.enabled else None,
                 robot=args.robot,
+                read=args.read,
             )
         # The rate the robot answered at (hello may have found another than --baud).
-        allowed = link.timing.camera_rate
+        allowed = link.frame_rate(args.read)
     how = " (stopped by Ctrl-C)" if summary.interrupted else ""
     print(
         f"wrote {args.out}: {summary.n_frames} frames in {summary.seconds:.1f} s, "

@@ -31,12 +31,14 @@ import numpy as np
 from linescan.errors import InputError, SerialLinkError
 from linescan.platform.khepera.config import DEFAULT_KHEPERA, KheperaSpec
 from linescan.platform.khepera.protocol import (
+    IMAGE_READS,
     LINE_ENDS,
     SCAN_PERIODS,
     answer_length,
     find_line_end,
     format_command,
     parse_answer,
+    read_pixels,
 )
 
 __all__ = ["STEP_COMMANDS", "KheperaLink", "LinkStats", "LinkTiming", "link_timing"]
@@ -510,8 +512,17 @@ class KheperaLink:
         self.scan_period = period
         return period
 
-    def scanline(self, wait_for_scan: bool = False) -> np.ndarray:
-        """One camera frame (``T,2,N``), uint8 of shape (n_pixels,) of the spec's camera.
+    def frame_rate(self, read: str = "full") -> float:
+        """Frames per second the baud rate allows for an image read of
+        :data:`~linescan.platform.khepera.protocol.IMAGE_READS` (the command and its longest
+        answer on the line; ``full`` is :attr:`LinkTiming.camera_rate`)."""
+        characters = _round_trip_characters(IMAGE_READS[read], self.spec)
+        return 1.0 / self.spec.serial.transfer_time(characters, self.timing.baud_rate)
+
+    def scanline(self, wait_for_scan: bool = False, read: str = "full") -> np.ndarray:
+        """One camera frame, uint8 of shape (n_pixels,) of the spec's camera (``T,2,N``) or of
+        the reduced camera of ``read``
+        (:func:`~linescan.platform.khepera.protocol.read_camera`).
 
         Parameters
         ----------
@@ -519,6 +530,10 @@ class KheperaLink:
             First wait until a scan period has passed since the last frame was asked for, so
             that the frame is a new scan, never the last one again (what ``record`` does; a
             control loop whose steps are a scan period apart need not).
+        read : str
+            Which image read of :data:`~linescan.platform.khepera.protocol.IMAGE_READS`:
+            ``full`` (``T,2,N``), ``half`` (``T,2,S``), ``quarter`` (``T,2,T``) or ``nibble``
+            (``T,2,M``, unpacked to a pixel a value).
 
         The time the frame was asked for, its capture time, is :attr:`last_capture`.
         """
@@ -527,4 +542,6 @@ class KheperaLink:
             if wait > 0:
                 time.sleep(wait)
         self.last_capture = time.monotonic()
-        return self.query("T,2,N").astype(np.uint8)
+        if read == "full":
+            return self.query("T,2,N").astype(np.uint8)
+        return read_pixels(read, self.query(IMAGE_READS[read]))

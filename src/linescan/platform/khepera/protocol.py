@@ -41,6 +41,10 @@ scan period has passed since its last scan (so a client that reads faster than i
 gets the same image again). Every pixel command answers in the pixels of the spec's camera
 (:attr:`~linescan.platform.khepera.config.SensorRangeSpec.camera`): 64 for the K213, as above.
 
+The whole-image reads a client may ask for instead of ``T,2,N`` (:data:`IMAGE_READS`: fewer
+characters on the line, a faster frame) give frames of a reduced camera (:func:`read_camera`),
+decoded by :func:`read_pixels`.
+
 Nothing here touches a port: :mod:`linescan.platform.khepera.client` (the client) and
 :mod:`linescan.platform.khepera.virtual` (the robot on a pseudo-terminal) both speak through it.
 """
@@ -53,12 +57,14 @@ from functools import cache
 
 import numpy as np
 
+from linescan.cameras import LineCameraSpec
 from linescan.errors import InputError, SerialLinkError
 from linescan.platform.khepera.config import DEFAULT_KHEPERA, KheperaSpec
 
 __all__ = [
     "COMMANDS",
     "EXTENSIONS",
+    "IMAGE_READS",
     "LINE_ENDS",
     "LINE_READS",
     "PLACEMENT_SCALE",
@@ -75,6 +81,8 @@ __all__ = [
     "format_command",
     "parse_answer",
     "parse_command",
+    "read_camera",
+    "read_pixels",
 ]
 
 #: Every command of the table, by key.
@@ -111,6 +119,13 @@ LINE_READS = {"T,2,N": 1, "T,2,S": 2, "T,2,T": 4}
 
 #: Pixels answered by ``T,2,Q,s`` and ``T,2,R,s``.
 WINDOW_READS = {"T,2,Q": 8, "T,2,R": 16}
+
+#: The whole-image reads by name (``linescan record --read``): every pixel (``T,2,N``), every
+#: 2nd (``T,2,S``), every 4th (``T,2,T``), or every pixel at 4 bits, two a value (``T,2,M``).
+IMAGE_READS = {"full": "T,2,N", "half": "T,2,S", "quarter": "T,2,T", "nibble": "T,2,M"}
+
+#: Grey levels of a ``T,2,M`` pixel.
+NIBBLE_LEVELS = 16
 
 #: linescan's extension, answered only by the virtual Khepera (a real one answers
 #: ``z,Protocol error``): ``Y`` → ``y,placed,x,y,θ``, where the simulator last placed the robot
@@ -213,6 +228,48 @@ def command_table(spec: KheperaSpec = DEFAULT_KHEPERA) -> dict[str, CommandSpec]
         CommandSpec("Y", (), b"y", 4, (-(10**10 - 1), 10**10 - 1)),
     ]
     return {row.key: row for row in rows}
+
+
+def _read_key(read: str) -> str:
+    if read not in IMAGE_READS:
+        raise InputError(f"unknown image read {read!r}; known: {', '.join(IMAGE_READS)}")
+    return IMAGE_READS[read]
+
+
+def read_camera(camera: LineCameraSpec, read: str = "full") -> LineCameraSpec:
+    """The camera whose frames an image read of :data:`IMAGE_READS` gives, for ``camera``.
+
+    ``full`` is ``camera`` itself; ``half`` and ``quarter`` keep every 2nd or 4th pixel across
+    the same field of view (so each pixel looks half or one and a half of ``camera``'s pixels
+    left of where the reduced camera puts it: 0.28° or 0.84° on the K213); ``nibble`` keeps the
+    pixels at 16 grey levels. A reduced camera is named after ``camera`` (``k213-half``,
+    ``k213-quarter``, ``k213-4bit``).
+
+    Raises
+    ------
+    InputError
+        On an unknown read.
+    """
+    key = _read_key(read)
+    if read == "full":
+        return camera
+    if read == "nibble":
+        pixels = 2 * (camera.n_pixels // 2)
+        return LineCameraSpec(pixels, camera.fov, NIBBLE_LEVELS, f"{camera.name}-4bit"[:40])
+    pixels = len(range(0, camera.n_pixels, LINE_READS[key]))
+    return LineCameraSpec(pixels, camera.fov, camera.grey_levels, f"{camera.name}-{read}"[:40])
+
+
+def read_pixels(read: str, values: np.ndarray) -> np.ndarray:
+    """The frame an image read's answer holds (:func:`read_camera`'s pixels), uint8.
+
+    ``T,2,M``'s values ``16·hi + lo`` are two pixels each, ``hi`` the first (an odd pixel of the
+    table, numbered from 1); the other reads' values are the pixels.
+    """
+    values = np.asarray(values, dtype=np.int64)
+    if _read_key(read) == "T,2,M":
+        values = np.stack([values // NIBBLE_LEVELS, values % NIBBLE_LEVELS], axis=-1).reshape(-1)
+    return values.astype(np.uint8)
 
 
 def find_line_end(data: bytes) -> int:

@@ -8,9 +8,12 @@ temporary file replaces the target when recording ends, by count, by time, by Ct
 link failure that retries did not cure (then the error is raised after the frames are saved).
 
 A frame has as many pixels as the link's camera
-(:attr:`~linescan.platform.khepera.config.SensorRangeSpec.camera`); a camera other than the
-K213 is recorded in the file (:data:`~linescan.data.io.CSV_CAMERA_PREFIX`), as
-:func:`~linescan.data.io.save_csv` records it, so that the file is read back with its camera.
+(:attr:`~linescan.platform.khepera.config.SensorRangeSpec.camera`), or, with a reduced read
+(``T,2,S``, ``T,2,T``, ``T,2,M``: :data:`~linescan.platform.khepera.protocol.IMAGE_READS`), as
+its reduced camera has (:func:`~linescan.platform.khepera.protocol.read_camera`: fewer pixels,
+or 16 grey levels); a camera other than the K213 is recorded in the file
+(:data:`~linescan.data.io.CSV_CAMERA_PREFIX`), as :func:`~linescan.data.io.save_csv` records
+it, so that the file is read back with its camera (``linescan predict`` reads it right).
 """
 
 from __future__ import annotations
@@ -29,6 +32,7 @@ from linescan.data.io import CSV_CAMERA_PREFIX
 from linescan.errors import InputError, SerialLinkError
 from linescan.files import temporary_file_beside
 from linescan.platform.khepera.link import KheperaLink
+from linescan.platform.khepera.protocol import IMAGE_READS, read_camera
 
 __all__ = ["CAPTURE_PREFIX", "FrameFileWriter", "RecordSummary", "record_scanlines"]
 
@@ -124,6 +128,7 @@ def record_scanlines(
     duration: float | None = None,
     on_frame: Callable[[np.ndarray, int], None] | None = None,
     robot: str = "khepera1",
+    read: str = "full",
 ) -> RecordSummary:
     """Read frames from ``link`` into a CSV at ``path``, one frame a line.
 
@@ -141,6 +146,10 @@ def record_scanlines(
         ``on_frame(scanline, index)`` after each frame is written (a live view).
     robot : str
         The robot's preset (:data:`~linescan.platform.khepera.config.ROBOTS`), for the header.
+    read : str
+        The image read of :data:`~linescan.platform.khepera.protocol.IMAGE_READS`: ``full``
+        (``T,2,N``), ``half`` (``T,2,S``), ``quarter`` (``T,2,T``) or ``nibble`` (``T,2,M``);
+        the file records the reduced camera of the others.
 
     Returns
     -------
@@ -152,11 +161,11 @@ def record_scanlines(
         When the link fails beyond its retries; the frames read until then are saved first and
         the message says where.
     InputError
-        When ``path`` is the port itself.
+        When ``path`` is the port itself, or on an unknown read.
     """
     if Path(path).resolve() == Path(link.port_name).resolve():
         raise InputError(f"--out {path} is the port being read; choose another file")
-    camera = link.spec.sensors.camera
+    camera = read_camera(link.spec.sensors.camera, read)
     try:
         link.hello()
         version = ",".join(link.probe_camera())
@@ -164,7 +173,8 @@ def record_scanlines(
     except SerialLinkError as exc:
         raise _kept(exc, 0, path) from None
     header = (
-        f"linescan record: {camera.name.upper()} frames (T,2,N) from {link.port_name} ({robot}) at "
+        f"linescan record: {camera.name.upper()} frames ({IMAGE_READS[read]}) from "
+        f"{link.port_name} ({robot}) at "
         f"{link.timing.baud_rate} baud, started {time.strftime('%Y-%m-%d %H:%M:%S')}\n"
         f"turret version {version}; scan period {period * 1000:.0f} ms (T,2,U), one new scan a "
         "frame; before each frame its capture time"
@@ -176,7 +186,7 @@ def record_scanlines(
         while n_frames is None or writer.n_frames < n_frames:
             if duration is not None and time.monotonic() - started >= duration:
                 break
-            scanline = link.scanline(wait_for_scan=True)
+            scanline = link.scanline(wait_for_scan=True, read=read)
             writer.write(scanline, link.last_capture - started)
             if on_frame is not None:
                 on_frame(scanline, writer.n_frames - 1)
