@@ -143,8 +143,19 @@ def atomic_write(path: str | Path, mode: str = "wb") -> Iterator[IO]:
             raise
 
 
-def read_text(path: str | Path, encoding: str = "utf-8") -> str:
-    """The text of a file of at most ``LIMITS.max_file_bytes``, less a leading byte-order mark.
+def read_text(path: str | Path, encoding: str = "utf-8", limit: str = "max_file_bytes") -> str:
+    """The text of a file of at most ``LIMITS.<limit>`` bytes, less a leading byte-order mark.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The file.
+    encoding : str
+        Its text encoding.
+    limit : str
+        The field of :data:`~linescan.limits.LIMITS` that bounds its size: ``max_file_bytes``
+        (CSV and JSON files), ``max_model_bytes`` (a saved recogniser). A larger file is
+        refused having read no more than one byte past the bound.
 
     Raises
     ------
@@ -152,19 +163,18 @@ def read_text(path: str | Path, encoding: str = "utf-8") -> str:
         When the file is missing, unreadable, too large or not text in ``encoding``.
     """
     path = Path(path)
+    most = getattr(LIMITS, limit)
     try:
         with open(path, "rb") as handle:
-            data = handle.read(LIMITS.max_file_bytes + 1)
+            data = handle.read(most + 1)
     except FileNotFoundError:
         raise DataFileError(path, "does not exist") from None
     except IsADirectoryError:
         raise DataFileError(path, "is a directory, not a file") from None
     except OSError as exc:
         raise DataFileError(path, f"cannot be read ({exc.strerror or exc})") from None
-    if len(data) > LIMITS.max_file_bytes:
-        raise DataFileError(
-            path, f"is larger than {LIMITS.max_file_bytes} bytes (linescan.limits.LIMITS)"
-        )
+    if len(data) > most:
+        raise DataFileError(path, f"is larger than {most} bytes (linescan.limits.LIMITS.{limit})")
     try:
         text = data.decode(encoding)
     except UnicodeDecodeError:
@@ -219,12 +229,15 @@ def parse_json(text: str, source: str | Path) -> Any:
     return value
 
 
-def read_json(path: str | Path) -> Any:
+def read_json(path: str | Path, limit: str = "max_file_bytes") -> Any:
     """Read a JSON file within :data:`~linescan.limits.LIMITS` (size, digits, nesting).
+
+    ``limit`` names the bound on the file's size, as for :func:`read_text`; a file above it is
+    refused before it is parsed.
 
     Raises
     ------
     DataFileError
         Naming ``path`` and what is wrong.
     """
-    return parse_json(read_text(path), path)
+    return parse_json(read_text(path, limit=limit), path)

@@ -1,10 +1,11 @@
 """The bounds on what linescan accepts from a user, in one place.
 
-Every size a user can ask for (frames, seeds, file sizes, digits, nesting) is checked against
-:data:`LIMITS` before anything is allocated, so that a typo or a hostile file ends in one clear
-:class:`~linescan.errors.InputError` or :class:`~linescan.errors.DataFileError` instead of a
-``MemoryError`` traceback. The values and the reasons for them are in ``docs/data.md``
-("Limits"); a variant is a :func:`dataclasses.replace` away.
+Every number a user can ask for that decides memory or time (frames, seeds, file sizes, digits,
+nesting, durations, episodes, the sizes of a learned model) is checked against :data:`LIMITS`
+before any work is done, so that a typo or a hostile file ends in one clear
+:class:`~linescan.errors.InputError` or :class:`~linescan.errors.DataFileError` naming the bound
+instead of a ``MemoryError`` traceback or a run that never ends. The values and the reasons for
+them are in ``docs/reliability.md`` ("Bounds"); a variant is a :func:`dataclasses.replace` away.
 
 :func:`as_integer` is the one check of an integer against bounds (a count, a seed, a camera's
 pixels), beneath :mod:`linescan.validation` and :mod:`linescan.cameras` alike.
@@ -47,10 +48,42 @@ class Limits:
     max_state_magnitude : float
         Largest absolute value of a number in a recogniser's saved state (weights, thresholds);
         larger ones overflow the forward passes to infinity.
-    grey_snap : float
-        A float pixel within this many grey steps (1/255) of a step is taken as that step, so
-        that float32 levels or ``level * (1/255)`` label as the uint8 levels do (thresholds sit
-        exactly on grey steps; float rounding would otherwise put a pixel on either side).
+    max_model_bytes : int
+        Largest model file (a saved recogniser, JSON) read; refused from its size, before it is
+        parsed. The largest model the other bounds allow, a pixel network of
+        ``max_model_parameters`` weights, is about 7.6 MB as :meth:`Recogniser.save
+        <linescan.perception.base.Recogniser.save>` writes it (the shipped ones: 11,236 weights,
+        0.28 MB).
+    max_model_parameters : int
+        Weights and biases of one pixel network (23 times the shipped model's 11,236).
+    max_units : int
+        Channels of a pixel network's layers, hidden units of the paper's network, rules of the
+        neuro-fuzzy system (the shipped network has 24 channels).
+    max_taps : int
+        Width of a pixel network's layer (``window``, ``kernel``; the shipped ones: 5 and 3).
+    max_layers : int
+        Dilated layers of a pixel network (entries of ``dilations``; the shipped ones: 6).
+    max_dilation : int
+        Dilation of a pixel network's layer (the shipped ones reach 32 on the K213's 64 pixels;
+        256 spans a camera of 512).
+    max_batch_size : int
+        Frames of one training step of a pixel network (the shipped model: 32); its gradient
+        keeps every layer's inputs for the batch.
+    max_copies : int
+        Augmented copies of each training frame per epoch.
+    max_epochs : int
+        Passes or steps of a fit (the paper's network: 100,000 epochs).
+    max_duration : float
+        Seconds of one match, played (``play``, ``match``, ``serve-serial``) or driven and
+        recorded on a robot (``drive``, ``record``): an hour.
+    max_control_steps : int
+        Control steps of one drive (``drive --steps``): an hour of 50 ms steps.
+    max_episodes : int
+        Episodes of one study (``match --episodes``, ``benchmark --search``,
+        ``--search-trials``).
+    max_video_pictures : int
+        Pictures of one match view (GIF or MP4), all of which are held until it is written:
+        ten minutes of play at the view's 5 pictures a second, about 0.9 GB.
     """
 
     max_frames: int = 2_000_000
@@ -61,7 +94,19 @@ class Limits:
     max_integer_digits: int = 20
     max_json_depth: int = 32
     max_state_magnitude: float = 1e6
-    grey_snap: float = 1e-3
+    max_model_bytes: int = 16 << 20
+    max_model_parameters: int = 262_144
+    max_units: int = 128
+    max_taps: int = 15
+    max_layers: int = 12
+    max_dilation: int = 256
+    max_batch_size: int = 256
+    max_copies: int = 64
+    max_epochs: int = 1_000_000
+    max_duration: float = 3600.0
+    max_control_steps: int = 72_000
+    max_episodes: int = 10_000
+    max_video_pictures: int = 3_000
 
 
 #: The limits every check uses.

@@ -25,6 +25,7 @@ __all__ = [
     "Seed",
     "as_array",
     "as_count",
+    "as_duration",
     "as_generator",
     "as_labels",
     "as_number",
@@ -35,6 +36,7 @@ __all__ = [
     "check_output",
     "checked",
     "first_unknown_label",
+    "round_to_grey_levels",
 ]
 
 _N_LABELS = len(Label)
@@ -96,10 +98,10 @@ def as_scanlines(
     Returns
     -------
     numpy.ndarray of float64, shape (N, n_pixels)
-        Pixels on [0, 1] (integer input divided by ``camera.max_level``). A float within
-        ``LIMITS.grey_snap`` grey steps of a step ``k / max_level`` becomes exactly that step,
-        the value the integer level ``k`` gives, so that the labels do not depend on how the
-        grey levels were written down (float32, or ``level * (1 / 255)``).
+        Pixels on [0, 1] (integer input divided by ``camera.max_level``). Floats are read as
+        the nearest grey level (:func:`round_to_grey_levels`): ``k / max_level`` exactly, the
+        value the integer level ``k`` gives, so that the labels do not depend on how the grey
+        levels were written down (float16, float32, or ``level * (1 / 255)``).
 
     Raises
     ------
@@ -129,17 +131,31 @@ def as_scanlines(
             f"{name} as floats must lie in [0, 1]; got values {arr.min():.4g}..{arr.max():.4g}"
             " (integer grey levels should be passed as an integer array)"
         )
-    return _snap_to_grey_steps(arr, top)
+    return round_to_grey_levels(arr, top)
 
 
-def _snap_to_grey_steps(arr: np.ndarray, top: int) -> np.ndarray:
-    """Floats that are a grey step but for rounding, put exactly on the step (as integers give)."""
-    levels = arr * top
-    steps = np.rint(levels)
-    near = np.abs(levels - steps) <= LIMITS.grey_snap
-    if not near.any():
-        return arr
-    return np.where(near, np.divide(steps, float(top)), arr)
+def round_to_grey_levels(pixels: np.ndarray, max_level: int) -> np.ndarray:
+    """Float pixels on [0, 1] put on the nearest grey level ``k / max_level``.
+
+    A camera gives integer levels, and the paper's thresholds sit exactly on them (0.4 is
+    102/255), so a float that is a level but for its rounding (float16 or float32 of
+    ``level / 255``, or ``level * (1 / 255)``) would land on either side of a threshold.
+    Each pixel becomes ``rint(pixel · max_level) / max_level`` (a value halfway between two
+    levels goes to the even one), which is what the integer level gives, bit for bit.
+
+    Parameters
+    ----------
+    pixels : numpy.ndarray of float64
+        Finite values on [0, 1], any shape.
+    max_level : int
+        The camera's top grey level (255 on the K213).
+
+    Returns
+    -------
+    numpy.ndarray of float64
+        The same shape.
+    """
+    return np.divide(np.rint(pixels * max_level), float(max_level))
 
 
 def as_uint8_scanlines(
@@ -251,6 +267,34 @@ def as_number(
         relation = ">" if strict else ">="
         raise InputError(f"{name} must be {relation} {minimum}; got {value!r}")
     return number
+
+
+def as_duration(value: object, name: str, maximum: float | None = None) -> float:
+    """Validate a duration: a finite number of seconds in ``(0, maximum]``, as a float.
+
+    Parameters
+    ----------
+    value : object
+        What was given.
+    name : str
+        What to call it in the message (the option, ``--duration``).
+    maximum : float, optional
+        The longest allowed (default ``LIMITS.max_duration``, an hour).
+
+    Raises
+    ------
+    InputError
+        On a non-number, NaN, infinity, a duration of 0 or less, or one above ``maximum``,
+        naming ``name`` and the bound.
+    """
+    maximum = LIMITS.max_duration if maximum is None else maximum
+    seconds = as_number(value, name, minimum=0.0, strict=True)
+    if seconds > maximum:
+        raise InputError(
+            f"{name} must be at most {maximum:g} seconds (linescan.limits.LIMITS);"
+            f" got {short_repr(value)}"
+        )
+    return seconds
 
 
 def as_seed(seed: object, name: str = "seed") -> int:

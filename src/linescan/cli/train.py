@@ -9,7 +9,6 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from linescan.errors import InputError
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -63,19 +62,20 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from linescan.limits import LIMITS
     from linescan.training import TRAINING_SETS, train_pixelnet
+    from linescan.validation import as_count, as_seed, check_output
 
-    if not args.out.parent.exists():
-        raise InputError(f"cannot write {args.out}: folder {args.out.parent} does not exist")
-    if args.out.suffix.lower() != ".json":
-        raise InputError(f"--out must end in .json; got {args.out}")
-    if args.frames is not None and args.frames < 1:
-        raise InputError(f"--frames must be >= 1; got {args.frames}")
+    # Every size is checked before a frame is rendered, each naming its option and bound.
+    check_output(args.out, "--out", (".json",))
+    as_seed(args.seed, "--seed")
+    if args.frames is not None:
+        as_count(args.frames, "--frames", minimum=1)
     params: dict[str, object] = {}
     if args.epochs is not None:
-        params["n_epochs"] = args.epochs
+        params["n_epochs"] = as_count(args.epochs, "--epochs", 1, LIMITS.max_epochs)
     if args.channels is not None:
-        params["channels"] = args.channels
+        params["channels"] = as_count(args.channels, "--channels", 1, LIMITS.max_units)
     if args.mirror_average:
         params["mirror_average"] = True
     if args.turn_input:

@@ -45,7 +45,7 @@ from linescan.perception.distance import (
     attach_ball_distance,
 )
 from linescan.representations.percept import Percept
-from linescan.validation import as_array, as_labels, as_number, as_scanlines
+from linescan.validation import Number, as_array, as_labels, as_number, as_scanlines
 
 __all__ = [
     "CAMERA_ANY",
@@ -179,13 +179,25 @@ def _param_value(key: str, value: Any) -> Any:
 
 
 def check_number(
-    owner: str, name: str, value: object, *, minimum: float | None = None, strict: bool = False
+    owner: str,
+    name: str,
+    value: object,
+    *,
+    minimum: float | None = None,
+    maximum: float | None = None,
+    strict: bool = False,
+    meaning: str = "",
 ) -> float:
-    """:func:`linescan.validation.as_number` for hyper-parameter ``name`` of recogniser ``owner``.
+    """Hyper-parameter ``name`` of recogniser ``owner``: a finite number in
+    ``[minimum, maximum]`` (``strict`` excludes ``minimum``), as a float.
 
-    The message starts with ``"owner: name"``; raises :class:`~linescan.errors.InputError`.
+    The declared check :class:`linescan.validation.Number`; the message starts with
+    ``"owner: name"`` and gives ``meaning`` beside a maximum. Raises
+    :class:`~linescan.errors.InputError`.
     """
-    return as_number(value, f"{owner}: {name}", minimum=minimum, strict=strict)
+    label = f"{owner}: {name}"
+    Number(minimum, maximum, above=strict, meaning=meaning)(value, label)
+    return as_number(value, label)
 
 
 def resampling_camera(camera: LineCameraSpec, model: LineCameraSpec) -> LineCameraSpec:
@@ -271,12 +283,27 @@ class Recogniser:
         return {name: getattr(self, name) for name in self._param_names()}
 
     def set_params(self, **params: Any) -> Recogniser:
-        """Set hyper-parameters; unknown names raise :class:`~linescan.errors.InputError`."""
+        """Set hyper-parameters, checked by :meth:`check_params` as the constructor's are.
+
+        Raises
+        ------
+        InputError
+            On an unknown name or a value :meth:`check_params` refuses; the recogniser keeps
+            the values it had.
+        """
         valid = set(self._param_names())
+        unknown = [key for key in params if key not in valid]
+        if unknown:
+            raise InputError(f"{type(self).__name__} has no parameter {unknown[0]!r}")
+        before = {key: getattr(self, key) for key in params}
         for key, value in params.items():
-            if key not in valid:
-                raise InputError(f"{type(self).__name__} has no parameter {key!r}")
             setattr(self, key, value)
+        try:
+            self.check_params()
+        except BaseException:
+            for key, value in before.items():
+                setattr(self, key, value)
+            raise
         return self
 
     def __repr__(self) -> str:
@@ -287,7 +314,11 @@ class Recogniser:
     def check_params(self) -> None:
         """Raise :class:`~linescan.errors.InputError` on a bad hyper-parameter.
 
-        Called by :meth:`fit`, :meth:`predict` and when loading; subclasses extend it.
+        The one check of the hyper-parameters: called at the end of each recogniser's
+        constructor, by :meth:`set_params`, :meth:`fit`, :meth:`predict` and when a model file
+        is loaded, so that a value is refused wherever it comes from, with the same words.
+        Sizes that decide memory are bounded by :data:`~linescan.limits.LIMITS`. Subclasses
+        extend it.
         """
 
     def state_sizes(self) -> dict[str, int]:

@@ -35,10 +35,12 @@ from linescan.validation import as_scanlines
 __all__ = [
     "BACKENDS",
     "DEFAULT_EDGE_THRESHOLD",
+    "EDGE_THRESHOLD_MEANING",
     "FALLING_MASK",
     "HAVE_NUMBA",
     "MASK_HALF_ANGLE",
     "MASK_OFFSETS",
+    "MAX_EDGE_THRESHOLD",
     "RISING_MASK",
     "EdgeResponses",
     "RegionRecogniser",
@@ -62,6 +64,13 @@ MASK_OFFSETS = (-1, 0, 1, 2)
 #: 25 grey levels) and drops most peaks of read noise (response sd about 0.04) and ball texture
 #: (response sd about 0.1); docs/paper.md gives the statistics it was chosen on.
 DEFAULT_EDGE_THRESHOLD = 0.2
+#: Largest edge threshold accepted. A response peaks at twice a step's height and a step is at
+#: most the whole grey range, so a threshold of 1 keeps only steps of more than half the range;
+#: above it the ball and most goals are no longer cut out of the walls, and every frame becomes
+#: one region (which fuzzy-v2 labels ball).
+MAX_EDGE_THRESHOLD = 1.0
+#: What :data:`MAX_EDGE_THRESHOLD` means, for the message that refuses a larger threshold.
+EDGE_THRESHOLD_MEANING = "a filter response peaks at twice a step's height, a step at most 1"
 
 
 #: The angle each half of the masks spans: two K213 pixels (the paper's ``[-1 -1 1 1]``).
@@ -74,8 +83,16 @@ def mask_half_width(camera: LineCameraSpec) -> int:
     return max(1, round(MASK_HALF_ANGLE / camera.mean_pitch))
 
 
-def _check_threshold(edge_threshold: float) -> float:
-    return check_number("edges", "edge_threshold", edge_threshold, minimum=0.0)
+def _check_threshold(edge_threshold: float, owner: str = "edges") -> float:
+    """The edge threshold on [0, :data:`MAX_EDGE_THRESHOLD`] (the one check of every caller)."""
+    return check_number(
+        owner,
+        "edge_threshold",
+        edge_threshold,
+        minimum=0.0,
+        maximum=MAX_EDGE_THRESHOLD,
+        meaning=EDGE_THRESHOLD_MEANING,
+    )
 
 
 # -- the kernels ------------------------------------------------------------------------------
@@ -411,7 +428,7 @@ class RegionRecogniser(Recogniser):
 
     def check_params(self) -> None:
         """Check the edge threshold and the backend (subclasses add their own)."""
-        check_number(self.name, "edge_threshold", self.edge_threshold, minimum=0.0)
+        _check_threshold(self.edge_threshold, self.name)
         resolve_backend(self.backend)
 
     def regions(self, scanlines: object, camera: object = None) -> Regions:

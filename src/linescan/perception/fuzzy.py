@@ -208,6 +208,12 @@ def defuzzify_strengths(
     return labels
 
 
+#: The largest MEAN and STDEV a region of pixels on [0, 1] can have: a ``Max`` above them
+#: would leave the top of its membership functions out of reach.
+_MEAN_TOP = (1.0, "a region's mean is at most 1")
+_STD_TOP = (0.5, "a region's standard deviation is at most 0.5")
+
+
 class FuzzyRecogniser(RegionRecogniser):
     """A fuzzy expert system of Figure 8 applied to each region.
 
@@ -240,6 +246,7 @@ class FuzzyRecogniser(RegionRecogniser):
         self.defuzzify = defuzzify
         self.mean_max = mean_max
         self.std_max = std_max
+        self.check_params()
 
     @property
     def name(self) -> str:  # type: ignore[override]
@@ -252,12 +259,17 @@ class FuzzyRecogniser(RegionRecogniser):
         if isinstance(self.version, bool) or self.version not in PAPER_MAX:
             raise InputError(f"version must be one of {VERSIONS}; got {self.version!r}")
         paper_mean, paper_std = PAPER_MAX[self.version]
-        given = (("mean_max", self.mean_max, paper_mean), ("std_max", self.std_max, paper_std))
+        given = (
+            ("mean_max", self.mean_max, paper_mean, _MEAN_TOP),
+            ("std_max", self.std_max, paper_std, _STD_TOP),
+        )
         return tuple(  # type: ignore[return-value]
             paper
             if value is None
-            else check_number(self.name, name, value, minimum=0.0, strict=True)
-            for name, value, paper in given
+            else check_number(
+                self.name, name, value, minimum=0.0, maximum=top, strict=True, meaning=meaning
+            )
+            for name, value, paper, (top, meaning) in given
         )
 
     def check_params(self) -> None:

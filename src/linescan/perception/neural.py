@@ -35,6 +35,7 @@ from scipy.special import expit
 from linescan.cameras import LineCameraSpec, as_camera
 from linescan.errors import InputError, NotFittedError
 from linescan.labels import Label, label_runs_extent
+from linescan.limits import LIMITS
 from linescan.paper import TABLE_1
 from linescan.perception.base import CAMERA_FITTED, Recogniser, StateField, check_number
 from linescan.representations.percept import Percept
@@ -353,16 +354,24 @@ class NeuralRecogniser(Recogniser):
         self.init_scale = init_scale
         self.presence_threshold = presence_threshold
         self.seed = seed
+        self.check_params()
 
     # -- hyper-parameters -------------------------------------------------------------------
     def check_params(self) -> None:
         """Check every hyper-parameter of Table 1 and ours."""
 
-        as_count(self.n_hidden, f"{self.name}: n_hidden", minimum=1)
-        as_count(self.n_epochs, f"{self.name}: n_epochs", minimum=1)
+        as_count(self.n_hidden, f"{self.name}: n_hidden", minimum=1, maximum=LIMITS.max_units)
+        as_count(self.n_epochs, f"{self.name}: n_epochs", minimum=1, maximum=LIMITS.max_epochs)
         check_number(self.name, "learning_rate", self.learning_rate, minimum=0.0, strict=True)
         check_number(self.name, "init_scale", self.init_scale, minimum=0.0, strict=True)
-        check_number(self.name, "presence_threshold", self.presence_threshold)
+        check_number(
+            self.name,
+            "presence_threshold",
+            self.presence_threshold,
+            minimum=0.0,
+            maximum=1.0,
+            meaning="the presence output is a probability",
+        )
         if check_number(self.name, "momentum", self.momentum, minimum=0.0) >= 1.0:
             raise InputError(f"{self.name}: momentum must lie in [0, 1); got {self.momentum!r}")
         if self.activation not in ACTIVATIONS:

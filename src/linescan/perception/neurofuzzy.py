@@ -36,6 +36,7 @@ from linescan.cameras import K213
 from linescan.errors import InputError, NotFittedError
 from linescan.jit import jit, kernel
 from linescan.labels import Label
+from linescan.limits import LIMITS
 from linescan.perception.base import StateField, check_number
 from linescan.perception.distance import attach_ball_distance
 from linescan.perception.edges import (
@@ -417,13 +418,14 @@ class NeuroFuzzyRecogniser(RegionRecogniser):
         self.features = features
         self.one_ball = one_ball
         self.seed = seed
+        self.check_params()
 
     # -- hyper-parameters and state ---------------------------------------------------------
     def check_params(self) -> None:
         """Check every hyper-parameter."""
         super().check_params()
-        as_count(self.n_rules, f"{self.name}: n_rules", minimum=1)
-        as_count(self.n_steps, f"{self.name}: n_steps", minimum=1)
+        as_count(self.n_rules, f"{self.name}: n_rules", minimum=1, maximum=LIMITS.max_units)
+        as_count(self.n_steps, f"{self.name}: n_steps", minimum=1, maximum=LIMITS.max_epochs)
         check_number(self.name, "learning_rate", self.learning_rate, minimum=0.0, strict=True)
         if not isinstance(self.features, str) or self.features not in FEATURE_SETS:
             raise InputError(

@@ -116,12 +116,16 @@ def make_recogniser(name: str, **params: Any) -> Recogniser:
 def load_recogniser(path: str | Path) -> Recogniser:
     """Load a recogniser saved with :meth:`Recogniser.save` (JSON; no code is run).
 
+    A file larger than ``LIMITS.max_model_bytes`` (:mod:`linescan.limits`) is refused from its
+    size, before it is parsed.
+
     Raises
     ------
     DataFileError
-        When the file cannot be read, is not JSON, or does not describe a known recogniser.
+        When the file cannot be read, is too large, is not JSON, or does not describe a known
+        recogniser.
     """
-    data = read_json(path)
+    data = read_json(path, limit="max_model_bytes")
     if not isinstance(data, dict) or data.get("format") not in READABLE_FORMATS:
         raise DataFileError(path, f"is not a linescan recogniser (no format {FORMAT!r})")
     method = data.get("method")

@@ -113,6 +113,10 @@ def label_regions_threshold(
     return labels
 
 
+#: What a threshold on a region's mean is, for the message that refuses one above 1.
+_GREY = "a grey level on [0, 1]"
+
+
 class ThresholdRecogniser(RegionRecogniser):
     """The threshold method without standard deviation (Figure 6).
 
@@ -141,6 +145,7 @@ class ThresholdRecogniser(RegionRecogniser):
         super().__init__(edge_threshold=edge_threshold, backend=backend)
         self.threshold1 = threshold1
         self.threshold2 = threshold2
+        self.check_params()
 
     def check_params(self) -> None:
         """Check the edge threshold, backend and Figure 6's two thresholds (0 ≤ t1 ≤ t2 ≤ 1)."""
@@ -148,9 +153,7 @@ class ThresholdRecogniser(RegionRecogniser):
         low = check_number(self.name, "threshold1", self.threshold1, minimum=0.0)
         high = check_number(self.name, "threshold2", self.threshold2, minimum=low)
         if high > 1.0:
-            raise InputError(
-                f"{self.name}: threshold2 is a grey level on [0, 1]; got {self.threshold2!r}"
-            )
+            raise InputError(f"{self.name}: threshold2 is {_GREY}; got {self.threshold2!r}")
 
     def label_regions(self, regions: Regions) -> np.ndarray:
         """Figure 6's label of each region, shape (R,)."""
@@ -190,12 +193,16 @@ class ThresholdStdRecogniser(RegionRecogniser):
         self.threshold1 = threshold1
         self.std_threshold = std_threshold
         self.std_scale = std_scale
+        self.check_params()
 
     def check_params(self) -> None:
-        """Check the edge threshold, backend, threshold1 and Figure 7's std threshold."""
+        """Check the edge threshold, backend, threshold1 (a grey level on [0, 1]) and Figure
+        7's std threshold (≥ 0: a scaled spread is never below 0)."""
         super().check_params()
-        check_number(self.name, "threshold1", self.threshold1)
-        check_number(self.name, "std_threshold", self.std_threshold)
+        check_number(
+            self.name, "threshold1", self.threshold1, minimum=0.0, maximum=1.0, meaning=_GREY
+        )
+        check_number(self.name, "std_threshold", self.std_threshold, minimum=0.0)
         check_number(self.name, "std_scale", self.std_scale, minimum=0.0, strict=True)
 
     def label_regions(self, regions: Regions) -> np.ndarray:

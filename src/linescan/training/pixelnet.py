@@ -59,8 +59,10 @@ def train_pixelnet(
     PixelNetRecogniser
         Fitted; the same arguments give the same bytes.
     """
-    frames = simulated_training_set(n_frames, seed, spec)
+    # The hyper-parameters (and the sizes they give the network) are checked before any frame
+    # is rendered.
     model = PixelNetRecogniser(**{**SHIPPED_PARAMS, "seed": seed, **(params or {})})
+    frames = simulated_training_set(n_frames, seed, spec)
     x = frames.scanlines.astype(np.float64) / 255.0
     # A turn-input model learns from each frame's rate of turn (the simulator's, which the
     # encoders measure to within their slip).

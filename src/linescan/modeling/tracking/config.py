@@ -11,6 +11,7 @@ from dataclasses import dataclass, replace
 
 from linescan.errors import InputError
 from linescan.perception.base import Recogniser
+from linescan.perception.edges import EDGE_THRESHOLD_MEANING, MAX_EDGE_THRESHOLD
 from linescan.validation import Instance, Number, check_fields, checked
 
 __all__ = ["DEFAULT_TRACKING", "MOTION_TRACKING", "TrackingConfig", "tracking_config_for"]
@@ -67,7 +68,9 @@ class TrackingConfig:
     """
 
     report_tentative: bool = checked(False, _FLAG)
-    edge_threshold: float = checked(0.15, _POSITIVE)
+    edge_threshold: float = checked(
+        0.15, Number(0.0, MAX_EDGE_THRESHOLD, above=True, meaning=EDGE_THRESHOLD_MEANING)
+    )
     min_width_ratio: float = checked(0.4, _NON_NEGATIVE)
     max_width_ratio: float = checked(2.5, _NON_NEGATIVE)
     min_region_mean: float = checked(0.3, _NON_NEGATIVE)

@@ -24,6 +24,7 @@ from linescan.cameras import LineCameraSpec
 from linescan.errors import InputError, NotFittedError
 from linescan.jit import kernel, resolve_backend
 from linescan.labels import Label
+from linescan.limits import LIMITS
 from linescan.perception.base import CAMERA_RESAMPLE, Recogniser, StateField, check_number
 from linescan.perception.distance import attach_ball_distance
 from linescan.perception.optim import Adam
@@ -174,27 +175,41 @@ class PixelNetRecogniser(Recogniser):
         self.backend = backend
         self.mirror_average = mirror_average
         self.turn_input = turn_input
+        self.check_params()
 
     # -- hyper-parameters -------------------------------------------------------------------
     def check_params(self) -> None:
-        """Widths odd and ≥ 1, counts ≥ 1, dilations ≥ 1, rates and weights > 0."""
+        """Widths odd and ≥ 1, counts ≥ 1, dilations ≥ 1, rates and weights > 0; every size
+        that decides memory or time within :data:`~linescan.limits.LIMITS` (widths, layers,
+        dilations, channels, batch, copies, epochs, and the weights they make)."""
         for name in ("window", "kernel"):
-            width = as_count(getattr(self, name), f"{self.name}: {name}", minimum=1)
+            width = as_count(
+                getattr(self, name), f"{self.name}: {name}", minimum=1, maximum=LIMITS.max_taps
+            )
             if width % 2 == 0:
                 raise InputError(f"{self.name}: {name} must be odd (centred taps); got {width}")
         if isinstance(self.dilations, (str, bytes)) or not isinstance(self.dilations, Sequence):
             raise InputError(
                 f"{self.name}: dilations must be a sequence of ints; got {self.dilations!r}"
             )
+        as_count(
+            len(self.dilations), f"{self.name}: the count of dilations", maximum=LIMITS.max_layers
+        )
         for d in self.dilations:
-            as_count(d, f"{self.name}: dilation", minimum=1)
+            as_count(d, f"{self.name}: dilation", minimum=1, maximum=LIMITS.max_dilation)
         for name in ("separable", "mirror_average", "turn_input"):
             if not isinstance(getattr(self, name), bool):
                 raise InputError(
                     f"{self.name}: {name} must be true or false; got {getattr(self, name)!r}"
                 )
-        for name in ("channels", "n_epochs", "batch_size", "copies"):
-            as_count(getattr(self, name), f"{self.name}: {name}", minimum=1)
+        sizes = {
+            "channels": LIMITS.max_units,
+            "n_epochs": LIMITS.max_epochs,
+            "batch_size": LIMITS.max_batch_size,
+            "copies": LIMITS.max_copies,
+        }
+        for name, most in sizes.items():
+            as_count(getattr(self, name), f"{self.name}: {name}", minimum=1, maximum=most)
         check_number(self.name, "learning_rate", self.learning_rate, minimum=0.0, strict=True)
         check_number(self.name, "ball_weight", self.ball_weight, minimum=0.0, strict=True)
         if self.augment not in AUGMENTATIONS:
@@ -209,6 +224,11 @@ class PixelNetRecogniser(Recogniser):
             )
         as_seed(self.seed, f"{self.name}: seed")
         resolve_backend(self.backend)
+        as_count(
+            n_parameters(self.layers),
+            f"{self.name}: the network's weights and biases",
+            maximum=LIMITS.max_model_parameters,
+        )
 
     @property
     def layers(self) -> list[Layer]:
