@@ -4,11 +4,12 @@ Run::
 
     python benchmarks/float_levels.py
 
-Every method is fitted on paper-train (seed 0) and labels large-test (seed 7, 2,000 frames) three
-ways: as uint8 levels, as float32 ``level / 255`` and as float64 ``level * (1 / 255)``. Printed
-for each method and float form: the percentage of frames whose labels (or, for the neural
-network, the ball-seen answer) differ from the uint8 answer, without and with the snapping of
-floats onto grey steps that ``linescan.validation.as_scanlines`` does (``LIMITS.grey_snap``).
+Every method is fitted on paper-train (seed 0) and labels large-test (seed 7, 2,000 frames) four
+ways: as uint8 levels, as float16 and float32 ``level / 255`` and as float64 ``level * (1 /
+255)``. Printed for each method and float form: the percentage of frames whose labels (or, for
+the neural network, the ball-seen answer) differ from the uint8 answer, without and with the
+rounding to the nearest grey level that ``linescan.validation.as_scanlines`` does
+(:func:`linescan.validation.round_to_grey_levels`).
 """
 
 from __future__ import annotations
@@ -31,23 +32,24 @@ def main() -> None:
     test, train = large_test(7, n=2000), paper_train(0)
     levels = test.scanlines
     forms = {
+        "float16 /255": (levels / 255).astype(np.float16),
         "float32 /255": (levels / np.float32(255)).astype(np.float32),
         "x*(1/255)": levels * (1 / 255),
     }
-    snap = validation._snap_to_grey_steps
+    rounding = validation.round_to_grey_levels
     print(
         f"{'method':16s}"
-        + "".join(f"{f + ' ' + m:>26s}" for m in ("raw", "snapped") for f in forms)
+        + "".join(f"{f + ' ' + m:>26s}" for m in ("raw", "rounded") for f in forms)
     )
     for name in RECOGNISERS:
         recogniser = make_recogniser(name).fit(train.scanlines, train.labels)
         reference = recogniser.predict(levels)
         cells = []
-        for snapping in (False, True):
-            validation._snap_to_grey_steps = snap if snapping else (lambda values: values)
+        for rounded in (False, True):
+            validation.round_to_grey_levels = rounding if rounded else (lambda values, top: values)
             for values in forms.values():
                 cells.append(changed_percent(reference, recogniser.predict(values)))
-        validation._snap_to_grey_steps = snap
+        validation.round_to_grey_levels = rounding
         print(f"{name:16s}" + "".join(f"{c:25.2f}%" for c in cells))
 
 

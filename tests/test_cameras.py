@@ -240,9 +240,9 @@ def test_the_edge_masks_span_the_k213_s_angle() -> None:
     assert [mask_half_width(c) for c in (K213, TSL1401, TSL3301)] == [2, 3, 3]
     assert mask_half_width(LineCameraSpec(16, K213.fov)) == 1
     # A step of h peaks at 2h whatever the mask's width: the thresholds keep their meaning.
-    step = np.r_[np.full(60, 0.2), np.full(68, 0.7)]
+    step = np.r_[np.full(60, 0.2), np.full(68, 0.6)]  # grey levels 51 and 153
     found = edge_responses(step, 0.2, camera=TSL1401)
-    assert found.rising.max() == pytest.approx(1.0)
+    assert found.rising.max() == pytest.approx(0.8)
     assert np.flatnonzero(found.rising_edges[0]).tolist() == [59]
 
 

@@ -125,7 +125,7 @@ def test_drive_video(world, tmp_path, capsys):
     with pytest.raises(InputError, match="has no labels"):
         drive_trace(without, meta)
     assert main(["drive", "--port", virtual.port, "--video", str(tmp_path / "d.png")]) == 2
-    assert "must name a .gif or .mp4 file" in capsys.readouterr().err
+    assert "--video must end in .gif or .mp4" in capsys.readouterr().err
 
 
 def test_drive_refuses(world, recogniser, tmp_path, capsys):
@@ -135,7 +135,7 @@ def test_drive_refuses(world, recogniser, tmp_path, capsys):
     model = tmp_path / "m.npz"
     model.write_text("x")
     assert main(["drive", "--port", virtual.port, "--log", str(model), "--model", str(model)]) == 2
-    assert "would write over one of this command's inputs" in capsys.readouterr().err
+    assert "is one of the command's inputs" in capsys.readouterr().err
     assert main(["drive", "--port", virtual.port, "--steps", "0"]) == 2
     assert "--steps must be an integer ≥ 1" in capsys.readouterr().err
     with pytest.raises(SystemExit):

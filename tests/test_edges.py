@@ -43,7 +43,8 @@ def test_masks_are_the_texts() -> None:
 @pytest.mark.parametrize("backend", BACKENDS)
 def test_response_is_the_mask_over_offsets_minus1_to_2(backend: str) -> None:
     rng = np.random.default_rng(0)
-    x = rng.uniform(0, 1, size=(5, 64))
+    # Grey levels: floats are read as the nearest level (validation.round_to_grey_levels).
+    x = rng.integers(0, 256, size=(5, 64)) / 255.0
     responses = edge_responses(x, backend=backend)
     padded = np.pad(x, ((0, 0), (1, 2)), mode="edge")
     for i in range(64):
@@ -54,11 +55,11 @@ def test_response_is_the_mask_over_offsets_minus1_to_2(backend: str) -> None:
 
 @pytest.mark.parametrize("backend", BACKENDS)
 def test_a_step_is_one_edge_between_its_two_pixels(backend: str) -> None:
-    x = np.r_[np.full(30, 0.2), np.full(34, 0.7)]
+    x = np.r_[np.full(30, 0.2), np.full(34, 0.6)]  # grey levels 51 and 153
     e = edge_responses(x, backend=backend)
     assert np.flatnonzero(e.rising_edges[0]).tolist() == [29]
     assert not e.falling_edges.any()
-    assert e.rising[0, 29] == pytest.approx(1.0)  # a step of h peaks at 2h
+    assert e.rising[0, 29] == pytest.approx(0.8)  # a step of h peaks at 2h
     e = edge_responses(x[::-1], backend=backend)
     assert np.flatnonzero(e.falling_edges[0]).tolist() == [33]
     assert not e.rising_edges.any()

@@ -600,24 +600,33 @@ def test_float_grey_levels_give_the_uint8_labels() -> None:
     """The knife-edge: thresholds sit on grey steps, so float rounding must not move a label."""
     frames = paper_test(3, n=200).scanlines
     forms = {
+        "float16": (frames / 255).astype(np.float16),
+        "float16 times 1/255": frames.astype(np.float16) * np.float16(1 / 255),
         "float32": (frames / np.float32(255)).astype(np.float32),
         "times 1/255": frames * (1 / 255),
         "float64 /255": frames / 255.0,
+        "longdouble": frames / np.longdouble(255),
     }
-    for name in ("threshold", "threshold-std", "fuzzy-v2", "fuzzy-v3-argmax"):
+    names = ("threshold", "threshold-std", "fuzzy-v2", "fuzzy-v3-argmax", "pixelnet-sim")
+    for name in names:
         recogniser = make_recogniser(name)
         reference = recogniser.predict(frames).labels
         for form, values in forms.items():
             np.testing.assert_array_equal(
                 recogniser.predict(values).labels, reference, err_msg=f"{name}, {form}"
             )
-    snapped = as_scanlines(forms["float32"])
-    np.testing.assert_array_equal(snapped, frames / 255.0)
+    for form, values in forms.items():
+        np.testing.assert_array_equal(as_scanlines(values), frames / 255.0, err_msg=form)
 
 
-def test_floats_between_grey_steps_are_kept() -> None:
-    between = np.full(64, 100.5 / 255)
-    np.testing.assert_array_equal(as_scanlines(between)[0], between)
+def test_floats_between_grey_steps_are_read_as_the_nearest_level() -> None:
+    levels = np.array([100.4, 100.6, 0.3, 254.7]) / 255
+    expected = np.array([100, 101, 0, 255]) / 255
+    np.testing.assert_array_equal(as_scanlines(np.resize(levels, 64))[0], np.resize(expected, 64))
+    six_bit = LineCameraSpec(64, 0.6, 64)
+    np.testing.assert_array_equal(
+        as_scanlines(np.full(64, 10.4 / 63), camera=six_bit), np.full((1, 64), 10 / 63)
+    )
 
 
 def test_sigterm_while_writing_leaves_no_temporary_file(tmp_path: Path) -> None:
@@ -709,7 +718,15 @@ def test_the_limits_are_the_documented_values() -> None:
     assert LIMITS.max_integer_digits == 20
     assert LIMITS.max_json_depth == 32
     assert LIMITS.max_state_magnitude == 1e6
-    assert LIMITS.grey_snap == 1e-3
+    assert LIMITS.max_model_bytes == 16 * 2**20
+    assert LIMITS.max_model_parameters == 262_144
+    assert (LIMITS.max_units, LIMITS.max_taps, LIMITS.max_layers) == (128, 15, 12)
+    assert (LIMITS.max_dilation, LIMITS.max_batch_size, LIMITS.max_copies) == (256, 256, 64)
+    assert LIMITS.max_epochs == 1_000_000
+    assert LIMITS.max_duration == 3600.0
+    assert LIMITS.max_control_steps == 72_000
+    assert LIMITS.max_episodes == 10_000
+    assert LIMITS.max_video_pictures == 3_000
 
 
 def test_counts_at_the_limit_pass_and_one_more_is_refused() -> None:

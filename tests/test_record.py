@@ -125,7 +125,9 @@ def test_failure_before_any_frame_leaves_the_target_alone(tmp_path):
     with FaultyKhepera(ScriptedPlatform(), {1: lambda answer: b""}) as virtual:
         virtual.serve_in_thread()
         with KheperaLink(virtual.port, spec=STRICT) as link:
-            with pytest.raises(SerialLinkError, match="the 0 frames read"):
+            with pytest.raises(
+                SerialLinkError, match=r"no frame was read, so .*frames\.csv was not written"
+            ):
                 record_scanlines(link, out)
     assert out.read_text() == "old\n"
     assert [p.name for p in tmp_path.iterdir()] == ["frames.csv"]
@@ -139,7 +141,7 @@ def test_record_refuses_bad_arguments(robot, tmp_path, capsys):
     model = tmp_path / "m.csv"
     model.write_text("x")
     assert main(["record", "--port", robot.port, "--out", str(model), "--model", str(model)]) == 2
-    assert "is one of this command's inputs" in capsys.readouterr().err
+    assert "is one of the command's inputs" in capsys.readouterr().err
     assert (
         main(["record", "--port", robot.port, "--out", str(tmp_path / "f.csv"), "--timeout", "0"])
         == 2

@@ -114,7 +114,7 @@ def test_serve_serial_cli_refuses(tmp_path, capsys):
     assert main(["serve-serial", "--opponent", "--method", "nonsense"]) == 2
     assert "unknown method 'nonsense'" in capsys.readouterr().err
     assert main(["serve-serial", "--video", str(tmp_path / "m.png")]) == 2
-    assert "must name a .gif or .mp4 file" in capsys.readouterr().err
+    assert "--video must end in .gif or .mp4" in capsys.readouterr().err
 
 
 def quantised_reference(seed, steps, recogniser, kickoff="random"):

@@ -23,6 +23,7 @@ from linescan.limits import LIMITS
 
 __all__ = [
     "Terminated",
+    "atomic_path",
     "atomic_write",
     "parse_json",
     "read_json",
@@ -52,11 +53,12 @@ def _umask() -> int:
     return mask
 
 
-def temporary_file_beside(path: str | Path) -> tuple[int, Path]:
+def temporary_file_beside(path: str | Path, suffix: str = ".tmp") -> tuple[int, Path]:
     """Create a temporary file beside ``path``, with the mode a plain ``open()`` would give it.
 
-    The file, ``.NAME.XXXXXXXX.tmp`` in ``path``'s folder, is meant to be renamed over ``path``
-    once written. ``tempfile.mkstemp`` makes it private (0600); it is given 0666 less the umask
+    The file, ``.NAME.XXXXXXXX.tmp`` in ``path``'s folder (``suffix`` in place of ``.tmp``,
+    for a writer that reads the type from the name), is meant to be renamed over ``path`` once
+    written. ``tempfile.mkstemp`` makes it private (0600); it is given 0666 less the umask
     instead, so that the renamed file has the mode ``open(path, "w")`` would have given it.
 
     Parameters
@@ -77,7 +79,7 @@ def temporary_file_beside(path: str | Path) -> tuple[int, Path]:
         When the folder cannot hold a new file; nothing is left behind.
     """
     path = Path(path)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=suffix)
     try:
         os.chmod(tmp, 0o666 & ~_umask())
     except BaseException:
@@ -105,6 +107,48 @@ def _sigterm_raises() -> Iterator[None]:
 
 
 @contextmanager
+def atomic_path(path: str | Path, suffix: str = ".tmp") -> Iterator[Path]:
+    """A temporary file's name beside ``path``, renamed over ``path`` only if the block succeeds.
+
+    For a writer that takes a file name rather than an open file (an MP4 encoder); the block
+    writes the file the name names. :func:`atomic_write` is this with the file opened.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The target; its folder is created if missing.
+    suffix : str
+        The temporary file's extension (``.mp4`` for a writer that reads the type from it).
+
+    Raises
+    ------
+    DataFileError
+        Naming ``path`` (never the temporary name) when it is a directory or cannot be written.
+    Terminated
+        On SIGTERM during the block, after the temporary file is removed.
+    """
+    path = Path(path)
+    if path.is_dir():
+        raise DataFileError(path, "is a directory; give a file name to write")
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = temporary_file_beside(path, suffix)
+        os.close(fd)
+    except OSError as exc:
+        raise DataFileError(path, f"cannot be written ({exc.strerror or exc})") from None
+    with _sigterm_raises():
+        try:
+            yield tmp
+            try:
+                os.replace(tmp, path)
+            except OSError as exc:
+                raise DataFileError(path, f"cannot be written ({exc.strerror or exc})") from None
+        except BaseException:
+            tmp.unlink(missing_ok=True)
+            raise
+
+
+@contextmanager
 def atomic_write(path: str | Path, mode: str = "wb") -> Iterator[IO]:
     """Open a temporary file beside ``path`` that replaces ``path`` only if the block succeeds.
 
@@ -122,25 +166,8 @@ def atomic_write(path: str | Path, mode: str = "wb") -> Iterator[IO]:
     Terminated
         On SIGTERM during the block, after the temporary file is removed.
     """
-    path = Path(path)
-    if path.is_dir():
-        raise DataFileError(path, "is a directory; give a file name to write")
-    try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = temporary_file_beside(path)
-    except OSError as exc:
-        raise DataFileError(path, f"cannot be written ({exc.strerror or exc})") from None
-    with _sigterm_raises():
-        try:
-            with os.fdopen(fd, mode) as handle:
-                yield handle
-            try:
-                os.replace(tmp, path)
-            except OSError as exc:
-                raise DataFileError(path, f"cannot be written ({exc.strerror or exc})") from None
-        except BaseException:
-            tmp.unlink(missing_ok=True)
-            raise
+    with atomic_path(path) as tmp, open(tmp, mode) as handle:
+        yield handle
 
 
 def read_text(path: str | Path, encoding: str = "utf-8", limit: str = "max_file_bytes") -> str:

@@ -81,26 +81,26 @@ def run(args: argparse.Namespace) -> int:
     from linescan.behaviour.player import Player
     from linescan.cli.common import recogniser_for
     from linescan.control.drive import drive
-    from linescan.errors import InputError
+    from linescan.limits import LIMITS
     from linescan.platform.khepera.client import KheperaPlatform
     from linescan.progress import Progress
-    from linescan.validation import as_count, as_number
+    from linescan.validation import as_count, as_duration, check_output
 
-    duration = as_number(args.duration, "--duration", minimum=0, strict=True)
-    steps = None if args.steps is None else as_count(args.steps, "--steps", 1)
+    duration = as_duration(args.duration, "--duration")
+    steps = (
+        None if args.steps is None else as_count(args.steps, "--steps", 1, LIMITS.max_control_steps)
+    )
+    inputs = [args.model, args.train]
     if args.log is not None:
-        if args.log.suffix.lower() != ".npz":
-            raise InputError(f"--log must end in .npz; got {args.log}")
-        inputs = [Path(p).resolve() for p in (args.model, args.train) if p is not None]
-        outputs = (args.log.resolve(), args.log.with_suffix(".csv").resolve())
-        if any(out in inputs for out in outputs):
-            raise InputError(f"--log {args.log} would write over one of this command's inputs")
+        check_output(args.log, "--log", (".npz",), inputs)
+        check_output(args.log.with_suffix(".csv"), "--log's CSV", (".csv",), inputs)
     from linescan.platform.khepera.config import DEFAULT_KHEPERA
 
     if args.video is not None:
         from linescan.figures.match import check_video_path
 
-        check_video_path(args.video)
+        seconds = duration if steps is None else steps * DEFAULT_KHEPERA.units.control_period
+        check_video_path(args.video, "--video", duration=seconds, inputs=[*inputs, args.log])
     spec = DEFAULT_KHEPERA.with_answer_timeout(args.timeout)
     recogniser = recogniser_for(args)
     with KheperaPlatform(

@@ -3,9 +3,6 @@
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
-
-from linescan.errors import InputError
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -60,16 +57,22 @@ def run(args: argparse.Namespace) -> int:
     from linescan.evaluation.match_report import print_match_study
     from linescan.evaluation.report import write_json
     from linescan.figures.match_study import plot_match_study
+    from linescan.limits import LIMITS
     from linescan.play.match import MatchConfig
+    from linescan.validation import as_count, as_duration, check_output
 
-    if args.png and Path(args.png).suffix.lower() != ".png":
-        raise InputError(f"--png must name a .png file; got {args.png}")
-    if args.json and args.png and Path(args.json).resolve() == Path(args.png).resolve():
-        raise InputError("--json and --png must name different files")
+    # The sizes and the outputs first, each naming its option: nothing is played for a run
+    # that cannot finish or cannot write its result.
+    episodes = as_count(args.episodes, "--episodes", 1, LIMITS.max_episodes)
+    duration = as_duration(args.duration, "--duration")
+    if args.json:
+        check_output(args.json, "--json", (".json",))
+    if args.png:
+        check_output(args.png, "--png", (".png",), inputs=[args.json])
     conditions = tuple(c.strip() for c in str(args.conditions).split(",") if c.strip())
     config = MatchConfig(
-        episodes=args.episodes,
-        duration=args.duration,
+        episodes=episodes,
+        duration=duration,
         seed=args.seed,
         method=args.method,
         conditions=conditions,

@@ -4,8 +4,6 @@ from __future__ import annotations
 
 import argparse
 
-from linescan.errors import InputError
-
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
     """Register ``linescan play``."""
@@ -52,24 +50,30 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Play the match the arguments describe and print its figures."""
-    import math
-
     from linescan.cli.common import world_for
     from linescan.evaluation.match_report import format_episode
     from linescan.figures.match import check_video_path, write_match_video
     from linescan.perception.registry import resolve_method
     from linescan.play.match import TRUTH, Condition, record_match
-    from linescan.validation import as_seed
+    from linescan.validation import as_duration, as_seed
 
     as_seed(args.seed, "--seed")
+    duration = as_duration(args.duration, "--duration")
     world = world_for(args)
-    if not (math.isfinite(args.duration) and args.duration > 0):
-        raise InputError(f"--duration must be a positive number of seconds; got {args.duration}")
     method = TRUTH if args.method == TRUTH else resolve_method(args.method)
-    out = None if args.out is None else check_video_path(args.out)
+    out = None
+    if args.out is not None:
+        out = check_video_path(args.out, "--out", duration=duration, world=world)
     condition = Condition("play", method, method, opponent=args.opponent)
+    # Without --out nothing is drawn, so no step is kept: memory does not grow with --duration.
     result, trace = record_match(
-        condition, args.duration, args.seed, kickoff=args.kickoff, quiet=args.quiet, world=world
+        condition,
+        duration,
+        args.seed,
+        kickoff=args.kickoff,
+        quiet=args.quiet,
+        world=world,
+        keep_trace=out is not None,
     )
     camera = "" if args.camera is None else f", camera {args.camera}"
     print(

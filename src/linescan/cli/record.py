@@ -42,23 +42,14 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from linescan.cli.common import recogniser_for
-    from linescan.errors import InputError
     from linescan.figures.live_view import ScanlineView
     from linescan.platform.khepera.client import KheperaLink
     from linescan.platform.khepera.recording import record_scanlines
-    from linescan.validation import as_count, as_number
+    from linescan.validation import as_count, as_duration, check_output
 
-    if args.out.suffix.lower() != ".csv":
-        raise InputError(f"--out must end in .csv; got {args.out}")
-    inputs = [p for p in (args.model, args.train) if p is not None]
-    if any(args.out.resolve() == Path(p).resolve() for p in inputs):
-        raise InputError(f"--out {args.out} is one of this command's inputs")
+    check_output(args.out, "--out", (".csv",), inputs=[args.model, args.train])
     n_frames = None if args.frames is None else as_count(args.frames, "--frames", 1)
-    duration = (
-        None
-        if args.duration is None
-        else as_number(args.duration, "--duration", minimum=0, strict=True)
-    )
+    duration = None if args.duration is None else as_duration(args.duration, "--duration")
     view = ScanlineView(f"K213 on {args.port}", quiet=args.quiet)
     recogniser = recogniser_for(args) if view.enabled else None
     from linescan.platform.khepera.config import DEFAULT_KHEPERA

@@ -65,20 +65,17 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from linescan.errors import InputError
     from linescan.play.virtual_match import VirtualMatch
-    from linescan.validation import as_number, as_seed
+    from linescan.validation import as_duration, as_seed, check_output
 
     seed = as_seed(args.seed, "--seed")
-    duration = None
-    if args.duration is not None:
-        duration = as_number(args.duration, "--duration", minimum=0, strict=True)
-    if args.truth is not None and args.truth.suffix.lower() != ".npz":
-        raise InputError(f"--truth must end in .npz; got {args.truth}")
+    duration = None if args.duration is None else as_duration(args.duration, "--duration")
+    if args.truth is not None:
+        check_output(args.truth, "--truth", (".npz",))
     if args.video is not None:
         from linescan.figures.match import check_video_path
 
-        check_video_path(args.video)
+        check_video_path(args.video, "--video", duration=duration, inputs=[args.truth])
     from linescan.perception.registry import resolve_method
     from linescan.play.match import fitted_recogniser
 

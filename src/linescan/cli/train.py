@@ -10,7 +10,6 @@ import argparse
 from pathlib import Path
 
 
-
 def add_parser(sub: argparse._SubParsersAction) -> None:
     from linescan.training import TRAINING, TRAINING_SETS
 

@@ -10,6 +10,7 @@ Pillow writes the GIF, and ``imageio-ffmpeg`` the MP4 where it is installed.
 from __future__ import annotations
 
 import importlib.util
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -22,12 +23,20 @@ from linescan.figures.scene import (
     draw_field,
     pyplot,
 )
-from linescan.files import atomic_write
+from linescan.files import atomic_path, atomic_write
+from linescan.limits import LIMITS
 from linescan.optics import pixel_angles
 from linescan.representations.trace import MatchTrace
+from linescan.validation import check_output
 from linescan.world import DEFAULT_WORLD, WorldSpec, camera_position, trace
 
-__all__ = ["VIDEO_SUFFIXES", "ViewSpec", "check_video_path", "write_match_video"]
+__all__ = [
+    "VIDEO_SUFFIXES",
+    "ViewSpec",
+    "check_video_path",
+    "count_pictures",
+    "write_match_video",
+]
 
 #: File types the match view can be written as.
 VIDEO_SUFFIXES = (".gif", ".mp4")
@@ -58,24 +67,67 @@ class ViewSpec:
     dpi: int = 80
 
 
-def check_video_path(path: str | Path) -> Path:
-    """The output path, if its suffix is one the view can write (``.mp4`` needs imageio-ffmpeg).
+def count_pictures(n_steps: int, period: float, view: ViewSpec | None = None) -> int:
+    """Pictures the match view draws of ``n_steps`` control steps of ``period`` seconds."""
+    every = max(1, round((view or ViewSpec()).frame_period / period))
+    return -(-n_steps // every)
+
+
+def check_video_path(
+    path: str | Path,
+    option: str = "--out",
+    *,
+    duration: float | None = None,
+    world: WorldSpec = DEFAULT_WORLD,
+    inputs: Sequence[str | Path | None] = (),
+) -> Path:
+    """Check, before any work, that the match view of a run can be written to ``path``.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The output file, as :func:`linescan.validation.check_output` checks it (the extension
+        one of :data:`VIDEO_SUFFIXES`, the folder there, not one of ``inputs``).
+    option : str
+        The option that named it (``--out``, ``--video``), for the messages.
+    duration : float, optional
+        Seconds the run will last, when known: its pictures must be at most
+        ``LIMITS.max_video_pictures`` (every one is held until the file is written).
+    world : WorldSpec
+        The world, for its control period.
+    inputs : sequence of path or None
+        Files the command reads.
 
     Raises
     ------
     InputError
-        On another suffix, or ``.mp4`` without the ``imageio-ffmpeg`` package.
+        On a wrong path, ``.mp4`` without the ``imageio-ffmpeg`` package, or a duration of more
+        pictures than the bound, naming ``option``.
     """
-    path = Path(path)
-    suffix = path.suffix.lower()
-    if suffix not in VIDEO_SUFFIXES:
-        raise InputError(f"--out must name a .gif or .mp4 file; got {path}")
-    if suffix == ".mp4" and importlib.util.find_spec("imageio_ffmpeg") is None:
-        raise InputError(
-            "writing .mp4 needs the imageio-ffmpeg package (pip install imageio-ffmpeg);"
-            " a .gif needs nothing more"
-        )
+    path = check_output(path, option, VIDEO_SUFFIXES, inputs)
+    _check_mp4(path, option)
+    if duration is not None:
+        period = world.control.period
+        _check_pictures(count_pictures(max(1, round(duration / period)), period), option)
     return path
+
+
+def _check_mp4(path: Path, option: str) -> None:
+    if path.suffix.lower() == ".mp4" and importlib.util.find_spec("imageio_ffmpeg") is None:
+        raise InputError(
+            f"{option}: writing .mp4 needs the imageio-ffmpeg package (pip install"
+            " imageio-ffmpeg); a .gif needs nothing more"
+        )
+
+
+def _check_pictures(pictures: int, option: str) -> None:
+    most = LIMITS.max_video_pictures
+    if pictures > most:
+        seconds = most * ViewSpec().frame_period
+        raise InputError(
+            f"{option} would hold {pictures} pictures; at most {most} are drawn"
+            f" (linescan.limits.LIMITS.max_video_pictures), {seconds:g} s of the match"
+        )
 
 
 def _waterfall_rgb(scanlines: np.ndarray, labels: np.ndarray) -> np.ndarray:
@@ -183,18 +235,23 @@ def write_match_video(
     int
         Pictures written.
     """
-    path = check_video_path(path)
+    path = Path(path)
+    if path.suffix.lower() not in VIDEO_SUFFIXES:
+        raise InputError(f"a match view is written as .gif or .mp4; got {path}")
+    _check_mp4(path, str(path))
     view = view or ViewSpec()
     if len(match) == 0:
         raise InputError("the match has no steps to draw")
-    frames = list(_pictures(match, view, world))
+    period = float(np.median(np.diff(match.time))) if len(match) > 1 else 1.0
+    _check_pictures(count_pictures(len(match), period, view), str(path))
     fps = view.playback / max(view.frame_period, 1e-9)
     if path.suffix.lower() == ".gif":
         from PIL import Image
 
+        # Each picture quantised as it is drawn: a third of the memory of its RGB array.
         pictures = [
             Image.fromarray(f).quantize(colors=128, method=Image.Quantize.FASTOCTREE)
-            for f in frames
+            for f in _pictures(match, view, world)
         ]
         with atomic_write(path, "wb") as handle:
             pictures[0].save(
@@ -205,8 +262,9 @@ def write_match_video(
                 duration=round(1000.0 / fps),
                 loop=0,
             )
-    else:
-        _write_mp4(frames, path, fps)
+        return len(pictures)
+    frames = list(_pictures(match, view, world))
+    _write_mp4(frames, path, fps)
     return len(frames)
 
 
@@ -216,14 +274,14 @@ def _write_mp4(frames: list[np.ndarray], path: Path, fps: float) -> None:
     height, width = frames[0].shape[:2]
     # H.264 in yuv420p wants even sides.
     even = [f[: height - height % 2, : width - width % 2] for f in frames]
-    tmp = path.with_name(f".{path.name}.part.mp4")
-    writer = imageio_ffmpeg.write_frames(
-        str(tmp), (even[0].shape[1], even[0].shape[0]), fps=fps, macro_block_size=1
-    )
-    try:
-        writer.send(None)
-        for frame in even:
-            writer.send(np.ascontiguousarray(frame))
-    finally:
-        writer.close()
-    tmp.replace(path)
+    # The encoder takes a name and reads the container from its extension.
+    with atomic_path(path, suffix=".mp4") as tmp:
+        writer = imageio_ffmpeg.write_frames(
+            str(tmp), (even[0].shape[1], even[0].shape[0]), fps=fps, macro_block_size=1
+        )
+        try:
+            writer.send(None)
+            for frame in even:
+                writer.send(np.ascontiguousarray(frame))
+        finally:
+            writer.close()

@@ -34,6 +34,7 @@ from linescan.control.perceiver import Perceiver
 from linescan.data.protocols import paper_train
 from linescan.errors import InputError
 from linescan.labels import Label
+from linescan.limits import LIMITS
 from linescan.modeling.ball_track import DEFAULT_BALL_TRACK, BallTrackConfig
 from linescan.perception.base import Recogniser
 from linescan.perception.registry import make_recogniser, resolve_method
@@ -162,8 +163,10 @@ class MatchConfig:
         The behaviours' tunables.
     """
 
-    episodes: int = checked(50, Count(1))
-    duration: float = checked(120.0, Number(0.0, above=True))
+    episodes: int = checked(50, Count(1, LIMITS.max_episodes))
+    duration: float = checked(
+        120.0, Number(0.0, LIMITS.max_duration, above=True, meaning="linescan.limits.LIMITS")
+    )
     seed: int = checked(0, Seed())
     method: str = "best"
     conditions: tuple[str, ...] = DEFAULT_CONDITIONS
@@ -421,7 +424,8 @@ def record_match(
     behaviour: BehaviourConfig = DEFAULT_BEHAVIOUR,
     quiet: bool = False,
     world: WorldSpec = DEFAULT_WORLD,
-) -> tuple[EpisodeResults, MatchTrace]:
+    keep_trace: bool = True,
+) -> tuple[EpisodeResults, MatchTrace | None]:
     """Play one match and record it step by step for the match view.
 
     Parameters
@@ -436,13 +440,16 @@ def record_match(
         As :func:`play_matches`.
     quiet : bool
         No progress bar (it counts simulated seconds).
+    keep_trace : bool
+        Record the steps; without, the match keeps only its figures (memory that does not grow
+        with the duration) and no trace is returned.
 
     Returns
     -------
     EpisodeResults
         The one episode's figures.
-    MatchTrace
-        Its steps, in the field frame.
+    MatchTrace or None
+        Its steps, in the field frame (None without ``keep_trace``).
     """
     steps: dict[str, list] = {
         k: [] for k in ("t", "pose", "ball", "scan", "labels", "goals", "doing")
@@ -453,6 +460,12 @@ def record_match(
 
         def on_step(platform: SimulatedPlatform, player: Player, percept: Percept) -> None:
             truth = platform.truth
+            whole = int(truth.time)
+            if whole > done[0]:
+                progress.advance(bar, whole - done[0])
+                done[0] = whole
+            if not keep_trace:
+                return
             steps["t"].append(truth.time)
             steps["pose"].append(truth.robot_pose)
             steps["ball"].append(truth.ball_xy[0])
@@ -461,10 +474,6 @@ def record_match(
             steps["labels"].append(np.asarray(labels, dtype=np.int8).copy())
             steps["goals"].append(truth.score[0].copy())
             steps["doing"].append([BEHAVIOURS[a] for a in player.active])
-            whole = int(truth.time)
-            if whole > done[0]:
-                progress.advance(bar, whole - done[0])
-                done[0] = whole
 
         result = play_matches(
             condition,
@@ -477,6 +486,8 @@ def record_match(
             on_step=on_step,
             world=world,
         )
+    if not keep_trace:
+        return result, None
     trace = MatchTrace(
         time=np.array(steps["t"]),
         robot_pose=np.array(steps["pose"]),

@@ -135,7 +135,7 @@ def record_scanlines(
     ------
     SerialLinkError
         When the link fails beyond its retries; the frames read until then are saved first and
-        the message says where.
+        the message says where (or that nothing was written, when no frame was read).
     InputError
         When ``path`` is the port itself.
     """
@@ -161,10 +161,12 @@ def record_scanlines(
         interrupted = True
     except SerialLinkError as exc:
         _finish(writer)
-        raise SerialLinkError(
-            exc.kind,
-            f"{str(exc).split(': ', 1)[1]}; the {writer.n_frames} frames read are in {path}",
-        ) from None
+        kept = (
+            f"the {writer.n_frames} frames read are in {path}"
+            if writer.n_frames
+            else f"no frame was read, so {path} was not written"
+        )
+        raise SerialLinkError(exc.kind, f"{str(exc).split(': ', 1)[1]}; {kept}") from None
     except BaseException:
         _finish(writer)
         raise
