@@ -188,6 +188,6 @@ def test_bad_arguments():
 
 def test_benchmark_search_trials_cli_error(capsys):
     assert main(["benchmark", "--episodes", "--search-trials", "-1"]) == 2
-    assert "--search-trials must be >= 0" in capsys.readouterr().err
+    assert "--search-trials must be an integer ≥ 0" in capsys.readouterr().err
     assert main(["benchmark", "--search-trials", "5"]) == 2
     assert "only with --episodes" in capsys.readouterr().err

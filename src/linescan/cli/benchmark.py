@@ -95,7 +95,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     defaults = BenchmarkConfig()
     seeds = _seeds_text(defaults.seeds)
     parser.add_argument(
-        "--seeds", default=seeds, help=f"paper-train/paper-test seeds (default {seeds})"
+        "--seeds", default=None, help=f"paper-train/paper-test seeds (default {seeds})"
     )
     parser.add_argument(
         "--large",
@@ -117,7 +117,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     )
     parser.add_argument(
         "--cameras",
-        default=",".join(defaults.cameras),
+        default=None,
         metavar="NAMES",
         help="other line cameras to score the paper's methods and the recommended ones on, "
         f"comma-separated, or 'none' (default {','.join(defaults.cameras)})",
@@ -170,8 +170,7 @@ def run(args: argparse.Namespace) -> int:
         as_count(args.large, "--large")
     if args.robustness and args.episodes:
         raise InputError("give --robustness or --episodes, not both")
-    if args.search_trials and not args.episodes:
-        raise InputError("--search-trials applies only with --episodes")
+    _check_mode_options(args)
     if args.robustness:
         return _run_robustness(args)
     if args.episodes:
@@ -181,17 +180,33 @@ def run(args: argparse.Namespace) -> int:
     from linescan.figures.benchmark import plot_benchmark
 
     # Unset options keep the config's defaults (one place for them).
-    given = {"large_n": args.large, "large_seed": args.large_seed}
+    given = {
+        "seeds": None if args.seeds is None else parse_seeds(args.seeds),
+        "cameras": None if args.cameras is None else parse_cameras(args.cameras),
+        "large_n": args.large,
+        "large_seed": args.large_seed,
+    }
     config = BenchmarkConfig(
-        seeds=parse_seeds(args.seeds),
-        methods=parse_methods(args.methods),
-        cameras=parse_cameras(args.cameras),
-        **{k: v for k, v in given.items() if v is not None},
+        methods=parse_methods(args.methods), **{k: v for k, v in given.items() if v is not None}
     )
     result = run_benchmark(config, quiet=args.quiet)
     print_benchmark(result)
     _write(result, args, write_json, plot_benchmark)
     return 0
+
+
+def _check_mode_options(args: argparse.Namespace) -> None:
+    """The counts of matches and trials within ``LIMITS.max_episodes``; an option the chosen
+    mode would not use is refused, not silently dropped."""
+    mode = "--robustness" if args.robustness else "--episodes" if args.episodes else None
+    for option, given in (("--search", args.search), ("--search-trials", args.search_trials)):
+        if given and not args.episodes:
+            raise InputError(f"{option} applies only with --episodes")
+        as_count(given, option, 0, LIMITS.max_episodes)
+    if mode is not None:
+        for option, given in (("--seeds", args.seeds), ("--cameras", args.cameras)):
+            if given is not None:
+                raise InputError(f"{option} does not apply to {mode}")
 
 
 def _run_robustness(args: argparse.Namespace) -> int:
@@ -233,10 +248,6 @@ def _run_episodes(args: argparse.Namespace) -> int:
     if args.methods != "all":
         # Names or aliases ("best"); the config resolves and checks them.
         kwargs["methods"] = tuple(m.strip() for m in args.methods.split(",") if m.strip())
-    if args.search < 0:
-        raise InputError(f"--search must be >= 0; got {args.search}")
-    if args.search_trials < 0:
-        raise InputError(f"--search-trials must be >= 0; got {args.search_trials}")
     result = run_sequence_benchmark(SequenceBenchmarkConfig(**kwargs), quiet=args.quiet)
     print_sequence_benchmark(result)
     if args.search:

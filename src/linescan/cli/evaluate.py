@@ -44,7 +44,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         help="with --track: draw one episode (true ball, single-frame and tracked ball over time)",
     )
     parser.add_argument(
-        "--episode", type=int, default=0, help="with --png: the episode to draw (default 0)"
+        "--episode", type=int, default=None, help="with --png: the episode to draw (default 0)"
     )
     parser.set_defaults(func=run)
 
@@ -90,9 +90,8 @@ def _run_tracked(args: argparse.Namespace, frames, recogniser) -> int:
     if args.png is not None:
         from linescan.figures.tracking import plot_sequence
 
-        plot_sequence(
-            frames, single, tracked, args.episode, args.png, (recogniser.name, tracker.name)
-        )
+        episode = 0 if args.episode is None else args.episode
+        plot_sequence(frames, single, tracked, episode, args.png, (recogniser.name, tracker.name))
         print(f"wrote {args.png}")
     return 0
 
@@ -110,6 +109,8 @@ def run(args: argparse.Namespace) -> int:
         raise InputError("--png draws a sequence: it needs --track")
     if args.sure_evidence is not None and not args.track:
         raise InputError("--sure-evidence decides tracked frames: it needs --track")
+    if args.episode is not None and args.png is None:
+        raise InputError("--episode picks the episode --png draws: it needs --png")
     if args.json is not None:
         check_output(args.json, "--json", (".json",), inputs=input_files(args))
     if args.png is not None:

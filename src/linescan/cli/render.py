@@ -43,9 +43,14 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
             " need no '=', e.g. --pose -0.2,0.1,0.5."
         ),
     )
-    parser.add_argument("--seed", type=int, default=0, help="seed of the frame noise (default 0)")
     parser.add_argument(
-        "--camera-seed", type=int, default=0, help="seed of the camera's fixed pattern (default 0)"
+        "--seed", type=int, default=None, help="seed of the frame noise (default 0)"
+    )
+    parser.add_argument(
+        "--camera-seed",
+        type=int,
+        default=None,
+        help="seed of the camera's fixed pattern (default 0)",
     )
     parser.add_argument(
         "--pose",
@@ -101,8 +106,11 @@ def run(args: argparse.Namespace) -> int:
         ball = parse_numbers(args.ball, 2, "--ball")
     opponent = None if args.opponent is None else parse_numbers(args.opponent, 3, "--opponent")
     (turn_rate,) = parse_numbers(args.turn_rate, 1, "--turn-rate")
-    as_seed(args.seed, "--seed")
-    as_seed(args.camera_seed, "--camera-seed")
+    seeds = {"--seed": args.seed, "--camera-seed": args.camera_seed}
+    for option, seed in seeds.items():
+        if seed is not None and args.noiseless:
+            raise InputError(f"{option} seeds noise: it does not apply with --noiseless")
+    seed, camera_seed = (0 if s is None else as_seed(s, o) for o, s in seeds.items())
     if args.png:
         check_output(args.png, "--png", (".png",))
     world = world_for(args)
@@ -111,8 +119,8 @@ def run(args: argparse.Namespace) -> int:
         np.array(ball),
         opponent_pose=None if opponent is None else np.array(opponent),
         turn_rate=turn_rate,
-        rng=args.seed,
-        camera_seed=args.camera_seed,
+        rng=seed,
+        camera_seed=camera_seed,
         noiseless=args.noiseless,
         world=world,
     )

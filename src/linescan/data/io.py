@@ -345,6 +345,26 @@ def load_labels_csv(path: str | Path, camera: object = None) -> np.ndarray:
 ODOMETRY_COLUMNS = ("episode", "time", "encoder_left", "encoder_right")
 
 
+#: The range of an integer column of an odometry CSV: what an int64 array holds.
+_INT64 = np.iinfo(np.int64)
+
+
+def _odometry_integer(text: str, column: str, path: str | Path, number: int) -> int:
+    """One integer field of an odometry CSV, within an int64; DataFileError naming the line."""
+    shown = text if len(text) <= 20 else text[:17] + "..."
+    if not _INTEGER_FIELD.fullmatch(text):
+        raise DataFileError(path, f"{column} {shown!r} is not an integer", number, "line")
+    digits = len(text.lstrip("+-"))
+    if digits > LIMITS.max_integer_digits:
+        raise DataFileError(
+            path, f"{column} of {digits} digits is outside a 64-bit integer", number, "line"
+        )
+    value = int(text)
+    if not _INT64.min <= value <= _INT64.max:
+        raise DataFileError(path, f"{column} {value} is outside a 64-bit integer", number, "line")
+    return value
+
+
 def load_odometry_csv(path: str | Path) -> dict[str, np.ndarray]:
     """Read the sequence columns of an episodes CSV: episode, time, left and right encoder.
 
@@ -362,8 +382,9 @@ def load_odometry_csv(path: str | Path) -> dict[str, np.ndarray]:
     ------
     DataFileError
         When the file is missing, unreadable, too large or not text; naming the line of a row
-        with a missing column, a value that is not a number or a non-integer episode id or
-        counter.
+        with a missing column, a time that is not a finite number, an episode id or counter
+        that is not an integer or lies outside an int64 (at most ``LIMITS.max_integer_digits``
+        digits are read), or the line past ``LIMITS.max_frames`` frames.
     """
     text = read_text(path)
     episode, time, encoders = [], [], []
@@ -379,19 +400,27 @@ def load_odometry_csv(path: str | Path) -> dict[str, np.ndarray]:
             raise DataFileError(
                 path, f"has {len(fields)} values ({what}); expected {names}", number, "line"
             )
-        integers = (fields[0], fields[2], fields[3])
-        bad = next((f for f in integers if not _INTEGER_FIELD.fullmatch(f)), None)
-        if bad is not None:
-            raise DataFileError(path, f"value {bad!r} is not an integer", number, "line")
+        if len(episode) == LIMITS.max_frames:
+            raise DataFileError(
+                path,
+                f"holds more than {LIMITS.max_frames} frames (linescan.limits.LIMITS)",
+                number,
+                "line",
+            )
+        first, left, right = (
+            _odometry_integer(fields[k], ODOMETRY_COLUMNS[k], path, number) for k in (0, 2, 3)
+        )
         try:
             seconds = float(fields[1])
         except ValueError:
             raise DataFileError(
                 path, f"time {fields[1]!r} is not a number", number, "line"
             ) from None
-        episode.append(int(fields[0]))
+        if not math.isfinite(seconds):
+            raise DataFileError(path, f"time {fields[1]!r} is not finite", number, "line")
+        episode.append(first)
         time.append(seconds)
-        encoders.append((int(fields[2]), int(fields[3])))
+        encoders.append((left, right))
     if not episode:
         raise DataFileError(path, f"holds no frames (expected lines of {names})")
     return {

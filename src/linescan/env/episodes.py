@@ -17,10 +17,11 @@ from linescan.env.config import EnvSpec
 from linescan.errors import InputError
 from linescan.platform.simulated import SimulatedPlatform
 from linescan.representations.robot import MotionRequest, Observation
+from linescan.validation import as_array
 from linescan.world.config import DEFAULT_WORLD, WorldSpec
 from linescan.world.rules import goal_outcomes
 
-__all__ = ["OBSERVATIONS", "Episodes", "check_spec", "observation_space"]
+__all__ = ["OBSERVATIONS", "Episodes", "as_actions", "check_spec", "observation_space"]
 
 #: What an observation holds: the scanline alone, or a Dict with the IR and the encoders too.
 OBSERVATIONS = ("scanline", "all")
@@ -54,6 +55,23 @@ def observation_space(observe: str, world: WorldSpec = DEFAULT_WORLD) -> spaces.
             "encoders": spaces.Box(_INT64.min, _INT64.max, shape=(2,), dtype=np.int64),
         }
     )
+
+
+def as_actions(actions: object, shape: tuple[int, ...], name: str = "actions") -> np.ndarray:
+    """Validate actions: finite numbers of ``shape``, as float64.
+
+    Raises
+    ------
+    InputError
+        Naming ``name``: not numbers (an integer too large for a float among them), a wrong
+        shape, NaN or infinity.
+    """
+    act = as_array(actions, name, dtype=np.float64)
+    if act.shape != shape:
+        raise InputError(f"{name} must have shape {shape}; got {act.shape}")
+    if not np.all(np.isfinite(act)):
+        raise InputError(f"{name} must be finite numbers; got NaN or infinity")
+    return act
 
 
 def action_space() -> spaces.Box:
@@ -116,16 +134,7 @@ class Episodes:
         InputError
             On a wrong shape or NaN / infinity.
         """
-        n = len(self.steps)
-        try:
-            act = np.asarray(actions, dtype=np.float64)
-        except (TypeError, ValueError) as exc:
-            raise InputError(f"actions must be numbers; got {actions!r:.60}") from exc
-        if act.shape != (n, 2):
-            raise InputError(f"actions must have shape ({n}, 2); got {act.shape}")
-        if not np.all(np.isfinite(act)):
-            raise InputError("actions contain NaN or infinity")
-        act = np.clip(act, -1.0, 1.0)
+        act = np.clip(as_actions(actions, (len(self.steps), 2)), -1.0, 1.0)
         obs = self.loop.step(MotionRequest(act * self._max_speed))
         truth = self.platform.truth
         reward_spec = self.spec.reward

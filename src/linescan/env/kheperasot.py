@@ -17,9 +17,16 @@ import gymnasium as gym
 import numpy as np
 
 from linescan.env.config import EnvSpec
-from linescan.env.episodes import Episodes, action_space, check_spec, observation_space
+from linescan.env.episodes import (
+    Episodes,
+    action_space,
+    as_actions,
+    check_spec,
+    observation_space,
+)
 from linescan.errors import InputError
 from linescan.figures.topview import top_view
+from linescan.validation import as_seed
 from linescan.world.config import DEFAULT_WORLD, WorldSpec
 
 __all__ = ["ENV_ID", "KheperaSotEnv"]
@@ -72,8 +79,14 @@ class KheperaSotEnv(gym.Env):
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[Any, dict[str, Any]]:
-        """Start an episode; the same seed gives the same episode, byte for byte."""
-        super().reset(seed=seed)
+        """Start an episode; the same seed gives the same episode, byte for byte.
+
+        Raises
+        ------
+        InputError
+            On a seed that is not an integer in 0..``LIMITS.max_seed``.
+        """
+        super().reset(seed=None if seed is None else as_seed(seed, "seed"))
         platform_seed = int(self.np_random.integers(_SEED_BOUND))
         self._episodes = Episodes(1, platform_seed, self.episode_spec, self.observe, self.world)
         return self._first(self._episodes.observation()), self._info()
@@ -82,12 +95,7 @@ class KheperaSotEnv(gym.Env):
         """One 50 ms control step."""
         if self._episodes is None:
             raise InputError("call reset() before step()")
-        try:
-            act = np.asarray(action, dtype=np.float64)
-        except (TypeError, ValueError) as exc:
-            raise InputError(f"action must be two numbers; got {action!r:.60}") from exc
-        if act.shape != (2,):
-            raise InputError(f"action must have shape (2,); got {np.shape(act)}")
+        act = as_actions(action, (2,), "action")
         obs, reward, terminated, truncated = self._episodes.step(act[np.newaxis])
         return (
             self._first(obs),

@@ -70,10 +70,19 @@ class KheperaSotVectorEnv(VectorEnv):
     def reset(
         self, *, seed: int | list[int] | None = None, options: dict[str, Any] | None = None
     ) -> tuple[Any, dict[str, Any]]:
-        """Start an episode in every sub-environment; the same seed gives the same bytes."""
+        """Start an episode in every sub-environment; the same seed gives the same bytes.
+
+        ``seed`` is one seed, or a list of one seed per sub-environment (Gymnasium's
+        convention); a list of another length is refused.
+        """
         if seed is None:
             entropy = np.random.SeedSequence().entropy
         elif isinstance(seed, list | tuple):
+            if len(seed) != self.num_envs:
+                raise InputError(
+                    f"seed must be one seed or a list of {self.num_envs}, one per environment;"
+                    f" got a list of {len(seed)}"
+                )
             entropy = [as_seed(s, "seed") for s in seed]
         else:
             entropy = as_seed(seed, "seed")

@@ -247,5 +247,5 @@ def draw_figure(
     bottom.legend(loc="upper center", bbox_to_anchor=(0.5, 0.92), ncol=4, fontsize=8)
     bottom.set_title(summarise_rendering(out, frame).replace("; ", "\n", 1), fontsize=8)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    save_png(fig, path)
     plt.close(fig)
