@@ -6,10 +6,31 @@ the K213 camera) â†’ :mod:`linescan.data` (labelled data sets and their files) â
 paper's Table 2); the closed loop adds :mod:`linescan.platform` (the robot interface and the
 simulated robot) and :mod:`linescan.env` (the Gymnasium environment ``linescan/KheperaSot-v0``,
 registered here by name only: the environment's modules load when it is made).
+
+The label names (``Label``, ``Third``, ``DistanceClass``, ``LETTERS``) load from
+:mod:`linescan.labels` when first asked for, so that ``import linescan`` does not load numba:
+the command line is then listening for Ctrl-C before the half second numba takes.
 """
 
+import importlib.util
+import sys
+from types import ModuleType
+from typing import Any
+
 from linescan.errors import DataFileError, InputError, LinescanError, NotFittedError
-from linescan.labels import LETTERS, DistanceClass, Label, Third
+
+#: Names of :mod:`linescan.labels` this package gives, loaded when first asked for.
+_LABEL_NAMES = ("LETTERS", "DistanceClass", "Label", "Third")
+
+
+def __getattr__(name: str) -> Any:
+    """``linescan.Label`` and the other label names, from :mod:`linescan.labels` (PEP 562)."""
+    if name in _LABEL_NAMES:
+        import linescan.labels
+
+        return getattr(linescan.labels, name)
+    raise AttributeError(f"module 'linescan' has no attribute {name!r}")
+
 
 __version__ = "0.1.0"
 
@@ -72,7 +93,36 @@ def _register_environments() -> None:
         )
 
 
-_register_environments()
+class _RegisterWhenGymnasiumLoads:
+    """Registers the environment the moment Gymnasium has loaded, wherever it is imported.
+
+    ``import linescan`` then costs neither Gymnasium nor numpy (a quarter of a second), yet
+    ``gymnasium.make("linescan/KheperaSot-v0")`` works after it as before. The finder answers
+    for ``gymnasium`` alone, once: it takes itself off :data:`sys.meta_path`, lets the other
+    finders find Gymnasium, and runs :func:`_register_environments` after Gymnasium's package
+    has been executed.
+    """
+
+    def find_spec(self, name: str, path: object = None, target: object = None) -> Any:
+        if name != "gymnasium":
+            return None
+        sys.meta_path.remove(self)
+        spec = importlib.util.find_spec(name)
+        if spec is not None and spec.loader is not None:
+            load = spec.loader.exec_module
+
+            def exec_module(module: ModuleType) -> None:
+                load(module)
+                _register_environments()
+
+            spec.loader.exec_module = exec_module  # type: ignore[method-assign]
+        return spec
+
+
+if "gymnasium" in sys.modules:
+    _register_environments()
+elif importlib.util.find_spec("gymnasium") is not None:
+    sys.meta_path.insert(0, _RegisterWhenGymnasiumLoads())
 
 __all__ = [
     "LAYERS",

@@ -3,6 +3,12 @@
 Each sub-command lives in a module of this package exposing ``add_parser(subparsers)``, which
 registers the command and sets ``func`` to the function that runs it. A user error
 (:class:`~linescan.errors.LinescanError`) is printed on one line to stderr and exits with 2.
+
+Nothing ends in a traceback that the user did not cause: a Ctrl-C while the commands load (numba
+takes half a second), while one runs or as it ends exits with 130; a reader of stdout that goes
+away ends the command quietly with 141; a stdout or stderr closed before the start
+(``linescan render >&-``) is /dev/null, and the command runs as usual. This module imports
+nothing heavy, so that it is listening for Ctrl-C as early as it can.
 """
 
 from __future__ import annotations
@@ -16,7 +22,6 @@ import sys
 from collections.abc import Sequence
 
 from linescan.errors import LinescanError
-from linescan.files import Terminated
 
 __all__ = ["main"]
 
@@ -80,7 +85,49 @@ def _glue_negative_values(argv: Sequence[str]) -> list[str]:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the command line; returns the exit status."""
+    """Run the command line; returns the exit status.
+
+    Parameters
+    ----------
+    argv : sequence of str, optional
+        The arguments; None reads ``sys.argv`` and means the program itself is running (the
+        ``linescan`` script, ``python -m linescan``): a Ctrl-C after the command has finished
+        then ends the process as SIGINT does, without a traceback, instead of raising in the
+        caller.
+    """
+    _closed_streams_to_devnull()
+    try:
+        return _run(argv)
+    except KeyboardInterrupt:
+        # Ctrl-C while the commands load, or between the command's end and the return.
+        return _INTERRUPTED
+    finally:
+        if argv is None:
+            signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
+def _closed_streams_to_devnull() -> None:
+    """A stdout or stderr closed before the start (``>&-``, which Python shows as
+    ``sys.stdout is None``) becomes /dev/null, on its own file descriptor too: what would be
+    printed is dropped, a file the command opens cannot take the descriptor's place, and the exit
+    status is the command's."""
+    for fd, name in ((1, "stdout"), (2, "stderr")):
+        if getattr(sys, name) is not None:
+            continue
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        try:
+            os.fstat(fd)
+        except OSError:  # the descriptor is closed: /dev/null takes its place
+            os.dup2(devnull, fd)
+            os.close(devnull)
+            devnull = fd
+        setattr(sys, name, open(devnull, "w", closefd=devnull != fd))
+
+
+def _run(argv: Sequence[str] | None) -> int:
+    """Parse the arguments and run the command, its errors one line each."""
+    from linescan.files import Terminated
+
     parser = build_parser()
     args = parser.parse_args(_glue_negative_values(sys.argv[1:] if argv is None else argv))
     if not getattr(args, "func", None):
