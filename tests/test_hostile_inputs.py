@@ -25,13 +25,20 @@ import pytest
 from linescan.cameras import K213, TSL1401, LineCameraSpec, camera_by_name
 from linescan.cli import main
 from linescan.data import FrameSet, load_frames, save_csv, save_npz
+from linescan.data.io import load_odometry_csv
 from linescan.data.protocols import paper_test
+from linescan.env.kheperasot import KheperaSotEnv
+from linescan.env.vector import KheperaSotVectorEnv
 from linescan.errors import DataFileError, InputError, LinescanError
 from linescan.evaluation.benchmark import BenchmarkConfig
+from linescan.figures.match import check_video_path
 from linescan.files import Terminated, atomic_write, read_json
 from linescan.limits import LIMITS
+from linescan.modeling.tracking import TrackingConfig
 from linescan.perception import load_recogniser, make_recogniser
-from linescan.validation import as_labels, as_scanlines
+from linescan.perception.edges import find_regions
+from linescan.play.match import MatchConfig
+from linescan.validation import as_duration, as_labels, as_scanlines
 from linescan.world import CameraSpec, render, world_with_camera
 from recogniser_scenes import BALL_BEFORE_WALL, GOAL_BETWEEN_WALLS
 
@@ -99,6 +106,30 @@ def _tsl1401_npz(path: Path) -> None:
 def _tsl1401_csv(path: Path) -> None:
     """Two frames of the 128-pixel TSL1401, as a CSV recording its camera."""
     save_csv(FrameSet(np.repeat(FRAMES, 2, axis=1), camera=TSL1401), path)
+
+
+def _pixelnet_text(edit: Callable[[dict], None]) -> str:
+    tiny = {"n_epochs": 1, "channels": 4, "dilations": (1, 2), "copies": 1}
+    data = make_recogniser("pixelnet", **tiny).fit(FRAMES, LABELS).to_dict()
+    edit(data)
+    return json.dumps(data)
+
+
+def _fuzzy_text(edit: Callable[[dict], None]) -> str:
+    data = make_recogniser("fuzzy-v2").to_dict()
+    edit(data)
+    return json.dumps(data)
+
+
+def _oversized_model(path: Path) -> None:
+    """A model file one byte over the bound: JSON whitespace around a threshold model."""
+    text = _model_text(lambda d: None)
+    path.write_text(" " * (LIMITS.max_model_bytes + 1 - len(text)) + text)
+
+
+#: An odometry CSV of two frames (beside the fixture's two-frame CSV), the second line ``row``.
+def _odometry(row: str) -> str:
+    return f"0,0.0,1,2\n{row}\n"
 
 
 #: name -> (files to write: name -> text, or a callable writing the path; argv template with
@@ -317,6 +348,169 @@ CLI_ROWS: dict[str, tuple[dict, list[str], str]] = {
         " tsl1401 (128 px, 53.9°, 256 grey levels): the paper's 65-4-2 network has one input per"
         " pixel",
     ),
+    # -- Every size that decides memory or time bounded (linescan.limits.LIMITS) -----------------
+    "a pixelnet model of a 1999999 dilation": (
+        {"m.json": _pixelnet_text(lambda d: d["params"].update(dilations=[1, 1999999]))},
+        ["predict", "{npz}", "--model", "{m.json}"],
+        "pixelnet: dilation must be at most 256 (linescan.limits.LIMITS); got 1999999",
+    ),
+    "a pixelnet model of 100000 channels": (
+        {"m.json": _pixelnet_text(lambda d: d["params"].update(channels=100000))},
+        ["predict", "{npz}", "--model", "{m.json}"],
+        "pixelnet: channels must be at most 128",
+    ),
+    "a model file larger than its bound": (
+        {"big.json": _oversized_model},
+        ["predict", "{npz}", "--model", "{big.json}"],
+        "is larger than 16777216 bytes (linescan.limits.LIMITS.max_model_bytes)",
+    ),
+    "a fuzzy-v2 model of edge_threshold 1e300": (
+        {"m.json": _fuzzy_text(lambda d: d["params"].update(edge_threshold=1e300))},
+        ["predict", "{npz}", "--model", "{m.json}"],
+        "fuzzy-v2: edge_threshold must be <= 1.0",
+    ),
+    "play --duration 1e300": (
+        {},
+        ["play", "-m", "truth", "--duration", "1e300"],
+        "--duration must be at most 3600 seconds (linescan.limits.LIMITS)",
+    ),
+    "play --out of more pictures than the bound": (
+        {},
+        ["play", "-m", "truth", "--duration", "900", "--out", "{p.gif}"],
+        "--out would hold 4500 pictures; at most 3000 are drawn",
+    ),
+    "match --duration 1e300": (
+        {},
+        ["match", "--duration", "1e300"],
+        "--duration must be at most 3600 seconds",
+    ),
+    "match --episodes beyond the limit": (
+        {},
+        ["match", "--episodes", "10000000"],
+        "--episodes must be at most 10000",
+    ),
+    "drive --duration 1e300": (
+        {},
+        ["drive", "--port", "{no-port}", "--duration", "1e300"],
+        "--duration must be at most 3600 seconds",
+    ),
+    "drive --steps beyond the limit": (
+        {},
+        ["drive", "--port", "{no-port}", "--steps", "100000000"],
+        "--steps must be at most 72000",
+    ),
+    "record --duration 1e300": (
+        {},
+        ["record", "--port", "{no-port}", "--out", "{r.csv}", "--duration", "1e300"],
+        "--duration must be at most 3600 seconds",
+    ),
+    "serve-serial --duration 1e300": (
+        {},
+        ["serve-serial", "--duration", "1e300"],
+        "--duration must be at most 3600 seconds",
+    ),
+    "benchmark --search beyond the limit": (
+        {},
+        ["benchmark", "--episodes", "--search", "100000000"],
+        "--search must be at most 10000",
+    ),
+    "train --channels 100000": (
+        {},
+        ["train", "--out", "{t.json}", "--channels", "100000", "--frames", "100", "--epochs", "1"],
+        "--channels must be at most 128",
+    ),
+    "train --epochs beyond the limit": (
+        {},
+        ["train", "--out", "{t.json}", "--epochs", "10000000"],
+        "--epochs must be at most 1000000",
+    ),
+    "train --frames beyond the limit": (
+        {},
+        ["train", "--out", "{t.json}", "--frames", str(10**12)],
+        "--frames must be at most 2000000",
+    ),
+    "an odometry encoder beyond int64": (
+        {"odo.csv": _odometry("0,0.05,9999999999999999999,2")},
+        ["predict", "{csv}", "--odometry", "{odo.csv}"],
+        "odo.csv, line 2: encoder_left 9999999999999999999 is outside a 64-bit integer",
+    ),
+    "an odometry counter of 5000 digits": (
+        {"odo.csv": _odometry("0,0.05,1," + "7" * 5000)},
+        ["predict", "{csv}", "--odometry", "{odo.csv}"],
+        "odo.csv, line 2: encoder_right of 5000 digits is outside a 64-bit integer",
+    ),
+    "an odometry time of infinity": (
+        {"odo.csv": _odometry("0,1e999,1,2")},
+        ["predict", "{csv}", "--odometry", "{odo.csv}"],
+        "odo.csv, line 2: time '1e999' is not finite",
+    ),
+    # -- No option silently ignored -------------------------------------------------------------
+    "benchmark --search without --episodes": (
+        {},
+        ["benchmark", "--search", "2"],
+        "--search applies only with --episodes",
+    ),
+    "benchmark --seeds with --robustness": (
+        {},
+        ["benchmark", "--robustness", "--seeds", "0"],
+        "--seeds does not apply to --robustness",
+    ),
+    "benchmark --cameras with --episodes": (
+        {},
+        ["benchmark", "--episodes", "--cameras", "tsl1401"],
+        "--cameras does not apply to --episodes",
+    ),
+    "evaluate --episode without --png": (
+        {},
+        ["evaluate", "{npz}", "--episode", "3"],
+        "--episode picks the episode --png draws: it needs --png",
+    ),
+    "render --seed with --noiseless": (
+        {},
+        ["render", "--noiseless", "--seed", "3"],
+        "--seed seeds noise: it does not apply with --noiseless",
+    ),
+    # -- One convention for outputs: a missing folder is refused; extensions checked ------------
+    "play --out in a missing folder": (
+        {},
+        ["play", "-m", "truth", "--duration", "1", "--out", "{missing/p.gif}"],
+        "folder",
+    ),
+    "match --json of a wrong extension": (
+        {},
+        ["match", "--json", "{m.txt}"],
+        "--json must end in .json",
+    ),
+    "match --json in a missing folder": (
+        {},
+        ["match", "--json", "{missing/m.json}"],
+        "does not exist",
+    ),
+    "record --out in a missing folder": (
+        {},
+        ["record", "--port", "{no-port}", "--out", "{missing/r.csv}"],
+        "does not exist",
+    ),
+    "serve-serial --truth in a missing folder": (
+        {},
+        ["serve-serial", "--truth", "{missing/t.npz}"],
+        "does not exist",
+    ),
+    "serve-serial --video of a wrong extension": (
+        {},
+        ["serve-serial", "--video", "{v.png}"],
+        "--video must end in .gif or .mp4",
+    ),
+    "drive --video of a wrong extension": (
+        {},
+        ["drive", "--port", "{no-port}", "--video", "{v.png}"],
+        "--video must end in .gif or .mp4",
+    ),
+    "drive --log in a missing folder": (
+        {},
+        ["drive", "--port", "{no-port}", "--log", "{missing/run.npz}"],
+        "does not exist",
+    ),
 }
 
 
@@ -436,7 +630,151 @@ API_ROWS: dict[str, tuple[Callable[[], object], type[LinescanError], str]] = {
         DataFileError,
         "are not neural's",
     ),
+    # -- Sizes of a learned model, checked at construction (the same check as at load) -----------
+    "a pixelnet of a 1999999 dilation": (
+        lambda: make_recogniser("pixelnet", dilations=(1, 2, 4, 1999999)),
+        InputError,
+        "pixelnet: dilation must be at most 256",
+    ),
+    "a pixelnet of 100000 channels": (
+        lambda: make_recogniser("pixelnet", channels=100000),
+        InputError,
+        "pixelnet: channels must be at most 128",
+    ),
+    "a pixelnet of 13 dilated layers": (
+        lambda: make_recogniser("pixelnet", dilations=(1,) * 13),
+        InputError,
+        "the count of dilations must be at most 12",
+    ),
+    "a pixelnet kernel of 99 taps": (
+        lambda: make_recogniser("pixelnet", kernel=99),
+        InputError,
+        "pixelnet: kernel must be at most 15",
+    ),
+    "a pixelnet of more weights than the bound": (
+        lambda: make_recogniser("pixelnet", channels=128, kernel=15, dilations=(1,) * 12),
+        InputError,
+        "weights and biases must be at most 262144",
+    ),
+    "a pixelnet batch beyond the bound": (
+        lambda: make_recogniser("pixelnet", batch_size=10**6),
+        InputError,
+        "batch_size must be at most 256",
+    ),
+    "a pixelnet of 10**6 copies": (
+        lambda: make_recogniser("pixelnet", copies=10**6),
+        InputError,
+        "copies must be at most 64",
+    ),
+    "a neural network of 10**6 hidden units": (
+        lambda: make_recogniser("neural", n_hidden=10**6),
+        InputError,
+        "n_hidden must be at most 128",
+    ),
+    "a neuro-fuzzy system of 10**6 rules": (
+        lambda: make_recogniser("neuro-fuzzy", n_rules=10**6),
+        InputError,
+        "n_rules must be at most 128",
+    ),
+    # -- Degenerate values, refused at construction (the same check as at load) -----------------
+    "fuzzy-v2 of edge_threshold 1e300": (
+        lambda: make_recogniser("fuzzy-v2", edge_threshold=1e300),
+        InputError,
+        "fuzzy-v2: edge_threshold must be <= 1.0",
+    ),
+    "threshold of edge_threshold 2": (
+        lambda: make_recogniser("threshold", edge_threshold=2.0),
+        InputError,
+        "threshold: edge_threshold must be <= 1.0",
+    ),
+    "edges of edge_threshold 5": (
+        lambda: find_regions(FRAMES, 5.0),
+        InputError,
+        "edges: edge_threshold must be <= 1.0",
+    ),
+    "set_params of edge_threshold 5": (
+        lambda: make_recogniser("fuzzy-v2").set_params(edge_threshold=5.0),
+        InputError,
+        "edge_threshold must be <= 1.0",
+    ),
+    "a tracking config of edge_threshold 5": (
+        lambda: TrackingConfig(edge_threshold=5.0),
+        InputError,
+        "TrackingConfig.edge_threshold must be <= 1.0",
+    ),
+    "threshold-std of threshold1 5": (
+        lambda: make_recogniser("threshold-std", threshold1=5.0),
+        InputError,
+        "threshold1 must be <= 1.0",
+    ),
+    "threshold-std of a negative std threshold": (
+        lambda: make_recogniser("threshold-std", std_threshold=-1.0),
+        InputError,
+        "std_threshold must be >= 0.0",
+    ),
+    "fuzzy-v2 of mean_max 3": (
+        lambda: make_recogniser("fuzzy-v2", mean_max=3.0),
+        InputError,
+        "mean_max must be <= 1.0",
+    ),
+    "fuzzy-v2 of std_max 0.9": (
+        lambda: make_recogniser("fuzzy-v2", std_max=0.9),
+        InputError,
+        "std_max must be <= 0.5",
+    ),
+    "neural of presence_threshold 2": (
+        lambda: make_recogniser("neural", presence_threshold=2.0),
+        InputError,
+        "presence_threshold must be <= 1.0",
+    ),
+    # -- Durations and episodes ------------------------------------------------------------------
+    "a match config of 1e300 seconds": (
+        lambda: MatchConfig(duration=1e300),
+        InputError,
+        "MatchConfig.duration must be <= 3600",
+    ),
+    "a match config of 10**6 episodes": (
+        lambda: MatchConfig(episodes=10**6),
+        InputError,
+        "MatchConfig.episodes must be at most 10000",
+    ),
+    "a duration of 1e300 seconds": (
+        lambda: as_duration(1e300, "--duration"),
+        InputError,
+        "--duration must be at most 3600 seconds",
+    ),
+    "a match view of more pictures than the bound": (
+        lambda: check_video_path("view.gif", "--video", duration=1e4),
+        InputError,
+        "--video would hold 50000 pictures; at most 3000 are drawn",
+    ),
+    # -- The environments ------------------------------------------------------------------------
+    "a step of an integer beyond a float": (
+        lambda: _reset(KheperaSotEnv()).step([10**400, 0]),
+        InputError,
+        "action is not a rectangular array of numbers",
+    ),
+    "a vector step of an integer beyond a float": (
+        lambda: _reset(KheperaSotVectorEnv(2)).step([[10**400, 0], [0, 0]]),
+        InputError,
+        "actions is not a rectangular array of numbers",
+    ),
+    "a vector reset of 2 seeds for 3 environments": (
+        lambda: KheperaSotVectorEnv(3).reset(seed=[1, 2]),
+        InputError,
+        "seed must be one seed or a list of 3, one per environment; got a list of 2",
+    ),
+    "a reset seed below 0": (
+        lambda: KheperaSotEnv().reset(seed=-1),
+        InputError,
+        "seed must be an integer in 0..",
+    ),
 }
+
+
+def _reset(env: object) -> object:
+    env.reset(seed=0)
+    return env
 
 
 @pytest.mark.parametrize("row", sorted(API_ROWS))
@@ -470,6 +808,13 @@ API_FILE_ROWS: dict[str, tuple[Callable[[Path], object], type[LinescanError]]] =
     "a CSV camera of an unknown key": (load_frames, DataFileError),
     "an .npz whose camera disagrees with its scanlines": (load_frames, DataFileError),
     "a model of another camera's pixel count": (load_recogniser, DataFileError),
+    "a pixelnet model of a 1999999 dilation": (load_recogniser, DataFileError),
+    "a pixelnet model of 100000 channels": (load_recogniser, DataFileError),
+    "a model file larger than its bound": (load_recogniser, DataFileError),
+    "a fuzzy-v2 model of edge_threshold 1e300": (load_recogniser, DataFileError),
+    "an odometry encoder beyond int64": (load_odometry_csv, DataFileError),
+    "an odometry counter of 5000 digits": (load_odometry_csv, DataFileError),
+    "an odometry time of infinity": (load_odometry_csv, DataFileError),
 }
 
 

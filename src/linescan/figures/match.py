@@ -237,7 +237,7 @@ def write_match_video(
     """
     path = Path(path)
     if path.suffix.lower() not in VIDEO_SUFFIXES:
-        raise InputError(f"a match view is written as .gif or .mp4; got {path}")
+        raise InputError(f"the match view must name a .gif or .mp4 file; got {path}")
     _check_mp4(path, str(path))
     view = view or ViewSpec()
     if len(match) == 0:
