@@ -98,6 +98,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     _closed_streams_to_devnull()
     try:
         return _run(argv)
+    except BrokenPipeError:  # while the help or a usage message was written
+        return _stdout_closed()
     except KeyboardInterrupt:
         # Ctrl-C while the commands load, or between the command's end and the return.
         return _INTERRUPTED
