@@ -16,8 +16,9 @@ import serial
 
 from linescan.cameras import TSL1401
 from linescan.errors import InputError, SerialLinkError
-from linescan.platform.khepera.client import KheperaLink, KheperaPlatform
+from linescan.platform.khepera.client import KheperaPlatform
 from linescan.platform.khepera.config import DEFAULT_KHEPERA
+from linescan.platform.khepera.link import KheperaLink
 from linescan.platform.khepera.virtual import VirtualKhepera
 from linescan.representations.robot import MotionRequest
 from scripted_platform import ScriptedPlatform
@@ -46,14 +47,6 @@ class FaultyKhepera(VirtualKhepera):
         return out + (good if fault is None else fault(good))
 
 
-@pytest.fixture
-def robot():
-    platform = ScriptedPlatform()
-    with VirtualKhepera(platform) as virtual:
-        virtual.serve_in_thread()
-        yield virtual
-
-
 def raw_port(virtual, timeout=1.0):
     return serial.Serial(virtual.port, 38400, stopbits=2, timeout=timeout)
 
@@ -75,10 +68,29 @@ def test_every_command_of_the_table(robot):
             == b"t,2,n," + ",".join(str((7 + 3 * i) % 256) for i in range(64)).encode() + b"\r\n"
         )
         assert robot.steps == 1
-        # Mean grey level of that frame: 101.5 → hi 101, lo 128.
-        assert ask(port, b"T,2,L\r") == b"t,2,l,101,128\r\n"
+        # KiKS' light level of the frame: (255 - 196)·7 + 200 + (196 - 101.5) = 707.5 → 2·256 + 196
+        assert ask(port, b"T,2,L\r") == b"t,2,l,2,196\r\n"
+        pixels = [(7 + 3 * i) % 256 for i in range(64)]
+
+        def values(answer):
+            return [int(v) for v in answer.strip().split(b",")[3:]]
+
+        assert ask(port, b"T,2,B\r") == b"t,2,b,1,0\r\n"
+        assert ask(port, b"T,2,O\r") == b"t,2,o,64\r\n"
+        assert ask(port, b"T,2,P\r") == b"t,2,p,1\r\n"
+        assert values(ask(port, b"T,2,Q,3\r")) == pixels[2:10]
+        assert values(ask(port, b"T,2,R,49\r")) == pixels[48:64]
+        assert values(ask(port, b"T,2,S\r")) == pixels[0::2]
+        assert values(ask(port, b"T,2,T\r")) == pixels[0::4]
+        packed = [16 * (a >> 4) + (b >> 4) for a, b in zip(pixels[0::2], pixels[1::2], strict=True)]
+        assert values(ask(port, b"T,2,M\r")) == packed
+        # S, T and M read whole lines: each was a client's cycle, a step of 50 ms; within the
+        # scan period (200 ms at power-on) none made a new scan.
+        assert robot.scans == 1 and robot.steps == 4
+        assert ask(port, b"T,2,U,1\r") == b"t,2,u\r\n"
+        assert robot.scan_period == 0.05
         assert ask(port, b"D,12,-12\r") == b"d\r\n"
-        assert robot.steps == 2
+        assert robot.steps == 5
         # 0.1 m/s for 50 ms is 60 pulses: 12 pulses per 10 ms.
         assert ask(port, b"H\r") == b"h,60,-60\r\n"
         assert ask(port, b"E\r") == b"e,12,-12\r\n"
@@ -95,7 +107,7 @@ def test_every_command_of_the_table(robot):
         # A D after the D: one step each; a T,2,N after a D does not step again.
         ask(port, b"D,0,0\r")
         ask(port, b"T,2,N\r")
-        assert robot.steps == 3
+        assert robot.steps == 6
 
 
 @pytest.mark.parametrize("line", [b"X\r", b"D,500,0\r", b"T,2,Q\r", b"n\r", b"D,1\r"])
@@ -115,6 +127,32 @@ def test_line_feed_ends_a_command_too(robot):
         port.write(b"B\r")
         assert port.read_until(b"\n") == b"b,0.1,5.01\r\n"
     assert robot.commands == 3
+
+
+def test_counters_wrap_as_a_32_bit_counter_does(robot):
+    with raw_port(robot) as port:
+        assert ask(port, b"G,2147483600,-2147483600\r") == b"g\r\n"
+        assert ask(port, b"D,36,-36\r") == b"d\r\n"
+        assert ask(port, b"T,2,N\r").startswith(b"t,2,n,")
+        # 180 pulses a step forward on the left, back on the right: past 2**31 - 1 and -2**31.
+        assert ask(port, b"D,36,-36\r") == b"d\r\n"
+        assert ask(port, b"H\r") == b"h,-2147483516,2147483516\r\n"
+    assert robot.rejected == 0
+
+
+def test_every_complete_line_is_answered_whatever_its_end(robot):
+    with raw_port(robot, timeout=2.0) as port:
+        for end in (b"\n", b"\r"):
+            port.write(b"B" + end * 1 + (b"B" + end) * 599)
+            answers = b""
+            deadline = time.monotonic() + 5.0
+            while answers.count(b"\n") < 600 and time.monotonic() < deadline:
+                answers += port.read(max(port.in_waiting, 1))
+            assert answers == b"b,0.1,5.01\r\n" * 600
+        # A line that never ends is dropped once it outgrows the longest answer; then all is well.
+        port.write(b"X" * 600)
+        time.sleep(0.1)
+        assert ask(port, b"\rB\r").endswith(b"b,0.1,5.01\r\n")
 
 
 def test_command_split_across_writes(robot):
@@ -138,6 +176,8 @@ def test_stalled_reader_loses_nothing(robot):
     # 60 frames (about 15 kB) asked for at once and not read: more than the pty holds, so the
     # robot waits; once the reader reads, every answer arrives, in order and whole.
     with raw_port(robot) as port:
+        # A scan period of 50 ms, a step: every frame a new scan.
+        assert ask(port, b"T,2,U,1\r") == b"t,2,u\r\n"
         port.write(b"T,2,N\r" * 60)
         time.sleep(0.3)
         lines = [port.read_until(b"\n") for _ in range(60)]
@@ -177,7 +217,7 @@ def test_platform_drives_and_reads():
         virtual.serve_in_thread()
         with KheperaPlatform(virtual.port, pace=False) as platform:
             assert platform.n_robots == 1
-            assert platform.version == (0.1, 5.01)
+            assert platform.version == ("0.1", "5.01")
             first = platform.observe()
             assert first.placement.tolist() == [[-0.2625, 0.0, 0.0]]
             assert first.encoders.tolist() == [[0, 0]]
@@ -262,7 +302,6 @@ def _twice(answer):
     [
         (_garble, "garbled"),
         (_drop_comma, "count"),
-        (_drop_cr, "garbled"),
         (_truncate, "timeout"),
         (_silence, "timeout"),
         (_other_answer, "wrong-answer"),
@@ -272,9 +311,9 @@ def _twice(answer):
 )
 def test_faults_are_detected_and_recovered(fault, kind):
     scripted = ScriptedPlatform()
-    # Command 4 is the first frame read after B, D, G at start-up: N H T,2,N are 4, 5, 6; the
-    # step's D is 7, its N 8, H 9, T,2,N 10. Corrupt the step's frame.
-    faults = {10: fault}
+    # Command 6 is the first read after B, T,2,B, T,2,U, D, G at start-up: N H T,2,N are 6, 7,
+    # 8; the step's D is 9, its N 10, H 11, T,2,N 12. Corrupt the step's frame.
+    faults = {12: fault}
     with FaultyKhepera(scripted, faults) as virtual:
         virtual.serve_in_thread()
         seen = []
@@ -286,6 +325,30 @@ def test_faults_are_detected_and_recovered(fault, kind):
             assert observation.scanline[0].tolist() == scripted.scanline(scripted.k).tolist()
             assert platform.link.stats.failures[kind] == 1
             assert [error.kind for error in seen] == [kind]
+
+
+def _cr_only(answer):
+    return answer.replace(b"\n", b"")
+
+
+def _trailing_spaces(answer):
+    return answer.replace(b"\r\n", b"  \r\n")
+
+
+def _echo(answer):
+    return b"T,2,N\r" + answer
+
+
+@pytest.mark.parametrize("variant", [_drop_cr, _cr_only, _trailing_spaces, _echo])
+def test_answers_that_are_the_robot_s_own_ways_are_no_failures(variant):
+    scripted = ScriptedPlatform()
+    faults = {n: variant for n in range(4, 14)} if variant is not _echo else {12: _echo}
+    with FaultyKhepera(scripted, faults) as virtual:
+        virtual.serve_in_thread()
+        with KheperaPlatform(virtual.port, pace=False, spec=QUICK) as platform:
+            observation = platform.step(MotionRequest.stop())
+            assert observation.scanline[0].tolist() == scripted.scanline(scripted.k).tolist()
+            assert platform.link.stats.n_failures == 0
 
 
 @pytest.mark.parametrize(
@@ -383,3 +446,52 @@ def test_close_stops_best_effort_when_the_robot_end_is_gone():
         platform = KheperaPlatform(virtual.port, pace=False)
     platform.close()
     assert not platform.link._port.is_open
+
+
+class SlowCamera(VirtualKhepera):
+    """A virtual Khepera whose camera takes 400 ms to answer an image read."""
+
+    def answer(self, line):
+        if line.startswith(b"T,2,N"):
+            time.sleep(0.4)
+        return super().answer(line)
+
+
+def test_a_slow_camera_costs_time_not_failures():
+    scripted = ScriptedPlatform()
+    with SlowCamera(scripted) as virtual:
+        virtual.serve_in_thread()
+        # At 38400 baud a frame's time-out (0.38 s) is shorter than the camera's 400 ms.
+        with KheperaPlatform(virtual.port, baud_rate=38400, pace=False) as platform:
+            for _ in range(3):
+                observation = platform.step(MotionRequest.stop())
+            assert observation.scanline[0].tolist() == scripted.scanline(scripted.k).tolist()
+            stats = platform.link.stats
+            assert stats.n_failures == 0
+            # One T,2,N a frame (the first at connecting): none sent again, none queued.
+            assert stats.sent["T,2,N"] == 4
+            # The first came after its time-out and was taken; the next had time enough.
+            assert stats.late == 1
+
+
+def test_robot_presets():
+    from linescan.platform.khepera.config import ROBOTS, robot_spec
+
+    assert set(ROBOTS) == {"khepera1", "khepera2"}
+    assert robot_spec("khepera1") == DEFAULT_KHEPERA
+    two = robot_spec("khepera2").units
+    assert two.pulse_length == pytest.approx(0.08e-3)
+    assert two.speed_unit == pytest.approx(0.008)
+    assert two.counter_limit == 2**31
+    with pytest.raises(InputError, match="unknown robot 'khepera3'"):
+        robot_spec("khepera3")
+
+
+def test_a_mute_line_says_what_to_change():
+    # A robot that never answers: a wrong baud rate looks like this.
+    with VirtualKhepera(ScriptedPlatform()) as virtual:
+        with pytest.raises(SerialLinkError) as caught:
+            KheperaPlatform(virtual.port, spec=STRICT)
+    message = str(caught.value)
+    assert "at 9600 baud" in message and "--baud" in message and "mode switch" in message
+    assert "\n" not in message

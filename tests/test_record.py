@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import time
 from dataclasses import replace
 
 import numpy as np
@@ -11,22 +12,14 @@ from linescan.cameras import TSL1401
 from linescan.cli import main
 from linescan.data.io import load_frames, load_scanlines_csv
 from linescan.errors import InputError, SerialLinkError
-from linescan.platform.khepera.client import KheperaLink
 from linescan.platform.khepera.config import DEFAULT_KHEPERA
+from linescan.platform.khepera.link import KheperaLink
 from linescan.platform.khepera.recording import record_scanlines
 from linescan.platform.khepera.virtual import VirtualKhepera, VirtualSpec
 from scripted_platform import ScriptedPlatform
 from test_khepera_serial import FaultyKhepera
 
 STRICT = replace(DEFAULT_KHEPERA, link=replace(DEFAULT_KHEPERA.link, retries=0, answer_timeout=0.1))
-
-
-@pytest.fixture
-def robot():
-    scripted = ScriptedPlatform()
-    with VirtualKhepera(scripted) as virtual:
-        virtual.serve_in_thread()
-        yield virtual
 
 
 def expected_frames(first, count):
@@ -107,7 +100,8 @@ def test_duration_ends_a_recording(robot, tmp_path):
 
 def test_link_failure_saves_frames_then_raises(tmp_path):
     out = tmp_path / "frames.csv"
-    silent = {n: (lambda answer: b"") for n in range(4, 100)}
+    # B, T,2,B and T,2,U, then three frames, then silence.
+    silent = {n: (lambda answer: b"") for n in range(7, 100)}
     with FaultyKhepera(ScriptedPlatform(), silent) as virtual:
         virtual.serve_in_thread()
         with KheperaLink(virtual.port, spec=STRICT) as link:
@@ -182,3 +176,43 @@ def test_live_view_draws_in_a_terminal(monkeypatch, capsys):
     with quiet:
         quiet.update(expected_frames(1, 1)[0], None, "nothing")
     assert capsys.readouterr().err == ""
+
+
+def test_sigterm_ends_a_recording_and_keeps_its_frames(robot, tmp_path):
+    from processes import ended_by_sigterm, linescan_process
+
+    out = tmp_path / "frames.csv"
+    with linescan_process("record", "--port", robot.port, "--out", str(out), "-q") as recorder:
+        deadline = time.monotonic() + 30
+        while robot.scans < 5 and time.monotonic() < deadline:
+            time.sleep(0.05)
+        printed = ended_by_sigterm(recorder)
+    assert "(stopped by Ctrl-C)" in printed
+    assert len(load_scanlines_csv(out)) >= 5
+    assert [p.name for p in tmp_path.iterdir()] == ["frames.csv"]
+
+
+def test_a_terminal_display_is_opened_and_closed_only_in_a_terminal(monkeypatch):
+    from linescan.progress import TerminalDisplay
+
+    events = []
+
+    class Fake:
+        def __enter__(self):
+            events.append("enter")
+
+        def __exit__(self, *exc):
+            events.append("exit")
+
+    class Shown(TerminalDisplay):
+        def open(self, console):
+            assert console.stderr
+            return Fake()
+
+    monkeypatch.setattr("sys.stderr.isatty", lambda: True, raising=False)
+    with Shown() as shown:
+        assert isinstance(shown.display, Fake)
+    assert events == ["enter", "exit"] and shown.display is None
+    with Shown(quiet=True) as quiet:
+        assert quiet.display is None
+    assert events == ["enter", "exit"]

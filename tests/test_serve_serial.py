@@ -50,6 +50,17 @@ def test_the_client_sees_the_simulator(recogniser):
     assert match.virtual.steps == 11  # ten steps and the stop at close
 
 
+def test_a_match_that_keeps_no_truth_grows_nothing():
+    with VirtualMatch(seed=3, keep_truth=False) as match:
+        serve(match)
+        with KheperaPlatform(match.port, pace=False) as platform:
+            for _ in range(5):
+                platform.step(MotionRequest.stop())
+        assert match.recorder is None
+        with pytest.raises(InputError, match="keeps no truth"):
+            match.trace()
+
+
 def test_same_bytes_as_the_simulator_run_directly(recogniser):
     # The client's frames over the pty are the simulator's, byte for byte, for the same
     # (quantised) commands: nothing is lost or changed on the way.
@@ -94,7 +105,8 @@ def test_duration_ends_the_match_and_truth_is_written(recogniser, tmp_path, caps
             assert thread.is_alive()
         thread.join(timeout=5)
         assert not thread.is_alive()
-        assert match.virtual.steps == 10 and match.virtual.commands == 6 + 10 * 4 + 1
+        # Connecting: B, T,2,B, T,2,U, D, G, N, H, T,2,N; then 4 a step; the stop.
+        assert match.virtual.steps == 10 and match.virtual.commands == 8 + 10 * 4 + 1
         match.save_truth(truth)
         assert "10 steps, 0.50 s of match; score 0 : 0" in match.summary()
     frames = load_frames(truth)
@@ -253,3 +265,19 @@ def test_a_drive_over_the_pty_scores():
             # The kick-off after the goal reaches the client through Y, with the goal's step.
             assert np.isfinite(platform.observe().placement).all()
         assert len(log) == 197 and platform.link.stats.n_failures == 0
+
+
+def test_sigterm_ends_serve_serial_as_ctrl_c_does(tmp_path):
+    from processes import ended_by_sigterm, linescan_process
+
+    link, truth = tmp_path / "khepera", tmp_path / "truth.npz"
+    argv = ["serve-serial", "--link", str(link), "--seed", "2", "--truth", str(truth)]
+    with linescan_process(*argv) as server:
+        server.stdout.readline()  # the pty is open once this is printed
+        with KheperaPlatform(str(link), pace=False) as platform:
+            for _ in range(3):
+                platform.step(MotionRequest.stop())
+        printed = ended_by_sigterm(server)
+    assert "4 steps" in printed
+    assert len(load_frames(truth)) == 5
+    assert not link.exists() and not link.is_symlink()

@@ -16,6 +16,8 @@ from linescan.labels import Label
 from linescan.limits import LIMITS, as_integer, is_integer, short_repr
 
 __all__ = [
+    "NON_NEGATIVE",
+    "POSITIVE",
     "Check",
     "Count",
     "Instance",
@@ -446,6 +448,11 @@ class Number(Check):
             raise InputError(f"{name} must be <= {self.high}{why}; got {value!r}")
 
 
+#: The checks most numbers of a config declare: finite and >= 0, and finite and > 0.
+NON_NEGATIVE = Number(0.0)
+POSITIVE = Number(0.0, above=True)
+
+
 @dataclass(frozen=True)
 class Count(Check):
     """An integer (not a bool) in ``minimum..maximum`` (:func:`as_count`)."""
@@ -491,18 +498,26 @@ class Instance(Check):
 @dataclass(frozen=True)
 class Interval(Check):
     """A pair ``(low, high)`` of finite numbers with ``low <= high``, each in ``[low, high]`` of
-    the check (``ordered=False`` lets the pair be any two such numbers)."""
+    the check (``ordered=False`` lets the pair be any two such numbers).
+
+    ``above`` excludes the check's ``low`` (each number must be > it, as :class:`Number`'s), and
+    ``strict`` asks for ``low < high``.
+    """
 
     low: float | None = 0.0
     high: float | None = None
     ordered: bool = True
+    above: bool = False
+    strict: bool = False
 
     def __call__(self, value: object, name: str) -> None:
         if not isinstance(value, tuple | list) or len(value) != 2:
             raise InputError(f"{name} must be a pair of numbers; got {short_repr(value)}")
-        low, high = (as_number(v, name, minimum=self.low) for v in value)
+        low, high = (as_number(v, name, minimum=self.low, strict=self.above) for v in value)
         if self.high is not None and max(low, high) > self.high:
             raise InputError(f"{name} must lie in [{self.low}, {self.high}]; got {value!r}")
+        if self.strict and not low < high:
+            raise InputError(f"{name} must be (low, high) with low < high; got {value!r}")
         if self.ordered and low > high:
             raise InputError(f"{name} must be (low, high) with low <= high; got {value!r}")
 

@@ -25,7 +25,7 @@ def _triple(text: str) -> tuple[float, float, float]:
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
-    from linescan.cli.common import add_recogniser_arguments
+    from linescan.cli.common import add_recogniser_arguments, add_robot_argument
 
     parser = sub.add_parser(
         "drive",
@@ -36,7 +36,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "on the centre spot, +x towards the goal it attacks; negative values need no '='.",
     )
     parser.add_argument("--port", required=True, help="serial port or pyserial URL")
-    parser.add_argument("--baud", type=int, default=None, help="baud rate (default 38400)")
+    parser.add_argument("--baud", type=int, default=None, help="baud rate (default 9600)")
     parser.add_argument(
         "--timeout",
         type=float,
@@ -73,6 +73,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         help="draw the drive: the believed pose over the field, the frames and their labels",
     )
     parser.add_argument("--quiet", "-q", action="store_true", help="no progress bar")
+    add_robot_argument(parser)
     add_recogniser_arguments(parser, data_files=False)
     parser.set_defaults(func=run)
 
@@ -94,14 +95,14 @@ def run(args: argparse.Namespace) -> int:
     if args.log is not None:
         check_output(args.log, "--log", (".npz",), inputs)
         check_output(args.log.with_suffix(".csv"), "--log's CSV", (".csv",), inputs)
-    from linescan.platform.khepera.config import DEFAULT_KHEPERA
+    from linescan.cli.common import robot_spec_for, terminate_as_interrupt
 
+    spec = robot_spec_for(args)
     if args.video is not None:
         from linescan.figures.match import check_video_path
 
-        seconds = duration if steps is None else steps * DEFAULT_KHEPERA.units.control_period
+        seconds = duration if steps is None else steps * spec.units.control_period
         check_video_path(args.video, "--video", duration=seconds, inputs=[*inputs, args.log])
-    spec = DEFAULT_KHEPERA.with_answer_timeout(args.timeout)
     recogniser = recogniser_for(args)
     with KheperaPlatform(
         args.port,
@@ -117,7 +118,7 @@ def run(args: argparse.Namespace) -> int:
             # Unpaced steps are simulated time (serve-serial): the duration is a count of steps.
             steps = round(duration / period)
         total = steps if steps is not None else round(duration / period)
-        with Progress(quiet=args.quiet) as progress:
+        with Progress(quiet=args.quiet) as progress, terminate_as_interrupt():
             task = progress.add_task(f"driving {args.port}", total=total)
             log = drive(
                 platform,
@@ -128,6 +129,7 @@ def run(args: argparse.Namespace) -> int:
                 on_step=lambda step, log: progress.advance(task),
                 meta={
                     "port": args.port,
+                    "robot": args.robot,
                     "baud_rate": platform.timing.baud_rate,
                     "method": recogniser.name,
                     "robot_version": list(platform.version),
