@@ -562,7 +562,7 @@ def test_the_defaults_follow_the_inner_recogniser(small, fuzzy):
     from linescan.perception.pixelnet import PixelNetRecogniser
 
     assert tracking_config_for(fuzzy) == DEFAULT_TRACKING
-    turning = PixelNetRecogniser(turn_input=True)
+    turning = PixelNetRecogniser(turn_input=True, augment="mirror")
     assert tracking_config_for(turning) == MOTION_TRACKING
     assert TrackingRecogniser(turning, robot_description()).config == MOTION_TRACKING
     assert TrackingRecogniser(fuzzy, robot_description()).config == DEFAULT_TRACKING
