@@ -27,6 +27,7 @@ from linescan.cli import main
 from linescan.data import FrameSet, load_frames, save_csv, save_npz
 from linescan.data.io import load_odometry_csv
 from linescan.data.protocols import paper_test
+from linescan.env.config import EnvSpec
 from linescan.env.kheperasot import KheperaSotEnv
 from linescan.env.vector import KheperaSotVectorEnv
 from linescan.errors import DataFileError, InputError, LinescanError
@@ -737,6 +738,11 @@ API_ROWS: dict[str, tuple[Callable[[], object], type[LinescanError], str]] = {
         lambda: MatchConfig(episodes=10**6),
         InputError,
         "MatchConfig.episodes must be at most 10000",
+    ),
+    "an environment's time limit of 1e300 seconds": (
+        lambda: EnvSpec(time_limit=1e300),
+        InputError,
+        "EnvSpec.time_limit must be <= 3600",
     ),
     "a duration of 1e300 seconds": (
         lambda: as_duration(1e300, "--duration"),

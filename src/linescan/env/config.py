@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from linescan.limits import LIMITS
 from linescan.validation import Instance, Number, check_fields, checked
 from linescan.world.rules import KICKOFF_CHECK
 
@@ -48,7 +49,9 @@ class EnvSpec:
     reward : RewardSpec
     """
 
-    time_limit: float = checked(60.0, Number(0.0, above=True))
+    time_limit: float = checked(
+        60.0, Number(0.0, LIMITS.max_duration, above=True, meaning="linescan.limits.LIMITS")
+    )
     kickoff: str = checked("random", KICKOFF_CHECK)
     reward: RewardSpec = checked(RewardSpec(), Instance(RewardSpec))
 

@@ -43,6 +43,7 @@ from linescan.evaluation.stats import (
     paired_change_normal,
     wilson_interval,
 )
+from linescan.limits import LIMITS
 from linescan.modeling.ball_track import DEFAULT_BALL_TRACK, BallTrackConfig
 from linescan.perception.registry import resolve_method
 from linescan.play.match import (
@@ -151,7 +152,7 @@ def compare_search(
     -------
     SearchComparison
     """
-    n_matches = as_count(n_matches, "n_matches", minimum=1)
+    n_matches = as_count(n_matches, "n_matches", minimum=1, maximum=LIMITS.max_episodes)
     duration = as_number(duration, "duration", minimum=0.0, strict=True)
     seed = as_seed(seed)
     if not isinstance(ball_track, BallTrackConfig):
@@ -342,7 +343,7 @@ def run_search_trials(
     -------
     SearchTrials
     """
-    n_trials = as_count(n_trials, "n_trials", minimum=1)
+    n_trials = as_count(n_trials, "n_trials", minimum=1, maximum=LIMITS.max_episodes)
     seed = as_seed(seed)
     if not isinstance(config, SearchTrialConfig):
         raise InputError(f"config must be a SearchTrialConfig; got {type(config).__name__}")
