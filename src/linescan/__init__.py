@@ -5,11 +5,12 @@ the K213 camera) → :mod:`linescan.data` (labelled data sets and their files) �
 :mod:`linescan.perception` (the recognisers) → :mod:`linescan.evaluation` (metrics and the
 paper's Table 2); the closed loop adds :mod:`linescan.platform` (the robot interface and the
 simulated robot) and :mod:`linescan.env` (the Gymnasium environment ``linescan/KheperaSot-v0``,
-registered here by name only: the environment's modules load when it is made).
+registered here by name only, the moment Gymnasium is imported: the environment's modules load
+when it is made).
 
 The label names (``Label``, ``Third``, ``DistanceClass``, ``LETTERS``) load from
-:mod:`linescan.labels` when first asked for, so that ``import linescan`` does not load numba:
-the command line is then listening for Ctrl-C before the half second numba takes.
+:mod:`linescan.labels` when first asked for, so that ``import linescan`` loads neither numba nor
+Gymnasium: the command line is then listening for Ctrl-C before the half second they take.
 """
 
 import importlib.util
