@@ -19,6 +19,7 @@ import os
 import re
 import signal
 import sys
+import threading
 from collections.abc import Sequence
 
 from linescan.errors import LinescanError
@@ -104,7 +105,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         # Ctrl-C while the commands load, or between the command's end and the return.
         return _INTERRUPTED
     finally:
-        if argv is None:
+        if argv is None and threading.current_thread() is threading.main_thread():
             signal.signal(signal.SIGINT, signal.SIG_DFL)
 
 
