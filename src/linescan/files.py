@@ -23,6 +23,7 @@ from linescan.limits import LIMITS
 
 __all__ = [
     "Terminated",
+    "atomic_path",
     "atomic_write",
     "parse_json",
     "read_json",
@@ -52,11 +53,12 @@ def _umask() -> int:
     return mask
 
 
-def temporary_file_beside(path: str | Path) -> tuple[int, Path]:
+def temporary_file_beside(path: str | Path, suffix: str = ".tmp") -> tuple[int, Path]:
     """Create a temporary file beside ``path``, with the mode a plain ``open()`` would give it.
 
-    The file, ``.NAME.XXXXXXXX.tmp`` in ``path``'s folder, is meant to be renamed over ``path``
-    once written. ``tempfile.mkstemp`` makes it private (0600); it is given 0666 less the umask
+    The file, ``.NAME.XXXXXXXX.tmp`` in ``path``'s folder (``suffix`` in place of ``.tmp``,
+    for a writer that reads the type from the name), is meant to be renamed over ``path`` once
+    written. ``tempfile.mkstemp`` makes it private (0600); it is given 0666 less the umask
     instead, so that the renamed file has the mode ``open(path, "w")`` would have given it.
 
     Parameters
@@ -77,7 +79,7 @@ def temporary_file_beside(path: str | Path) -> tuple[int, Path]:
         When the folder cannot hold a new file; nothing is left behind.
     """
     path = Path(path)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=suffix)
     try:
         os.chmod(tmp, 0o666 & ~_umask())
     except BaseException:
@@ -105,6 +107,48 @@ def _sigterm_raises() -> Iterator[None]:
 
 
 @contextmanager
+def atomic_path(path: str | Path, suffix: str = ".tmp") -> Iterator[Path]:
+    """A temporary file's name beside ``path``, renamed over ``path`` only if the block succeeds.
+
+    For a writer that takes a file name rather than an open file (an MP4 encoder); the block
+    writes the file the name names. :func:`atomic_write` is this with the file opened.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The target; its folder is created if missing.
+    suffix : str
+        The temporary file's extension (``.mp4`` for a writer that reads the type from it).
+
+    Raises
+    ------
+    DataFileError
+        Naming ``path`` (never the temporary name) when it is a directory or cannot be written.
+    Terminated
+        On SIGTERM during the block, after the temporary file is removed.
+    """
+    path = Path(path)
+    if path.is_dir():
+        raise DataFileError(path, "is a directory; give a file name to write")
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = temporary_file_beside(path, suffix)
+        os.close(fd)
+    except OSError as exc:
+        raise DataFileError(path, f"cannot be written ({exc.strerror or exc})") from None
+    with _sigterm_raises():
+        try:
+            yield tmp
+            try:
+                os.replace(tmp, path)
+            except OSError as exc:
+                raise DataFileError(path, f"cannot be written ({exc.strerror or exc})") from None
+        except BaseException:
+            tmp.unlink(missing_ok=True)
+            raise
+
+
+@contextmanager
 def atomic_write(path: str | Path, mode: str = "wb") -> Iterator[IO]:
     """Open a temporary file beside ``path`` that replaces ``path`` only if the block succeeds.
 
@@ -122,29 +166,23 @@ def atomic_write(path: str | Path, mode: str = "wb") -> Iterator[IO]:
     Terminated
         On SIGTERM during the block, after the temporary file is removed.
     """
-    path = Path(path)
-    if path.is_dir():
-        raise DataFileError(path, "is a directory; give a file name to write")
-    try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = temporary_file_beside(path)
-    except OSError as exc:
-        raise DataFileError(path, f"cannot be written ({exc.strerror or exc})") from None
-    with _sigterm_raises():
-        try:
-            with os.fdopen(fd, mode) as handle:
-                yield handle
-            try:
-                os.replace(tmp, path)
-            except OSError as exc:
-                raise DataFileError(path, f"cannot be written ({exc.strerror or exc})") from None
-        except BaseException:
-            tmp.unlink(missing_ok=True)
-            raise
+    with atomic_path(path) as tmp, open(tmp, mode) as handle:
+        yield handle
 
 
-def read_text(path: str | Path, encoding: str = "utf-8") -> str:
-    """The text of a file of at most ``LIMITS.max_file_bytes``, less a leading byte-order mark.
+def read_text(path: str | Path, encoding: str = "utf-8", limit: str = "max_file_bytes") -> str:
+    """The text of a file of at most ``LIMITS.<limit>`` bytes, less a leading byte-order mark.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The file.
+    encoding : str
+        Its text encoding.
+    limit : str
+        The field of :data:`~linescan.limits.LIMITS` that bounds its size: ``max_file_bytes``
+        (CSV and JSON files), ``max_model_bytes`` (a saved recogniser). A larger file is
+        refused having read no more than one byte past the bound.
 
     Raises
     ------
@@ -152,19 +190,18 @@ def read_text(path: str | Path, encoding: str = "utf-8") -> str:
         When the file is missing, unreadable, too large or not text in ``encoding``.
     """
     path = Path(path)
+    most = getattr(LIMITS, limit)
     try:
         with open(path, "rb") as handle:
-            data = handle.read(LIMITS.max_file_bytes + 1)
+            data = handle.read(most + 1)
     except FileNotFoundError:
         raise DataFileError(path, "does not exist") from None
     except IsADirectoryError:
         raise DataFileError(path, "is a directory, not a file") from None
     except OSError as exc:
         raise DataFileError(path, f"cannot be read ({exc.strerror or exc})") from None
-    if len(data) > LIMITS.max_file_bytes:
-        raise DataFileError(
-            path, f"is larger than {LIMITS.max_file_bytes} bytes (linescan.limits.LIMITS)"
-        )
+    if len(data) > most:
+        raise DataFileError(path, f"is larger than {most} bytes (linescan.limits.LIMITS.{limit})")
     try:
         text = data.decode(encoding)
     except UnicodeDecodeError:
@@ -219,12 +256,15 @@ def parse_json(text: str, source: str | Path) -> Any:
     return value
 
 
-def read_json(path: str | Path) -> Any:
+def read_json(path: str | Path, limit: str = "max_file_bytes") -> Any:
     """Read a JSON file within :data:`~linescan.limits.LIMITS` (size, digits, nesting).
+
+    ``limit`` names the bound on the file's size, as for :func:`read_text`; a file above it is
+    refused before it is parsed.
 
     Raises
     ------
     DataFileError
         Naming ``path`` and what is wrong.
     """
-    return parse_json(read_text(path), path)
+    return parse_json(read_text(path, limit=limit), path)

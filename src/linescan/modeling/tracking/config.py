@@ -11,13 +11,14 @@ from dataclasses import dataclass, replace
 
 from linescan.errors import InputError
 from linescan.perception.base import Recogniser
-from linescan.validation import NON_NEGATIVE, POSITIVE, Instance, Number, check_fields, checked
+from linescan.perception.edges import EDGE_THRESHOLD_MEANING, MAX_EDGE_THRESHOLD
+from linescan.validation import NON_NEGATIVE, Instance, Number, check_fields, checked
 
 __all__ = ["DEFAULT_TRACKING", "MOTION_TRACKING", "TrackingConfig", "tracking_config_for"]
 
 
 #: What the rules' numbers may be: flags, finite numbers ≥ 0 (NON_NEGATIVE; the edge threshold
-#: > 0, POSITIVE) and probabilities.
+#: in (0, MAX_EDGE_THRESHOLD]) and probabilities.
 _FLAG = Instance(bool)
 _PROBABILITY = Number(0.0, 1.0, meaning="it is a probability")
 
@@ -65,7 +66,9 @@ class TrackingConfig:
     """
 
     report_tentative: bool = checked(False, _FLAG)
-    edge_threshold: float = checked(0.15, POSITIVE)
+    edge_threshold: float = checked(
+        0.15, Number(0.0, MAX_EDGE_THRESHOLD, above=True, meaning=EDGE_THRESHOLD_MEANING)
+    )
     min_width_ratio: float = checked(0.4, NON_NEGATIVE)
     max_width_ratio: float = checked(2.5, NON_NEGATIVE)
     min_region_mean: float = checked(0.3, NON_NEGATIVE)

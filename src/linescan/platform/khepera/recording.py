@@ -159,7 +159,7 @@ def record_scanlines(
     ------
     SerialLinkError
         When the link fails beyond its retries; the frames read until then are saved first and
-        the message says where.
+        the message says where (or that nothing was written, when no frame was read).
     InputError
         When ``path`` is the port itself, or on an unknown read.
     """
@@ -208,9 +208,15 @@ def record_scanlines(
 
 
 def _kept(error: SerialLinkError, n_frames: int, path: str | Path) -> SerialLinkError:
-    """``error`` saying where the frames read before it are."""
+    """``error`` saying where the frames read before it are, or that none were (and ``path``
+    was not written)."""
     message = str(error).split(": ", 1)[1]
-    return SerialLinkError(error.kind, f"{message}; the {n_frames} frames read are in {path}")
+    kept = (
+        f"the {n_frames} frames read are in {path}"
+        if n_frames
+        else f"no frame was read, so {path} was not written"
+    )
+    return SerialLinkError(error.kind, f"{message}; {kept}")
 
 
 def _finish(writer: FrameFileWriter) -> None:
