@@ -173,7 +173,7 @@ class FakeKhepera:
                 if not readable:
                     continue
                 buffer += os.read(self._master, 4096)
-            except OSError:
+            except (OSError, ValueError):  # closed
                 return
             while True:
                 ends = [i for i in (buffer.find(b"\r"), buffer.find(b"\n")) if i >= 0]
@@ -202,7 +202,7 @@ class FakeKhepera:
         out = self._banner + (line + end if variant.echo else b"")
         self._banner = b""
         out += answer + variant.trailing + variant.answer_end
-        with contextlib.suppress(OSError):
+        with contextlib.suppress(OSError, ValueError):
             os.write(self._master, out)
 
     # -- the robot -----------------------------------------------------------------------------
@@ -301,10 +301,13 @@ class FakeKhepera:
     def close(self) -> None:
         """Stop serving and close the pty."""
         self._stop.set()
-        self._thread.join(timeout=2.0)
+        # The loop ends within a poll (or a slow camera's answer): only then are its
+        # descriptors closed, and only once, since their numbers are soon another file's.
+        self._thread.join(timeout=5.0)
         for fd in (self._master, self._slave):
             with contextlib.suppress(OSError):
                 os.close(fd)
+        self._master = self._slave = -1
 
     def __enter__(self) -> FakeKhepera:
         return self

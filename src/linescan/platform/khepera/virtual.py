@@ -406,6 +406,10 @@ class VirtualKhepera:
 
     def serve(self, duration: float | None = None) -> None:
         """Answer commands until :meth:`stop`, or for ``duration`` seconds of wall time."""
+        if self._thread is None or not self._thread.is_alive():
+            # close() waits for the thread that serves, whoever started it, before it closes
+            # the descriptors: their numbers are soon another file's.
+            self._thread = threading.current_thread()
         period = self.platform.description.control_period
         started = time.monotonic()
         next_step = started + period
@@ -442,7 +446,7 @@ class VirtualKhepera:
                     self._write(self.answer(line))
                 except _MatchOver:
                     return
-                except OSError:
+                except (OSError, ValueError):
                     return  # the pseudo-terminal was closed under the write
 
     def serve_in_thread(self) -> threading.Thread:
@@ -469,6 +473,8 @@ class VirtualKhepera:
         for fd in (self._master, self._slave):
             with contextlib.suppress(OSError):
                 os.close(fd)
+        # Closed once: a second close must not close numbers that now name other files.
+        self._master = self._slave = -1
         if self.link is not None and self.link.is_symlink():
             self.link.unlink()
 
