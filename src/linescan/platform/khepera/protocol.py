@@ -67,6 +67,7 @@ __all__ = [
     "IMAGE_READS",
     "LINE_ENDS",
     "LINE_READS",
+    "NIBBLE_LEVELS",
     "PLACEMENT_SCALE",
     "PROTOCOL_ERROR",
     "SCAN_PERIODS",
