@@ -199,3 +199,21 @@ def test_load_drive_log_refuses_pixel_rows_no_camera_has(tmp_path):
         DataFileError, match=r"scanlines has shape \(2, 0\), expected \(N, 1\.\.4096"
     ):
         load_drive_log(tmp_path / "none.npz")
+
+
+def test_sigterm_ends_a_drive_and_keeps_its_log(robot, tmp_path):
+    import time
+
+    from processes import ended_by_sigterm, linescan_process
+
+    log = tmp_path / "run.npz"
+    argv = ("drive", "--port", robot.port, "--no-pace", "--steps", "60000", "--log", str(log))
+    with linescan_process(*argv, "-q") as driver:
+        deadline = time.monotonic() + 60
+        while robot.scans < 5 and time.monotonic() < deadline:
+            time.sleep(0.05)
+        printed = ended_by_sigterm(driver)
+    assert "(stopped by Ctrl-C)" in printed
+    arrays, meta = load_drive_log(log)
+    assert meta["interrupted"] is True and len(arrays["time"]) >= 1
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run.csv", "run.npz"]
