@@ -92,11 +92,12 @@ def test_configs_declare_their_checks_beside_their_fields():
     from dataclasses import fields
 
     from linescan.behaviour.config import BehaviourConfig
+    from linescan.perception.pixelnet.splice import SpliceSpec
     from linescan.play.episodes import EpisodeSpec
     from linescan.play.match import MatchConfig
     from linescan.play.search import SearchTrialConfig
 
-    for config in (BehaviourConfig, EpisodeSpec, SearchTrialConfig):
+    for config in (BehaviourConfig, EpisodeSpec, SearchTrialConfig, SpliceSpec):
         assert all("check" in item.metadata for item in fields(config)), config
     declared = {item.name for item in fields(MatchConfig) if item.metadata.get("check")}
     assert declared == {

@@ -209,23 +209,42 @@ SPLICED_COUNTS = [2619, 1380, 3041]
 SPLICED_BALL_FRAMES = 67
 
 BAD_SPECS = {
-    "share above 1": ({"paste": 1.5}, "paste must be a share"),
-    "NaN share": ({"remove": float("nan")}, "remove must be a share"),
-    "negative join": ({"join": -0.1}, "join must be a share"),
-    "reversed range": ({"width_factor": (2.0, 1.0)}, "width_factor must be a range"),
-    "zero brightness": ({"brightness": (0.0, 1.0)}, "brightness must be a range"),
-    "infinite texture": ({"texture": (0.1, float("inf"))}, "texture must be a range"),
-    "infinite exponent": ({"brightness_exponent": float("inf")}, "must be finite"),
-    "zero width": ({"min_width": 0.0}, "min_width must be > 0"),
-    "float context": ({"context": 2.5}, "context must be an int >= 1"),
-    "bool visible": ({"min_visible": True}, "min_visible must be an int >= 1"),
-    "short wall run": ({"min_wall_run": 2}, "min_wall_run must be an int >= 3"),
-    "slope share above 1": ({"wall_slope_kept": 1.01}, "wall_slope_kept must be a share"),
+    "share above 1": ({"paste": 1.5}, "SpliceSpec.paste must be <= 1.0; got 1.5"),
+    "NaN share": ({"remove": float("nan")}, "SpliceSpec.remove must be finite; got nan"),
+    "negative join": ({"join": -0.1}, "SpliceSpec.join must be >= 0.0; got -0.1"),
+    "reversed range": (
+        {"width_factor": (2.0, 1.0)},
+        "SpliceSpec.width_factor must be (low, high) with low <= high; got (2.0, 1.0)",
+    ),
+    "zero brightness": ({"brightness": (0.0, 1.0)}, "SpliceSpec.brightness must be > 0.0; got 0.0"),
+    "infinite texture": (
+        {"texture": (0.1, float("inf"))},
+        "SpliceSpec.texture must be finite; got inf",
+    ),
+    "infinite exponent": (
+        {"brightness_exponent": float("inf")},
+        "SpliceSpec.brightness_exponent must be finite; got inf",
+    ),
+    "zero width": ({"min_width": 0.0}, "SpliceSpec.min_width must be > 0.0; got 0.0"),
+    "float context": ({"context": 2.5}, "SpliceSpec.context must be an integer ≥ 1; got 2.5"),
+    "bool visible": (
+        {"min_visible": True},
+        "SpliceSpec.min_visible must be an integer ≥ 1; got True",
+    ),
+    "short wall run": (
+        {"min_wall_run": 2},
+        "SpliceSpec.min_wall_run must be an integer ≥ 3; got 2",
+    ),
+    "slope share above 1": (
+        {"wall_slope_kept": 1.01},
+        "SpliceSpec.wall_slope_kept must be <= 1.0; got 1.01",
+    ),
 }
 
 
 @pytest.mark.parametrize("case", list(BAD_SPECS))
 def test_bad_specs_are_refused(case: str) -> None:
     fields, message = BAD_SPECS[case]
-    with pytest.raises(InputError, match=message):
+    with pytest.raises(InputError) as caught:
         SpliceSpec(**fields)
+    assert str(caught.value) == message

@@ -22,8 +22,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from linescan.errors import InputError
 from linescan.labels import Label, label_runs_extent
+from linescan.validation import POSITIVE, Count, Interval, Number, check_fields, checked
 
 __all__ = [
     "NO_SPLICE",
@@ -36,6 +36,12 @@ __all__ = [
     "splice",
     "wall_views",
 ]
+
+
+#: A share of the frames, in [0, 1].
+SHARE = Number(0.0, 1.0)
+#: A range of factors ``0 < low <= high``.
+RANGE = Interval(0.0, above=True)
 
 
 @dataclass(frozen=True)
@@ -84,41 +90,22 @@ class SpliceSpec:
         as paper-train's own wall runs; a stretched 8–30-pixel run is 2–8 times flatter.
     """
 
-    remove: float = 0.5
-    paste: float = 0.5
-    width_factor: tuple[float, float] = (0.4, 2.5)
-    brightness: tuple[float, float] = (0.9, 1.1)
-    brightness_exponent: float = 0.3
-    context: int = 4
-    min_width: float = 2.0
-    min_visible: int = 2
-    texture: tuple[float, float] = (0.02, 0.3)
-    join: float = 0.0
-    wall_view: float = 0.15
-    min_wall_run: int = 8
-    wall_slope_kept: float = 0.5
+    remove: float = checked(0.5, SHARE)
+    paste: float = checked(0.5, SHARE)
+    width_factor: tuple[float, float] = checked((0.4, 2.5), RANGE)
+    brightness: tuple[float, float] = checked((0.9, 1.1), RANGE)
+    brightness_exponent: float = checked(0.3, Number())
+    context: int = checked(4, Count(1))
+    min_width: float = checked(2.0, POSITIVE)
+    min_visible: int = checked(2, Count(1))
+    texture: tuple[float, float] = checked((0.02, 0.3), RANGE)
+    join: float = checked(0.0, SHARE)
+    wall_view: float = checked(0.15, SHARE)
+    min_wall_run: int = checked(8, Count(3))
+    wall_slope_kept: float = checked(0.5, SHARE)
 
     def __post_init__(self) -> None:
-        for name in ("remove", "paste", "join", "wall_view", "wall_slope_kept"):
-            share = getattr(self, name)
-            if not 0.0 <= share <= 1.0:  # NaN fails too
-                raise InputError(f"SpliceSpec: {name} must be a share in [0, 1]; got {share!r}")
-        for name in ("width_factor", "brightness", "texture"):
-            low, high = getattr(self, name)
-            if not 0.0 < low <= high < np.inf:
-                raise InputError(
-                    f"SpliceSpec: {name} must be a range 0 < low <= high; got {(low, high)!r}"
-                )
-        if not -np.inf < self.brightness_exponent < np.inf:
-            raise InputError(
-                f"SpliceSpec: brightness_exponent must be finite; got {self.brightness_exponent!r}"
-            )
-        if not 0.0 < self.min_width < np.inf:
-            raise InputError(f"SpliceSpec: min_width must be > 0; got {self.min_width!r}")
-        for name, least in (("context", 1), ("min_visible", 1), ("min_wall_run", 3)):
-            count = getattr(self, name)
-            if isinstance(count, bool) or not isinstance(count, int) or count < least:
-                raise InputError(f"SpliceSpec: {name} must be an int >= {least}; got {count!r}")
+        check_fields(self)
 
     @property
     def active(self) -> bool:
