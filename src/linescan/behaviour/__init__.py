@@ -7,6 +7,7 @@ never imports the simulator. See ``docs/behaviour.md``.
 
 from linescan.behaviour.arbiter import Arbiter
 from linescan.behaviour.behaviours import Approach, Avoid, Behaviour, Dribble, Search, wheel_speeds
+from linescan.behaviour.chaser import Chaser
 from linescan.behaviour.config import DEFAULT_BEHAVIOUR, BehaviourConfig
 from linescan.behaviour.player import BEHAVIOURS, Player
 from linescan.behaviour.situation import Situation, assess
@@ -19,6 +20,7 @@ __all__ = [
     "Avoid",
     "Behaviour",
     "BehaviourConfig",
+    "Chaser",
     "Dribble",
     "Player",
     "Search",

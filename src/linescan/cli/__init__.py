@@ -36,6 +36,7 @@ COMMANDS = (
     "render",
     "play",
     "match",
+    "tournament",
     "record",
     "drive",
     "serve-serial",

@@ -24,6 +24,7 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
+from typing import TypeVar
 
 import numpy as np
 
@@ -61,14 +62,20 @@ __all__ = [
     "Condition",
     "EpisodeResults",
     "MatchConfig",
+    "chunk_seed",
+    "chunk_sizes",
     "conditions_for",
     "fitted_recogniser",
+    "map_in_workers",
     "perceiver_for",
     "play_matches",
     "play_study",
     "player_for",
     "record_match",
 ]
+
+_Task = TypeVar("_Task")
+_Part = TypeVar("_Part")
 
 #: The method name that feeds the behaviours the true labels (perfect perception).
 TRUTH = "truth"
@@ -500,9 +507,48 @@ def record_match(
     return result, trace
 
 
-def _chunk_seed(seed: int, chunk: int) -> int:
-    # Each chunk of episodes its own stream, the same for every condition (paired episodes).
+def chunk_seed(seed: int, chunk: int) -> int:
+    """The platform seed of chunk ``chunk`` of a study seeded ``seed``: each chunk of episodes
+    its own stream, the same for every condition (and every pairing of a tournament), so that
+    they start from the same scenes (paired episodes)."""
     return int(np.random.SeedSequence((seed, chunk)).generate_state(1)[0])
+
+
+def chunk_sizes(episodes: int, chunk: int) -> list[int]:
+    """The sizes of the chunks ``episodes`` episodes are played in: ``chunk`` each, the last
+    what remains."""
+    return [min(chunk, episodes - start) for start in range(0, episodes, chunk)]
+
+
+def map_in_workers(
+    play: Callable[[_Task], _Part], tasks: Sequence[_Task], workers: int, quiet: bool = False
+) -> list[_Part]:
+    """``[play(task) for task in tasks]``, in worker processes, with a progress bar of batches.
+
+    Parameters
+    ----------
+    play : callable
+        A module-level function (worker processes import it by name).
+    tasks : sequence
+        Its arguments, one batch of episodes each.
+    workers : int
+        Processes side by side (1, or a single task: in this process).
+    quiet : bool
+        No progress bar.
+    """
+    with Progress(quiet=quiet) as progress:
+        bar = progress.add_task("matches (batches of episodes)", total=len(tasks))
+        parts: list[_Part] = []
+        if workers == 1 or len(tasks) == 1:
+            for task in tasks:
+                parts.append(play(task))
+                progress.advance(bar)
+        else:
+            with ProcessPoolExecutor(max_workers=min(workers, len(tasks))) as pool:
+                for part in pool.map(play, tasks):
+                    parts.append(part)
+                    progress.advance(bar)
+    return parts
 
 
 def _play_chunk(args: tuple[Condition, int, int, MatchConfig]) -> EpisodeResults:
@@ -511,7 +557,7 @@ def _play_chunk(args: tuple[Condition, int, int, MatchConfig]) -> EpisodeResults
         condition,
         size,
         config.duration,
-        _chunk_seed(config.seed, chunk),
+        chunk_seed(config.seed, chunk),
         kickoff=config.kickoff,
         camera_seed=config.camera_seed,
         behaviour=config.behaviour,
@@ -533,28 +579,13 @@ def play_study(config: MatchConfig, quiet: bool = False) -> tuple[EpisodeResults
     tuple of EpisodeResults
         One per condition, in :attr:`MatchConfig.condition_list` order.
     """
-    sizes = [
-        min(config.chunk, config.episodes - start)
-        for start in range(0, config.episodes, config.chunk)
-    ]
+    sizes = chunk_sizes(config.episodes, config.chunk)
     tasks = [
         (condition, chunk, size, config)
         for condition in config.condition_list
         for chunk, size in enumerate(sizes)
     ]
-    with Progress(quiet=quiet) as progress:
-        bar = progress.add_task("matches (batches of episodes)", total=len(tasks))
-        if config.workers == 1 or len(tasks) == 1:
-            parts = []
-            for task in tasks:
-                parts.append(_play_chunk(task))
-                progress.advance(bar)
-        else:
-            with ProcessPoolExecutor(max_workers=min(config.workers, len(tasks))) as pool:
-                parts = []
-                for part in pool.map(_play_chunk, tasks):
-                    parts.append(part)
-                    progress.advance(bar)
+    parts = map_in_workers(_play_chunk, tasks, config.workers, quiet)
     return tuple(
         EpisodeResults.concatenate(parts[i * len(sizes) : (i + 1) * len(sizes)])
         for i in range(len(config.condition_list))

@@ -6,6 +6,8 @@ the upper bound every recogniser is measured against, and what the episodes gene
 
 from __future__ import annotations
 
+import numpy as np
+
 from linescan.control.loop import Perceive
 from linescan.platform.simulated import SimulatedPlatform
 from linescan.representations.percept import Percept
@@ -14,11 +16,21 @@ from linescan.representations.robot import Observation
 __all__ = ["truth_perceiver"]
 
 
-def truth_perceiver(platform: SimulatedPlatform) -> Perceive:
+def truth_perceiver(platform: SimulatedPlatform, robots: np.ndarray | None = None) -> Perceive:
     """A percept function that ignores the scanline and returns the platform's true labels of the
-    robots' current frames (:meth:`Percept.from_labels`)."""
+    robots' current frames (:meth:`Percept.from_labels`).
+
+    Parameters
+    ----------
+    platform : SimulatedPlatform
+        Whose truth is read.
+    robots : numpy.ndarray of int, optional
+        The robots whose frames the observations hold, in their order (one team's, in a
+        tournament); default all of them.
+    """
 
     def perceive(observation: Observation) -> Percept:
-        return Percept.from_labels(platform.truth.labels)
+        labels = platform.truth.labels
+        return Percept.from_labels(labels if robots is None else labels[robots])
 
     return perceive

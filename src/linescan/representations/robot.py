@@ -138,6 +138,22 @@ class Observation:
     def __len__(self) -> int:
         return int(self.scanline.shape[0])
 
+    def take(self, robots: np.ndarray) -> Observation:
+        """The observation of some of the robots (one team's), at the same time.
+
+        Parameters
+        ----------
+        robots : numpy.ndarray of int, shape (R,)
+            Rows to keep, in the order to keep them.
+        """
+        return Observation(
+            time=self.time,
+            scanline=self.scanline[robots],
+            proximity=self.proximity[robots],
+            encoders=self.encoders[robots],
+            placement=self.placement[robots],
+        )
+
 
 @dataclass(frozen=True, eq=False)
 class MotionRequest:
