@@ -177,14 +177,20 @@ def _verdicts(study: TournamentStudy) -> list[str]:
             lines.append(f"{a} beats {b}, goal difference's 95 % interval above 0: {verdict}")
     limit = TARGETS["own_goal_share"]
     for result in study.results:
-        for name, metric in ((result.a, "own_goal_share"), (result.b, "opponent_own_goal_share")):
+        sides = (
+            (result.a, result.b, "own_goal_share"),
+            (result.b, result.a, "opponent_own_goal_share"),
+        )
+        for name, other, metric in sides:
             record = study.find(result.a, result.b, metric)
-            if name.startswith("behaviours") and record is not None:
-                verdict = "met" if record.value <= limit else f"missed by {record.value - limit:.0f}"
-                lines.append(
-                    f"{name} own goals against {result.b if name == result.a else result.a}:"
-                    f" {record.value:.0f} % of episodes (target ≤ {limit:.0f} %): {verdict}"
-                )
+            if not name.startswith("behaviours") or record is None:
+                continue
+            over = record.value - limit
+            verdict = "met" if over <= 0 else f"missed by {over:.0f} points"
+            lines.append(
+                f"{name} own goals against {other}: {record.value:.0f} % of episodes"
+                f" (target ≤ {limit:.0f} %): {verdict}"
+            )
     return lines
 
 

@@ -254,9 +254,8 @@ def play_pairing(
     team_robots = [np.arange(team, n_matches * k, k) for team in range(k)]
     a_team = 1 if swapped else 0
     names = (b, a) if swapped else (a, b)
-    split = TeamSplit(
-        [build_team(name, platform, robots, behaviour) for name, robots in zip(names, team_robots)]
-    )
+    pairs = zip(names, team_robots, strict=True)
+    split = TeamSplit([build_team(name, platform, robots, behaviour) for name, robots in pairs])
 
     def stepped(loop: ControlLoop, now: LoopStep) -> None:
         if on_step is not None:
@@ -280,7 +279,11 @@ def play_pairing(
     )
 
 
-def _play_task(args: tuple[tuple[str, str], int, int, int, bool, TournamentConfig]) -> PairingResults:
+#: One batch: the pairing, its chunk, its first kick-off, its size, whether swapped, the config.
+_Task = tuple[tuple[str, str], int, int, int, bool, TournamentConfig]
+
+
+def _play_task(args: _Task) -> PairingResults:
     (a, b), chunk, first, size, swapped, config = args
     part = play_pairing(
         a,
