@@ -4,11 +4,15 @@ from __future__ import annotations
 
 import argparse
 
+#: The controllers of linescan.play.controllers.CONTROLLERS, and the default players.
+CONTROLLER_NAMES = ("behaviours-best", "behaviours-truth", "chaser")
+DEFAULT_PLAYERS = "behaviours-best,behaviours-truth,chaser"
+
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
     """Register ``linescan tournament``."""
-    from linescan.play.controllers import CONTROLLERS, DEFAULT_PLAYERS
-
+    # The names spelt out: importing the controllers would slow every --help (a test checks
+    # them against linescan.play.controllers).
     parser = subparsers.add_parser(
         "tournament",
         help="controllers against each other, 1 v 1 (behaviours-best, behaviours-truth, chaser)",
@@ -21,10 +25,10 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     )
     parser.add_argument(
         "--players",
-        default=",".join(DEFAULT_PLAYERS),
+        default=DEFAULT_PLAYERS,
         metavar="LIST",
-        help=f"controllers, comma-separated, of {', '.join(CONTROLLERS)}"
-        f" (default {','.join(DEFAULT_PLAYERS)})",
+        help=f"controllers, comma-separated, of {', '.join(CONTROLLER_NAMES)}"
+        f" (default {DEFAULT_PLAYERS})",
     )
     parser.add_argument(
         "--episodes", "-n", type=int, default=50, help="episodes per pairing, even (default 50)"
@@ -47,18 +51,19 @@ def run(args: argparse.Namespace) -> int:
     from linescan.evaluation.tournament import print_tournament, run_tournament
     from linescan.play.controllers import check_players
     from linescan.play.tournament import TournamentConfig, check_episodes
-    from linescan.validation import as_count, as_duration, check_output
+    from linescan.validation import as_count, as_duration, as_seed, check_output
 
     # The sizes, the names and the output first, each naming its option: nothing is played for
     # a run that cannot finish or cannot write its result.
     episodes = check_episodes(args.episodes, "--episodes")
     duration = as_duration(args.duration, "--duration")
     players = check_players([p.strip() for p in str(args.players).split(",")], "--players")
+    seed = as_seed(args.seed, "--seed")
     workers = as_count(args.workers, "--workers", 1)
     if args.json:
         check_output(args.json, "--json", (".json",))
     config = TournamentConfig(
-        players=players, episodes=episodes, duration=duration, seed=args.seed, workers=workers
+        players=players, episodes=episodes, duration=duration, seed=seed, workers=workers
     )
     study = run_tournament(config, quiet=args.quiet)
     print_tournament(study)
