@@ -250,8 +250,15 @@ def test_a_tiny_seeded_tournament_is_pinned(tiny):
     assert counts == PINNED_TINY_COUNTS
 
 
-PINNED_TINY: dict[str, list[int]] = {}
-PINNED_TINY_COUNTS: dict[str, float] = {}
+PINNED_TINY = {
+    "a_team": [0, 0, 1, 1],
+    "kickoff": [0, 1, 0, 1],
+    "goals_a": [0, 0, 1, 1],
+    "goals_b": [1, 0, 0, 0],
+    "own_goals_a": [0, 0, 0, 0],
+    "own_goals_b": [0, 0, 0, 0],
+}
+PINNED_TINY_COUNTS = {"wins": 2.0, "draws": 1.0, "losses": 1.0}
 
 
 def test_the_tournament_plays_both_sides_of_every_kickoff(tiny):
