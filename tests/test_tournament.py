@@ -205,7 +205,7 @@ def test_a_split_that_does_not_cover_the_robots_once_is_refused(robots, message)
         TeamSplit(teams)
 
 
-# --- the side swap and the pinned counts ------------------------------------------------------------
+# --- the side swap and the pinned counts ----------------------------------------------------------
 
 
 def _fields(result: PairingResults) -> dict[str, list[int]]:
@@ -268,7 +268,7 @@ def test_the_tournament_plays_both_sides_of_every_kickoff(tiny):
     assert len(play_tournament(TINY, quiet=True)) == 1
 
 
-# --- the summary and the table ----------------------------------------------------------------------
+# --- the summary and the table --------------------------------------------------------------------
 
 
 def _hand_made() -> PairingResults:
@@ -310,7 +310,7 @@ def test_the_table_prints_every_pairing_and_the_verdicts(tiny, capsys):
     assert "behaviours-truth own goals against chaser" in out
 
 
-# --- configuration and the command line ------------------------------------------------------------
+# --- configuration and the command line -----------------------------------------------------------
 
 
 @pytest.mark.parametrize(
