@@ -233,7 +233,7 @@ def test_a_swapped_batch_is_the_same_kickoffs_with_the_controllers_exchanged():
 
 
 TINY = TournamentConfig(
-    players=("behaviours-truth", "chaser"), episodes=4, duration=20.0, seed=3, workers=1
+    players=("behaviours-truth", "chaser"), episodes=4, duration=20.0, seed=5, workers=1
 )
 
 
@@ -250,15 +250,17 @@ def test_a_tiny_seeded_tournament_is_pinned(tiny):
     assert counts == PINNED_TINY_COUNTS
 
 
+#: Seed 5: the chaser's own goal in episode 0 counts for A's team (the rules), winning it 1–0;
+#: counting it for its scorer would make episode 0 a loss.
 PINNED_TINY = {
     "a_team": [0, 0, 1, 1],
     "kickoff": [0, 1, 0, 1],
-    "goals_a": [0, 0, 1, 1],
-    "goals_b": [1, 0, 0, 0],
+    "goals_a": [1, 0, 0, 0],
+    "goals_b": [0, 1, 0, 0],
     "own_goals_a": [0, 0, 0, 0],
-    "own_goals_b": [0, 0, 0, 0],
+    "own_goals_b": [1, 0, 0, 0],
 }
-PINNED_TINY_COUNTS = {"wins": 2.0, "draws": 1.0, "losses": 1.0}
+PINNED_TINY_COUNTS = {"wins": 1.0, "draws": 2.0, "losses": 1.0}
 
 
 def test_the_tournament_plays_both_sides_of_every_kickoff(tiny):
@@ -306,8 +308,9 @@ def test_the_table_prints_every_pairing_and_the_verdicts(tiny, capsys):
     print_tournament(tiny)
     out = capsys.readouterr().out
     assert "4 episodes of 20 s per pairing (2 random kick-offs" in out
-    assert "behaviours-truth v chaser" in out
-    assert "behaviours-truth own goals against chaser" in out
+    row = next(line for line in out.splitlines() if line.startswith("behaviours-truth v chaser"))
+    assert row.split()[3:8] == ["4", "1", "2", "1", "1–1"]
+    assert "behaviours-truth own goals against chaser: 0 % of episodes (target ≤ 3 %): met" in out
 
 
 # --- configuration and the command line -----------------------------------------------------------
