@@ -28,6 +28,7 @@ from dataclasses import dataclass
 from itertools import combinations
 
 import numpy as np
+from threadpoolctl import threadpool_limits
 
 from linescan.behaviour import DEFAULT_BEHAVIOUR, BehaviourConfig
 from linescan.control.loop import ControlLoop, LoopHooks, LoopStep
@@ -285,17 +286,21 @@ _Task = tuple[tuple[str, str], int, int, int, bool, TournamentConfig]
 
 def _play_task(args: _Task) -> PairingResults:
     (a, b), chunk, first, size, swapped, config = args
-    part = play_pairing(
-        a,
-        b,
-        size,
-        config.duration,
-        chunk_seed(config.seed, chunk),
-        swapped=swapped,
-        kickoff=config.kickoff,
-        camera_seed=config.camera_seed,
-        behaviour=config.behaviour,
-    )
+    # One BLAS thread a batch: the recognisers' products are a few hundred rows, and a second
+    # thread only waits on the first (on the shared 2-core machine a batch of 25 episodes took
+    # 8 times the CPU time with the default threads).
+    with threadpool_limits(limits=1, user_api="blas"):
+        part = play_pairing(
+            a,
+            b,
+            size,
+            config.duration,
+            chunk_seed(config.seed, chunk),
+            swapped=swapped,
+            kickoff=config.kickoff,
+            camera_seed=config.camera_seed,
+            behaviour=config.behaviour,
+        )
     # Number the kick-offs across the batches.
     return PairingResults(**{**vars(part), "kickoff": part.kickoff + first})
 
