@@ -264,7 +264,12 @@ def play_pairing(
 
     hooks = LoopHooks(stepped=stepped)
     steps = max(1, round(duration / platform.description.control_period))
-    ControlLoop(platform, split, split.perceive, hooks).run(steps=steps)  # type: ignore[arg-type]
+    loop = ControlLoop(platform, split, split.perceive, hooks)  # type: ignore[arg-type]
+    # One BLAS thread: the recognisers' products are a few hundred rows, and a second thread
+    # only waits on the first (on the shared 2-core machine a batch of 25 episodes took 8 times
+    # the CPU time with the default threads).
+    with threadpool_limits(limits=1, user_api="blas"):
+        loop.run(steps=steps)
     truth = platform.truth
     b_team = 1 - a_team
     return PairingResults(
@@ -286,21 +291,17 @@ _Task = tuple[tuple[str, str], int, int, int, bool, TournamentConfig]
 
 def _play_task(args: _Task) -> PairingResults:
     (a, b), chunk, first, size, swapped, config = args
-    # One BLAS thread a batch: the recognisers' products are a few hundred rows, and a second
-    # thread only waits on the first (on the shared 2-core machine a batch of 25 episodes took
-    # 8 times the CPU time with the default threads).
-    with threadpool_limits(limits=1, user_api="blas"):
-        part = play_pairing(
-            a,
-            b,
-            size,
-            config.duration,
-            chunk_seed(config.seed, chunk),
-            swapped=swapped,
-            kickoff=config.kickoff,
-            camera_seed=config.camera_seed,
-            behaviour=config.behaviour,
-        )
+    part = play_pairing(
+        a,
+        b,
+        size,
+        config.duration,
+        chunk_seed(config.seed, chunk),
+        swapped=swapped,
+        kickoff=config.kickoff,
+        camera_seed=config.camera_seed,
+        behaviour=config.behaviour,
+    )
     # Number the kick-offs across the batches.
     return PairingResults(**{**vars(part), "kickoff": part.kickoff + first})
 
