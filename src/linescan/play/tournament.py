@@ -222,6 +222,7 @@ def play_pairing(
     behaviour: BehaviourConfig = DEFAULT_BEHAVIOUR,
     world: WorldSpec = DEFAULT_WORLD,
     on_step: Callable[[SimulatedPlatform, TeamSplit, LoopStep], None] | None = None,
+    blas_threads: int | None = 1,
 ) -> PairingResults:
     """Play ``n_matches`` 1 v 1 episodes of controller ``a`` against ``b`` as one batch.
 
@@ -243,6 +244,11 @@ def play_pairing(
         The behaviours' tunables.
     on_step : callable, optional
         Called after every control step with the platform, the split and the loop's step.
+    blas_threads : int or None
+        BLAS threads while the batch plays; None leaves the library's own number. The
+        recognisers' products are a few hundred rows: a second thread only waits on the first,
+        spinning, which with worker processes on every core multiplies the CPU time
+        (``benchmarks/tournament.py`` measures both).
 
     Returns
     -------
@@ -265,10 +271,7 @@ def play_pairing(
     hooks = LoopHooks(stepped=stepped)
     steps = max(1, round(duration / platform.description.control_period))
     loop = ControlLoop(platform, split, split.perceive, hooks)  # type: ignore[arg-type]
-    # One BLAS thread: the recognisers' products are a few hundred rows, and a second thread
-    # only waits on the first (on the shared 2-core machine a batch of 25 episodes took 8 times
-    # the CPU time with the default threads).
-    with threadpool_limits(limits=1, user_api="blas"):
+    with threadpool_limits(limits=blas_threads, user_api="blas"):
         loop.run(steps=steps)
     truth = platform.truth
     b_team = 1 - a_team
