@@ -45,6 +45,7 @@ from linescan.world.rules import KICKOFF_CHECK, MAX_ROBOTS_PER_MATCH
 
 __all__ = [
     "PairingResults",
+    "TeamPercepts",
     "TeamSplit",
     "TournamentConfig",
     "check_episodes",
