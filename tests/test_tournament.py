@@ -297,9 +297,11 @@ def test_a_pairing_is_summarised_as_wins_draws_losses_and_a_paired_goal_differen
     assert records["goals_total"].value == 7.0 and records["conceded_total"].value == 4.0
     gd = records["goal_difference"]
     assert gd.value == pytest.approx(0.5) and gd.n == 3  # resampled by kick-off: 3 of them
-    # Per kick-off means 2, 0, -0.5: the interval lies within their range.
-    assert -0.5 <= gd.low <= gd.value <= gd.high <= 2.0
+    # The kick-offs' means are 2, 0 and -0.5; resampling the episodes (2, 0, -2, 2, 0, 1) would
+    # reach below -0.5.
+    assert (gd.low, gd.high) == (-0.5, 2.0)
     assert records["own_goal_share"].value == pytest.approx(100 / 6)
+    assert records["own_goal_share"].low == pytest.approx(3.0053369748306635)
     assert records["opponent_own_goal_share"].value == pytest.approx(100 / 6)
     assert {r.dataset for r in records.values()} == {"tournament:behaviours-best-v-chaser"}
 
