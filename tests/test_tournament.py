@@ -4,6 +4,7 @@ pinned counts of a tiny seeded tournament, its table and its command line."""
 from __future__ import annotations
 
 import json
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -261,6 +262,11 @@ PINNED_TINY = {
     "own_goals_b": [1, 0, 0, 0],
 }
 PINNED_TINY_COUNTS = {"wins": 1.0, "draws": 2.0, "losses": 1.0}
+
+
+def test_worker_processes_give_the_same_figures(tiny):
+    (result,) = play_tournament(replace(TINY, workers=2), quiet=True)
+    assert _fields(result) == _fields(tiny.results[0])
 
 
 def test_the_tournament_plays_both_sides_of_every_kickoff(tiny):
