@@ -106,10 +106,9 @@ def test_the_controllers_and_the_default_players_are_pinned():
     assert DEFAULT_PLAYERS == ("behaviours-best", "behaviours-truth", "chaser")
 
 
-def test_the_command_line_spells_the_controllers_as_the_registry_has_them():
+def test_the_command_line_spells_the_default_players_as_the_registry_has_them():
     from linescan.cli import tournament
 
-    assert tournament.CONTROLLER_NAMES == tuple(CONTROLLERS)
     assert tournament.DEFAULT_PLAYERS == ",".join(DEFAULT_PLAYERS)
 
 

@@ -4,15 +4,13 @@ from __future__ import annotations
 
 import argparse
 
-#: The controllers of linescan.play.controllers.CONTROLLERS, and the default players.
-CONTROLLER_NAMES = ("behaviours-best", "behaviours-truth", "chaser")
+#: linescan.play.controllers.DEFAULT_PLAYERS, spelt out: importing the controllers would slow
+#: every --help (a test checks the two agree).
 DEFAULT_PLAYERS = "behaviours-best,behaviours-truth,chaser"
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
     """Register ``linescan tournament``."""
-    # The names spelt out: importing the controllers would slow every --help (a test checks
-    # them against linescan.play.controllers).
     parser = subparsers.add_parser(
         "tournament",
         help="controllers against each other, 1 v 1 (behaviours-best, behaviours-truth, chaser)",
@@ -27,8 +25,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
         "--players",
         default=DEFAULT_PLAYERS,
         metavar="LIST",
-        help=f"controllers, comma-separated, of {', '.join(CONTROLLER_NAMES)}"
-        f" (default {DEFAULT_PLAYERS})",
+        help=f"controllers, comma-separated (default {DEFAULT_PLAYERS}); a name it does not know"
+        " is refused with the list of those it knows",
     )
     parser.add_argument(
         "--episodes", "-n", type=int, default=50, help="episodes per pairing, even (default 50)"
