@@ -118,3 +118,45 @@ def tsk_scores(
     log_firing = -0.5 * (z**2).sum(axis=2)
     firing = np.exp(log_firing - log_firing.max(axis=1, keepdims=True))
     return (firing / firing.sum(axis=1, keepdims=True)) @ consequent
+
+
+def spec_wall_segments() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The field's walls as segments from the spec's numbers: start (S, 2), end (S, 2), label."""
+    hl, hw, cut, gw, gd = 0.525, 0.340, 0.050, 0.15, 0.07
+    segs = []
+    for sx in (1.0, -1.0):
+        segs += [((sx * hl, -hw + cut), (sx * hl, -gw), 0), ((sx * hl, gw), (sx * hl, hw - cut), 0)]
+        segs += [
+            ((sx * hl, gw), (sx * (hl + gd), gw), 2),
+            ((sx * hl, -gw), (sx * (hl + gd), -gw), 2),
+        ]
+        segs += [((sx * (hl + gd), -gw), (sx * (hl + gd), gw), 2)]
+        for sy in (1.0, -1.0):
+            segs += [((sx * (hl - cut), sy * hw), (sx * hl, sy * (hw - cut)), 0)]
+    for sy in (1.0, -1.0):
+        segs += [((-hl + cut, sy * hw), (hl - cut, sy * hw), 0)]
+    start, end, label = zip(*segs, strict=True)
+    return np.array(start), np.array(end), np.array(label)
+
+
+def brute_force_walls(cam: np.ndarray, ray: np.ndarray) -> tuple[np.ndarray, ...]:
+    """Nearest wall segment along each ray, trying all of them: distance, label, cos α."""
+    start, end, label = spec_wall_segments()
+    d = np.stack([np.cos(ray), np.sin(ray)], axis=-1)[:, :, np.newaxis, :]  # (N, P, 1, 2)
+    e = (end - start)[np.newaxis, np.newaxis]  # (1, 1, S, 2)
+    w = start[np.newaxis, np.newaxis] - cam[:, np.newaxis, np.newaxis, :]  # (N, 1, S, 2)
+
+    def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+
+    with np.errstate(divide="ignore", invalid="ignore"):
+        denom = cross(d, e)
+        t = cross(w, e) / denom
+        s = cross(w, d) / denom
+    t = np.where((t > 0) & (s >= 0) & (s <= 1), t, np.inf)
+    best = np.argmin(t, axis=2)
+    dist = np.take_along_axis(t, best[..., np.newaxis], axis=2)[..., 0]
+    normal = np.stack([-e[..., 1], e[..., 0]], axis=-1)[0, 0]
+    normal /= np.linalg.norm(normal, axis=1, keepdims=True)
+    cos_inc = np.abs(np.einsum("npk,npk->np", d[:, :, 0, :], normal[best]))
+    return dist, label[best], cos_inc

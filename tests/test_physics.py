@@ -12,7 +12,7 @@ from linescan.errors import InputError
 from linescan.labels import Label
 from linescan.platform.simulated import SimulatedPlatform
 from linescan.representations.robot import MotionRequest
-from linescan.world import DEFAULT_WORLD, field_contains, render
+from linescan.world import DEFAULT_WORLD, disc_fits, field_contains, goal_box_contains, render
 from linescan.world.physics import PhysicsBatch
 
 STOP = MotionRequest.stop()
@@ -94,13 +94,31 @@ def test_a_robot_pushes_the_ball_which_rolls_on_and_slows() -> None:
 
 def test_pushing_a_wall_slips_and_counts_one_collision_and_stuck_time() -> None:
     platform = SimulatedPlatform(seed=0)
-    platform.place([[0.4, 0.0, 0.0]], [-0.3, 0.2])
-    drive(platform, (0.3, 0.3), 60)  # 3 s: reaches the end wall's goal barrier, then pushes
+    platform.place([[0.4, 0.25, 0.0]], [-0.3, 0.2])
+    drive(platform, (0.3, 0.3), 60)  # 3 s: reaches the end wall beside the goal, then pushes
     truth = platform.truth
     assert truth.pushed[0]
     assert truth.wall_collisions[0] == 1
     assert truth.robot_pose[0, 0] == pytest.approx(0.525 - 0.0275, abs=5e-4)
     assert 1.0 < truth.stuck_time[0] < 3.0
+
+
+def test_a_robot_drives_into_the_goal_box_to_its_back_wall() -> None:
+    # Nothing across the mouth: the robot crosses the goal line and stops at the box's back.
+    platform = SimulatedPlatform(seed=0)
+    platform.place([[0.4, 0.0, 0.0]], [-0.3, 0.2])
+    drive(platform, (0.3, 0.3), 60)
+    truth = platform.truth
+    assert truth.pushed[0] and truth.wall_collisions[0] == 1
+    assert truth.robot_pose[0, 0] == pytest.approx(0.525 + 0.07 - 0.0275, abs=5e-4)
+    assert goal_box_contains(truth.robot_pose[:, :2], 0.0)[0]
+    # Its camera, in the box, sees the goal; its front sensors read the back wall.
+    assert np.all(truth.labels == Label.GOAL)
+    observation = platform.observe()
+    assert np.all(observation.proximity[0, 2:4] > 900)
+    # Backing out, it leaves the box through the mouth again.
+    drive(platform, (-0.3, -0.3), 20)
+    assert field_contains(platform.truth.robot_pose[:, :2], 0.0275)[0]
 
 
 def test_goal_detection_and_the_kick_off_after_it() -> None:
@@ -202,11 +220,29 @@ def test_clamp_to_contact_moves_bodies_just_to_touching() -> None:
     from linescan.world import clamp_to_contact
 
     r, ball_r = 0.0275, 0.033
-    pose = np.array([[0.525 - r + 1e-4, 0.0, 0.3], [0.0, 0.0, 0.0], [0.5, 0.31, 1.0]])
-    ball = np.array([[np.nan, np.nan], [r + ball_r - 1e-4, 0.0], [np.nan, np.nan]])
-    opponent = np.array([[np.nan] * 3, [np.nan] * 3, [0.44, 0.31, 0.0]])
+    post = np.array([0.525, 0.15])
+    into_post = post - (r - 1e-4) * np.array([1.0, 1.0]) / math.sqrt(2.0)
+    pose = np.array(
+        [
+            [0.525 - r + 1e-4, 0.25, 0.3],  # a hair into the end wall beside the goal
+            [0.0, 0.0, 0.0],
+            [0.5, 0.31, 1.0],
+            [0.595 - r + 1e-4, 0.0, 0.0],  # a hair into a goal box's back wall
+            [0.56, -0.15 + r - 1e-4, 0.0],  # ... and into its side
+            [*into_post, 2.0],  # a hair into a goal post, from the field
+            [0.525 - r + 1e-4, 0.0, 0.3],  # across the mouth: in no wall, not moved
+        ]
+    )
+    nan2, nan3 = [np.nan] * 2, [np.nan] * 3
+    ball = np.array([nan2, [r + ball_r - 1e-4, 0.0], nan2, nan2, nan2, nan2, nan2])
+    opponent = np.array([nan3, nan3, [0.44, 0.31, 0.0], nan3, nan3, nan3, nan3])
     p, b, o = clamp_to_contact(pose, ball, opponent)
     assert p[0, 0] == pytest.approx(0.525 - r) and p[0, 2] == 0.3
+    assert p[3, 0] == pytest.approx(0.595 - r) and p[3, 1] == 0.0
+    assert p[4, 1] == pytest.approx(-0.15 + r) and p[4, 0] == 0.56
+    np.testing.assert_allclose(p[5, :2], post - r * np.array([1.0, 1.0]) / math.sqrt(2.0))
+    np.testing.assert_array_equal(p[6], pose[6])
+    assert np.all(disc_fits(p[[0, 3, 4, 5, 6], :2], r - 1e-9))  # (2: squeezed, see below)
     assert np.hypot(*(b[1] - p[1, :2])) == pytest.approx(r + ball_r)
     assert np.all(np.isnan(b[[0, 2]]))
     # A robot squeezed into a corner: on the field, and apart from the opponent.
@@ -222,25 +258,20 @@ def test_a_rough_1v1_keeps_every_body_in_the_field_and_every_frame_rendered() ->
     # Robots driving mostly forward into walls, corners, the ball and each other.
     platform = SimulatedPlatform(4, 2, seed=5, kickoff="random")
     rng = np.random.default_rng(1)
-    fld = DEFAULT_WORLD.field
-    deepest = 0.0
+    in_a_box = 0
     for i in range(300):
         if i % 10 == 0:
             command = MotionRequest(np.clip(rng.normal(0.2, 0.15, (8, 2)), -0.3, 0.3))
         observation = platform.step(command)
         truth = platform.truth
-        xy = np.abs(truth.robot_pose[:, :2])
-        depth = np.maximum.reduce(
-            [
-                xy[:, 0] - (fld.half_length - 0.0275),
-                xy[:, 1] - (fld.half_width - 0.0275),
-                (xy.sum(axis=1) - (fld.diagonal_offset - math.sqrt(2) * 0.0275)) / math.sqrt(2),
-            ]
-        )
-        deepest = max(deepest, float(depth.max()))
+        centre = truth.robot_pose[:, :2]
+        # Each body in the outline, at most one sub-step's travel at top speed into a wall.
+        assert np.all(disc_fits(centre, 0.0275 - 0.003)), i
+        in_a_box += int(np.count_nonzero(goal_box_contains(centre, 0.0)))
         assert np.all(truth.labels >= 0) and np.all(truth.labels <= 3)
         assert np.all(np.isfinite(truth.ball_xy))
+        assert np.all(np.isfinite(truth.rendering.distance))
         assert observation.scanline.shape == (8, 64)
-    assert deepest < 0.003  # at most one sub-step's travel at top speed
+    assert in_a_box > 0  # robots drove into the goal boxes too
     assert platform.truth.wall_collisions.sum() > 10
     assert platform.truth.robot_collisions.sum() > 0

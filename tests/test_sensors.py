@@ -141,7 +141,7 @@ def test_odometry_drifts_with_slip_only(slip_std: float) -> None:
 
 def brute_force_distance(pose: np.ndarray, ball: np.ndarray, other: np.ndarray) -> np.ndarray:
     """Reference: every sensor's ray against every wall segment and circle, one at a time."""
-    from linescan.world.geometry import field_contains, wall_segments
+    from linescan.world.geometry import field_contains, goal_box_contains, wall_segments
 
     start, end = wall_segments(DEFAULT_WORLD.field)
     out = np.full((len(pose), 8), np.inf)
@@ -154,8 +154,8 @@ def brute_force_distance(pose: np.ndarray, ball: np.ndarray, other: np.ndarray) 
                 ]
             )
             u = np.array([math.cos(theta + angle), math.sin(theta + angle)])
-            if not field_contains(o, 0.0):
-                out[b, s] = 0.0
+            if not (field_contains(o, 0.0) or goal_box_contains(o, 0.0)):
+                out[b, s] = 0.0  # the mount is in a wall
                 continue
             best = np.inf
             for a, e in zip(start, end, strict=True):
@@ -199,6 +199,44 @@ def test_proximity_distance_matches_a_brute_force_caster() -> None:
     reach = PROX.range
     np.testing.assert_allclose(np.minimum(got, reach), np.minimum(want, reach), atol=1e-9)
     assert np.mean(want < reach) > 0.2
+
+
+def test_proximity_in_and_across_a_goal_box_matches_the_brute_force_caster() -> None:
+    from linescan.world.geometry import disc_fits, field_contains
+
+    rng = np.random.default_rng(8)
+    cand = np.column_stack(
+        [
+            rng.choice([-1.0, 1.0], 4000) * rng.uniform(0.47, 0.57, 4000),
+            rng.uniform(-0.15, 0.15, 4000),
+            rng.uniform(-4, 4, 4000),
+        ]
+    )
+    # Bodies a robot may reach beyond the playing area: in a box, across a mouth.
+    pose = cand[disc_fits(cand[:, :2], 0.0275) & ~field_contains(cand[:, :2], 0.0275)][:300]
+    assert len(pose) == 300
+    ball = np.where(
+        rng.random((300, 1)) < 0.5, pose[:, :2] + rng.uniform(-0.09, 0.09, (300, 2)), np.nan
+    )
+    other = np.full((300, 2), np.nan)
+    got = proximity_distance(pose, ball, other[:, np.newaxis, :])
+    want = brute_force_distance(pose, ball, other)
+    np.testing.assert_allclose(np.minimum(got, 1.0), np.minimum(want, 1.0), atol=1e-9)
+    assert np.mean(want < PROX.range) > 0.25
+
+
+def test_readings_inside_a_goal_box() -> None:
+    # Centred in the box, its body 10 mm from the back wall, facing it.
+    pose = np.array([[0.595 - 0.0275 - 0.01, 0.0, 0.0]])
+    dist = proximity_distance(pose)[0]
+    np.testing.assert_allclose(dist[2:4], 0.0375 - 0.027)
+    # Sensors 0 and 5 (85° left and right) from (0.012, ±0.0245): the sides at y = ±0.15.
+    np.testing.assert_allclose(dist[[0, 5]], (0.15 - 0.0245) / math.sin(math.radians(85.0)))
+    # 1023 · (1 - d / 0.05): the front pair at 10.5 mm, the 45° pair at 16.5 mm · √2 from the
+    # back; the 85° pair's sides are out of range, and the rear pair looks out through the mouth.
+    np.testing.assert_allclose(dist[[1, 4]], 0.0165 * math.sqrt(2.0))
+    assert np.all(dist[6:] > 1.0)
+    np.testing.assert_array_equal(proximity_readings(pose)[0], [0, 546, 808, 808, 546, 0, 0, 0])
 
 
 def field_contains_body(pose: np.ndarray) -> np.ndarray:

@@ -76,7 +76,7 @@ def test_a_seeded_run_is_pinned() -> None:
         scan += int(obs.scanline.sum(dtype=np.int64))
         prox += int(obs.proximity.sum(dtype=np.int64))
     truth = platform.truth
-    assert (scan, prox) == (1571663, 113681)
+    assert (scan, prox) == (1570165, 167016)
     assert obs.encoders.tolist() == [[6049, 6550], [7314, 7007], [6355, 7281], [6020, 6802]]
     np.testing.assert_array_equal(truth.wall_collisions, [0, 0, 0, 1])
     np.testing.assert_array_equal(truth.last_touch, [0, -1])

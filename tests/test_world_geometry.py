@@ -9,6 +9,7 @@ import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
+import oracles
 from linescan.errors import InputError
 from linescan.labels import Label
 from linescan.optics import angle_to_pixel, pixel_angles, pixel_edges
@@ -158,48 +159,6 @@ def test_robot_facing_a_cut_corner_sees_the_corner_wall() -> None:
     np.testing.assert_allclose(out.cos_incidence[0], (np.cos(ray) + np.sin(ray)) / math.sqrt(2))
 
 
-def _wall_segments() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The field's walls as segments from the spec's numbers: start (S, 2), end (S, 2), label."""
-    hl, hw, cut, gw, gd = 0.525, 0.340, 0.050, 0.15, 0.07
-    segs = []
-    for sx in (1.0, -1.0):
-        segs += [((sx * hl, -hw + cut), (sx * hl, -gw), 0), ((sx * hl, gw), (sx * hl, hw - cut), 0)]
-        segs += [
-            ((sx * hl, gw), (sx * (hl + gd), gw), 2),
-            ((sx * hl, -gw), (sx * (hl + gd), -gw), 2),
-        ]
-        segs += [((sx * (hl + gd), -gw), (sx * (hl + gd), gw), 2)]
-        for sy in (1.0, -1.0):
-            segs += [((sx * (hl - cut), sy * hw), (sx * hl, sy * (hw - cut)), 0)]
-    for sy in (1.0, -1.0):
-        segs += [((-hl + cut, sy * hw), (hl - cut, sy * hw), 0)]
-    start, end, label = zip(*segs, strict=True)
-    return np.array(start), np.array(end), np.array(label)
-
-
-def _brute_force_cast(cam: np.ndarray, ray: np.ndarray) -> tuple[np.ndarray, ...]:
-    """Nearest wall segment along each ray, trying all of them: distance, label, cos α."""
-    start, end, label = _wall_segments()
-    d = np.stack([np.cos(ray), np.sin(ray)], axis=-1)[:, :, np.newaxis, :]  # (N, P, 1, 2)
-    e = (end - start)[np.newaxis, np.newaxis]  # (1, 1, S, 2)
-    w = start[np.newaxis, np.newaxis] - cam[:, np.newaxis, np.newaxis, :]  # (N, 1, S, 2)
-
-    def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
-
-    with np.errstate(divide="ignore", invalid="ignore"):
-        denom = cross(d, e)
-        t = cross(w, e) / denom
-        s = cross(w, d) / denom
-    t = np.where((t > 0) & (s >= 0) & (s <= 1), t, np.inf)
-    best = np.argmin(t, axis=2)
-    dist = np.take_along_axis(t, best[..., np.newaxis], axis=2)[..., 0]
-    normal = np.stack([-e[..., 1], e[..., 0]], axis=-1)[0, 0]
-    normal /= np.linalg.norm(normal, axis=1, keepdims=True)
-    cos_inc = np.abs(np.einsum("npk,npk->np", d[:, :, 0, :], normal[best]))
-    return dist, label[best], cos_inc
-
-
 def test_walls_match_a_brute_force_segment_caster() -> None:
     # Bodies anywhere on the field, many just touching a wall (a cut corner included), and the
     # reviewer's pose whose rays leave through the corner wall beside the end wall they head for.
@@ -215,10 +174,86 @@ def test_walls_match_a_brute_force_segment_caster() -> None:
     poses = np.column_stack([centres, rng.uniform(-math.pi, math.pi, len(centres))])
     poses = np.concatenate([poses, [[0.45, -0.305, 0.3], [-0.45, 0.305, math.pi + 0.3]]])
     out = trace(poses)
-    dist, labels, cos_inc = _brute_force_cast(camera_position(poses), poses[:, 2:3] + spec_angles())
+    cam = camera_position(poses)
+    dist, labels, cos_inc = oracles.brute_force_walls(cam, poses[:, 2:3] + spec_angles())
     np.testing.assert_array_equal(out.labels, labels)
     np.testing.assert_allclose(out.distance, dist, rtol=0, atol=1e-9)
     np.testing.assert_allclose(out.cos_incidence, cos_inc, rtol=0, atol=1e-9)
+
+
+# --- a camera in a goal box --------------------------------------------------------------------
+
+# Robots where a robot may drive beyond the playing area (Law 1(c): a 55 mm Khepera fits the
+# 300 × 70 mm box): against the box's back wall facing each way, in its corner, across the
+# mouth, and beside a post.
+IN_THE_BOX = np.array(
+    [
+        [0.5675, 0.0, 0.0],  # against the back wall, facing it
+        [0.5675, 0.0, math.pi / 2],  # against the back wall, facing a side
+        [0.5675, 0.0, math.pi],  # against the back wall, facing the field
+        [0.5675, 0.1225, 0.3],  # in the box's corner
+        [0.53, -0.1, math.pi - 0.4],  # across the mouth, camera in the box
+        [0.54, 0.05, -2.9],  # across the mouth, camera on the playing area
+        [0.50, 0.13, 0.5],  # beside a post, camera beside the box's side
+        [-0.5675, 0.0, math.pi],  # the other goal: facing its back
+        [-0.5675, -0.05, 0.2],  # the other goal: facing across to the far one
+    ]
+)
+
+
+def test_walls_seen_from_a_goal_box_match_the_brute_force_caster() -> None:
+    rng = np.random.default_rng(11)
+    radius = 0.0275
+    cand = rng.uniform([-0.6, -0.16], [0.6, 0.16], size=(200_000, 2))
+    beyond = disc_fits(cand, radius) & ~field_contains(cand, radius)
+    centres = cand[beyond][:3000]
+    poses = np.column_stack([centres, rng.uniform(-math.pi, math.pi, len(centres))])
+    poses = np.concatenate([poses, IN_THE_BOX])
+    cam = camera_position(poses)
+    in_box = goal_box_contains(cam, 0.0)
+    assert in_box.sum() > 1000 and (~in_box).sum() > 500  # both kinds of camera tried
+    out = trace(poses)
+    dist, labels, cos_inc = oracles.brute_force_walls(cam, poses[:, 2:3] + spec_angles())
+    np.testing.assert_array_equal(out.labels, labels)
+    np.testing.assert_allclose(out.distance, dist, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(out.cos_incidence, cos_inc, rtol=0, atol=1e-9)
+
+
+def test_camera_against_the_back_wall_sees_only_the_goal() -> None:
+    out = trace(IN_THE_BOX[0])  # camera at x = 0.5675 + 0.013, 14.5 mm from the back
+    ray = spec_angles()
+    np.testing.assert_array_equal(out.labels[0], np.full(64, Label.GOAL))
+    np.testing.assert_allclose(out.distance[0], (0.595 - 0.5805) / np.cos(ray))
+    np.testing.assert_allclose(out.cos_incidence[0], np.cos(ray))
+
+
+def test_camera_in_a_goal_box_looks_out_across_the_field() -> None:
+    out = trace(IN_THE_BOX[2])  # camera at x = 0.5545, facing -x
+    labels = out.labels[0]
+    # The centre rays cross the field into the far goal's back: 0.5545 + 0.595 m.
+    assert np.all(labels[28:36] == Label.GOAL)
+    np.testing.assert_allclose(out.distance[0, 31:33], 1.1495 / np.cos(spec_angles()[31:33]))
+    # The outer rays leave through the mouth and meet the far end's walls and corners.
+    assert np.all(labels[:6] == Label.WALL) and np.all(labels[-6:] == Label.WALL)
+    assert np.all(out.distance[0] > 0.9)
+
+
+def test_camera_facing_a_box_side_sees_it_and_the_field_past_the_post() -> None:
+    out = trace(IN_THE_BOX[1])  # camera at (0.5675, 0.013) facing +y
+    labels = out.labels[0]
+    ray = math.pi / 2 + spec_angles()
+    # Right of the centre the rays meet the box's side y = 0.15 (or its back); the leftmost pass
+    # the post at x = 0.525 into the field and meet a wall there.
+    side = np.abs(0.5675 + 0.137 / np.tan(ray) - 0.56) < 0.035
+    assert np.all(labels[side] == Label.GOAL)
+    np.testing.assert_allclose(out.distance[0, side], 0.137 / np.sin(ray[side]))
+    assert labels[0] == Label.WALL and out.distance[0, 0] > 0.19
+
+
+def test_a_ball_in_the_goal_box_is_seen_from_inside_it() -> None:
+    out = trace([0.5675, -0.09, math.pi / 2], [0.562, 0.0])
+    labels = out.labels[0]
+    assert np.any(labels == Label.BALL) and np.all(np.isin(labels, [Label.BALL, Label.GOAL]))
 
 
 # --- an opponent ------------------------------------------------------------------------------
@@ -270,6 +305,8 @@ def test_trace_rejects_bad_shapes() -> None:
         ([np.nan, 0.0, 0.0], None, "finite"),
         ([0.0, 0.0, math.inf], None, "finite"),
         ([0.7, 0.0, 0.0], None, "camera .* outside the field"),
+        ([0.59, 0.0, 0.0], None, "camera .* outside the field and its goal boxes"),  # past the back
+        ([0.55, 0.16, 0.0], None, "outside the field"),  # behind the end wall, beside the box
         ([0.52, 0.33, 0.0], None, "outside the field"),  # beyond a cut corner
         ([0.0, 0.0, 0.0], [math.inf, 0.0], "infinity"),
         ([0.0, 0.0, 0.0], [0.3, math.nan], "mixes"),

@@ -319,6 +319,52 @@ def test_ball_may_lie_in_a_goal_or_across_its_mouth() -> None:
         assert np.any(out.labels == Label.BALL), ball
 
 
+# Robots where they may drive beyond the playing area: in a goal box facing its back, against
+# the back facing a side, facing out, in the box's corner, across the mouth both ways.
+IN_THE_BOX = np.array(
+    [
+        [0.56, 0.0, 0.0],
+        [0.5675, 0.0, math.pi / 2],
+        [0.5675, 0.05, math.pi],
+        [-0.5675, 0.1225, -2.5],
+        [0.53, -0.1, math.pi - 0.4],
+        [-0.52, 0.06, -0.2],
+    ]
+)
+
+
+@pytest.mark.parametrize("turn_rate", [0.0, 8.0])
+def test_a_camera_in_a_goal_box_renders_what_it_traces(turn_rate: float) -> None:
+    n = len(IN_THE_BOX)
+    ball = np.full((n, 2), np.nan)
+    ball[0] = [0.56 + 0.0275 + 0.001 - 0.033, 0.12 - 0.033]  # beside it in the box
+    ball[2] = [0.3, 0.05]  # out on the field ahead of it
+    out = render(IN_THE_BOX, ball, turn_rate=turn_rate, rng=3)
+    geometry = trace(IN_THE_BOX, ball)
+    np.testing.assert_array_equal(out.labels, geometry.labels)
+    np.testing.assert_array_equal(out.distance, geometry.distance)
+    assert np.all(np.isfinite(out.radiance)) and np.all(out.radiance > 0.0)
+    assert np.all(np.isfinite(out.gain))
+    # Facing the back wall from 7.5 mm: all goal, so dark that the gain clips high.
+    assert np.all(out.labels[0] == Label.GOAL) and out.gain[0] == DEFAULT_WORLD.sensor.gain_max
+    # Facing out of the box: the far goal in the middle, walls either side, the ball seen.
+    assert np.any(out.labels[2] == Label.BALL) and out.goal_extent[2, 0] > 0
+    assert np.any(out.labels[4] == Label.WALL) and np.any(out.labels[4] == Label.GOAL)
+    again = render(IN_THE_BOX, ball, turn_rate=turn_rate, rng=3)
+    assert again.scanlines.tobytes() == out.scanlines.tobytes()
+
+
+def test_a_robot_body_across_a_wall_is_refused_but_across_the_mouth_is_not() -> None:
+    render([0.525, 0.0, 0.0])  # half through the mouth
+    render([0.3, 0.0, 0.0], opponent_pose=[0.56, 0.1, 1.0])  # an opponent in the goal box
+    with pytest.raises(InputError, match="robot's body outside the field or across a wall"):
+        render([0.525, 0.15, 0.0])  # on a post
+    with pytest.raises(InputError, match="across a wall"):
+        render([0.56, 0.13, 0.0])  # through the box's side
+    with pytest.raises(InputError, match=r"opponent_pose of frame 0 .* across a wall"):
+        render([0.3, 0.0, 0.0], opponent_pose=[0.58, 0.0, 1.0])  # through the box's back
+
+
 def test_turning_brings_in_what_is_just_outside_the_view() -> None:
     # A dark opponent just beyond the left border: seen only through the blur's guard rays.
     pose = np.array([0.0, 0.0, 0.0])

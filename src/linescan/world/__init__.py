@@ -34,7 +34,13 @@ from linescan.world.config import (
     WorldSpec,
     world_with_camera,
 )
-from linescan.world.geometry import disc_fits, field_contains, goal_box_contains, opponent_fits
+from linescan.world.geometry import (
+    disc_fits,
+    field_contains,
+    goal_box_contains,
+    opponent_fits,
+    outline_contains,
+)
 from linescan.world.rays import Trace, trace
 from linescan.world.render import Rendering, fixed_pattern, illumination, render, surface_term
 from linescan.world.sampling import points_ahead, sample_ball_positions, sample_robot_poses
@@ -66,6 +72,7 @@ __all__ = [
     "goal_box_contains",
     "illumination",
     "opponent_fits",
+    "outline_contains",
     "points_ahead",
     "render",
     "sample_ball_positions",

@@ -1,10 +1,12 @@
 """The KheperaSot field's regions and walls: where a point, a disc or a robot may lie.
 
 The playing area is a convex octagon (the rectangle with its four corners cut at 45°); each end
-wall has a goal mouth into a box behind it. :func:`field_contains` and :func:`goal_box_contains`
-test points against them, :func:`disc_fits` a disc (a ball's slice, a robot's body) against every
-wall segment (:func:`wall_segments`), and :func:`opponent_fits` a second robot against the first
-and the ball.
+wall has a goal mouth into a box behind it. The scene's *outline* is the octagon and the two
+boxes joined at the mouths: everything a robot, its camera or the ball may occupy.
+:func:`field_contains` and :func:`goal_box_contains` test points against the parts,
+:func:`outline_contains` against the outline, :func:`disc_fits` a disc (a ball's slice, a
+robot's body) against every wall segment (:func:`wall_segments`), and :func:`opponent_fits` a
+second robot against the first and the ball.
 """
 
 from __future__ import annotations
@@ -21,6 +23,7 @@ __all__ = [
     "field_contains",
     "goal_box_contains",
     "opponent_fits",
+    "outline_contains",
     "wall_segments",
 ]
 
@@ -115,6 +118,25 @@ def goal_box_contains(
             & (ax <= fld.half_length + fld.goal_depth - clearance)
             & (np.abs(pts[..., 1]) <= fld.goal_half_width - clearance)
         )
+
+
+def outline_contains(xy: np.ndarray, world: WorldSpec = DEFAULT_WORLD) -> np.ndarray:
+    """Whether points lie inside the scene's outline: on the playing area or in a goal box.
+
+    The outline is the region the rays are cast in (:func:`~linescan.world.rays.cast_rays`):
+    a camera or a proximity sensor anywhere inside it sees the walls around it.
+
+    Parameters
+    ----------
+    xy : array_like of float, shape (..., 2)
+    world : WorldSpec
+
+    Returns
+    -------
+    numpy.ndarray of bool, shape (...)
+        False for NaN points; True on the boundary.
+    """
+    return field_contains(xy, 0.0, world) | goal_box_contains(xy, 0.0, world)
 
 
 @lru_cache(maxsize=16)

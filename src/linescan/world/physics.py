@@ -3,8 +3,9 @@
 Each match is one pymunk :class:`~pymunk.Space` (pymunk steps in C; matches are independent):
 
 - the field of :class:`~linescan.world.config.FieldSpec` as static segments (end and side walls,
-  the four 45° corners, each goal box's sides and back), plus a segment across each goal mouth
-  that stops robots but not the ball, so that a robot's camera stays on the playing area;
+  the four 45° corners, each goal box's sides and back), and nothing across the goal mouths:
+  robots and the ball alike may enter a goal box, as on the real pitch (the renderer and the
+  proximity sensors see from anywhere in the field's outline);
 - the ball, a circle that bounces with ``ball_dynamics.restitution`` and rolls on at a constant
   deceleration (not pymunk's exponential damping) until it is slower than ``stop_speed``;
 - each Khepera, a circle driven by its two wheels through the "tank" pattern: a kinematic control
@@ -40,9 +41,6 @@ __all__ = ["PhysicsBatch", "StepMotion"]
 
 # pymunk collision types (which callbacks a contact reaches).
 _WALL, _ROBOT, _BALL = 1, 2, 3
-# Collision categories: the goal-mouth barriers stop robots only.
-_CAT_WALL, _CAT_MOUTH, _CAT_ROBOT, _CAT_BALL = 1, 2, 4, 8
-_ALL = _CAT_WALL | _CAT_MOUTH | _CAT_ROBOT | _CAT_BALL
 
 
 @dataclass(frozen=True, eq=False)
@@ -85,25 +83,13 @@ def _new_space(world: WorldSpec) -> pymunk.Space:
 
 
 def _add_walls(space: pymunk.Space, world: WorldSpec) -> None:
-    """The field's walls, and a barrier across each goal mouth that stops robots only."""
+    """The field's walls: the octagon's edges less the goal mouths, and the goal boxes."""
     dyn = world.ball_dynamics
     start, end = wall_segments(world.field)
     walls = [
         pymunk.Segment(space.static_body, tuple(a), tuple(b), 0.0)
         for a, b in zip(start, end, strict=True)
     ]
-    for wall in walls:
-        wall.filter = pymunk.ShapeFilter(categories=_CAT_WALL, mask=_ALL)
-    fld = world.field
-    for sx in (-1.0, 1.0):
-        mouth = pymunk.Segment(
-            space.static_body,
-            (sx * fld.half_length, -fld.goal_half_width),
-            (sx * fld.half_length, fld.goal_half_width),
-            0.0,
-        )
-        mouth.filter = pymunk.ShapeFilter(categories=_CAT_MOUTH, mask=_CAT_ROBOT)
-        walls.append(mouth)
     for wall in walls:
         wall.collision_type = _WALL
         # Restitution multiplies: walls 1 so that the ball's own 0.6 is the bounce.
@@ -120,7 +106,6 @@ def _add_ball(space: pymunk.Space, world: WorldSpec) -> pymunk.Body:
     ball_shape.elasticity = dyn.restitution
     ball_shape.friction = dyn.friction
     ball_shape.collision_type = _BALL
-    ball_shape.filter = pymunk.ShapeFilter(categories=_CAT_BALL, mask=_ALL & ~_CAT_MOUTH)
     space.add(ball, ball_shape)
     return ball
 
@@ -142,7 +127,6 @@ def _add_robot(space: pymunk.Space, k: int, world: WorldSpec) -> tuple[pymunk.Bo
     shape.elasticity = 1.0
     shape.friction = body_spec.friction
     shape.collision_type = _ROBOT
-    shape.filter = pymunk.ShapeFilter(categories=_CAT_ROBOT, mask=_ALL)
     control = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
     pivot = pymunk.PivotJoint(control, body, (0.0, 0.0), (0.0, 0.0))
     pivot.max_bias = 0.0  # match velocities only: positions are the contacts' business

@@ -2,13 +2,17 @@
 
 The scene seen at the camera's height is two-dimensional: the field is a convex octagon (the
 rectangle with its four corners cut at 45°); each end wall has a goal mouth through which a ray
-continues into a black box; the ball is the circle where the camera's horizontal plane cuts the
-sphere; an opponent robot is a circle of the robot's radius. A ray from inside a convex polygon
+continues into a black box. Rays start anywhere in the scene's outline (the octagon and the two
+boxes, :func:`~linescan.world.geometry.outline_contains`), where a robot may drive. The ball is
+the circle where the camera's horizontal plane cuts the sphere; an opponent robot is a circle of
+the robot's radius. A ray from inside a convex polygon
 leaves it through exactly one edge, the one with the smallest exit distance among the edges whose
 outward normal makes a positive product with the ray. For a ray there are four such edges: the end
 wall and the side wall it heads for, the corner wall between them, and one more corner wall (beside
 the end wall when the ray runs more along x than y, beside the side wall otherwise), so each ray
-costs four divisions instead of a loop over segments.
+costs four divisions instead of a loop over segments. A ray from inside a goal box meets the box
+(its back or a side) or crosses the goal line within the mouth, and from that point of the mouth
+goes on across the octagon as any other ray.
 
 :func:`trace` checks a batch of scenes and casts each pixel's centre ray; :func:`cast_rays` is the
 caster itself, shared with the renderer (pixels and the blur's guard rays) and the proximity
@@ -27,7 +31,7 @@ from linescan.labels import Label
 from linescan.optics import pixel_angles
 from linescan.world.camera import camera_position
 from linescan.world.config import DEFAULT_WORLD, FieldSpec, WorldSpec
-from linescan.world.geometry import field_contains
+from linescan.world.geometry import outline_contains
 from linescan.world.scene import as_rows, first_frame, object_rows
 
 __all__ = ["CHUNK_FRAMES", "Trace", "cast_rays", "trace"]
@@ -125,42 +129,15 @@ def _beside_corner(
     cos_corner[rows] = np.where(nearer, diff * (1.0 / math.sqrt(2.0)), cos_corner[rows])
 
 
-def cast_rays(
-    cam_xy: np.ndarray,
-    heading: np.ndarray,
-    rel_angles: np.ndarray,
-    ball_xy: np.ndarray | None,
-    opponent_xy: np.ndarray | None,
-    world: WorldSpec,
+def _octagon_walls(
+    cam_x: np.ndarray, cam_y: np.ndarray, dir_x: np.ndarray, dir_y: np.ndarray, fld: FieldSpec
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """What rays from points inside the field hit first: the exact octagon caster, unchecked.
+    """The wall or goal that rays from points of the (closed) octagon meet: the exact caster.
 
-    Parameters
-    ----------
-    cam_xy : numpy.ndarray of float, shape (n, 2)
-        Where the rays start, on the playing area (not checked).
-    heading : numpy.ndarray of float, shape (n, 1)
-        Direction the ray angles are measured from, radians.
-    rel_angles : numpy.ndarray of float, shape (P,) or (n, P)
-        Ray directions relative to ``heading``, counter-clockwise positive.
-    ball_xy, opponent_xy : numpy.ndarray of float, shape (n, 2), or None
-        The ball's and an opponent robot's centre per row; NaN rows (or None) where absent.
-    world : WorldSpec
-        The field, the ball's slice at the camera's height and the robot's radius.
-
-    Returns
-    -------
-    distance : numpy.ndarray of float, shape (n, P)
-        Metres to the first surface.
-    labels : numpy.ndarray of int8, shape (n, P)
-        :class:`~linescan.labels.Label` code of that surface.
-    cos_incidence : numpy.ndarray of float, shape (n, P)
-        Cosine of the angle between the ray and the surface's normal.
+    ``cam_x``, ``cam_y`` are (n, 1), ``dir_x``, ``dir_y`` (n, P). A ray leaving through a goal
+    mouth goes on into the box behind it, whose back or side it then meets. Returns distance,
+    label and cos of incidence, (n, P).
     """
-    fld = world.field
-    cam_x = cam_xy[:, 0:1]
-    cam_y = cam_xy[:, 1:2]
-    dir_x, dir_y = _ray_directions(heading, rel_angles)
     right = dir_x >= 0.0
     up = dir_y >= 0.0
     # |u| kept away from 0 so that exit distances stay finite (cos α changes by < 1e-12).
@@ -205,6 +182,107 @@ def cast_rays(
         np.copyto(dist, np.minimum(t_back, t_post), where=mouth)
         np.copyto(cos_inc, np.where(hits_post, abs_y, abs_x), where=mouth)
         labels[mouth] = Label.GOAL
+    return dist, labels, cos_inc
+
+
+def _box_walls(
+    cam_x: np.ndarray, cam_y: np.ndarray, dir_x: np.ndarray, dir_y: np.ndarray, fld: FieldSpec
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """As :func:`_octagon_walls` for points inside a goal box (|x| > L/2, |y| ≤ goal_width/2).
+
+    A ray from inside a box meets the box's back or one of its sides (the goal), or leaves
+    through the mouth: a ray that reaches the goal line x = ±L/2 within the mouth has not met a
+    side before it, and goes on from that point of the mouth across the octagon
+    (:func:`_octagon_walls`, one ray per point).
+    """
+    side = np.sign(cam_x)  # (m, 1): +1 in the box at +x
+    abs_x = np.maximum(np.abs(dir_x), _TINY)
+    abs_y = np.maximum(np.abs(dir_y), _TINY)
+    deeper = side * dir_x > 0.0
+    # Along x: to the back wall for rays heading deeper, else to the goal line.
+    depth = np.abs(cam_x)
+    t_x = np.where(deeper, fld.half_length + fld.goal_depth - depth, depth - fld.half_length)
+    t_x /= abs_x
+    gw = fld.goal_half_width
+    t_post = np.where(dir_y >= 0.0, gw - cam_y, gw + cam_y) / abs_y
+    hits_side = t_post < t_x
+    dist = np.minimum(t_x, t_post)
+    cos_inc = np.where(hits_side, abs_y, abs_x)
+    labels = np.full(dist.shape, Label.GOAL, dtype=np.int8)
+    out = ~deeper & ~hits_side
+    if out.any():
+        rows, cols = np.nonzero(out)
+        t_in = t_x[rows, cols]
+        ux, uy = dir_x[rows, cols], dir_y[rows, cols]
+        # The entry point, on the goal line itself (not a rounding error outside the octagon).
+        entry_x = (side[rows, 0] * fld.half_length)[:, np.newaxis]
+        entry_y = np.clip(cam_y[rows, 0] + t_in * uy, -gw, gw)[:, np.newaxis]
+        d_on, lab_on, cos_on = _octagon_walls(
+            entry_x, entry_y, ux[:, np.newaxis], uy[:, np.newaxis], fld
+        )
+        dist[rows, cols] = t_in + d_on[:, 0]
+        labels[rows, cols] = lab_on[:, 0]
+        cos_inc[rows, cols] = cos_on[:, 0]
+    return dist, labels, cos_inc
+
+
+def _wall_hits(
+    cam_xy: np.ndarray, dir_x: np.ndarray, dir_y: np.ndarray, fld: FieldSpec
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Distance, label and cos of incidence (n, P) of the wall or goal each ray meets first."""
+    cam_x = cam_xy[:, 0:1]
+    cam_y = cam_xy[:, 1:2]
+    in_box = np.abs(cam_x[:, 0]) > fld.half_length
+    if not in_box.any():
+        return _octagon_walls(cam_x, cam_y, dir_x, dir_y, fld)
+    dist = np.empty(dir_x.shape)
+    labels = np.empty(dir_x.shape, dtype=np.int8)
+    cos_inc = np.empty(dir_x.shape)
+    for rows, caster in ((~in_box, _octagon_walls), (in_box, _box_walls)):
+        if rows.any():
+            dist[rows], labels[rows], cos_inc[rows] = caster(
+                cam_x[rows], cam_y[rows], dir_x[rows], dir_y[rows], fld
+            )
+    return dist, labels, cos_inc
+
+
+def cast_rays(
+    cam_xy: np.ndarray,
+    heading: np.ndarray,
+    rel_angles: np.ndarray,
+    ball_xy: np.ndarray | None,
+    opponent_xy: np.ndarray | None,
+    world: WorldSpec,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """What rays from points of the scene's outline hit first: the exact caster, unchecked.
+
+    Parameters
+    ----------
+    cam_xy : numpy.ndarray of float, shape (n, 2)
+        Where the rays start: on the playing area or inside a goal box
+        (:func:`~linescan.world.geometry.outline_contains`; not checked).
+    heading : numpy.ndarray of float, shape (n, 1)
+        Direction the ray angles are measured from, radians.
+    rel_angles : numpy.ndarray of float, shape (P,) or (n, P)
+        Ray directions relative to ``heading``, counter-clockwise positive.
+    ball_xy, opponent_xy : numpy.ndarray of float, shape (n, 2), or None
+        The ball's and an opponent robot's centre per row; NaN rows (or None) where absent.
+    world : WorldSpec
+        The field, the ball's slice at the camera's height and the robot's radius.
+
+    Returns
+    -------
+    distance : numpy.ndarray of float, shape (n, P)
+        Metres to the first surface.
+    labels : numpy.ndarray of int8, shape (n, P)
+        :class:`~linescan.labels.Label` code of that surface.
+    cos_incidence : numpy.ndarray of float, shape (n, P)
+        Cosine of the angle between the ray and the surface's normal.
+    """
+    cam_x = cam_xy[:, 0:1]
+    cam_y = cam_xy[:, 1:2]
+    dir_x, dir_y = _ray_directions(heading, rel_angles)
+    dist, labels, cos_inc = _wall_hits(cam_xy, dir_x, dir_y, world.field)
 
     if _present(ball_xy):
         t_ball, cos_ball = _circle_hit(cam_x, cam_y, dir_x, dir_y, ball_xy, world.ball_slice_radius)
@@ -243,7 +321,8 @@ def trace(
     Parameters
     ----------
     robot_pose : array_like of float, shape (N, 3) or (3,)
-        ``(x, y, θ)`` of the robot carrying the camera. The camera must be inside the field.
+        ``(x, y, θ)`` of the robot carrying the camera. The camera must be inside the scene's
+        outline: on the playing area or in a goal box.
     ball_xy : array_like of float, shape (N, 2) or (2,), optional
         Ball centre per frame; a row of NaN (or None for all frames) means no ball.
     opponent_pose : array_like of float, shape (N, 3) or (3,), optional
@@ -263,19 +342,20 @@ def trace(
     ------
     InputError
         On arrays of the wrong shape, frame counts that disagree, non-finite poses, a camera
-        outside the field, ball or opponent rows holding infinity or mixing numbers and NaN.
+        outside the field and its goal boxes, ball or opponent rows holding infinity or mixing
+        numbers and NaN.
     """
     pose = as_rows(robot_pose, 3, "robot_pose")
     n = pose.shape[0]
     if not np.all(np.isfinite(pose)):
         raise InputError(f"robot_pose must be finite (frame {first_frame(~np.isfinite(pose))})")
     cam = camera_position(pose, world)
-    inside = field_contains(cam, 0.0, world)
+    inside = outline_contains(cam, world)
     if not np.all(inside):
         i = first_frame(~inside)
         raise InputError(
             f"robot_pose of frame {i} puts the camera at ({cam[i, 0]:.4g}, {cam[i, 1]:.4g}),"
-            " outside the field"
+            " outside the field and its goal boxes"
         )
     ball = None if ball_xy is None else object_rows(ball_xy, 2, "ball_xy", n)
     opponent = None if opponent_pose is None else object_rows(opponent_pose, 3, "opponent_pose", n)

@@ -361,14 +361,15 @@ def render(
     Parameters
     ----------
     robot_pose : array_like of float, shape (N, 3) or (3,)
-        ``(x, y, θ)`` of the robot carrying the camera; its body must be on the field.
+        ``(x, y, θ)`` of the robot carrying the camera; its body clear of every wall by its
+        radius, on the playing area, in a goal box or across a goal mouth (as a robot drives).
         One frame is a batch of one.
     ball_xy : array_like of float, shape (N, 2) or (2,), optional
         Ball centre per frame: clear of every wall by the ball's radius (on the playing area, in
         a goal box or across a goal mouth; see :func:`~linescan.world.geometry.disc_fits`) and
         not overlapping a robot. A row of NaN, or None for every frame, means no ball.
     opponent_pose : array_like of float, shape (N, 3) or (3,), optional
-        An opponent robot per frame, its body on the playing area; NaN rows (or None) mean none.
+        An opponent robot per frame, its body placed as the robot's; NaN rows (or None) mean none.
     turn_rate : float or array_like of float, shape (N,), optional
         ω in rad/s during the exposure (default 0: no motion blur); |ω| at most
         ``world.camera.max_blur_turn_rate`` (45 rad/s; a Khepera turns at most ~11.5).

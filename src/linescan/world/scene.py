@@ -2,9 +2,10 @@
 
 :func:`as_rows` and :func:`object_rows` are the one meaning of a per-frame array of poses or of
 an optional object (a row of NaN: none in that frame); :func:`check_frames` checks what
-:func:`~linescan.world.render.render` is given (every body on the field, none overlapping, the
-turn within the blur's bound), and :func:`clamp_to_contact` moves a physics solver's state, whose
-bodies touch a hair inside one another, back to contact so that it may be drawn.
+:func:`~linescan.world.render.render` is given (every body in the field or its goal boxes, none
+overlapping, the turn within the blur's bound), and :func:`clamp_to_contact` moves a physics
+solver's state, whose bodies touch a hair inside one another, back to contact so that it may be
+drawn.
 """
 
 from __future__ import annotations
@@ -15,11 +16,11 @@ import numpy as np
 
 from linescan.errors import InputError
 from linescan.world.config import DEFAULT_WORLD, WorldSpec
-from linescan.world.geometry import disc_fits, field_contains
+from linescan.world.geometry import disc_fits
 
 __all__ = ["as_rows", "check_frames", "clamp_to_contact", "first_frame", "object_rows"]
 
-# Rounds of pushing two overlapping robots apart and back onto the field (clamp_to_contact).
+# Rounds of pushing two overlapping robots apart and back into the outline (clamp_to_contact).
 _CLAMP_ROUNDS = 8
 
 # Slack for "touching" in the input checks (metres), so that sampled poses at exactly the
@@ -148,6 +149,44 @@ def _into_field(xy: np.ndarray, radius: float, world: WorldSpec) -> np.ndarray:
     return out
 
 
+def _into_outline(xy: np.ndarray, radius: float, world: WorldSpec) -> np.ndarray:
+    """Points (n, 2) at which a disc of ``radius`` lies in the outline, near ``xy``.
+
+    A disc that fits already stays. Any other goes to the nearest of three places that fit:
+    on the playing area (:func:`_into_field`), in the channel of the goal mouth on its side
+    (``|y| ≤ goal_width/2 - radius``, from ``radius`` before the goal line to ``radius`` before
+    the box's back), or straight away from the nearer goal post to touching it.
+    """
+    out = np.array(xy, dtype=float)
+    stray = ~disc_fits(out, radius, world)
+    if not np.any(stray):
+        return out
+    fld = world.field
+    pts = out[stray]
+    side = np.where(pts[:, 0] >= 0.0, 1.0, -1.0)
+    back = fld.half_length + fld.goal_depth - radius
+    channel = np.column_stack(
+        [
+            side * np.clip(np.abs(pts[:, 0]), fld.half_length - radius, back),
+            np.clip(pts[:, 1], radius - fld.goal_half_width, fld.goal_half_width - radius),
+        ]
+    )
+    post = np.column_stack(
+        [side * fld.half_length, np.where(pts[:, 1] >= 0.0, 1.0, -1.0) * fld.goal_half_width]
+    )
+    away = pts - post
+    reach = np.hypot(away[:, 0], away[:, 1])
+    # A centre on the post itself has no direction: out of the box, along -x.
+    away = np.where(reach[:, np.newaxis] > 0.0, away, np.column_stack([-side, 0.0 * side]))
+    by_post = post + away * (radius / np.maximum(reach, np.finfo(float).tiny))[:, np.newaxis]
+    candidates = np.stack([_into_field(pts, radius, world), channel, by_post])  # (3, m, 2)
+    moved = np.hypot(*(candidates - pts).transpose(2, 0, 1))  # (3, m)
+    moved[~disc_fits(candidates, radius - _TOUCH, world)] = np.inf
+    moved[0][np.all(np.isinf(moved), axis=0)] = 0.0  # none fits: the playing area's
+    out[stray] = candidates[np.argmin(moved, axis=0), np.arange(pts.shape[0])]
+    return out
+
+
 def _apart(xy: np.ndarray, centre: np.ndarray, gap: float) -> np.ndarray:
     """``xy`` (n, 2) moved straight away from ``centre`` (n, 2) to at least ``gap``, NaN kept."""
     offset = xy - centre
@@ -176,8 +215,9 @@ def clamp_to_contact(
     """Move bodies that a physics solver left a hair inside one another back to contact.
 
     Rigid-body solvers let touching bodies overlap by their slop; the renderer's checks refuse
-    that. For rendering only: each robot's body is moved onto the playing area (the nearest
-    point), two overlapping robots are moved apart symmetrically to touching, and the ball is
+    that. For rendering only: each robot's body that crosses a wall is moved back into the
+    outline (the playing area, the goal box or the mouth between them, whichever is nearest),
+    two overlapping robots are moved apart symmetrically to touching, and the ball is
     moved straight away from each robot it overlaps to touching. A ball pinned between a robot
     and a wall may then overlap the wall by the slop, which the ray caster draws as it is, and
     two robots squeezed into a corner are left closer than touching by what eight rounds of
@@ -201,18 +241,18 @@ def clamp_to_contact(
     pose = np.array(robot_pose, dtype=float)
     ball = np.array(ball_xy, dtype=float)
     opponent = np.array(opponent_pose, dtype=float)
-    pose[:, :2] = _into_field(pose[:, :2], radius, world)
+    pose[:, :2] = _into_outline(pose[:, :2], radius, world)
     has_opp = np.isfinite(opponent[:, 0])
     if np.any(has_opp):
         opp = opponent[has_opp, :2]
         own = pose[has_opp, :2]
-        opp = _into_field(opp, radius, world)
+        opp = _into_outline(opp, radius, world)
         # Each half of the overlap to each robot, then both back onto the field; a few rounds
         # settle two robots squeezed into a corner.
         for _ in range(_CLAMP_ROUNDS):
             mid = (opp + own) / 2.0
-            opp = _into_field(_apart(opp, mid, radius), radius, world)
-            own = _into_field(_apart(own, mid, radius), radius, world)
+            opp = _into_outline(_apart(opp, mid, radius), radius, world)
+            own = _into_outline(_apart(own, mid, radius), radius, world)
         opponent[has_opp, :2] = opp
         pose[has_opp, :2] = own
     gap = radius + world.ball.radius
@@ -265,12 +305,13 @@ def check_frames(
         pose, ball, opponent = clamp_to_contact(pose, ball, opponent, world)
         return pose, ball, opponent, _check_turn_rate(turn_rate, n, world)
     robot_r = world.robot.radius
-    on_field = field_contains(pose[:, :2], robot_r - _TOUCH, world)
+    on_field = disc_fits(pose[:, :2], robot_r - _TOUCH, world)
     if not np.all(on_field):
         i = first_frame(~on_field)
         raise InputError(
             f"robot_pose of frame {i} ({pose[i, 0]:.4g}, {pose[i, 1]:.4g}) puts the robot's body"
-            " outside the field"
+            " outside the field or across a wall: it must be clear of every wall by its radius"
+            f" ({robot_r:g} m), on the playing area, in a goal box or across a goal mouth"
         )
 
     ball = object_rows(ball_xy, 2, "ball_xy", n)
@@ -291,10 +332,11 @@ def check_frames(
 
     opponent = object_rows(opponent_pose, 3, "opponent_pose", n)
     has_opp = np.isfinite(opponent[:, 0])
-    bad = has_opp & ~field_contains(opponent[:, :2], robot_r - _TOUCH, world)
+    bad = has_opp & ~disc_fits(opponent[:, :2], robot_r - _TOUCH, world)
     if np.any(bad):
         raise InputError(
-            f"opponent_pose of frame {first_frame(bad)} puts its body outside the field"
+            f"opponent_pose of frame {first_frame(bad)} puts its body outside the field or"
+            " across a wall"
         )
     gap = np.hypot(*(opponent[:, :2] - pose[:, :2]).T)
     bad = has_opp & (gap < 2.0 * robot_r - _TOUCH)

@@ -1,12 +1,13 @@
 """The Khepera's other sensors: eight infra-red proximity sensors and the wheel encoders.
 
 Both are vectorised over robots. The proximity sensors cast one ray each from their mount along
-their direction (``ProximitySpec``) against the walls and goal boxes (the exact octagon caster
-of :mod:`~linescan.world.rays`), the ball's circle and the other robots' circles; the reading
-falls linearly from ``max_reading`` at contact to 0 at ``range``, with Gaussian noise of a share
-of the reading. The encoders count the *commanded* wheel travel (what the wheels turned), in
-int64 position counters whose rounding remainder is carried to the next step, so the counts
-drift from the body's true motion exactly as the wheels slip.
+their direction (``ProximitySpec``) against the walls and goal boxes (the exact caster of
+:mod:`~linescan.world.rays`, from anywhere in the field's outline, a goal box included), the
+ball's circle and the other robots' circles; the reading falls linearly from ``max_reading`` at
+contact to 0 at ``range``, with Gaussian noise of a share of the reading. The encoders count the
+*commanded* wheel travel (what the wheels turned), in int64 position counters whose rounding
+remainder is carried to the next step, so the counts drift from the body's true motion exactly
+as the wheels slip.
 """
 
 from __future__ import annotations
@@ -15,7 +16,7 @@ import numpy as np
 
 from linescan.errors import InputError
 from linescan.world.config import DEFAULT_WORLD, WorldSpec
-from linescan.world.geometry import field_contains
+from linescan.world.geometry import field_contains, outline_contains
 from linescan.world.rays import cast_rays
 
 __all__ = ["Encoders", "proximity_distance", "proximity_readings"]
@@ -85,7 +86,7 @@ def proximity_distance(
     origin, heading = _mounts(pose[rows], world)
     flat_origin = origin.reshape(-1, 2)
     wall, _, _ = cast_rays(flat_origin, heading.reshape(-1, 1), np.zeros(1), None, None, world)
-    part = np.where(field_contains(flat_origin, 0.0, world), wall[:, 0], 0.0).reshape(heading.shape)
+    part = np.where(outline_contains(flat_origin, world), wall[:, 0], 0.0).reshape(heading.shape)
     direction = np.stack([np.cos(heading), np.sin(heading)], axis=-1)
     if ball_xy is not None:
         # The sensors sit near the ball's equator: its full radius.
