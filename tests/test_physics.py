@@ -14,6 +14,7 @@ from linescan.platform.simulated import SimulatedPlatform
 from linescan.representations.robot import MotionRequest
 from linescan.world import DEFAULT_WORLD, disc_fits, field_contains, goal_box_contains, render
 from linescan.world.physics import PhysicsBatch
+from linescan.world.rules import goal_side
 
 STOP = MotionRequest.stop()
 
@@ -142,6 +143,38 @@ def test_goal_detection_and_the_kick_off_after_it() -> None:
     assert -0.30 <= place[0] <= -0.10 and abs(place[2]) <= 0.2
     np.testing.assert_allclose(place, truth.robot_pose[0])
     assert np.all(np.isnan(platform.step(STOP).placement))
+
+
+@pytest.mark.parametrize(("speed", "step", "at_the_end"), [(0.3, 9, 1), (1.0, 2, 0), (2.0, 1, 0)])
+def test_a_ball_that_bounces_out_of_the_goal_within_a_step_is_a_goal(
+    speed: float, step: int, at_the_end: int
+) -> None:
+    # The whole ball is past the line only while its centre is within 4 mm of the box's back
+    # (0.525 + 0.033 ≤ x ≤ 0.595 - 0.033): a fast ball is in and out again within one 50 ms
+    # step, and at the step's end it is back in the mouth (at_the_end 0). The goal is seen at
+    # every 10 ms sub-step and at the ball's touch of the back wall.
+    batch = PhysicsBatch(1)
+    start, velocity = np.array([[0.45, 0.0]]), np.array([[speed, 0.0]])
+    batch.place(np.array([[[0.0, 0.25, 0.0]]]), start, ball_velocity=velocity)
+    goals, ends = [], []
+    for _ in range(step + 1):
+        motion = batch.step(np.zeros((1, 2)), None)
+        goals.append(int(motion.goal[0]))
+        ends.append(int(goal_side(motion.ball_xy)[0]))
+    assert goals == [0] * step + [1]
+    assert ends[-1] == at_the_end
+
+
+def test_a_ball_short_of_the_line_is_no_goal() -> None:
+    batch = PhysicsBatch(1)
+    # It rolls into the mouth and stops with its centre 1 mm short of the whole ball past the line.
+    stop_at = 0.525 + 0.033 - 0.001
+    speed = math.sqrt(2 * 0.3 * (stop_at - 0.45))
+    start, velocity = np.array([[0.45, 0.0]]), np.array([[speed, 0.0]])
+    batch.place(np.array([[[0.0, 0.25, 0.0]]]), start, ball_velocity=velocity)
+    goals = [int(batch.step(np.zeros((1, 2)), None).goal[0]) for _ in range(40)]
+    assert goals == [0] * 40
+    assert batch.ball_xy[0, 0] == pytest.approx(stop_at, abs=0.003)
 
 
 def test_an_own_goal_is_the_defenders_last_touch() -> None:

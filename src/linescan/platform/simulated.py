@@ -44,7 +44,6 @@ from linescan.world.rules import (
     check_placement,
     check_robots_per_match,
     credit_goals,
-    goal_side,
     kickoff_placement,
     kickoff_scene,
     to_attack_frame,
@@ -259,7 +258,7 @@ class SimulatedPlatform(Platform):
         mid_pose = (motion.exposure_pose + self._pose) / 2.0
         turn = (self._pose[:, 2] - motion.exposure_pose[:, 2]) / self.world.camera.exposure_time
         mid_ball = (motion.exposure_ball + self._ball) / 2.0
-        self._score_goals()
+        self._score_goals(motion.goal)
         kicked = np.flatnonzero(self._scored)
         if kicked.size:
             scene = kickoff_scene(kicked.size, self.robots_per_match, self._kick_rng, self.world)
@@ -418,9 +417,10 @@ class SimulatedPlatform(Platform):
         self._pose = self._physics.robot_pose
         self._ball = self._physics.ball_xy
 
-    def _score_goals(self) -> None:
-        """Credit this step's goals (:func:`~linescan.world.rules.credit_goals`)."""
-        side = goal_side(self._ball, self.world)
+    def _score_goals(self, side: np.ndarray) -> None:
+        """Credit this step's goals (:func:`~linescan.world.rules.credit_goals`): ``side`` is the
+        goal each ball was in during the step (:attr:`StepMotion.goal
+        <linescan.world.physics.StepMotion.goal>`), ±1, 0 none."""
         self._scored = side
         if not side.any():
             return

@@ -35,12 +35,13 @@ from linescan.errors import InputError
 from linescan.validation import as_count
 from linescan.world.config import DEFAULT_WORLD, WorldSpec
 from linescan.world.geometry import wall_segments
-from linescan.world.rules import check_robots_per_match
+from linescan.world.rules import check_robots_per_match, goal_side
 
 __all__ = ["PhysicsBatch", "StepMotion"]
 
-# pymunk collision types (which callbacks a contact reaches).
-_WALL, _ROBOT, _BALL = 1, 2, 3
+# pymunk collision types (which callbacks a contact reaches): a goal box's back wall is a wall
+# of its own type, so that the ball's touch of it is seen (a goal, however fast the ball).
+_WALL, _ROBOT, _BALL, _BACK = 1, 2, 3, 4
 
 
 @dataclass(frozen=True, eq=False)
@@ -62,6 +63,10 @@ class StepMotion:
         Ball positions at the end of the step.
     pushed : numpy.ndarray of bool, shape (B,)
         Robots that pushed against a wall or a robot in this step (their wheels slipped).
+    goal : numpy.ndarray of int8, shape (M,)
+        The goal each ball was in during the step (:func:`~linescan.world.rules.goal_side` at
+        the end of a sub-step, or the ball touching a goal box's back wall): +1 the goal at +x,
+        −1 at −x, 0 none. A ball may bounce out of a box within one control step.
     """
 
     travel: np.ndarray
@@ -70,6 +75,7 @@ class StepMotion:
     robot_pose: np.ndarray
     ball_xy: np.ndarray
     pushed: np.ndarray
+    goal: np.ndarray
 
 
 def _new_space(world: WorldSpec) -> pymunk.Space:
@@ -86,12 +92,13 @@ def _add_walls(space: pymunk.Space, world: WorldSpec) -> None:
     """The field's walls: the octagon's edges less the goal mouths, and the goal boxes."""
     dyn = world.ball_dynamics
     start, end = wall_segments(world.field)
+    back = world.field.half_length + world.field.goal_depth
     walls = [
         pymunk.Segment(space.static_body, tuple(a), tuple(b), 0.0)
         for a, b in zip(start, end, strict=True)
     ]
-    for wall in walls:
-        wall.collision_type = _WALL
+    for wall, a, b in zip(walls, start, end, strict=True):
+        wall.collision_type = _BACK if abs(a[0]) == abs(b[0]) == back else _WALL
         # Restitution multiplies: walls 1 so that the ball's own 0.6 is the bounce.
         wall.elasticity = 1.0
         wall.friction = dyn.wall_friction
@@ -165,12 +172,16 @@ class _Match:
         self.wall_collisions = np.zeros(n_robots, dtype=np.int64)
         self.robot_collisions = np.zeros(n_robots, dtype=np.int64)
         self.last_touch = -1
+        # The goal whose back wall the ball touched in this step (+1 / −1), 0 none.
+        self.ball_at_back = 0
         # Robots touching the ball, and whether it rolls: a ball at rest needs no deceleration.
         self._ball_contacts = 0
         self._ball_rolling = False
-        space.on_collision(
-            _ROBOT, _WALL, begin=self._robot_wall_begin, separate=self._robot_wall_end
-        )
+        for wall in (_WALL, _BACK):
+            space.on_collision(
+                _ROBOT, wall, begin=self._robot_wall_begin, separate=self._robot_wall_end
+            )
+        space.on_collision(_BALL, _BACK, begin=self._ball_back_begin)
         space.on_collision(
             _ROBOT, _ROBOT, begin=self._robot_robot_begin, separate=self._robot_robot_end
         )
@@ -207,6 +218,9 @@ class _Match:
     def _ball_robot_begin(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: object) -> None:
         self.last_touch = arbiter.shapes[1].robot_index
         self._ball_contacts += 1
+
+    def _ball_back_begin(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: object) -> None:
+        self.ball_at_back = 1 if self.ball.position.x > 0.0 else -1
 
     def _ball_robot_end(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: object) -> None:
         self._ball_contacts -= 1
@@ -257,7 +271,7 @@ class _Match:
         normals: list[tuple[float, float]] = []
 
         def collect(arbiter: pymunk.Arbiter) -> None:
-            if arbiter.shapes[1].collision_type in (_WALL, _ROBOT):
+            if arbiter.shapes[1].collision_type in (_WALL, _BACK, _ROBOT):
                 normals.append(tuple(arbiter.normal))
 
         body.each_arbiter(collect)
@@ -265,13 +279,15 @@ class _Match:
 
     def advance(
         self, body_speed: np.ndarray, exposure_substep: int
-    ) -> tuple[list, tuple, list, tuple]:
+    ) -> tuple[list, tuple, list, list]:
         """Run one control step's sub-steps with the robots driven at (v, ω), shape (K, 2).
 
         The control bodies move along the chord of the step's arc (the heading half-way through
         the turn), so the robots need no Python between sub-steps; the chord's error is
         ``v·T·(ωT)²/24``, under 0.1 mm at top speed. Returns the robots' (x, y, θ) and the
-        ball's (x, y) after ``exposure_substep`` sub-steps, and both at the end.
+        ball's (x, y) after ``exposure_substep`` sub-steps, the robots' at the end, and the
+        ball's after every sub-step (the last is the end); :attr:`ball_at_back` tells whether
+        it touched a goal box's back wall.
         """
         control_spec = self.world.control
         dt = control_spec.substep
@@ -290,6 +306,8 @@ class _Match:
                 self._lead(body, target, omega)
         exposure_robots: list = []
         exposure_ball: tuple = ()
+        ball_path: list = []
+        self.ball_at_back = 0
         for s in range(control_spec.substeps):
             if s == exposure_substep:
                 exposure_robots = [(*b.position, b.angle) for b in self.robots]
@@ -306,8 +324,9 @@ class _Match:
                 # A ball at rest that no robot touches stays at rest: skip it until one does.
                 self._ball_rolling = speed > 0.0 and scale > 0.0
             self.space.step(dt)
+            ball_path.append(tuple(ball.position))
         final_robots = [(*b.position, b.angle) for b in self.robots]
-        return exposure_robots, exposure_ball, final_robots, tuple(ball.position)
+        return exposure_robots, exposure_ball, final_robots, ball_path
 
 
 class PhysicsBatch:
@@ -425,10 +444,10 @@ class PhysicsBatch:
         exposure_pose = np.empty((self.n_robots, 3))
         exposure_ball = np.empty((self.n_matches, 2))
         robot_pose = np.empty((self.n_robots, 3))
-        ball_xy = np.empty((self.n_matches, 2))
+        ball_path = np.empty((self.n_matches, control.substeps, 2))
         for m, match in enumerate(self._matches):
             rows = slice(m * k_per, (m + 1) * k_per)
-            exposure_pose[rows], exposure_ball[m], robot_pose[rows], ball_xy[m] = match.advance(
+            exposure_pose[rows], exposure_ball[m], robot_pose[rows], ball_path[m] = match.advance(
                 body_speed[rows], self._exposure_substep
             )
         return StepMotion(
@@ -436,9 +455,17 @@ class PhysicsBatch:
             exposure_pose=exposure_pose,
             exposure_ball=exposure_ball,
             robot_pose=robot_pose,
-            ball_xy=ball_xy,
+            ball_xy=ball_path[:, -1].copy(),
             pushed=pushed,
+            goal=self._goals(ball_path),
         )
+
+    def _goals(self, ball_path: np.ndarray) -> np.ndarray:
+        """The goal each ball was in during the step: at a sub-step's end, or at a back wall."""
+        inside = goal_side(ball_path.reshape(-1, 2), self.world).reshape(ball_path.shape[:2])
+        first = inside[np.arange(self.n_matches), np.argmax(inside != 0, axis=1)]
+        at_back = np.array([m.ball_at_back for m in self._matches], dtype=np.int8)
+        return np.where(first != 0, first, at_back).astype(np.int8)
 
     # --- state ------------------------------------------------------------------------------
 
