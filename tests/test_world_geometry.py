@@ -19,6 +19,7 @@ from linescan.world import (
     disc_fits,
     field_contains,
     goal_box_contains,
+    outline_contains,
     sample_ball_positions,
     sample_robot_poses,
     trace,
@@ -199,6 +200,24 @@ IN_THE_BOX = np.array(
         [-0.5675, -0.05, 0.2],  # the other goal: facing across to the far one
     ]
 )
+
+
+def test_the_outline_is_the_playing_area_and_both_goal_boxes() -> None:
+    pts = np.array(
+        [
+            [0.0, 0.0],
+            [0.525, 0.15],  # a post
+            [0.56, -0.15],  # a box's side
+            [-0.595, 0.0],  # a box's back
+            [-0.596, 0.0],  # behind it
+            [0.55, 0.16],  # behind the end wall, beside the box
+            [0.51, 0.32],  # beyond a cut corner
+            [np.nan, 0.0],
+        ]
+    )
+    np.testing.assert_array_equal(
+        outline_contains(pts), [True, True, True, True, False, False, False, False]
+    )
 
 
 def test_walls_seen_from_a_goal_box_match_the_brute_force_caster() -> None:

@@ -181,8 +181,8 @@ def _into_outline(xy: np.ndarray, radius: float, world: WorldSpec) -> np.ndarray
     by_post = post + away * (radius / np.maximum(reach, np.finfo(float).tiny))[:, np.newaxis]
     candidates = np.stack([_into_field(pts, radius, world), channel, by_post])  # (3, m, 2)
     moved = np.hypot(*(candidates - pts).transpose(2, 0, 1))  # (3, m)
+    # (The playing area's point always fits; argmin takes it, the first, should none.)
     moved[~disc_fits(candidates, radius - _TOUCH, world)] = np.inf
-    moved[0][np.all(np.isinf(moved), axis=0)] = 0.0  # none fits: the playing area's
     out[stray] = candidates[np.argmin(moved, axis=0), np.arange(pts.shape[0])]
     return out
 
