@@ -221,13 +221,13 @@ def test_failed_save_leaves_nothing_half_written(tmp_path: Path, monkeypatch) ->
     target.write_bytes(b"old")
     written = []
 
-    def half_then_fail(handle, **arrays: object) -> None:
-        handle.write(b"PK\x03\x04 half an archive")
-        handle.flush()
+    def half_then_fail(member, header: object) -> None:
+        # The first member's header: the archive is half written when the disk fills.
+        member.write(b"half an array")
         written.extend(p.name for p in tmp_path.iterdir() if p != target)
         raise OSError(28, "No space left on device")
 
-    monkeypatch.setattr(np, "savez_compressed", half_then_fail)
+    monkeypatch.setattr(np.lib.format, "write_array_header_1_0", half_then_fail)
     with pytest.raises(OSError, match="No space"):
         save_npz(_frames(), target)
     assert len(written) == 1  # a temporary file beside the target was being written

@@ -29,8 +29,16 @@ class Limits:
     Attributes
     ----------
     max_frames : int
-        Frames in one set, generated or read (a 64-pixel frame with its labels and truth is
-        about 0.2 kB, so 2,000,000 frames are about 0.4 GB).
+        Frames in one set, generated or read from an ``.npz`` archive. ``generate``, ``evaluate``
+        and ``predict`` hold one block of frames at a time, so the bound is one of disk (a
+        64-pixel frame of large-test is about 0.11 kB in its archive, so 10,000,000 frames are
+        about 1.1 GB, and about 0.25 kB more a frame of disk while it is written); a set loaded
+        whole (:func:`~linescan.data.io.load_frames`) takes about 0.2 kB of memory a frame.
+    max_batch_frames : int
+        Frames (or other items) allocated in one batch: rendered or traced at once, drawn by
+        one sampler, read whole from a CSV file (scanlines, labels, odometry), or generated in
+        one piece (``episodes``). A frame rendered with its truth takes about 4 kB while it is
+        drawn, so 2,000,000 are about 8 GB.
     max_seeds : int
         Seeds in one benchmark run (each is a paper-train and a paper-test set and every fit).
     max_seed : int
@@ -86,7 +94,8 @@ class Limits:
         ten minutes of play at the view's 5 pictures a second, about 0.9 GB.
     """
 
-    max_frames: int = 2_000_000
+    max_frames: int = 10_000_000
+    max_batch_frames: int = 2_000_000
     max_seeds: int = 1_000
     max_seed: int = 2**63 - 1
     max_file_bytes: int = 1 << 30

@@ -331,7 +331,14 @@ def as_generator(rng: object, name: str = "rng") -> tuple[np.random.Generator, i
     return np.random.default_rng(seed), seed
 
 
-def as_count(count: object, name: str, minimum: int = 0, maximum: int | None = None) -> int:
+def as_count(
+    count: object,
+    name: str,
+    minimum: int = 0,
+    maximum: int | None = None,
+    *,
+    limit: str | None = None,
+) -> int:
     """Validate a count of things: an int in ``minimum..maximum`` (a numpy integer, not a bool).
 
     Parameters
@@ -343,20 +350,28 @@ def as_count(count: object, name: str, minimum: int = 0, maximum: int | None = N
     minimum : int
         The least count allowed.
     maximum : int, optional
-        The largest (default ``LIMITS.max_frames``, the bound on anything allocated per item).
+        The largest; by default the field ``limit`` of :data:`~linescan.limits.LIMITS`.
+    limit : str, optional
+        The field of ``LIMITS`` that is the largest count when ``maximum`` is not given, named
+        in the message (default ``max_batch_frames``, the bound on anything allocated per item
+        in one batch).
 
     Raises
     ------
     InputError
-        Naming ``name`` and the value.
+        Naming ``name`` and the value: ``"{name} must be at most {maximum}
+        (linescan.limits.LIMITS.{limit}); got {count}"`` for one too large.
     """
-    maximum = LIMITS.max_frames if maximum is None else maximum
+    where = "linescan.limits.LIMITS"
+    if maximum is None:
+        limit = limit or "max_batch_frames"
+        maximum = getattr(LIMITS, limit)
+    if limit is not None:
+        where += f".{limit}"
     if not is_integer(count) or count < minimum:
         raise InputError(f"{name} must be an integer ≥ {minimum}; got {short_repr(count)}")
     if count > maximum:
-        raise InputError(
-            f"{name} must be at most {maximum} (linescan.limits.LIMITS); got {short_repr(count)}"
-        )
+        raise InputError(f"{name} must be at most {maximum} ({where}); got {short_repr(count)}")
     return int(count)
 
 

@@ -1,82 +1,55 @@
-"""Reading and writing frame sets: ``.npz`` archives and CSV files of raw scanlines.
+"""Reading frame sets: ``.npz`` archives and CSV files of raw scanlines, whole or in blocks.
 
 Loading validates everything and answers bad input with one
 :class:`~linescan.errors.DataFileError` naming the file, the row and the problem; nothing is
-half-loaded. Writing goes to a temporary file that replaces the target only when complete.
-No pickle: ``numpy.load`` is called with ``allow_pickle=False``.
+half-loaded. :func:`iter_frames` reads a file a block of frames at a time, checking each block
+as :func:`load_frames` checks the whole. No pickle: ``numpy.load`` is called with
+``allow_pickle=False``. Writing is :mod:`linescan.data.writing`'s (:func:`save_npz` and
+:func:`save_csv` are re-exported here).
 """
 
 from __future__ import annotations
 
-import json
 import math
 import re
 import zipfile
-from contextlib import ExitStack
+from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
 
 from linescan.cameras import K213, LineCameraSpec, as_camera, camera_from_dict
 from linescan.data.frames import OPTIONAL_ARRAYS, FrameSet, FrameSetProblem
+from linescan.data.npz_stream import NpzMember, NpzReader, check_member_sizes, check_zip
+from linescan.data.writing import CSV_CAMERA_PREFIX, ODOMETRY_COLUMNS, save_csv, save_npz
 from linescan.errors import DataFileError, InputError
-from linescan.files import atomic_write, parse_json, read_text
+from linescan.files import parse_json, read_text
 from linescan.limits import LIMITS
+from linescan.validation import as_count
 
 __all__ = [
     "CSV_CAMERA_PREFIX",
+    "KNOWN_NPZ_ARRAYS",
+    "iter_frames",
     "load_frames",
     "load_labels_csv",
     "load_npz",
     "load_odometry_csv",
     "load_scanlines_csv",
+    "npz_meta_camera",
     "save_csv",
     "save_npz",
 ]
 
-_KNOWN = {"scanlines", "meta", "camera", *OPTIONAL_ARRAYS}
+#: The members a frame set's archive may hold.
+KNOWN_NPZ_ARRAYS = frozenset({"scanlines", "meta", "camera", *OPTIONAL_ARRAYS})
 
-#: The comment line that records a CSV file's camera, followed by the camera as JSON
-#: (:meth:`~linescan.cameras.LineCameraSpec.to_dict`); a file without one is of the K213.
-CSV_CAMERA_PREFIX = "# linescan camera:"
-
-# The first bytes of a .npy file (numpy's format) and of a zip member (an .npz is a zip of them).
-_NPY_MAGIC = b"\x93NUMPY"
-_ZIP_MAGIC = b"PK\x03\x04"
 
 # One CSV field: an optional sign and ASCII digits, nothing else (no "1_0", "²", "٣").
 _INTEGER_FIELD = re.compile(r"[+-]?[0-9]+")
 
 # The K213's answer to its read command ``T,2,N`` starts with these fields (any case).
 _K213_PREFIX = ("t", "2", "n")
-
-
-def _refuse_empty(frames: FrameSet, path: str | Path) -> None:
-    if len(frames) == 0:
-        raise DataFileError(path, "cannot be written: the frame set holds no frames")
-
-
-def save_npz(frames: FrameSet, path: str | Path) -> None:
-    """Write a frame set to a compressed ``.npz`` archive (the format of ``docs/data.md``).
-
-    Parameters
-    ----------
-    frames : FrameSet
-        What to write; absent optional arrays are left out of the file.
-    path : str or pathlib.Path
-        The target file; written whole or not at all.
-
-    Raises
-    ------
-    DataFileError
-        For a frame set of no frames (which no loader would read back).
-    """
-    _refuse_empty(frames, path)
-    arrays = dict(frames.arrays())
-    arrays["meta"] = np.asarray(json.dumps(frames.meta, sort_keys=True))
-    arrays["camera"] = np.asarray(json.dumps(frames.camera.to_dict()))
-    with atomic_write(path) as handle:
-        np.savez_compressed(handle, **arrays)
 
 
 def load_npz(path: str | Path) -> FrameSet:
@@ -102,18 +75,18 @@ def load_npz(path: str | Path) -> FrameSet:
         When the file cannot be read, is not an ``.npz`` archive (a zip file), holds an unknown
         or object array, no frames, or any array has a wrong shape, dtype or value.
     """
-    _check_zip(path)
-    _check_member_sizes(path)
+    check_zip(path)
+    check_member_sizes(path)
     raw: dict[str, np.ndarray] = {}
     try:
         loaded = np.load(path, allow_pickle=False)
         if not isinstance(loaded, np.lib.npyio.NpzFile):
             raise DataFileError(path, "is a single .npy array, not an .npz archive")
         with loaded as archive:
-            unknown = sorted(set(archive.files) - _KNOWN)
+            unknown = sorted(set(archive.files) - KNOWN_NPZ_ARRAYS)
             if unknown:
                 raise DataFileError(
-                    path, f"holds unknown arrays {unknown}; known: {sorted(_KNOWN)}"
+                    path, f"holds unknown arrays {unknown}; known: {sorted(KNOWN_NPZ_ARRAYS)}"
                 )
             for name in archive.files:
                 raw[name] = archive[name]
@@ -129,14 +102,7 @@ def load_npz(path: str | Path) -> FrameSet:
         raise DataFileError(path, f"is not a valid .npz archive ({exc})") from None
     except (zipfile.BadZipFile, EOFError, KeyError) as exc:
         raise DataFileError(path, f"is truncated or not an .npz archive ({exc})") from None
-    meta: dict[str, object] = {}
-    if "meta" in raw:
-        meta = _json_member(raw, "meta", path)
-        if not isinstance(meta, dict):
-            raise DataFileError(path, "meta must be a JSON object")
-    camera = K213
-    if "camera" in raw:
-        camera = camera_from_dict(_json_member(raw, "camera", path), str(path))
+    meta, camera = npz_meta_camera(raw, path)
     try:
         arrays = FrameSet.checked_arrays(raw, camera)
     except FrameSetProblem as exc:
@@ -154,58 +120,18 @@ def _json_member(raw: dict[str, np.ndarray], name: str, path: str | Path) -> obj
         raise DataFileError(path, f"{name} {exc.problem}") from None
 
 
-def _check_zip(path: str | Path) -> None:
-    """Refuse, by its first bytes and its zip directory, a file that is not an .npz archive."""
-    try:
-        with open(path, "rb") as handle:
-            head = handle.read(len(_NPY_MAGIC))
-            is_zip = zipfile.is_zipfile(handle)
-    except FileNotFoundError:
-        raise DataFileError(path, "does not exist") from None
-    except OSError as exc:
-        raise DataFileError(path, f"cannot be read ({exc.strerror or exc})") from None
-    if is_zip:
-        return
-    if head.startswith(_NPY_MAGIC):
-        raise DataFileError(path, "is a single .npy array, not an .npz archive")
-    if head.startswith(_ZIP_MAGIC[:2]):
-        raise DataFileError(path, "is truncated: a zip file without its central directory")
-    raise DataFileError(path, "is not an .npz archive (not a zip file)")
-
-
-def _check_member_sizes(path: str | Path) -> None:
-    """Refuse, from the headers alone, an array that would be too large once read.
-
-    An .npz member's header states its shape and dtype; a few bytes of zip can claim terabytes.
-    """
-    try:
-        with zipfile.ZipFile(path) as archive:
-            for info in archive.infolist():
-                if not info.filename.endswith(".npy"):
-                    continue
-                with archive.open(info) as member:
-                    version = np.lib.format.read_magic(member)
-                    if version == (1, 0):
-                        shape, _, dtype = np.lib.format.read_array_header_1_0(member)
-                    else:
-                        shape, _, dtype = np.lib.format.read_array_header_2_0(member)
-                name = info.filename.removesuffix(".npy")
-                if shape and shape[0] > LIMITS.max_frames:
-                    raise DataFileError(
-                        path,
-                        f"{name} claims {shape[0]} frames; at most {LIMITS.max_frames} are read"
-                        " (linescan.limits.LIMITS)",
-                    )
-                if math.prod(shape) * dtype.itemsize > LIMITS.max_array_bytes:
-                    raise DataFileError(
-                        path,
-                        f"{name} claims shape {shape} of {dtype}, more than"
-                        f" {LIMITS.max_array_bytes} bytes (linescan.limits.LIMITS)",
-                    )
-    except DataFileError:
-        raise
-    except (zipfile.BadZipFile, EOFError, OSError, ValueError) as exc:
-        raise DataFileError(path, f"is truncated or not an .npz archive ({exc})") from None
+def npz_meta_camera(raw: dict[str, np.ndarray], path: str | Path) -> tuple[dict, LineCameraSpec]:
+    """Take an archive's ``meta`` and ``camera`` members out of ``raw``, parsed and checked: a
+    dict (empty without one) and the camera (the K213 without one)."""
+    meta: dict[str, object] = {}
+    if "meta" in raw:
+        meta = _json_member(raw, "meta", path)
+        if not isinstance(meta, dict):
+            raise DataFileError(path, "meta must be a JSON object")
+    camera = K213
+    if "camera" in raw:
+        camera = camera_from_dict(_json_member(raw, "camera", path), str(path))
+    return meta, camera
 
 
 def _csv_fields(line: str, path: str | Path, number: int) -> list[str]:
@@ -253,10 +179,11 @@ def _read_csv_rows(
         line = line.strip()
         if not line or line.startswith("#"):
             continue
-        if len(rows) == LIMITS.max_frames:
+        if len(rows) == LIMITS.max_batch_frames:
             raise DataFileError(
                 path,
-                f"holds more than {LIMITS.max_frames} frames (linescan.limits.LIMITS)",
+                f"holds more than {LIMITS.max_batch_frames} frames, read whole"
+                " (linescan.limits.LIMITS.max_batch_frames)",
                 number,
                 "line",
             )
@@ -341,10 +268,6 @@ def load_labels_csv(path: str | Path, camera: object = None) -> np.ndarray:
     return _read_csv_rows(path, "label codes", 0, 3, camera)[0].astype(np.int8)
 
 
-#: The columns of an odometry CSV, one frame a line, beside a CSV of scanlines.
-ODOMETRY_COLUMNS = ("episode", "time", "encoder_left", "encoder_right")
-
-
 #: The range of an integer column of an odometry CSV: what an int64 array holds.
 _INT64 = np.iinfo(np.int64)
 
@@ -384,7 +307,7 @@ def load_odometry_csv(path: str | Path) -> dict[str, np.ndarray]:
         When the file is missing, unreadable, too large or not text; naming the line of a row
         with a missing column, a time that is not a finite number, an episode id or counter
         that is not an integer or lies outside an int64 (at most ``LIMITS.max_integer_digits``
-        digits are read), or the line past ``LIMITS.max_frames`` frames.
+        digits are read), or the line past ``LIMITS.max_batch_frames`` frames.
     """
     text = read_text(path)
     episode, time, encoders = [], [], []
@@ -400,10 +323,11 @@ def load_odometry_csv(path: str | Path) -> dict[str, np.ndarray]:
             raise DataFileError(
                 path, f"has {len(fields)} values ({what}); expected {names}", number, "line"
             )
-        if len(episode) == LIMITS.max_frames:
+        if len(episode) == LIMITS.max_batch_frames:
             raise DataFileError(
                 path,
-                f"holds more than {LIMITS.max_frames} frames (linescan.limits.LIMITS)",
+                f"holds more than {LIMITS.max_batch_frames} frames, read whole"
+                " (linescan.limits.LIMITS.max_batch_frames)",
                 number,
                 "line",
             )
@@ -498,71 +422,113 @@ def load_frames(
     return frames
 
 
-def save_csv(
-    frames: FrameSet,
+#: The 0-d JSON members of a frame set's archive; the others hold a row a frame.
+_JSON_MEMBERS = ("meta", "camera")
+
+
+def _streamable(path: str | Path) -> list[NpzMember] | None:
+    """The members of an archive that can be read by rows: known names, each once, the
+    per-frame ones of one number of rows (at least one) stored row-major without objects, the
+    JSON ones 0-d strings; None for any other (which :func:`load_npz` reads, or refuses)."""
+    check_zip(path)
+    members = check_member_sizes(path)
+    try:
+        with zipfile.ZipFile(path) as archive:
+            names = archive.namelist()
+    except (zipfile.BadZipFile, OSError):
+        return None
+    found = {m.name: m for m in members}
+    if len(names) != len(members) or len(found) != len(members):
+        return None
+    if not set(found) <= KNOWN_NPZ_ARRAYS or "scanlines" not in found:
+        return None
+    rows = found["scanlines"].shape[:1]
+    for member in members:
+        if member.name in _JSON_MEMBERS:
+            plain = member.shape == () and member.dtype.kind == "U"
+        else:
+            plain = member.shape[:1] == rows and not member.dtype.hasobject
+            plain = plain and not (member.fortran_order and len(member.shape) > 1)
+        if not plain:
+            return None
+    return members if rows and rows[0] > 0 else None
+
+
+def _block_meta(meta: dict, start: int, stop: int, n_frames: int) -> dict:
+    """A block's ``meta``: the file's, with its per-frame ``categories`` cut to the block."""
+    categories = meta.get("categories")
+    if isinstance(categories, list) and len(categories) == n_frames:
+        return {**meta, "categories": categories[start:stop]}
+    return meta
+
+
+def _cut(frames: FrameSet, block: int) -> Iterator[FrameSet]:
+    for start in range(0, len(frames), block):
+        stop = min(start + block, len(frames))
+        part = frames.subset(slice(start, stop))
+        yield FrameSet(
+            **part.arrays(),
+            meta=_block_meta(frames.meta, start, stop, len(frames)),
+            camera=frames.camera,
+        )
+
+
+def iter_frames(
     path: str | Path,
+    block: int,
     labels_path: str | Path | None = None,
     odometry_path: str | Path | None = None,
-) -> None:
-    """Write scanlines (and optionally labels) as CSV, one frame a line.
+    camera: object = None,
+) -> Iterator[FrameSet]:
+    """The frames of :func:`load_frames`, ``block`` frames at a time (the last block shorter).
+
+    An ``.npz`` archive is read a block at a time from its members' streams (memory holds one
+    block), each block checked as :func:`load_npz` checks the whole and a bad value named by
+    its frame in the file. A CSV file, or an archive whose arrays cannot be read by rows (stored
+    column-major, say), is read whole by :func:`load_frames` and given in blocks.
 
     Parameters
     ----------
-    frames : FrameSet
-        The frames to write.
-    path : str or pathlib.Path
-        The scanlines file.
-    labels_path : str or pathlib.Path, optional
-        Where to write the labels; the frame set must have them.
-    odometry_path : str or pathlib.Path, optional
-        Where to write the sequence columns (:data:`ODOMETRY_COLUMNS`); the frames must carry
-        ``episode``, ``time`` and ``encoders``.
+    path, labels_path, odometry_path, camera
+        As for :func:`load_frames`.
+    block : int
+        Frames a block, 1..``LIMITS.max_batch_frames``.
 
-    All files are written in full to temporary files before either replaces its target, so a
-    failure while writing (a full disk, an interrupt) leaves the old pair as it was; only a
-    failure of the final renames themselves could leave one file new and the other old.
+    Yields
+    ------
+    FrameSet
+        Each block, its ``meta`` the file's with ``categories`` (where the file has one a
+        frame) cut to the block's frames.
 
     Raises
     ------
     DataFileError
-        For a frame set of no frames, or labels asked for that the frames do not carry.
+        As :func:`load_frames`; a problem found in a later block is raised when that block is
+        read, after the blocks before it were given.
+    InputError
+        On a block size that is not an integer in range.
     """
-    _refuse_empty(frames, path)
-    if labels_path is not None and frames.labels is None:
-        raise DataFileError(labels_path, "cannot be written: the frames carry no labels")
-    # The K213's files keep the bytes they had before cameras were recorded.
-    header = "" if frames.camera == K213 else _camera_comment(frames.camera)
-    targets = [(Path(path), frames.scanlines, "%d", header)]
-    if labels_path is not None:
-        targets.append((Path(labels_path), frames.labels, "%d", header))
-    if odometry_path is not None:
-        if frames.episode is None or frames.time is None or frames.encoders is None:
-            raise DataFileError(
-                odometry_path, "cannot be written: the frames carry no episode, time and encoders"
-            )
-        # One structured row a frame: the integer columns stay integers, time keeps its digits.
-        table = np.empty(len(frames), dtype=[("e", "i8"), ("t", "f8"), ("l", "i8"), ("r", "i8")])
-        table["e"], table["t"] = frames.episode, frames.time
-        table["l"], table["r"] = frames.encoders[:, 0], frames.encoders[:, 1]
-        fmt = "%d,%.17g,%d,%d"
-        targets.append((Path(odometry_path), table, fmt, ",".join(ODOMETRY_COLUMNS)))
-    _write_texts_together(targets)
-
-
-def _camera_comment(camera: LineCameraSpec) -> str:
-    """The :data:`CSV_CAMERA_PREFIX` line, less the ``# `` that ``numpy.savetxt`` writes."""
-    return f"{CSV_CAMERA_PREFIX[2:]} {json.dumps(camera.to_dict())}"
-
-
-def _write_texts_together(targets: list[tuple[Path, np.ndarray, str, str]]) -> None:
-    """Write each array as CSV to its target: every temporary file in full, then the renames.
-
-    Each :func:`atomic_write` renames its temporary file over its target when its block ends;
-    the blocks are nested, so no rename happens before every file has been written and flushed,
-    and an error in any of them discards every temporary file.
-    """
-    with ExitStack() as stack:
-        for target, array, fmt, header in targets:
-            handle = stack.enter_context(atomic_write(target, "w"))
-            np.savetxt(handle, array, fmt=fmt, delimiter=",", header=header)
-            handle.flush()
+    block = as_count(block, "the block size", minimum=1)
+    members = None
+    if Path(path).suffix.lower() == ".npz" and labels_path is None and odometry_path is None:
+        members = _streamable(path)
+    if members is None:
+        yield from _cut(load_frames(path, labels_path, odometry_path, camera), block)
+        return
+    with NpzReader(path, members) as reader:
+        raw = {m.name: reader.whole(m.name) for m in members if m.name in _JSON_MEMBERS}
+        meta, found = npz_meta_camera(raw, path)
+        if camera is not None and found != as_camera(camera):
+            wanted = as_camera(camera).describe()
+            raise DataFileError(path, f"holds frames of camera {found.describe()}, not {wanted}")
+        names = [m.name for m in members if m.name not in _JSON_MEMBERS]
+        start, n_frames = 0, reader.members["scanlines"].shape[0]
+        for arrays in reader.blocks(names, block):
+            try:
+                checked = FrameSet.checked_arrays(arrays, found)
+            except FrameSetProblem as exc:
+                row = None if exc.row is None else start + exc.row
+                raise DataFileError(path, exc.problem, row) from None
+            stop = start + len(checked["scanlines"])
+            yield FrameSet(**checked, meta=_block_meta(meta, start, stop, n_frames), camera=found)
+            start = stop

@@ -63,6 +63,7 @@ __all__ = [
     "METRIC_NAMES",
     "FrameScores",
     "Metric",
+    "ScoreTotals",
     "evaluate",
     "failure_modes",
     "score_frames",
@@ -374,30 +375,133 @@ def _f1(name: str, tp: int, fp: int, fn: int, confidence: float) -> Metric:
 _CM = 100.0
 
 
-def _median_error(name: str, scores: FrameScores, confidence: float) -> Metric:
-    judged = scores.distance_judged
-    error = scores.distance_error[judged]
-    given = error[~np.isnan(error)]
+def _median_error(name: str, totals: ScoreTotals, confidence: float) -> Metric:
+    given = totals.distance_errors
     if given.size == 0:
-        return Metric(name, float("nan"), 0, int(judged.sum()), float("nan"), float("nan"))
+        return Metric(name, float("nan"), 0, totals.distance_cases, float("nan"), float("nan"))
     low, high = median_interval_normal(given, confidence)
     return Metric(
         name,
         _CM * float(np.median(given)),
         int(given.size),
-        int(judged.sum()),
+        totals.distance_cases,
         _CM * low,
         _CM * high,
     )
 
 
-def summarise(scores: FrameScores, confidence: float = CONFIDENCE) -> list[Metric]:
+def _sum(values: np.ndarray | None) -> int | None:
+    return None if values is None else int(values.sum())
+
+
+def _plus(a: int | None, b: int | None, what: str) -> int | None:
+    if (a is None) != (b is None):
+        raise InputError(f"cannot add scores with {what} to scores without")
+    return None if a is None else a + b
+
+
+@dataclass(frozen=True, eq=False)
+class ScoreTotals:
+    """What :func:`summarise` needs of a set's :class:`FrameScores`: counts, the pixel
+    confusion summed over frames and the distance errors, so that a set scored a block at a
+    time (``ScoreTotals.of(block_scores)`` added up) is summarised exactly as in one piece.
+
+    Attributes
+    ----------
+    frames, ball_presence, ball_location : int
+        Frames, and frames with ball presence and location correct.
+    goal_presence, goal_location, robot_presence : int or None
+        Frames with these correct; None where the scores have none.
+    distance_right, distance_judged : int or None
+        Frames whose distance class is right, and judged.
+    distance_errors : numpy.ndarray of float64 or None
+        The distance errors given (metres), in frame order; ``distance_cases`` the frames
+        judged.
+    confusion : numpy.ndarray of int64, shape (4, 4), or None
+        Pixel counts over all frames, ``confusion[true, predicted]``.
+    """
+
+    frames: int
+    ball_presence: int
+    ball_location: int
+    goal_presence: int | None = None
+    goal_location: int | None = None
+    distance_right: int | None = None
+    distance_judged: int | None = None
+    distance_errors: np.ndarray | None = None
+    distance_cases: int = 0
+    robot_presence: int | None = None
+    confusion: np.ndarray | None = None
+
+    @classmethod
+    def of(cls, scores: FrameScores) -> ScoreTotals:
+        """The totals of per-frame judgements."""
+        distance_right = distance_judged = None
+        if scores.distance_ok is not None:
+            judged = ~np.isnan(scores.distance_ok)
+            distance_right = int(scores.distance_ok[judged].sum())
+            distance_judged = int(judged.sum())
+        errors, cases = None, 0
+        if scores.distance_error is not None:
+            error = scores.distance_error[scores.distance_judged]
+            errors, cases = error[~np.isnan(error)], int(scores.distance_judged.sum())
+        return cls(
+            frames=len(scores),
+            ball_presence=int(scores.ball_presence_ok.sum()),
+            ball_location=int(scores.ball_location_ok.sum()),
+            goal_presence=_sum(scores.goal_presence_ok),
+            goal_location=_sum(scores.goal_location_ok),
+            distance_right=distance_right,
+            distance_judged=distance_judged,
+            distance_errors=errors,
+            distance_cases=cases,
+            robot_presence=_sum(scores.robot_presence_ok),
+            confusion=None if scores.confusion is None else scores.confusion.sum(axis=0),
+        )
+
+    def __add__(self, other: ScoreTotals) -> ScoreTotals:
+        """The totals of two sets of frames, one after the other.
+
+        Raises
+        ------
+        InputError
+            When one holds a kind of score the other has not (scores of two methods).
+        """
+        counts = {
+            name: _plus(getattr(self, name), getattr(other, name), name)
+            for name in (
+                "frames",
+                "ball_presence",
+                "ball_location",
+                "goal_presence",
+                "goal_location",
+                "distance_right",
+                "distance_judged",
+                "distance_cases",
+                "robot_presence",
+            )
+        }
+        arrays = {}
+        for name in ("distance_errors", "confusion"):
+            mine, theirs = getattr(self, name), getattr(other, name)
+            _plus(None if mine is None else 0, None if theirs is None else 0, name)
+            if mine is None:
+                arrays[name] = None
+            elif name == "confusion":
+                arrays[name] = mine + theirs
+            else:
+                arrays[name] = np.concatenate([mine, theirs])
+        return ScoreTotals(**counts, **arrays)
+
+
+def summarise(scores: FrameScores | ScoreTotals, confidence: float = CONFIDENCE) -> list[Metric]:
     """Percentages with Wilson intervals from per-frame judgements.
 
     Parameters
     ----------
-    scores : FrameScores
-        From :func:`score_frames` (or a :meth:`FrameScores.subset` of it).
+    scores : FrameScores or ScoreTotals
+        From :func:`score_frames` (or a :meth:`FrameScores.subset` of it), or the totals of a
+        set scored a block at a time (the same figures as its scores in one piece).
     confidence : float
         Confidence level of the intervals.
 
@@ -407,35 +511,28 @@ def summarise(scores: FrameScores, confidence: float = CONFIDENCE) -> list[Metri
         In the order of :data:`METRIC_NAMES`, leaving out the metrics the method cannot be scored
         on (see the module notes).
     """
-    presence, location = int(scores.ball_presence_ok.sum()), int(scores.ball_location_ok.sum())
-    n_frames = len(scores)
+    totals = scores if isinstance(scores, ScoreTotals) else ScoreTotals.of(scores)
+    presence, location, n_frames = totals.ball_presence, totals.ball_location, totals.frames
     metrics = [
         _proportion("ball_presence", presence, n_frames, confidence),
         _proportion("ball_location", location, n_frames, confidence),
         _proportion("rate", location, presence, confidence),
     ]
-    if scores.goal_presence_ok is not None:
+    for name in ("goal_presence", "goal_location"):
+        if getattr(totals, name) is not None:
+            metrics.append(_proportion(name, getattr(totals, name), n_frames, confidence))
+    if totals.distance_right is not None:
         metrics.append(
-            _proportion("goal_presence", int(scores.goal_presence_ok.sum()), n_frames, confidence)
+            _proportion("distance_class", totals.distance_right, totals.distance_judged, confidence)
         )
-    if scores.goal_location_ok is not None:
-        metrics.append(
-            _proportion("goal_location", int(scores.goal_location_ok.sum()), n_frames, confidence)
-        )
-    if scores.distance_ok is not None:
-        judged = ~np.isnan(scores.distance_ok)
-        right = int(scores.distance_ok[judged].sum())
-        metrics.append(_proportion("distance_class", right, int(judged.sum()), confidence))
-    if scores.distance_error is not None:
-        error = _median_error("ball_distance_error", scores, confidence)
+    if totals.distance_errors is not None:
+        error = _median_error("ball_distance_error", totals, confidence)
         metrics.append(error)
         metrics.append(_proportion("ball_distance_given", error.k, error.n, confidence))
-    if scores.robot_presence_ok is not None:
-        metrics.append(
-            _proportion("robot_presence", int(scores.robot_presence_ok.sum()), n_frames, confidence)
-        )
-    if scores.confusion is not None:
-        total = scores.confusion.sum(axis=0)  # (true, predicted)
+    if totals.robot_presence is not None:
+        metrics.append(_proportion("robot_presence", totals.robot_presence, n_frames, confidence))
+    if totals.confusion is not None:
+        total = totals.confusion  # (true, predicted)
         metrics.append(
             _proportion("pixel_accuracy", int(np.trace(total)), int(total.sum()), confidence)
         )
