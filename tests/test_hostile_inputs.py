@@ -1001,15 +1001,13 @@ def _run(code: str, cwd: Path) -> subprocess.CompletedProcess:
 
 
 def test_sigterm_in_a_cli_write_exits_143_quietly(tmp_path: Path) -> None:
-    # The signal arrives while save_npz writes (patched in to be certain of the moment).
+    # The signal arrives while the archive is written (patched in to be certain of the moment).
     code = (
         "import os, signal, numpy as np\n"
-        "import linescan.data.io as io\n"
-        "real = np.savez_compressed\n"
-        "def slow(handle, **arrays):\n"
-        "    handle.write(b'partial')\n"
+        "def slow(member, header):\n"
+        "    member.write(b'partial')\n"
         "    os.kill(os.getpid(), signal.SIGTERM)\n"
-        "io.np.savez_compressed = slow\n"
+        "np.lib.format.write_array_header_1_0 = slow\n"
         "from linescan.cli import main\n"
         "raise SystemExit(main(['generate', 'paper-test', '--frames', '3', '--out', 'x.npz']))\n"
     )
@@ -1061,7 +1059,8 @@ def test_without_numba_the_same_kernels_run_interpreted(tmp_path: Path) -> None:
 
 
 def test_the_limits_are_the_documented_values() -> None:
-    assert LIMITS.max_frames == 2_000_000
+    assert LIMITS.max_frames == 10_000_000
+    assert LIMITS.max_batch_frames == 2_000_000
     assert LIMITS.max_seeds == 1_000
     assert LIMITS.max_seed == 9_223_372_036_854_775_807
     assert LIMITS.max_file_bytes == 1_073_741_824
@@ -1083,9 +1082,10 @@ def test_the_limits_are_the_documented_values() -> None:
 def test_counts_at_the_limit_pass_and_one_more_is_refused() -> None:
     from linescan.validation import as_count, as_seed
 
-    assert as_count(LIMITS.max_frames, "n") == LIMITS.max_frames
-    with pytest.raises(InputError, match="at most 2000000"):
-        as_count(LIMITS.max_frames + 1, "n")
+    assert as_count(LIMITS.max_batch_frames, "n") == LIMITS.max_batch_frames
+    with pytest.raises(InputError, match=r"at most 2000000 \(linescan.limits.LIMITS.max_batch_"):
+        as_count(LIMITS.max_batch_frames + 1, "n")
+    assert as_count(LIMITS.max_frames, "n", limit="max_frames") == LIMITS.max_frames
     assert as_seed(LIMITS.max_seed) == LIMITS.max_seed
     with pytest.raises(InputError, match="a huge integer"):
         as_seed(10**400)

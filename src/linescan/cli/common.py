@@ -30,6 +30,16 @@ def add_frames_command(
         "the camera DATA is of: a CSV that records none is read as NAME; a file recording "
         "another camera is refused (default: the file's own, k213 if it records none)",
     )
+    from linescan.data.io import READ_BLOCK_FRAMES
+
+    parser.add_argument(
+        "--block",
+        type=int,
+        default=None,
+        metavar="N",
+        help="frames read and recognised at a time: memory holds one block, the figures are "
+        f"those of the whole file (default {READ_BLOCK_FRAMES})",
+    )
     return parser
 
 
@@ -148,6 +158,24 @@ def read_frames(args: argparse.Namespace) -> FrameSet:
     camera = getattr(args, "camera", None)
     return load_frames(
         args.data,
+        labels_path=getattr(args, "labels", None),
+        odometry_path=getattr(args, "odometry", None),
+        camera=None if camera is None else as_camera(camera),
+    )
+
+
+def frame_blocks(args: argparse.Namespace) -> Iterator[FrameSet]:
+    """The DATA file of the command a ``--block`` of frames at a time
+    (:func:`linescan.data.io.iter_frames`; a CSV file is read whole, then given in blocks)."""
+    from linescan.cameras import as_camera
+    from linescan.data.io import READ_BLOCK_FRAMES, iter_frames
+    from linescan.validation import as_count
+
+    block = READ_BLOCK_FRAMES if args.block is None else as_count(args.block, "--block", 1)
+    camera = getattr(args, "camera", None)
+    return iter_frames(
+        args.data,
+        block,
         labels_path=getattr(args, "labels", None),
         odometry_path=getattr(args, "odometry", None),
         camera=None if camera is None else as_camera(camera),

@@ -7,7 +7,13 @@ import math
 from dataclasses import replace
 from pathlib import Path
 
-from linescan.cli.common import add_frames_command, input_files, read_frames, recogniser_for
+from linescan.cli.common import (
+    add_frames_command,
+    frame_blocks,
+    input_files,
+    read_frames,
+    recogniser_for,
+)
 from linescan.validation import check_output
 
 
@@ -102,7 +108,7 @@ def run(args: argparse.Namespace) -> int:
 
     from linescan.errors import InputError
     from linescan.evaluation.benchmark import Record, predict_set, score_set
-    from linescan.evaluation.metrics import summarise
+    from linescan.evaluation.metrics import ScoreTotals, summarise
     from linescan.evaluation.report import write_records
 
     if args.png is not None and not args.track:
@@ -111,20 +117,28 @@ def run(args: argparse.Namespace) -> int:
         raise InputError("--sure-evidence decides tracked frames: it needs --track")
     if args.episode is not None and args.png is None:
         raise InputError("--episode picks the episode --png draws: it needs --png")
+    if args.block is not None and args.track:
+        raise InputError("--track follows whole sequences: it reads the file whole, not by --block")
     if args.json is not None:
         check_output(args.json, "--json", (".json",), inputs=input_files(args))
     if args.png is not None:
         check_output(args.png, "--png", (".png",), inputs=[*input_files(args), args.json])
-    frames = read_frames(args)
-    recogniser = recogniser_for(args, frames.camera)
     if args.track:
-        return _run_tracked(args, frames, recogniser)
-    # A model that reads the turn rate gets each frame's (on a robot, its encoders').
-    percept = predict_set(recogniser, frames)
-    metrics = summarise(score_set(frames, percept))
+        frames = read_frames(args)
+        return _run_tracked(args, frames, recogniser_for(args, frames.camera))
+    # Read, recognised and scored a block at a time; the totals give the figures of the whole.
+    recogniser, totals, n_frames, seed = None, None, 0, None
+    for block in frame_blocks(args):
+        if recogniser is None:
+            recogniser = recogniser_for(args, block.camera)
+            seed = block.meta.get("seed") if isinstance(block.meta.get("seed"), int) else None
+        # A model that reads the turn rate gets each frame's (on a robot, its encoders').
+        part = ScoreTotals.of(score_set(block, predict_set(recogniser, block)))
+        totals = part if totals is None else totals + part
+        n_frames += len(block)
+    metrics = summarise(totals)
     dataset = args.data.name
-    seed = frames.meta.get("seed") if isinstance(frames.meta.get("seed"), int) else None
-    table = Table(title=f"{recogniser.name} on {args.data} ({len(frames)} frames)")
+    table = Table(title=f"{recogniser.name} on {args.data} ({n_frames} frames)")
     for column in ("metric", "percent", "95 % interval", "k / n"):
         table.add_column(column, justify="left" if column == "metric" else "right")
     for m in metrics:

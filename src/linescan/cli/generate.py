@@ -56,40 +56,50 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from linescan.cli.common import world_for
-    from linescan.data import save_csv, save_npz
+    from linescan.data.writing import FrameSetWriter
     from linescan.errors import InputError
     from linescan.labels import Label
-    from linescan.play.datasets import generate
-    from linescan.validation import check_output
+    from linescan.play.datasets import generate_blocks, joined_meta
+    from linescan.progress import Progress
+    from linescan.validation import as_count, check_output
 
     check_output(args.out, "--out", (".npz", ".csv"))
     suffix = args.out.suffix.lower()
-    labels_path = args.out.with_suffix(".labels.csv")
+    labels_path = odometry_path = None
     if suffix == ".csv":
+        labels_path = args.out.with_suffix(".labels.csv")
         check_output(labels_path, "--out's labels file", (".csv",))
         if args.protocol == "episodes":
             odometry_path = args.out.with_suffix(".odometry.csv")
             check_output(odometry_path, "--out's odometry file", (".csv",))
-    world = world_for(args)
-    kwargs: dict[str, object] = {"camera_seed": args.camera_seed, "world": world}
+    kwargs: dict[str, object] = {"camera_seed": args.camera_seed}
     if args.frames is not None:
         if args.protocol == "paper-train":
             raise InputError("--frames does not apply to paper-train (always 110 frames)")
-        kwargs["n"] = args.frames
-    frames = generate(args.protocol, args.seed, opponents=args.opponents, **kwargs)
-    if suffix == ".npz":
-        save_npz(frames, args.out)
-    else:
-        odometry = None if frames.episode is None else args.out.with_suffix(".odometry.csv")
-        save_csv(frames, args.out, labels_path=labels_path, odometry_path=odometry)
+        # Episodes are played in one piece; the other sets are written a block at a time.
+        limit = "max_batch_frames" if args.protocol == "episodes" else "max_frames"
+        kwargs["n"] = as_count(args.frames, "-n (--frames)", minimum=1, limit=limit)
+    kwargs["world"] = world_for(args)
+    seen = {"ball": 0, "turning": 0, "robot": 0}
+    metas = []
+    with (
+        Progress(quiet=args.quiet) as progress,
+        FrameSetWriter(args.out, labels_path, odometry_path) as out,
+    ):
+        task = progress.add_task(f"generating {args.protocol}", total=args.frames or 1)
+        for block in generate_blocks(args.protocol, args.seed, opponents=args.opponents, **kwargs):
+            out.append(block)
+            metas.append(block.meta)
+            seen["ball"] += int((block.labels == Label.BALL).any(axis=1).sum())
+            seen["turning"] += int(np.count_nonzero(block.turn_rate))
+            seen["robot"] += int((block.labels == Label.ROBOT).any(axis=1).sum())
+            progress.advance(task, len(block) if args.frames else 1)
+        out.finish(joined_meta(metas))
     if not args.quiet:
-        balls = int((frames.labels == Label.BALL).any(axis=1).sum())
-        turning = int(np.count_nonzero(frames.turn_rate))
-        robots = int((frames.labels == Label.ROBOT).any(axis=1).sum())
         print(
-            f"wrote {args.out}: {len(frames)} frames of {args.protocol} (seed {args.seed}, camera"
-            f" {frames.camera.describe()}), "
-            f"{balls} with the ball in view, {turning} while turning, {robots} with an opponent"
-            " in view"
+            f"wrote {args.out}: {out.frames} frames of {args.protocol} (seed {args.seed}, camera"
+            f" {out.camera.describe()}), "
+            f"{seen['ball']} with the ball in view, {seen['turning']} while turning,"
+            f" {seen['robot']} with an opponent in view"
         )
     return 0

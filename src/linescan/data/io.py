@@ -30,6 +30,7 @@ from linescan.validation import as_count
 __all__ = [
     "CSV_CAMERA_PREFIX",
     "KNOWN_NPZ_ARRAYS",
+    "READ_BLOCK_FRAMES",
     "iter_frames",
     "load_frames",
     "load_labels_csv",
@@ -421,6 +422,10 @@ def load_frames(
         )
     return frames
 
+
+#: Frames :func:`iter_frames` gives at a time by default (``evaluate`` and ``predict
+#: --block``): about 10 MB of a 64-pixel camera's arrays.
+READ_BLOCK_FRAMES = 50_000
 
 #: The 0-d JSON members of a frame set's archive; the others hold a row a frame.
 _JSON_MEMBERS = ("meta", "camera")

@@ -209,8 +209,9 @@ class NpzWriter:
             self._spools[name].write(np.ascontiguousarray(value).tobytes())
         self.rows += lengths.pop()
 
-    def finish(self, others: dict[str, np.ndarray]) -> None:
-        """Write the archive: every per-frame array's member, then ``others`` (as they are).
+    def finish(self, others: dict[str, np.ndarray | str]) -> None:
+        """Write the archive: every per-frame array's member, then ``others`` (as they are; a
+        string as the 0-d unicode array ``numpy.asarray`` makes of it, encoded a piece at a time).
 
         Raises
         ------
@@ -235,13 +236,29 @@ class NpzWriter:
                         member.write(chunk)
             for name, value in others.items():
                 with self._member(archive, name) as member:
-                    np.lib.format.write_array(member, np.asarray(value), allow_pickle=False)
+                    if isinstance(value, str):
+                        _write_text(member, value)
+                    else:
+                        np.lib.format.write_array(member, value, allow_pickle=False)
 
     @staticmethod
     def _member(archive: zipfile.ZipFile, name: str) -> IO[bytes]:
         info = zipfile.ZipInfo(f"{name}.npy", date_time=ZIP_DATE)
         info.compress_type = zipfile.ZIP_DEFLATED
         return archive.open(info, "w", force_zip64=True)
+
+
+def _write_text(member: IO[bytes], text: str) -> None:
+    """``text`` as the 0-d array ``numpy.asarray(text)`` (UTF-32 code points), without holding
+    the four bytes a character that the array would."""
+    length = max(len(text), 1)  # numpy stores an empty string as one NUL character
+    header = {"descr": f"<U{length}", "fortran_order": False, "shape": ()}
+    np.lib.format.write_array_header_1_0(member, header)
+    step = _COPY_BYTES // 4
+    for start in range(0, len(text), step):
+        member.write(text[start : start + step].encode("utf-32-le"))
+    if not text:
+        member.write(bytes(4))
 
 
 class NpzReader:

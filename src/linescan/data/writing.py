@@ -44,13 +44,10 @@ _ODOMETRY_ROW = np.dtype([("e", "i8"), ("t", "f8"), ("l", "i8"), ("r", "i8")])
 _ODOMETRY_FORMAT = "%d,%.17g,%d,%d"
 
 
-def npz_others(meta: dict, camera: LineCameraSpec) -> dict[str, np.ndarray]:
+def npz_others(meta: dict, camera: LineCameraSpec) -> dict[str, str]:
     """The members of a frame set's archive beside its arrays: ``meta`` and ``camera`` as JSON
-    strings (0-d unicode arrays), as :func:`save_npz` writes them."""
-    return {
-        "meta": np.asarray(json.dumps(meta, sort_keys=True)),
-        "camera": np.asarray(json.dumps(camera.to_dict())),
-    }
+    strings (written as 0-d unicode arrays), as :func:`save_npz` writes them."""
+    return {"meta": json.dumps(meta, sort_keys=True), "camera": json.dumps(camera.to_dict())}
 
 
 def _camera_comment(camera: LineCameraSpec) -> str:
