@@ -52,7 +52,12 @@ def _figures(table: str) -> list[str]:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--frames", type=int, nargs="+", default=[100_000, 1_000_000])
-X
+    parser.add_argument(
+        "--method",
+        default="fuzzy-v2",
+        help="evaluate's --method (default fuzzy-v2: fast, so that reading and scoring, not "
+        "recognition, is what is timed)",
+    )
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument(
         "--whole", action="store_true", help="score the largest file in one block too"
