@@ -512,6 +512,57 @@ CLI_ROWS: dict[str, tuple[dict, list[str], str]] = {
         ["drive", "--port", "{no-port}", "--log", "{missing/run.npz}"],
         "does not exist",
     ),
+    # -- Options that would be ignored, and the bounds of data sets larger than memory ----------
+    "serve-serial --method without --opponent": (
+        {},
+        ["serve-serial", "--method", "threshold"],
+        "linescan serve-serial: error: --method is the opponent's recogniser: it needs"
+        " --opponent\n",
+    ),
+    "record --method under --quiet": (
+        {},
+        ["record", "--port", "{no-port}", "--out", "{r.csv}", "--method", "threshold", "-q"],
+        "linescan record: error: --method labels the live view, which --quiet turns off: give"
+        " one or the other\n",
+    ),
+    "record --model under --quiet": (
+        {},
+        ["record", "--port", "{no-port}", "--out", "{r.csv}", "--model", "{m.json}", "-q"],
+        "--model labels the live view, which --quiet turns off",
+    ),
+    "drive --start-pose with --virtual": (
+        {},
+        ["drive", "--port", "{no-port}", "--virtual", "--start-pose", "0,0,0"],
+        "linescan drive: error: --start-pose places a real robot; with --virtual serve-serial"
+        " places it at each kick-off: give one or the other\n",
+    ),
+    "generate -n beyond the frame cap": (
+        {},
+        ["generate", "large-test", "-n", "20000000", "--out", "{g.npz}"],
+        "linescan generate: error: -n (--frames) must be at most 10000000"
+        " (linescan.limits.LIMITS.max_frames); got 20000000\n",
+    ),
+    "generate episodes beyond one piece": (
+        {},
+        ["generate", "episodes", "-n", "3000000", "--out", "{g.npz}"],
+        "-n (--frames) must be at most 2000000 (linescan.limits.LIMITS.max_batch_frames);"
+        " got 3000000\n",
+    ),
+    "evaluate --block 0": (
+        {},
+        ["evaluate", "{npz}", "--block", "0"],
+        "linescan evaluate: error: --block must be an integer ≥ 1; got 0\n",
+    ),
+    "predict --block beyond one batch": (
+        {},
+        ["predict", "{npz}", "--block", "2000001"],
+        "--block must be at most 2000000 (linescan.limits.LIMITS.max_batch_frames); got 2000001",
+    ),
+    "evaluate --track by --block": (
+        {},
+        ["evaluate", "{npz}", "--track", "--block", "7"],
+        "--track follows whole sequences: it reads the file whole, not by --block",
+    ),
 }
 
 

@@ -63,7 +63,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "--virtual",
         action="store_true",
         help="the robot is linescan serve-serial: take its kick-off placements (the Y "
-        "extension) instead of --start-pose; never with a real Khepera",
+        "extension); not with --start-pose, never with a real Khepera",
     )
     parser.add_argument("--log", type=Path, default=None, metavar="RUN.npz", help="write the log")
     parser.add_argument(
@@ -83,11 +83,17 @@ def run(args: argparse.Namespace) -> int:
     from linescan.behaviour.player import Player
     from linescan.cli.common import recogniser_for
     from linescan.control.drive import drive
+    from linescan.errors import InputError
     from linescan.limits import LIMITS
     from linescan.platform.khepera.client import KheperaPlatform
     from linescan.progress import Progress
     from linescan.validation import as_count, as_duration, check_output
 
+    if args.start_pose is not None and args.virtual:
+        raise InputError(
+            "--start-pose places a real robot; with --virtual serve-serial places it at each"
+            " kick-off: give one or the other"
+        )
     duration = as_duration(args.duration, "--duration")
     steps = (
         None if args.steps is None else as_count(args.steps, "--steps", 1, LIMITS.max_control_steps)

@@ -51,11 +51,17 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from linescan.cli.common import recogniser_for
+    from linescan.errors import InputError
     from linescan.figures.live_view import ScanlineView
     from linescan.platform.khepera.link import KheperaLink
     from linescan.platform.khepera.recording import record_scanlines
     from linescan.validation import as_count, as_duration, check_output
 
+    chosen = [o for o in ("method", "train", "model") if getattr(args, o) is not None]
+    if chosen and args.quiet:
+        raise InputError(
+            f"--{chosen[0]} labels the live view, which --quiet turns off: give one or the other"
+        )
     check_output(args.out, "--out", (".csv",), inputs=[args.model, args.train])
     n_frames = None if args.frames is None else as_count(args.frames, "--frames", 1)
     duration = None if args.duration is None else as_duration(args.duration, "--duration")
@@ -65,7 +71,8 @@ def run(args: argparse.Namespace) -> int:
     spec = robot_spec_for(args)
     camera = read_camera(spec.sensors.camera, args.read)
     view = ScanlineView(f"{camera.name.upper()} on {args.port}", quiet=args.quiet)
-    recogniser = recogniser_for(args, camera) if view.enabled else None
+    # A recogniser asked for is made (and its files checked) even where no view shows it.
+    recogniser = recogniser_for(args, camera) if view.enabled or chosen else None
 
     def note(text: str) -> None:
         print(f"linescan record: {text}", file=sys.stderr)

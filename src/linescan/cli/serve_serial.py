@@ -38,9 +38,10 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--method",
         "-m",
-        default="best",
+        default=None,
         metavar="NAME",
-        help=f"the opponent's recogniser: best or one of {', '.join(RECOGNISERS)} (default best)",
+        help=f"with --opponent: its recogniser, best or one of {', '.join(RECOGNISERS)} "
+        "(default best)",
     )
     parser.add_argument("--kickoff", choices=KICKOFFS, default="rules", help="first kick-off")
     parser.add_argument("--real-time", action="store_true", help="step on the wall clock")
@@ -53,7 +54,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         type=Path,
         default=None,
         metavar="FRAMES.npz",
-        help="write the robot's frames with the simulator's truth when the match ends",
+        help="write the robot's frames with the simulator's truth when the match ends; "
+        "without --duration the match ends at an hour of match time "
+        "(linescan.limits.LIMITS.max_duration), so that what is kept stays bounded",
     )
     parser.add_argument(
         "--video",
@@ -68,14 +71,21 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from linescan.cli.common import terminate_as_interrupt
+    from linescan.errors import InputError
+    from linescan.limits import LIMITS
     from linescan.platform.khepera.config import robot_spec
     from linescan.play.virtual_match import VirtualMatch
     from linescan.validation import as_duration, as_seed, check_output
 
+    if args.method is not None and not args.opponent:
+        raise InputError("--method is the opponent's recogniser: it needs --opponent")
     seed = as_seed(args.seed, "--seed")
     duration = None if args.duration is None else as_duration(args.duration, "--duration")
     if args.truth is not None:
         check_output(args.truth, "--truth", (".npz",))
+        if duration is None:
+            # Every step's truth is kept until the match ends: an hour of match time at most.
+            duration = LIMITS.max_duration
     if args.video is not None:
         from linescan.figures.match import check_video_path
 
@@ -83,7 +93,7 @@ def run(args: argparse.Namespace) -> int:
     from linescan.perception.registry import resolve_method
     from linescan.play.match import fitted_recogniser
 
-    method = resolve_method(args.method)
+    method = resolve_method(args.method or "best")
     recogniser = fitted_recogniser(method) if args.opponent else None
     with VirtualMatch(
         seed=seed,
@@ -100,7 +110,10 @@ def run(args: argparse.Namespace) -> int:
         clock = "real time" if args.real_time else "simulated time"
         if args.robot != "khepera1":
             clock += f", {args.robot} units"
-        print(f"virtual Khepera on {where}, {clock}; Ctrl-C ends the match", flush=True)
+        ends = "Ctrl-C ends the match"
+        if args.truth is not None and args.duration is None:
+            ends += f" (or {duration:g} s of match time: --truth keeps every step)"
+        print(f"virtual Khepera on {where}, {clock}; {ends}", flush=True)
         try:
             with terminate_as_interrupt():
                 match.serve(duration)

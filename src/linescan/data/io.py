@@ -13,6 +13,7 @@ from __future__ import annotations
 import math
 import re
 import zipfile
+import zlib
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -101,7 +102,7 @@ def load_npz(path: str | Path) -> FrameSet:
         if "pickle" in str(exc):
             raise DataFileError(path, "holds object arrays (pickles), which are refused") from None
         raise DataFileError(path, f"is not a valid .npz archive ({exc})") from None
-    except (zipfile.BadZipFile, EOFError, KeyError) as exc:
+    except (zipfile.BadZipFile, zlib.error, EOFError, KeyError) as exc:
         raise DataFileError(path, f"is truncated or not an .npz archive ({exc})") from None
     meta, camera = npz_meta_camera(raw, path)
     try:

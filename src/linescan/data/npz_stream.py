@@ -142,7 +142,7 @@ def check_member_sizes(path: str | Path) -> list[NpzMember]:
                 members.append(NpzMember(name, shape, dtype, fortran_order))
     except DataFileError:
         raise
-    except (zipfile.BadZipFile, EOFError, OSError, ValueError) as exc:
+    except (zipfile.BadZipFile, zlib.error, EOFError, OSError, ValueError) as exc:
         raise DataFileError(path, f"is truncated or not an .npz archive ({exc})") from None
     return members
 
