@@ -522,7 +522,7 @@ def iter_frames(
         yield from _cut(load_frames(path, labels_path, odometry_path, camera), block)
         return
     with NpzReader(path, members) as reader:
-        raw = {m.name: reader.whole(m.name) for m in members if m.name in _JSON_MEMBERS}
+        raw = {m.name: reader.text(m.name) for m in members if m.name in _JSON_MEMBERS}
         meta, found = npz_meta_camera(raw, path)
         if camera is not None and found != as_camera(camera):
             wanted = as_camera(camera).describe()

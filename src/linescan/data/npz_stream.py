@@ -265,8 +265,8 @@ class NpzReader:
     """Read the per-frame members of an ``.npz`` archive a block of rows at a time.
 
     Used as a context manager over an archive whose headers :func:`check_member_sizes` has
-    read. :meth:`whole` reads a 0-d or small member at once; :meth:`blocks` yields the rows of
-    the named members together.
+    read. :meth:`text` reads a 0-d string member; :meth:`blocks` yields the rows of the named
+    members together.
 
     Parameters
     ----------
@@ -300,20 +300,26 @@ class NpzReader:
     def _broken(self, exc: BaseException) -> DataFileError:
         return DataFileError(self.path, f"is truncated or not an .npz archive ({exc})")
 
-    def whole(self, name: str) -> np.ndarray:
-        """The member ``name`` read at once (pickles refused)."""
+    def text(self, name: str) -> str:
+        """The 0-d unicode member ``name`` as the string ``str(numpy.load(...)[name])`` is,
+        decoded a piece at a time (without the four bytes a character of the array)."""
         assert self._archive is not None
+        member = self.members[name]
+        codec = "utf-32-be" if member.dtype.byteorder == ">" else "utf-32-le"
+        pieces = []
         try:
             with self._archive.open(f"{name}.npy") as stream:
-                return np.lib.format.read_array(stream, allow_pickle=False)
-        except ValueError as exc:
-            if "pickle" in str(exc):
-                raise DataFileError(
-                    self.path, "holds object arrays (pickles), which are refused"
-                ) from None
-            raise DataFileError(self.path, f"is not a valid .npz archive ({exc})") from None
-        except (zipfile.BadZipFile, zlib.error, EOFError, OSError) as exc:
+                _read_header(stream)
+                left = member.dtype.itemsize
+                while left > 0:
+                    piece = stream.read(min(left, _COPY_BYTES))
+                    if not piece:
+                        raise DataFileError(self.path, f"is truncated: {name} ends early")
+                    left -= len(piece)
+                    pieces.append(piece.decode(codec))
+        except (zipfile.BadZipFile, zlib.error, EOFError, OSError, ValueError) as exc:
             raise self._broken(exc) from None
+        return "".join(pieces).rstrip("\x00")  # numpy drops a string's trailing NULs
 
     def blocks(self, names: list[str], block: int) -> Iterator[dict[str, np.ndarray]]:
         """The rows of the members ``names`` (C order, one number of rows), ``block`` at a time.

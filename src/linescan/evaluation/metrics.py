@@ -394,12 +394,6 @@ def _sum(values: np.ndarray | None) -> int | None:
     return None if values is None else int(values.sum())
 
 
-def _plus(a: int | None, b: int | None, what: str) -> int | None:
-    if (a is None) != (b is None):
-        raise InputError(f"cannot add scores with {what} to scores without")
-    return None if a is None else a + b
-
-
 @dataclass(frozen=True, eq=False)
 class ScoreTotals:
     """What :func:`summarise` needs of a set's :class:`FrameScores`: counts, the pixel
@@ -467,31 +461,16 @@ class ScoreTotals:
         InputError
             When one holds a kind of score the other has not (scores of two methods).
         """
-        counts = {
-            name: _plus(getattr(self, name), getattr(other, name), name)
-            for name in (
-                "frames",
-                "ball_presence",
-                "ball_location",
-                "goal_presence",
-                "goal_location",
-                "distance_right",
-                "distance_judged",
-                "distance_cases",
-                "robot_presence",
-            )
-        }
-        arrays = {}
-        for name in ("distance_errors", "confusion"):
+        parts: dict[str, object] = {}
+        for name in (f.name for f in fields(self)):
             mine, theirs = getattr(self, name), getattr(other, name)
-            _plus(None if mine is None else 0, None if theirs is None else 0, name)
-            if mine is None:
-                arrays[name] = None
-            elif name == "confusion":
-                arrays[name] = mine + theirs
+            if (mine is None) != (theirs is None):
+                raise InputError(f"cannot add scores with {name} to scores without")
+            if mine is None or name != "distance_errors":
+                parts[name] = None if mine is None else mine + theirs  # counts, the confusion
             else:
-                arrays[name] = np.concatenate([mine, theirs])
-        return ScoreTotals(**counts, **arrays)
+                parts[name] = np.concatenate([mine, theirs])
+        return ScoreTotals(**parts)
 
 
 def summarise(scores: FrameScores | ScoreTotals, confidence: float = CONFIDENCE) -> list[Metric]:
