@@ -1,11 +1,14 @@
 """linescan.data: labelled frame sets, the paper's data-set protocols, and their files.
 
 :mod:`~linescan.data.frames` holds the frame set, :mod:`~linescan.data.protocols` the paper's
-sets (drawn and rendered by :mod:`~linescan.data.scenes`), :mod:`~linescan.data.io` their files.
+sets (drawn and rendered by :mod:`~linescan.data.scenes`); :mod:`~linescan.data.io` reads their
+files, whole or a block of frames at a time, and :mod:`~linescan.data.writing` writes them
+(archives a block at a time through :mod:`~linescan.data.npz_stream`).
 """
 
 from linescan.data.frames import OPTIONAL_ARRAYS, FrameSet
 from linescan.data.io import (
+    iter_frames,
     load_frames,
     load_labels_csv,
     load_npz,
@@ -35,6 +38,7 @@ __all__ = [
     "FrameSet",
     "PaperTestMix",
     "PaperTrainSpec",
+    "iter_frames",
     "large_test",
     "load_frames",
     "load_labels_csv",
