@@ -32,13 +32,13 @@ class Limits:
         Frames in one set, generated or read from an ``.npz`` archive. ``generate``, ``evaluate``
         and ``predict`` hold one block of frames at a time, so the bound is one of disk (a
         64-pixel frame of large-test is about 0.11 kB in its archive, so 10,000,000 frames are
-        about 1.1 GB, and about 0.25 kB more a frame of disk while it is written); a set loaded
+        about 1.1 GB, and about 0.2 kB more a frame of disk while it is written); a set loaded
         whole (:func:`~linescan.data.io.load_frames`) takes about 0.2 kB of memory a frame.
     max_batch_frames : int
         Frames (or other items) allocated in one batch: rendered or traced at once, drawn by
         one sampler, read whole from a CSV file (scanlines, labels, odometry), or generated in
-        one piece (``episodes``). A frame rendered with its truth takes about 4 kB while it is
-        drawn, so 2,000,000 are about 8 GB.
+        one piece (``episodes``). A frame being drawn and rendered takes several kB (its
+        candidates' traces, the blur's sub-exposures), so this bound is one of memory.
     max_seeds : int
         Seeds in one benchmark run (each is a paper-train and a paper-test set and every fit).
     max_seed : int
