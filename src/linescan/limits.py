@@ -30,10 +30,10 @@ class Limits:
     ----------
     max_frames : int
         Frames in one set, generated or read from an ``.npz`` archive. ``generate``, ``evaluate``
-        and ``predict`` hold one block of frames at a time, so the bound is one of disk (a
-        64-pixel frame of large-test is about 0.11 kB in its archive, so 10,000,000 frames are
-        about 1.1 GB, and about 0.2 kB more a frame of disk while it is written); a set loaded
-        whole (:func:`~linescan.data.io.load_frames`) takes about 0.2 kB of memory a frame.
+        and ``predict`` hold one block of frames at a time, so the bound is one of disk (what a
+        set takes, measured by ``benchmarks/large_data.py``: ``docs/data.md``); a set loaded
+        whole (:func:`~linescan.data.io.load_frames`) holds its 192 bytes a large-test frame
+        in memory.
     max_batch_frames : int
         Frames (or other items) allocated in one batch: rendered or traced at once, drawn by
         one sampler, read whole from a CSV file (scanlines, labels, odometry), or generated in

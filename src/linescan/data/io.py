@@ -416,12 +416,15 @@ def load_frames(
     if suffix != ".npz":
         raise DataFileError(path, f"has unknown extension {suffix!r}; expected .npz or .csv")
     frames = load_npz(path)
-    if camera is not None and frames.camera != as_camera(camera):
-        wanted = as_camera(camera).describe()
-        raise DataFileError(
-            path, f"holds frames of camera {frames.camera.describe()}, not {wanted}"
-        )
+    _check_camera(path, frames.camera, camera)
     return frames
+
+
+def _check_camera(path: str | Path, found: LineCameraSpec, camera: object) -> None:
+    """Refuse an archive's frames of ``found`` where the caller asked for ``camera``."""
+    if camera is not None and found != as_camera(camera):
+        wanted = as_camera(camera).describe()
+        raise DataFileError(path, f"holds frames of camera {found.describe()}, not {wanted}")
 
 
 #: Frames :func:`iter_frames` gives at a time by default (``evaluate`` and ``predict
@@ -524,9 +527,7 @@ def iter_frames(
     with NpzReader(path, members) as reader:
         raw = {m.name: reader.text(m.name) for m in members if m.name in _JSON_MEMBERS}
         meta, found = npz_meta_camera(raw, path)
-        if camera is not None and found != as_camera(camera):
-            wanted = as_camera(camera).describe()
-            raise DataFileError(path, f"holds frames of camera {found.describe()}, not {wanted}")
+        _check_camera(path, found, camera)
         names = [m.name for m in members if m.name not in _JSON_MEMBERS]
         start, n_frames = 0, reader.members["scanlines"].shape[0]
         for arrays in reader.blocks(names, block):
