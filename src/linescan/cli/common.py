@@ -164,22 +164,44 @@ def read_frames(args: argparse.Namespace) -> FrameSet:
     )
 
 
-def frame_blocks(args: argparse.Namespace) -> Iterator[FrameSet]:
+def frame_blocks(args: argparse.Namespace, show: bool = True) -> Iterator[FrameSet]:
     """The DATA file of the command a ``--block`` of frames at a time
-    (:func:`linescan.data.io.iter_frames`; a CSV file is read whole, then given in blocks)."""
+    (:func:`linescan.data.io.iter_frames`; a CSV file is read whole, then given in blocks),
+    with a progress bar of the frames read in a terminal when ``show``."""
     from linescan.cameras import as_camera
     from linescan.data.io import READ_BLOCK_FRAMES, iter_frames
     from linescan.validation import as_count
 
     block = READ_BLOCK_FRAMES if args.block is None else as_count(args.block, "--block", 1)
     camera = getattr(args, "camera", None)
-    return iter_frames(
+    blocks = iter_frames(
         args.data,
         block,
         labels_path=getattr(args, "labels", None),
         odometry_path=getattr(args, "odometry", None),
         camera=None if camera is None else as_camera(camera),
     )
+    return _counted(blocks, args.data, show)
+
+
+def _counted(blocks: Iterator[FrameSet], path: Path, show: bool) -> Iterator[FrameSet]:
+    """``blocks``, counted on a progress bar out of the frames an archive's header states."""
+    from linescan.data.npz_stream import check_member_sizes
+    from linescan.errors import DataFileError
+    from linescan.progress import Progress
+
+    total = None
+    if show and path.suffix.lower() == ".npz":
+        try:  # a file that cannot be read is refused by the reader, with its own words
+            rows = [m.shape[0] for m in check_member_sizes(path) if m.name == "scanlines"]
+            total = rows[0] if rows and rows[0] else None
+        except DataFileError:
+            total = None
+    with Progress(quiet=total is None) as progress:
+        task = progress.add_task(f"reading {path.name}", total=total or 0)
+        for block in blocks:
+            yield block
+            progress.advance(task, len(block))
 
 
 def recogniser_for(args: argparse.Namespace, camera: object = None) -> Recogniser:

@@ -119,7 +119,8 @@ def run(args: argparse.Namespace) -> int:
     recogniser, done = None, 0
     with contextlib.ExitStack() as stack:
         out = None
-        for block in frame_blocks(args):
+        # No progress bar where the labels are printed on the terminal.
+        for block in frame_blocks(args, show=args.out is not None):
             if recogniser is None:
                 recogniser = recogniser_for(args, block.camera)
                 if args.out is not None:
