@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import re
 import time
 import zipfile
 from pathlib import Path
@@ -360,3 +361,61 @@ def test_a_member_corrupt_past_its_header_is_one_error_when_loaded_whole(tmp_pat
         load_frames(path)
     with pytest.raises(DataFileError, match=r"n.npz: is truncated or not an .npz archive"):
         list(iter_frames(path, 500))
+
+
+# -- A long categories list is stored as codes -----------------------------------------------------
+
+
+def _stored_meta(path: Path) -> dict:
+    with np.load(path, allow_pickle=False) as archive:
+        return json.loads(str(archive["meta"]))
+
+
+def test_a_long_categories_list_is_stored_as_codes(tmp_path, monkeypatch) -> None:
+    from linescan.data import categories
+
+    assert categories.COMPACT_CATEGORIES == 50_000
+    monkeypatch.setattr(categories, "COMPACT_CATEGORIES", 10)
+    frames = paper_test(2, n=30)
+    save_npz(frames, tmp_path / "c.npz")
+    stored = _stored_meta(tmp_path / "c.npz")["categories"]
+    assert stored["kinds"] == list(dict.fromkeys(frames.meta["categories"]))
+    assert len(stored["codes"]) == 40  # 30 bytes in base64
+    assert load_frames(tmp_path / "c.npz").meta["categories"] == frames.meta["categories"]
+    blocks = list(iter_frames(tmp_path / "c.npz", 7))
+    assert [b.meta["categories"] for b in blocks[:2]] == [
+        frames.meta["categories"][:7],
+        frames.meta["categories"][7:14],
+    ]
+    # Ten or fewer are stored as they are.
+    save_npz(paper_test(2, n=10), tmp_path / "l.npz")
+    assert isinstance(_stored_meta(tmp_path / "l.npz")["categories"], list)
+
+
+@pytest.mark.parametrize(
+    ("stored", "words"),
+    [
+        ({"kinds": ["a"]}, "meta categories must be a list of names, or {'kinds': [names],"),
+        ({"kinds": [1], "codes": "AA=="}, "meta categories must be a list of names"),
+        ({"kinds": ["a"], "codes": "A?=="}, "meta categories codes are not base64"),
+        ({"kinds": ["a"], "codes": "AAE="}, "meta categories codes name kind 1 of 1 kinds"),
+    ],
+)
+def test_coded_categories_are_checked(stored, words, tmp_path) -> None:
+    meta = json.dumps({"categories": stored})
+    path = _raw_npz(
+        tmp_path / "k.npz", scanlines=np.zeros((2, 64), np.uint8), meta=np.asarray(meta)
+    )
+    with pytest.raises(DataFileError, match=re.escape(f"k.npz: {words}")):
+        load_frames(path)
+    with pytest.raises(DataFileError, match=re.escape(f"k.npz: {words}")):
+        next(iter_frames(path, 1))
+
+
+def test_coded_categories_of_another_length_are_kept_whole(tmp_path) -> None:
+    meta = json.dumps({"categories": {"kinds": ["a", "b"], "codes": "AAEA"}})  # codes 0 1 0
+    path = _raw_npz(
+        tmp_path / "k.npz", scanlines=np.zeros((2, 64), np.uint8), meta=np.asarray(meta)
+    )
+    assert load_frames(path).meta["categories"] == ["a", "b", "a"]
+    assert [b.meta["categories"] for b in iter_frames(path, 1)] == [["a", "b", "a"]] * 2

@@ -20,6 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from linescan.cameras import K213, LineCameraSpec, as_camera, camera_from_dict
+from linescan.data import categories
 from linescan.data.frames import OPTIONAL_ARRAYS, FrameSet, FrameSetProblem
 from linescan.data.npz_stream import NpzMember, NpzReader, check_member_sizes, check_zip
 from linescan.data.writing import CSV_CAMERA_PREFIX, ODOMETRY_COLUMNS, save_csv, save_npz
@@ -105,6 +106,7 @@ def load_npz(path: str | Path) -> FrameSet:
     except (zipfile.BadZipFile, zlib.error, EOFError, KeyError) as exc:
         raise DataFileError(path, f"is truncated or not an .npz archive ({exc})") from None
     meta, camera = npz_meta_camera(raw, path)
+    meta = categories.expand(meta, path)
     try:
         arrays = FrameSet.checked_arrays(raw, camera)
     except FrameSetProblem as exc:
@@ -463,11 +465,18 @@ def _streamable(path: str | Path) -> list[NpzMember] | None:
     return members if rows and rows[0] > 0 else None
 
 
-def _block_meta(meta: dict, start: int, stop: int, n_frames: int) -> dict:
-    """A block's ``meta``: the file's, with its per-frame ``categories`` cut to the block."""
-    categories = meta.get("categories")
-    if isinstance(categories, list) and len(categories) == n_frames:
-        return {**meta, "categories": categories[start:stop]}
+def _block_meta(
+    meta: dict, start: int, stop: int, n_frames: int, coded: tuple | None = None
+) -> dict:
+    """A block's ``meta``: the file's, with its per-frame ``categories`` (a list, or the kinds
+    and codes of :func:`linescan.data.categories.decode`) cut to the block."""
+    if coded is not None:
+        kinds, codes = coded
+        part = codes[start:stop] if len(codes) == n_frames else codes
+        return {**meta, "categories": [kinds[code] for code in part.tolist()]}
+    names = meta.get("categories")
+    if isinstance(names, list) and len(names) == n_frames:
+        return {**meta, "categories": names[start:stop]}
     return meta
 
 
@@ -528,6 +537,9 @@ def iter_frames(
         raw = {m.name: reader.text(m.name) for m in members if m.name in _JSON_MEMBERS}
         meta, found = npz_meta_camera(raw, path)
         _check_camera(path, found, camera)
+        coded = categories.decode(meta, path)
+        if coded is not None:  # each block makes the names of its own frames only
+            meta = {key: value for key, value in meta.items() if key != "categories"}
         names = [m.name for m in members if m.name not in _JSON_MEMBERS]
         start, n_frames = 0, reader.members["scanlines"].shape[0]
         for arrays in reader.blocks(names, block):
@@ -537,5 +549,6 @@ def iter_frames(
                 row = None if exc.row is None else start + exc.row
                 raise DataFileError(path, exc.problem, row) from None
             stop = start + len(checked["scanlines"])
-            yield FrameSet(**checked, meta=_block_meta(meta, start, stop, n_frames), camera=found)
+            part = _block_meta(meta, start, stop, n_frames, coded)
+            yield FrameSet(**checked, meta=part, camera=found)
             start = stop

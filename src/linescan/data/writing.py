@@ -18,6 +18,7 @@ from typing import IO, Self
 import numpy as np
 
 from linescan.cameras import K213, LineCameraSpec
+from linescan.data import categories
 from linescan.data.frames import FrameSet
 from linescan.data.npz_stream import NpzWriter
 from linescan.errors import DataFileError
@@ -150,7 +151,8 @@ class FrameSetWriter:
         return table, _ODOMETRY_FORMAT, ",".join(ODOMETRY_COLUMNS)
 
     def finish(self, meta: dict) -> None:
-        """Complete the files (an archive's ``meta`` and ``camera`` members are written last).
+        """Complete the files (an archive's ``meta`` and ``camera`` members are written last;
+        a long ``categories`` coded, :func:`linescan.data.categories.compact`).
 
         Raises
         ------
@@ -160,7 +162,7 @@ class FrameSetWriter:
         if self.camera is None or self.frames == 0:
             raise DataFileError(self.path, "cannot be written: the frame set holds no frames")
         if self._archive is not None:
-            self._archive.finish(npz_others(meta, self.camera))
+            self._archive.finish(npz_others(categories.compact(meta), self.camera))
         for handle in self._handles.values():
             handle.flush()
 
