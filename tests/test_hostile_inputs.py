@@ -512,6 +512,57 @@ CLI_ROWS: dict[str, tuple[dict, list[str], str]] = {
         ["drive", "--port", "{no-port}", "--log", "{missing/run.npz}"],
         "does not exist",
     ),
+    # -- Options that would be ignored, and the bounds of data sets larger than memory ----------
+    "serve-serial --method without --opponent": (
+        {},
+        ["serve-serial", "--method", "threshold"],
+        "linescan serve-serial: error: --method is the opponent's recogniser: it needs"
+        " --opponent\n",
+    ),
+    "record --method under --quiet": (
+        {},
+        ["record", "--port", "{no-port}", "--out", "{r.csv}", "--method", "threshold", "-q"],
+        "linescan record: error: --method labels the live view, which --quiet turns off: give"
+        " one or the other\n",
+    ),
+    "record --model under --quiet": (
+        {},
+        ["record", "--port", "{no-port}", "--out", "{r.csv}", "--model", "{m.json}", "-q"],
+        "--model labels the live view, which --quiet turns off",
+    ),
+    "drive --start-pose with --virtual": (
+        {},
+        ["drive", "--port", "{no-port}", "--virtual", "--start-pose", "0,0,0"],
+        "linescan drive: error: --start-pose places a real robot; with --virtual serve-serial"
+        " places it at each kick-off: give one or the other\n",
+    ),
+    "generate -n beyond the frame cap": (
+        {},
+        ["generate", "large-test", "-n", "20000000", "--out", "{g.npz}"],
+        "linescan generate: error: -n (--frames) must be at most 10000000"
+        " (linescan.limits.LIMITS.max_frames); got 20000000\n",
+    ),
+    "generate episodes beyond one piece": (
+        {},
+        ["generate", "episodes", "-n", "3000000", "--out", "{g.npz}"],
+        "-n (--frames) must be at most 2000000 (linescan.limits.LIMITS.max_batch_frames);"
+        " got 3000000\n",
+    ),
+    "evaluate --block 0": (
+        {},
+        ["evaluate", "{npz}", "--block", "0"],
+        "linescan evaluate: error: --block must be an integer ≥ 1; got 0\n",
+    ),
+    "predict --block beyond one batch": (
+        {},
+        ["predict", "{npz}", "--block", "2000001"],
+        "--block must be at most 2000000 (linescan.limits.LIMITS.max_batch_frames); got 2000001",
+    ),
+    "evaluate --track by --block": (
+        {},
+        ["evaluate", "{npz}", "--track", "--block", "7"],
+        "--track follows whole sequences: it reads the file whole, not by --block",
+    ),
 }
 
 
@@ -1001,15 +1052,13 @@ def _run(code: str, cwd: Path) -> subprocess.CompletedProcess:
 
 
 def test_sigterm_in_a_cli_write_exits_143_quietly(tmp_path: Path) -> None:
-    # The signal arrives while save_npz writes (patched in to be certain of the moment).
+    # The signal arrives while the archive is written (patched in to be certain of the moment).
     code = (
         "import os, signal, numpy as np\n"
-        "import linescan.data.io as io\n"
-        "real = np.savez_compressed\n"
-        "def slow(handle, **arrays):\n"
-        "    handle.write(b'partial')\n"
+        "def slow(member, header):\n"
+        "    member.write(b'partial')\n"
         "    os.kill(os.getpid(), signal.SIGTERM)\n"
-        "io.np.savez_compressed = slow\n"
+        "np.lib.format.write_array_header_1_0 = slow\n"
         "from linescan.cli import main\n"
         "raise SystemExit(main(['generate', 'paper-test', '--frames', '3', '--out', 'x.npz']))\n"
     )
@@ -1061,7 +1110,8 @@ def test_without_numba_the_same_kernels_run_interpreted(tmp_path: Path) -> None:
 
 
 def test_the_limits_are_the_documented_values() -> None:
-    assert LIMITS.max_frames == 2_000_000
+    assert LIMITS.max_frames == 10_000_000
+    assert LIMITS.max_batch_frames == 2_000_000
     assert LIMITS.max_seeds == 1_000
     assert LIMITS.max_seed == 9_223_372_036_854_775_807
     assert LIMITS.max_file_bytes == 1_073_741_824
@@ -1083,9 +1133,10 @@ def test_the_limits_are_the_documented_values() -> None:
 def test_counts_at_the_limit_pass_and_one_more_is_refused() -> None:
     from linescan.validation import as_count, as_seed
 
-    assert as_count(LIMITS.max_frames, "n") == LIMITS.max_frames
-    with pytest.raises(InputError, match="at most 2000000"):
-        as_count(LIMITS.max_frames + 1, "n")
+    assert as_count(LIMITS.max_batch_frames, "n") == LIMITS.max_batch_frames
+    with pytest.raises(InputError, match=r"at most 2000000 \(linescan.limits.LIMITS.max_batch_"):
+        as_count(LIMITS.max_batch_frames + 1, "n")
+    assert as_count(LIMITS.max_frames, "n", limit="max_frames") == LIMITS.max_frames
     assert as_seed(LIMITS.max_seed) == LIMITS.max_seed
     with pytest.raises(InputError, match="a huge integer"):
         as_seed(10**400)
