@@ -1,4 +1,4 @@
-"""The four behaviours: avoid > dribble > approach > search.
+"""The open-field behaviours: avoid, dribble, approach, search (the wall play: ``wallplay``).
 
 Each is a small class with a ``precondition`` (may it take control now?), a ``commitment`` (once
 running, does it keep control?) and ``act`` (the wheel speeds it asks for), all batched over B
@@ -144,7 +144,8 @@ class Dribble(Behaviour):
     nearly in line (or the robot stands at the approach point, which near a wall is as close to
     the line as the pitch allows). Commitment: the ball was seen lately, is still near, and the
     line holds within a looser angle (a ball held against the front sensors counts as seen for
-    ``contact_time``). It heads a little off the ball, to the side away from the
+    ``contact_time``). Neither while the own-goal guard holds (``Situation.own_goal_ahead``: the
+    line from the robot through the ball runs into the goal it defends). It heads a little off the ball, to the side away from the
     goal, so that the push turns the ball towards the goal.
     """
 
@@ -161,6 +162,7 @@ class Dribble(Behaviour):
                 & (ball.distance < cfg.dribble_distance)
                 & (np.abs(ball.bearing) < cfg.dribble_bearing)
                 & ((situation.alignment < cfg.dribble_alignment) | arrived)
+                & ~situation.own_goal_ahead
             )
 
     def commitment(self, situation: Situation) -> np.ndarray:
@@ -172,6 +174,7 @@ class Dribble(Behaviour):
                 ((ball.age < cfg.dribble_lost_time) | held)
                 & (ball.distance < cfg.dribble_exit_distance)
                 & (situation.alignment < cfg.dribble_exit_alignment)
+                & ~situation.own_goal_ahead
             )
 
     def act(self, situation: Situation) -> np.ndarray:

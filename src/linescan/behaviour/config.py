@@ -115,6 +115,49 @@ class BehaviourConfig:
         standing or turning on the spot) is looked for, turning towards it, before the approach
         drives on; a robot driving round the ball loses it from view on purpose. 0 (the
         default) turns the look off: it shortens the search but costs goals in matches.
+    wall_band : float
+        A ball whose centre lies within a ball radius plus this of a side wall is *against
+        the wall* (metres).
+    corner_band : float
+        A ball within a ball radius plus this of a 45° corner wall, or of the attacked end
+        wall beside the goal mouth, is *in the corner* (metres).
+    mouth_depth : float
+        A ball believed within this of the attacked goal line, between the posts, is *in the
+        mouth* (metres): it is pushed straight over the line from where it lies.
+    push_gap : float
+        Gap (metres) between robot and ball at the *tight* approach point: where no point
+        ``approach_offset`` behind the ball fits on the pitch, the robot stands as far behind
+        it as fits, down to touching plus this.
+    wall_margin : float
+        Least gap between the body and a wall at the tight approach point, metres.
+    wall_turn_step : float
+        Step (radians) of the push line's turns tried at the tight approach point (finer than
+        ``push_turn_step``: a ball in a corner has a few degrees to be pushed out by).
+    wall_lean : float
+        While pushing along a wall, the heading leans this far (radians) into the wall, so that
+        the ball stays against it.
+    wall_exit_distance : float
+        Pushing along a wall stops when the ball is believed further than this, metres.
+    back_time : float
+        Seconds a robot wedged between the ball and a wall backs out for.
+    wedge_margin : float
+        A robot whose body lies within this of a wall (metres), beside a ball it is not behind,
+        is wedged.
+    wedge_distance : float
+        ... and the ball within this of it (metres).
+    own_goal_margin : float
+        The own-goal guard widens the defended mouth by this on each side (metres): no push
+        while the line from the robot through the ball runs into it.
+    defend_offset : float
+        Defending, the robot stands this far from the ball (metres) on the line from the ball
+        to the centre of the goal it defends.
+    defend_margin : float
+        The robot defends when an opponent is believed nearer the ball than it by this, metres.
+    opponent_memory : float
+        Seconds an opponent out of view is still believed where it was last seen.
+    mouth_time : float
+        Seconds the mouth push keeps going once started (it ignores the sensors: the posts and
+        the goal's back read as obstacles).
     """
 
     ball_diameter: float = checked(0.066, POSITIVE)
@@ -156,6 +199,22 @@ class BehaviourConfig:
     search_sweep: float = checked(2.0 * math.pi, NON_NEGATIVE)
     search_drive_time: float = checked(1.5, NON_NEGATIVE)
     look_speed: float = checked(0.0, NON_NEGATIVE)
+    wall_band: float = checked(0.03, NON_NEGATIVE)
+    corner_band: float = checked(0.04, NON_NEGATIVE)
+    mouth_depth: float = checked(0.10, NON_NEGATIVE)
+    push_gap: float = checked(0.01, NON_NEGATIVE)
+    wall_margin: float = checked(0.004, NON_NEGATIVE)
+    wall_turn_step: float = checked(math.radians(5.0), POSITIVE)
+    wall_lean: float = checked(0.1, NON_NEGATIVE)
+    wall_exit_distance: float = checked(0.16, NON_NEGATIVE)
+    back_time: float = checked(1.0, NON_NEGATIVE)
+    wedge_margin: float = checked(0.03, NON_NEGATIVE)
+    wedge_distance: float = checked(0.14, NON_NEGATIVE)
+    own_goal_margin: float = checked(0.03, NON_NEGATIVE)
+    defend_offset: float = checked(0.15, NON_NEGATIVE)
+    defend_margin: float = checked(0.05, NON_NEGATIVE)
+    opponent_memory: float = checked(1.0, NON_NEGATIVE)
+    mouth_time: float = checked(1.0, NON_NEGATIVE)
 
     def __post_init__(self) -> None:
         check_fields(self)

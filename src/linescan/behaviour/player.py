@@ -14,7 +14,8 @@ import numpy as np
 from linescan.behaviour.arbiter import Arbiter
 from linescan.behaviour.behaviours import Approach, Avoid, Dribble, Search
 from linescan.behaviour.config import DEFAULT_BEHAVIOUR, BehaviourConfig, pixels_spanning
-from linescan.behaviour.situation import Situation, assess, front_contact
+from linescan.behaviour.situation import Situation, assess, front_contact, opponent_sightings
+from linescan.behaviour.wallplay import BackOut, Defend, Mouth, WallPush
 from linescan.errors import InputError
 from linescan.modeling.ball import BallBelief, BallMemory
 from linescan.modeling.ball_track import BallTrackConfig, BallTracker
@@ -30,8 +31,10 @@ from linescan.representations.robot import (
 
 __all__ = ["BEHAVIOURS", "PRIORITY", "Player"]
 
-#: The behaviours, highest priority first: the order the arbiter tries them in.
-PRIORITY = (Avoid, Dribble, Approach, Search)
+#: The behaviours, highest priority first: the order the arbiter tries them in. The mouth push,
+#: backing out and the push along a wall come before avoid: each drives where the IR reads a
+#: wall or a post on purpose.
+PRIORITY = (Mouth, BackOut, WallPush, Avoid, Dribble, Defend, Approach, Search)
 
 #: Their names in that order: the codes of :attr:`Player.active`.
 BEHAVIOURS = tuple(behaviour.name for behaviour in PRIORITY)
@@ -101,11 +104,14 @@ class Player:
             keep=ball_memory,
         )
         self.arbiter = Arbiter([behaviour(config, description, pitch) for behaviour in PRIORITY])
+        self._pushing = [BEHAVIOURS.index(name) for name in ("mouth", "wall", "dribble")]
         self.pose: PoseBelief | None = None
         self.ball: BallBelief | None = None
         self.situation: Situation | None = None
         self.active = np.zeros(0, dtype=np.int64)
         self._dribbling = np.zeros(0, dtype=bool)
+        self._opponent = np.zeros((0, 2))
+        self._opponent_seen = np.zeros(0)
 
     def reset(self) -> None:
         """Forget everything believed: the next observation starts a new match."""
@@ -117,6 +123,20 @@ class Player:
         self.pose = self.ball = self.situation = None
         self.active = np.zeros(0, dtype=np.int64)
         self._dribbling = np.zeros(0, dtype=bool)
+        self._opponent = np.zeros((0, 2))
+        self._opponent_seen = np.zeros(0)
+
+    def _believe_opponent(self, time: float, percept: Percept) -> tuple[np.ndarray, np.ndarray]:
+        """The last sighting of an opponent per robot, and its age (∞: never seen)."""
+        n = len(percept)
+        if self._opponent_seen.shape != (n,):
+            self._opponent = np.full((n, 2), np.nan)
+            self._opponent_seen = np.full(n, -np.inf)
+        sighting = opponent_sightings(percept, self.pose.pose, self.description)
+        seen = np.all(np.isfinite(sighting), axis=1)
+        self._opponent[seen] = sighting[seen]
+        self._opponent_seen[seen] = time
+        return self._opponent.copy(), time - self._opponent_seen
 
     def step(self, observation: Observation, percept: Percept) -> MotionRequest:
         """Believe, assess, choose and act for one control step.
@@ -155,7 +175,14 @@ class Player:
             touching=front_contact(observation, self.description, self.config) & self._dribbling,
         )
         self.situation = assess(
-            observation, percept, self.pose, self.ball, self.description, self.pitch, self.config
+            observation,
+            percept,
+            self.pose,
+            self.ball,
+            self.description,
+            self.pitch,
+            self.config,
+            opponent=self._believe_opponent(float(observation.time), percept),
         )
         if self.tracker is not None:
             self.situation = replace(
@@ -163,5 +190,6 @@ class Player:
             )
         speeds = self.arbiter.act(self.situation)
         self.active = self.arbiter.active.copy()
-        self._dribbling = self.active == BEHAVIOURS.index("dribble")
+        # The pushes that hold the ball against the front sensors.
+        self._dribbling = np.isin(self.active, self._pushing)
         return MotionRequest(speeds)

@@ -22,14 +22,23 @@ from linescan.representations.percept import Percept
 from linescan.representations.robot import Observation, PitchDescription, RobotDescription
 
 __all__ = [
+    "ZONES",
     "Situation",
     "approach_targets",
     "assess",
+    "ball_zones",
+    "contact_gap",
     "front_contact",
+    "in_mouth",
     "off_pitch",
     "on_pitch",
+    "opponent_sightings",
+    "own_goal_ahead",
     "push_directions",
 ]
+
+#: Where a believed ball lies (:func:`ball_zones`): the codes of :attr:`Situation.zone`.
+ZONES = ("open", "wall", "corner", "mouth")
 
 
 @dataclass(frozen=True, eq=False)
@@ -83,6 +92,19 @@ class Situation:
         +1 when the obstacle is more to the left, −1 more to the right.
     opponent_ahead : numpy.ndarray of bool, shape (B,)
         The camera shows a near opponent (a wide ROBOT run) in the middle of the image.
+    zone : numpy.ndarray of int, shape (B,)
+        Where the believed ball lies, an index into :data:`ZONES` (:func:`ball_zones`).
+    own_goal_ahead : numpy.ndarray of bool, shape (B,)
+        The line from the robot through the ball runs into the goal it defends
+        (:func:`own_goal_ahead`): no push.
+    wedged : numpy.ndarray of bool, shape (B,)
+        The body is within ``wedge_margin`` of a wall, the ball within ``wedge_distance``, and
+        the robot is off the push line by more than ``dribble_alignment``: it stands between
+        the ball and the wall.
+    opponent : numpy.ndarray of float, shape (B, 2)
+        Where an opponent was last seen, attack frame (NaN: never).
+    opponent_age : numpy.ndarray of float, shape (B,)
+        Seconds since then (∞: never).
     track : BallTrack or None
         The ball filter's answer (:mod:`linescan.modeling.ball_track`) when the player runs
         one: among others, the side the ball left the view by.
@@ -105,6 +127,11 @@ class Situation:
     rear_obstacle: np.ndarray
     obstacle_side: np.ndarray
     opponent_ahead: np.ndarray
+    zone: np.ndarray
+    own_goal_ahead: np.ndarray
+    wedged: np.ndarray
+    opponent: np.ndarray
+    opponent_age: np.ndarray
     track: BallTrack | None = None
 
     def __len__(self) -> int:
@@ -138,6 +165,33 @@ def _opponent_ahead(
     return ahead & (robot.sum(axis=1) >= pixels_spanning(config.avoid_robot_width, n, fov))
 
 
+def opponent_sightings(
+    percept: Percept, pose: np.ndarray, description: RobotDescription
+) -> np.ndarray:
+    """Where each frame shows an opponent, attack frame, shape (B, 2) (NaN: none in view).
+
+    The ROBOT pixels' middle gives its bearing and their span its distance, as for the ball
+    (a body of ``body_radius`` spans ``2·asin(r/d)``); a robot cut by the image border is
+    only a bound, taken as it is.
+    """
+    found = np.full((len(percept), 2), np.nan)
+    if percept.labels is None:
+        return found
+    first, last = label_span(np.asarray(percept.labels), Label.ROBOT)
+    seen = first >= 0
+    if not seen.any():
+        return found
+    edges = pixel_edges(description)
+    first, last = np.clip(first, 0, None), np.clip(last, 0, None)
+    left, right = edges[first], edges[last + 1]
+    bearing = 0.5 * (left + right)
+    half = np.maximum(0.5 * np.abs(left - right), 1e-3)
+    distance = description.body_radius / np.sin(np.minimum(half, 0.5 * np.pi))
+    angle = pose[:, 2] + bearing
+    xy = pose[:, :2] + distance[:, np.newaxis] * np.column_stack([np.cos(angle), np.sin(angle)])
+    return np.where(seen[:, np.newaxis], xy, np.nan)
+
+
 def _clip(values: np.ndarray, low: object, high: object) -> np.ndarray:
     # np.clip without its dispatch overhead: these arrays are a few robots long.
     return np.minimum(np.maximum(values, low), high)
@@ -164,6 +218,21 @@ def on_pitch(points: np.ndarray, margin: float, pitch: PitchDescription) -> np.n
     return off_pitch(points, margin, pitch) <= 0.0
 
 
+def _turned(heading: np.ndarray, step: float) -> np.ndarray:
+    """Unit vectors (B, K, 2) of ``heading`` turned by 0, +step, −step, +2·step … up to 90°."""
+    n_steps = int(np.floor(0.5 * np.pi / step + 1e-9))
+    turns = np.zeros(2 * n_steps + 1)
+    turns[1::2] = step * np.arange(1, n_steps + 1)
+    turns[2::2] = -turns[1::2]
+    candidates = heading[:, np.newaxis] + turns[np.newaxis, :]
+    return np.stack([np.cos(candidates), np.sin(candidates)], axis=-1)
+
+
+def contact_gap(description: RobotDescription, config: BehaviourConfig) -> float:
+    """Centre-to-centre distance of the tight approach point: touching plus ``push_gap``."""
+    return description.body_radius + 0.5 * config.ball_diameter + config.push_gap
+
+
 def push_directions(
     ball_xy: np.ndarray,
     goal_centre: np.ndarray,
@@ -183,23 +252,87 @@ def push_directions(
     numpy.ndarray of float, shape (B, 2)
         Unit vectors; towards the goal's centre when the approach point behind the ball is on
         the pitch, else the least turn (in steps of ``push_turn_step``, alternately either way,
-        up to 90°) that puts it there; when none does (a ball in a corner, or against the end
-        wall it is pushed away from), the turn that leaves the point least far off the pitch.
+        up to 90°) that puts it there; when none does, the least turn (in the finer steps of
+        ``wall_turn_step``) whose tight point (:func:`contact_gap` behind the ball, the body
+        ``wall_margin`` clear of the walls) fits: a ball against a wall is pushed along it, one
+        in a corner slid out along the wall nearer the goal; when not even that fits, the turn
+        that leaves the point least far off the pitch. A ball in the attacked goal's mouth
+        (``mouth_depth``) is pushed straight over the line from where it lies, at the point of
+        the goal's back level with it (inside the posts).
     """
     to_goal = goal_centre - ball_xy
     heading = np.arctan2(to_goal[:, 1], to_goal[:, 0])
-    n_steps = int(np.floor(0.5 * np.pi / config.push_turn_step + 1e-9))
-    turns = np.zeros(2 * n_steps + 1)
-    turns[1::2] = config.push_turn_step * np.arange(1, n_steps + 1)
-    turns[2::2] = -turns[1::2]
-    candidates = heading[:, np.newaxis] + turns[np.newaxis, :]  # (B, K)
-    unit = np.stack([np.cos(candidates), np.sin(candidates)], axis=-1)  # (B, K, 2)
+    unit = _turned(heading, config.push_turn_step)
     behind = ball_xy[:, np.newaxis, :] - config.approach_offset * unit
     margin = description.body_radius + config.approach_tolerance
     # Candidates are in order of turn: argmin takes the least turn of the least excess.
     excess = np.round(off_pitch(behind, margin, pitch), 6)
-    choice = np.argmin(excess, axis=1)
-    return unit[np.arange(len(ball_xy)), choice]
+    rows = np.arange(len(ball_xy))
+    choice = unit[rows, np.argmin(excess, axis=1)]
+    fine = _turned(heading, config.wall_turn_step)
+    tight = ball_xy[:, np.newaxis, :] - contact_gap(description, config) * fine
+    fits = off_pitch(tight, description.body_radius + config.wall_margin, pitch) <= 0.0
+    use_tight = (excess.min(axis=1) > 0) & fits.any(axis=1)
+    choice = np.where(use_tight[:, np.newaxis], fine[rows, np.argmax(fits, axis=1)], choice)
+    mouth = in_mouth(ball_xy, pitch, config)
+    inside = 0.5 * pitch.goal_width - 0.5 * config.ball_diameter
+    aim = np.column_stack(
+        [np.full(len(ball_xy), goal_centre[0]), np.clip(ball_xy[:, 1], -inside, inside)]
+    )
+    straight = aim - ball_xy
+    straight /= np.maximum(np.linalg.norm(straight, axis=1, keepdims=True), 1e-9)
+    return np.where(mouth[:, np.newaxis], straight, choice)
+
+
+def in_mouth(ball_xy: np.ndarray, pitch: PitchDescription, config: BehaviourConfig) -> np.ndarray:
+    """Whether balls (B, 2) lie in the attacked goal's mouth: within ``mouth_depth`` of its
+    line, between the posts."""
+    with np.errstate(invalid="ignore"):
+        return (ball_xy[:, 0] > 0.5 * pitch.length - config.mouth_depth) & (
+            np.abs(ball_xy[:, 1]) < 0.5 * pitch.goal_width
+        )
+
+
+def ball_zones(
+    ball_xy: np.ndarray, known: np.ndarray, pitch: PitchDescription, config: BehaviourConfig
+) -> np.ndarray:
+    """Where each believed ball lies, an index into :data:`ZONES` (unknown balls: open).
+
+    ``mouth`` as :func:`in_mouth`; ``corner`` within a ball radius plus ``corner_band`` of a
+    45° corner wall or of the attacked end wall beside the mouth; ``wall`` within a ball radius
+    plus ``wall_band`` of a side wall; ``open`` elsewhere.
+    """
+    radius = 0.5 * config.ball_diameter
+    ball = np.nan_to_num(ball_xy)
+    x, y = ball[:, 0], np.abs(ball[:, 1])
+    diagonal = 0.5 * (pitch.length + pitch.width) - pitch.corner_cut
+    by_cut = np.abs(x) + y > diagonal - np.sqrt(2.0) * (radius + config.corner_band)
+    by_end = (x > 0.5 * pitch.length - radius - config.corner_band) & (y >= 0.5 * pitch.goal_width)
+    by_side = y > 0.5 * pitch.width - radius - config.wall_band
+    zone = np.where(by_side, ZONES.index("wall"), ZONES.index("open"))
+    zone = np.where(by_cut | by_end, ZONES.index("corner"), zone)
+    zone = np.where(in_mouth(ball, pitch, config), ZONES.index("mouth"), zone)
+    return np.where(known, zone, ZONES.index("open"))
+
+
+def own_goal_ahead(
+    robot_xy: np.ndarray,
+    ball_xy: np.ndarray,
+    known: np.ndarray,
+    pitch: PitchDescription,
+    config: BehaviourConfig,
+) -> np.ndarray:
+    """The own-goal guard: whether the line from each robot through its ball runs on into the
+    goal it defends (the mouth at ``x = −length/2`` widened by ``own_goal_margin``), shape (B,).
+    """
+    ball = np.nan_to_num(ball_xy)
+    line = ball - robot_xy
+    end = -0.5 * pitch.length
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = (end - ball[:, 0]) / line[:, 0]
+        y = ball[:, 1] + t * line[:, 1]
+    half = 0.5 * pitch.goal_width + config.own_goal_margin
+    return known & (line[:, 0] < 0) & (t >= 0) & (np.abs(y) < half)
 
 
 def front_contact(
@@ -247,6 +380,13 @@ def approach_targets(
     margin = description.body_radius + cfg.approach_tolerance
     half = np.array([0.5 * pitch.length, 0.5 * pitch.width]) - margin
     point = _clip(ball - cfg.approach_offset * axis, -half, half)
+    # Where the full offset does not fit, the farthest point on the line that does (tight).
+    offsets = np.linspace(cfg.approach_offset, contact_gap(description, cfg), 8)
+    along_line = ball[:, np.newaxis, :] - offsets[np.newaxis, :, np.newaxis] * axis[:, np.newaxis]
+    fits = off_pitch(along_line, description.body_radius + cfg.wall_margin, pitch) <= 0.0
+    tight = along_line[np.arange(len(ball)), np.argmax(fits, axis=1)]
+    full_fits = on_pitch(ball - cfg.approach_offset * axis, margin, pitch)
+    point = np.where((~full_fits & fits.any(axis=1))[:, np.newaxis], tight, point)
     offset = robot - ball
     side = np.where(np.einsum("ij,ij->i", offset, normal) >= 0, 1.0, -1.0)
     along = np.einsum("ij,ij->i", offset, axis)
@@ -279,8 +419,12 @@ def assess(
     description: RobotDescription,
     pitch: PitchDescription,
     config: BehaviourConfig,
+    opponent: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> Situation:
-    """Gather what the behaviours need into a :class:`Situation` (every array over B robots)."""
+    """Gather what the behaviours need into a :class:`Situation` (every array over B robots).
+
+    ``opponent`` is the believed opponent, ``(position (B, 2), age (B,))`` (default: none).
+    """
     believed = pose.pose.copy()
     unknown = ~np.all(np.isfinite(believed), axis=1)
     believed[unknown] = 0.0
@@ -317,6 +461,24 @@ def assess(
     rear_obstacle = high[:, rear].any(axis=1)
     lateral = readings @ np.sin(angles)
     obstacle_side = np.where(lateral >= 0, 1.0, -1.0)
+    n = len(believed)
+    if opponent is None:
+        opponent = (np.full((n, 2), np.nan), np.full(n, np.inf))
+    robot = believed[:, :2]
+    with np.errstate(invalid="ignore"):
+        near_wall = off_pitch(robot, description.body_radius + config.wedge_margin, pitch) > 0
+        to_ball = np.nan_to_num(ball.position) - robot
+        off_line = np.abs(
+            wrap_angle(
+                np.arctan2(to_ball[:, 1], to_ball[:, 0]) - np.arctan2(push[:, 1], push[:, 0])
+            )
+        )
+        wedged = (
+            ball.known
+            & near_wall
+            & (np.linalg.norm(to_ball, axis=1) < config.wedge_distance)
+            & (off_line > config.dribble_alignment)
+        )
     return Situation(
         time=float(observation.time),
         speed=np.nan_to_num(pose.speed),
@@ -335,4 +497,9 @@ def assess(
         rear_obstacle=rear_obstacle,
         obstacle_side=obstacle_side,
         opponent_ahead=_opponent_ahead(percept, config, description),
+        zone=ball_zones(ball.position, ball.known, pitch, config),
+        own_goal_ahead=own_goal_ahead(robot, ball.position, ball.known, pitch, config),
+        wedged=wedged,
+        opponent=opponent[0],
+        opponent_age=opponent[1],
     )

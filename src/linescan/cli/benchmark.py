@@ -157,6 +157,15 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "the ball memory and the ball track, on the best recogniser's percept and on the true "
         "labels, and print search times, the share found within the cap and paired changes",
     )
+    parser.add_argument(
+        "--situations",
+        type=int,
+        default=0,
+        metavar="N",
+        help="instead: play N seeded situation trials per kind (the ball against a side wall, "
+        "in a corner, in the goal mouth off-centre, in the open) with the behaviours on best, "
+        "truth and fuzzy-v2, and print per kind the share that scores within 20 s",
+    )
     parser.add_argument("--quiet", "-q", action="store_true", help="no progress bar")
     parser.set_defaults(func=run)
 
@@ -171,6 +180,8 @@ def run(args: argparse.Namespace) -> int:
     if args.robustness and args.episodes:
         raise InputError("give --robustness or --episodes, not both")
     _check_mode_options(args)
+    if args.situations:
+        return _run_situations(args)
     if args.robustness:
         return _run_robustness(args)
     if args.episodes:
@@ -199,6 +210,21 @@ def _check_mode_options(args: argparse.Namespace) -> None:
     """The counts of matches and trials within ``LIMITS.max_episodes``; an option the chosen
     mode would not use is refused, not silently dropped."""
     mode = "--robustness" if args.robustness else "--episodes" if args.episodes else None
+    as_count(args.situations, "--situations", 0, LIMITS.max_episodes)
+    if args.situations:
+        if mode is not None:
+            raise InputError(f"--situations does not apply with {mode}")
+        for option, given in (
+            ("--seeds", args.seeds),
+            ("--cameras", args.cameras),
+            ("--large", args.large),
+            ("--large-seed", args.large_seed),
+            ("--png", args.png),
+        ):
+            if given is not None:
+                raise InputError(f"{option} does not apply to --situations")
+        if args.methods != "all":
+            raise InputError("--methods does not apply to --situations (best, truth, fuzzy-v2)")
     for option, given in (("--search", args.search), ("--search-trials", args.search_trials)):
         if given and not args.episodes:
             raise InputError(f"{option} applies only with --episodes")
@@ -207,6 +233,16 @@ def _check_mode_options(args: argparse.Namespace) -> None:
         for option, given in (("--seeds", args.seeds), ("--cameras", args.cameras)):
             if given is not None:
                 raise InputError(f"{option} does not apply to {mode}")
+
+
+def _run_situations(args: argparse.Namespace) -> int:
+    from linescan.evaluation.report import write_json
+    from linescan.evaluation.situations import print_situations, run_situations
+
+    study = run_situations(args.situations, quiet=args.quiet)
+    print_situations(study)
+    _write(study, args, write_json, None)
+    return 0
 
 
 def _run_robustness(args: argparse.Namespace) -> int:

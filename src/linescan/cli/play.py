@@ -43,6 +43,14 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--out", default=None, metavar="FILE", help="draw the match to FILE (.gif, or .mp4)"
     )
+    parser.add_argument(
+        "--situation",
+        default=None,
+        metavar="KIND",
+        help="instead of a kick-off, one seeded situation trial: wall, corner, mouth or open "
+        "(the ball against a side wall, in a corner, in the goal mouth off-centre, in the "
+        "open); it ends at the first goal or --duration",
+    )
     add_camera_argument(parser, "the robots' line camera (default k213)")
     parser.add_argument("--quiet", "-q", action="store_true", help="no progress bar")
     parser.set_defaults(func=run)
@@ -65,6 +73,8 @@ def run(args: argparse.Namespace) -> int:
     if args.out is not None:
         out = check_video_path(args.out, "--out", duration=duration, world=world)
     condition = Condition("play", method, method, opponent=args.opponent)
+    if args.situation is not None:
+        return _play_situation(args, condition, duration, world, out)
     # Without --out nothing is drawn, so no step is kept: memory does not grow with --duration.
     result, trace = record_match(
         condition,
@@ -82,6 +92,43 @@ def run(args: argparse.Namespace) -> int:
         + camera
     )
     print(format_episode(result))
+    if out is not None:
+        pictures = write_match_video(trace, out)
+        print(f"wrote {out} ({pictures} pictures)")
+    return 0
+
+
+def _play_situation(args: argparse.Namespace, condition, duration: float, world, out) -> int:
+    """``--situation KIND``: one seeded scene of that kind, played until a goal or the end."""
+    from linescan.errors import InputError
+    from linescan.figures.match import write_match_video
+    from linescan.play.situations import (
+        SITUATION_KINDS,
+        SituationConfig,
+        check_situation_kind,
+        play_situations,
+        situation_scenes,
+    )
+
+    kind = check_situation_kind(args.situation, "--situation")
+    if args.opponent:
+        raise InputError("--situation plays one robot: --opponent does not apply")
+    if args.camera is not None:
+        raise InputError("--situation plays the K213: --camera does not apply")
+    scenes = situation_scenes(1, args.seed, kinds=(kind,), world=world)
+    config = SituationConfig(cap=duration)
+    result, trace = play_situations(
+        condition, scenes, args.seed, config=config, trace=out is not None
+    )
+    print(
+        f"{condition.method}, situation {kind} (of {', '.join(SITUATION_KINDS)}), seed {args.seed}"
+    )
+    if result.scored[0]:
+        print(f"scored after {result.time[0]:.2f} s")
+    elif result.own_goal[0]:
+        print(f"own goal after {result.time[0]:.2f} s")
+    else:
+        print(f"no goal in {duration:g} s")
     if out is not None:
         pictures = write_match_video(trace, out)
         print(f"wrote {out} ({pictures} pictures)")

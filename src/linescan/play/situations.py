@@ -42,6 +42,7 @@ __all__ = [
 #: The situations, in the order the table lists them.
 SITUATION_KINDS = ("wall", "corner", "mouth", "open")
 
+
 def check_situation_kind(kind: object, name: str = "kind") -> str:
     """``kind`` if it is one of :data:`SITUATION_KINDS`, else one clear InputError."""
     if not isinstance(kind, str) or kind not in SITUATION_KINDS:
@@ -148,7 +149,9 @@ def _robot_poses(
     """A pose per scene, drawn on the pitch clear of the walls and of the ball."""
     n, tries = ball.shape[0], 256
     fld = world.field
-    xy = rng.uniform((-fld.half_length, -fld.half_width), (fld.half_length, fld.half_width), size=(n, tries, 2))
+    xy = rng.uniform(
+        (-fld.half_length, -fld.half_width), (fld.half_length, fld.half_width), size=(n, tries, 2)
+    )
     fits = field_contains(xy, world.robot.radius + config.wall_clearance, world)
     fits &= np.linalg.norm(xy - ball[:, np.newaxis, :], axis=-1) >= config.robot_clearance
     if not fits.any(axis=1).all():
