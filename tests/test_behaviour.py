@@ -39,7 +39,22 @@ def test_defaults_pinned():
     assert CFG.approach_offset == 0.14
     assert CFG.dribble_distance == 0.22
     assert CFG.avoid_time == 0.6
-    assert BEHAVIOURS == ("avoid", "dribble", "approach", "search")
+    assert BEHAVIOURS == (
+        "mouth",
+        "back-out",
+        "wall",
+        "avoid",
+        "dribble",
+        "defend",
+        "approach",
+        "search",
+    )
+    assert (CFG.wall_band, CFG.corner_band, CFG.mouth_depth) == (0.03, 0.04, 0.10)
+    assert (CFG.push_gap, CFG.wall_margin, CFG.wall_turn_step) == (0.01, 0.004, math.radians(5))
+    assert (CFG.back_time, CFG.wedge_margin, CFG.wedge_distance) == (1.0, 0.03, 0.14)
+    assert (CFG.own_goal_margin, CFG.defend_offset, CFG.defend_margin) == (0.03, 0.15, 0.05)
+    assert (CFG.opponent_memory, CFG.mouth_time, CFG.wall_lean) == (1.0, 1.0, 0.1)
+    assert CFG.wall_exit_distance == 0.16
 
 
 def _labels_with_ball(bearing: float, distance: float, goal: tuple[int, int] | None = None):
@@ -452,11 +467,15 @@ def test_goal_heading_error_is_small_on_true_labels_and_sees_a_turn():
 
 
 def test_push_line_against_the_end_wall_it_is_pushed_from_runs_along_it():
-    # The ball by the own end wall: no approach point behind it fits; the least-off one is
-    # beside it, so the push runs along the wall (±90°), not into the wall.
+    # The ball by the own end wall: no point approach_offset behind it fits; the least turn
+    # whose tight point (touching plus push_gap) fits is 64° off +x, mostly along the wall.
+    from linescan.behaviour.situation import contact_gap
+
     ball = np.array([[-0.458, 0.159]])
     push = push_directions(ball, np.array([0.591, 0.0]), KHEPERA, PITCH, CFG)
-    assert abs(push[0, 0]) < 0.3
+    assert push[0, 0] == pytest.approx(0.4443, abs=1e-4)
+    tight = ball[0] - contact_gap(KHEPERA, CFG) * push[0]
+    assert on_pitch(tight, KHEPERA.body_radius + CFG.wall_margin, PITCH)
     assert off_pitch(np.array([0.0, 0.0]), 0.05, PITCH) == 0.0
     assert off_pitch(np.array([0.6, 0.0]), 0.0, PITCH) == pytest.approx(0.075)
 
@@ -505,3 +524,172 @@ def test_the_camera_thresholds_are_angles_that_keep_the_k213_pixels() -> None:
     # never fewer than one pixel, and a cone wider than the view is the whole image
     assert pixels_spanning(0.0, 64, K213.fov) == 1
     assert middle_pixels(math.pi, 64, K213.fov) == slice(0, 64)
+
+
+# --- wall play, the own-goal guard and defending: each behaviour's choice on built situations
+
+
+def _seeing_ball(pose, bearing: float, distance: float, proximity=None, time=0.0, speed=0.1):
+    """The situation of one robot at ``pose`` that sees a ball at ``bearing`` and ``distance``."""
+    return _situation(
+        [pose], _percept(_labels_with_ball(bearing, distance)), proximity, time, speed=speed
+    )
+
+
+def test_ball_zones_name_wall_corner_mouth_and_open():
+    from linescan.behaviour.situation import ZONES, ball_zones
+
+    ball = np.array(
+        [
+            [0.0, 0.0],
+            [0.1, -0.30],
+            [0.47, 0.285],
+            [0.49, 0.2],
+            [0.46, 0.08],
+            [-0.47, -0.28],
+            [0.0, 0.25],
+        ]
+    )
+    zones = ball_zones(ball, np.ones(7, dtype=bool), PITCH, CFG)
+    assert [ZONES[z] for z in zones] == [
+        "open",
+        "wall",
+        "corner",
+        "corner",
+        "mouth",
+        "corner",
+        "open",
+    ]
+    unknown = ball_zones(ball, np.zeros(7, dtype=bool), PITCH, CFG)
+    assert unknown.tolist() == [0] * 7
+
+
+def test_a_ball_in_the_mouth_is_pushed_straight_in_from_where_it_lies():
+    # Deep and off-centre: the old aim (a ball diameter behind the goal centre) turned the
+    # line 30° sideways; straight in is at the goal's back level with the ball.
+    ball = np.array([[0.48, 0.10], [0.48, -0.13]])
+    push = push_directions(ball, np.array([0.591, 0.0]), KHEPERA, PITCH, CFG)
+    np.testing.assert_allclose(push[0], [1.0, 0.0], atol=1e-9)
+    inside = 0.5 * PITCH.goal_width - RADIUS  # 0.117: the aim stays inside the posts
+    expected = np.array([0.591 - 0.48, -inside + 0.13])
+    np.testing.assert_allclose(push[1], expected / np.linalg.norm(expected))
+
+
+def test_a_ball_against_a_side_wall_or_in_a_corner_gets_the_least_turn_that_fits():
+    from linescan.behaviour.situation import approach_targets, contact_gap
+
+    # Against the side wall: the full offset fits 60° turned, into the wall (the ball slides).
+    # In the corner: 90° turned, into the side wall.
+    ball = np.array([[0.1, -0.305], [0.475, 0.29]])
+    push = push_directions(ball, np.array([0.591, 0.0]), KHEPERA, PITCH, CFG)
+    angle = np.degrees(np.arctan2(push[:, 1], push[:, 0]))
+    np.testing.assert_allclose(angle, [-28.15, 21.80], atol=0.01)
+    pose = np.zeros((2, 3))
+    target, arrived = approach_targets(pose, ball, push, CFG, KHEPERA, PITCH)
+    np.testing.assert_allclose(target, ball - CFG.approach_offset * push, atol=1e-9)
+    assert contact_gap(KHEPERA, CFG) == pytest.approx(0.0705)
+    assert not arrived.any()
+
+
+def test_own_goal_guard_is_the_line_through_the_ball_into_the_defended_mouth():
+    from linescan.behaviour.situation import own_goal_ahead
+
+    robot = np.array([[0.0, 0.0], [0.0, 0.0], [-0.3, 0.0], [-0.3, 0.3]])
+    ball = np.array([[-0.2, 0.0], [0.2, 0.0], [-0.4, 0.3], [-0.4, 0.25]])
+    known = np.ones(4, dtype=bool)
+    # Into the mouth; away from it; towards the corner; on to y = 0.1875 beside the mouth.
+    assert own_goal_ahead(robot, ball, known, PITCH, CFG).tolist() == [True, False, False, False]
+    assert not own_goal_ahead(robot, ball, np.zeros(4, dtype=bool), PITCH, CFG).any()
+
+
+def test_dribble_does_not_push_while_the_own_goal_is_ahead():
+    s = _seeing_ball([0.0, 0.0, 0.0], 0.0, 0.15)
+    dribble = _make(Dribble)
+    assert dribble.precondition(s)[0] and dribble.commitment(s)[0]
+    guarded = replace(s, own_goal_ahead=np.array([True]))
+    assert not dribble.precondition(guarded)[0]
+    assert not dribble.commitment(guarded)[0]
+
+
+def test_mouth_push_starts_behind_a_ball_in_the_mouth_and_holds_for_its_time():
+    from linescan.behaviour.situation import ZONES
+    from linescan.behaviour.wallplay import Mouth
+
+    s = _seeing_ball([0.33, 0.08, 0.0], 0.0, 0.13)
+    assert ZONES[s.zone[0]] == "mouth"
+    mouth = _make(Mouth)
+    assert mouth.precondition(s)[0]
+    open_ball = _seeing_ball([0.0, 0.08, 0.0], 0.0, 0.13)
+    assert not mouth.precondition(open_ball)[0]
+    mouth.start(s, np.array([True]))
+    later = _seeing_ball([0.33, 0.08, 0.0], 0.0, 0.13, time=CFG.mouth_time - 0.05)
+    assert mouth.commitment(later)[0]
+    done = _seeing_ball([0.33, 0.08, 0.0], 0.0, 0.13, time=CFG.mouth_time + 0.05)
+    assert not mouth.commitment(done)[0]
+    speeds = mouth.act(s)
+    assert speeds[0].sum() > 0  # forward, through the ball
+
+
+def test_back_out_when_wedged_between_ball_and_wall():
+    from linescan.behaviour.wallplay import BackOut
+
+    # In the corner at (0.49, −0.28) facing up the pitch; the ball between it and the open.
+    pose = [0.49, -0.28, 2.0]
+    s = _seeing_ball(pose, 0.15, 0.09)
+    assert s.wedged[0]
+    back = _make(BackOut)
+    assert back.precondition(s)[0]
+    speeds = back.act(s)
+    assert speeds[0].sum() < 0  # backwards
+    assert speeds[0, 1] > speeds[0, 0]  # turning left, to face the ball on the left
+    rear = np.zeros(8)
+    rear[6] = 1000  # a rear sensor reads a wall: nothing to back into
+    blocked = _seeing_ball(pose, 0.15, 0.09, proximity=rear)
+    assert not back.precondition(blocked)[0]
+    free = _seeing_ball([0.0, 0.0, 2.0], 0.15, 0.09)
+    assert not free.wedged[0]
+
+
+def test_wall_push_holds_the_push_line_along_the_wall():
+    from linescan.behaviour.situation import ZONES
+    from linescan.behaviour.wallplay import WallPush
+
+    s = _seeing_ball([-0.05, -0.300, 0.0], -0.03, 0.15)
+    assert ZONES[s.zone[0]] == "wall"
+    wall = _make(WallPush)
+    assert wall.precondition(s)[0]
+    speeds = wall.act(s)
+    # Leaning into the wall on its right (y < 0): the right wheel slower.
+    assert speeds[0, 1] < speeds[0, 0]
+    open_ball = _seeing_ball([-0.05, 0.0, 0.0], -0.03, 0.15)
+    assert not wall.precondition(open_ball)[0]
+    assert not wall.precondition(replace(s, own_goal_ahead=np.array([True])))[0]
+
+
+def test_defend_goes_between_ball_and_own_goal_when_the_opponent_is_nearer():
+    from linescan.behaviour.wallplay import Defend
+
+    s = _seeing_ball([0.0, 0.0, math.pi], 0.0, 0.3)  # ball at (−0.3, 0)
+    defend = _make(Defend)
+    assert not defend.precondition(s)[0]  # no opponent seen
+    nearer = replace(s, opponent=np.array([[-0.4, 0.05]]), opponent_age=np.array([0.2]))
+    assert defend.precondition(nearer)[0]
+    point, arrived = defend.targets(nearer)
+    believed = nearer.ball.position[0]
+    np.testing.assert_allclose(point[0], [believed[0] - CFG.defend_offset, 0.0], atol=1e-9)
+    assert not arrived[0]
+    old = replace(nearer, opponent_age=np.array([CFG.opponent_memory + 0.1]))
+    assert not defend.precondition(old)[0]
+    farther = replace(s, opponent=np.array([[0.2, 0.3]]), opponent_age=np.array([0.0]))
+    assert not defend.commitment(farther)[0]
+
+
+def test_an_opponent_is_placed_from_its_width_and_bearing():
+    from linescan.behaviour.situation import opponent_sightings
+
+    labels = _empty()
+    labels[24:40] = Label.ROBOT  # 16 pixels in the middle: about 9°
+    got = opponent_sightings(_percept(labels, _empty()), np.zeros((2, 3)), KHEPERA)
+    assert np.isnan(got[1]).all()
+    assert abs(got[0, 1]) < 0.01
+    assert 0.3 < got[0, 0] < 0.4  # a 0.0275 m body spanning ~9° is ~0.35 m away
