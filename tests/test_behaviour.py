@@ -54,7 +54,7 @@ def test_defaults_pinned():
     assert (CFG.back_time, CFG.wedge_margin, CFG.wedge_distance) == (1.0, 0.03, 0.14)
     assert (CFG.own_goal_margin, CFG.defend_offset, CFG.defend_margin) == (0.03, 0.15, 0.05)
     assert (CFG.opponent_memory, CFG.mouth_time, CFG.wall_lean) == (1.0, 1.0, 0.1)
-    assert CFG.wall_exit_distance == 0.16
+    assert (CFG.wall_exit_distance, CFG.position_correction) == (0.16, 0.3)
 
 
 def _labels_with_ball(bearing: float, distance: float, goal: tuple[int, int] | None = None):
@@ -442,7 +442,9 @@ def test_push_line_turns_off_a_wall():
     np.testing.assert_allclose(push[1], straight[1])
     assert push[0, 1] < straight[0, 1]  # turned towards the wall's direction
     behind = ball[0] - CFG.approach_offset * push[0]
-    assert on_pitch(behind, KHEPERA.body_radius + CFG.approach_tolerance, PITCH)
+    # Against the wall the tight margin applies (the body wall_margin clear of it).
+    assert on_pitch(behind, KHEPERA.body_radius + CFG.wall_margin, PITCH)
+    assert not on_pitch(behind, KHEPERA.body_radius + CFG.approach_tolerance, PITCH)
 
 
 def test_avoid_waits_while_turning_on_the_spot():
@@ -575,19 +577,22 @@ def test_a_ball_in_the_mouth_is_pushed_straight_in_from_where_it_lies():
     np.testing.assert_allclose(push[1], expected / np.linalg.norm(expected))
 
 
-def test_a_ball_against_a_side_wall_or_in_a_corner_gets_the_least_turn_that_fits():
+def test_a_ball_against_a_side_wall_or_in_a_corner_is_pushed_along_the_wall():
     from linescan.behaviour.situation import approach_targets, contact_gap
 
-    # Against the side wall: the full offset fits 60° turned, into the wall (the ball slides).
-    # In the corner: 90° turned, into the side wall.
+    # Against the side wall: along it (the full offset would fit only turned 60° into it, and
+    # the robot pinned itself there). In the corner: 13° off the end wall, towards the mouth,
+    # so that the ball slides out along it.
     ball = np.array([[0.1, -0.305], [0.475, 0.29]])
     push = push_directions(ball, np.array([0.591, 0.0]), KHEPERA, PITCH, CFG)
     angle = np.degrees(np.arctan2(push[:, 1], push[:, 0]))
-    np.testing.assert_allclose(angle, [-28.15, 21.80], atol=0.01)
+    np.testing.assert_allclose(angle, [1.85, -13.20], atol=0.01)
     pose = np.zeros((2, 3))
     target, arrived = approach_targets(pose, ball, push, CFG, KHEPERA, PITCH)
-    np.testing.assert_allclose(target, ball - CFG.approach_offset * push, atol=1e-9)
+    # As far behind on the line as fits the wall margin: 0.100 and 0.080 m.
+    np.testing.assert_allclose(np.linalg.norm(ball - target, axis=1), [0.1003, 0.0804], atol=1e-4)
     assert contact_gap(KHEPERA, CFG) == pytest.approx(0.0705)
+    assert on_pitch(target, KHEPERA.body_radius + CFG.wall_margin, PITCH).all()
     assert not arrived.any()
 
 
@@ -640,8 +645,14 @@ def test_back_out_when_wedged_between_ball_and_wall():
     back = _make(BackOut)
     assert back.precondition(s)[0]
     speeds = back.act(s)
-    assert speeds[0].sum() < 0  # backwards
-    assert speeds[0, 1] > speeds[0, 0]  # turning left, to face the ball on the left
+    # Out towards the approach target, on the open side of the ball: ahead-left, forwards.
+    np.testing.assert_allclose(s.approach_target[0], [0.414, -0.2725], atol=1e-3)
+    assert speeds[0].sum() > 0
+    assert speeds[0, 1] > speeds[0, 0]
+    facing_wall = replace(s, pose=np.array([[0.49, -0.28, 2.0 - math.pi]]))
+    speeds = back.act(facing_wall)
+    assert speeds[0].sum() < 0  # the target behind: backwards
+    assert speeds[0, 1] > speeds[0, 0]  # the rear turned towards it
     rear = np.zeros(8)
     rear[6] = 1000  # a rear sensor reads a wall: nothing to back into
     blocked = _seeing_ball(pose, 0.15, 0.09, proximity=rear)
@@ -693,3 +704,16 @@ def test_an_opponent_is_placed_from_its_width_and_bearing():
     assert np.isnan(got[1]).all()
     assert abs(got[0, 1]) < 0.01
     assert 0.3 < got[0, 0] < 0.4  # a 0.0275 m body spanning ~9° is ~0.35 m away
+
+
+def test_a_goal_seen_whole_fixes_the_position():
+    from linescan.modeling.landmarks import goal_position_fix
+    from linescan.world import render
+
+    poses = np.array([[-0.2, 0.0, 0.0], [-0.1, 0.03, -0.04], [0.1, 0.0, math.pi], [0.0, 0.2, -0.2]])
+    labels = Percept.from_labels(render(poses, None, noiseless=True).labels)
+    fix = goal_position_fix(labels, poses, KHEPERA, PITCH, CFG.goal_trust)
+    # Within 2.5 cm at 0.6–0.7 m from the goal (pixel quantisation); none without a whole goal.
+    np.testing.assert_allclose(fix[:3], poses[:3, :2], atol=0.025)
+    assert np.isnan(fix[3]).all()
+    assert np.isnan(goal_position_fix(_percept(_empty()), poses[:1], KHEPERA, PITCH, 0.6)).all()

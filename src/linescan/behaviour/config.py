@@ -83,6 +83,10 @@ class BehaviourConfig:
         taken as the attacked goal and steered on.
     heading_correction : float
         Share of a seen goal's heading error corrected at each frame.
+    position_correction : float
+        Share of the difference between the believed position and the one a goal seen whole
+        gives (:func:`linescan.modeling.landmarks.goal_position_fix`) corrected at each frame:
+        the position drifts most while the wheels slip against a wall.
     avoid_reading : float
         Share of the proximity range's full reading (``proximity_max``) at which a front sensor
         reports an obstacle.
@@ -186,6 +190,7 @@ class BehaviourConfig:
     dribble_max_lead: float = checked(0.25, NON_NEGATIVE)
     goal_trust: float = checked(0.6, NON_NEGATIVE)
     heading_correction: float = checked(0.15, NON_NEGATIVE)
+    position_correction: float = checked(0.3, Number(0.0, 1.0))
     avoid_reading: float = checked(0.45, NON_NEGATIVE)
     avoid_ball_distance: float = checked(0.14, NON_NEGATIVE)
     avoid_robot_width: float = checked(math.radians(7.875), NON_NEGATIVE)

@@ -19,7 +19,7 @@ from linescan.behaviour.wallplay import BackOut, Defend, Mouth, WallPush
 from linescan.errors import InputError
 from linescan.modeling.ball import BallBelief, BallMemory
 from linescan.modeling.ball_track import BallTrackConfig, BallTracker
-from linescan.modeling.landmarks import goal_heading_error
+from linescan.modeling.landmarks import goal_heading_error, goal_position_fix
 from linescan.modeling.odometry import Odometry, PoseBelief
 from linescan.representations.percept import Percept
 from linescan.representations.robot import (
@@ -164,6 +164,13 @@ class Player:
         )
         if np.isfinite(error).any():
             self.odometry.turn_by(-self.config.heading_correction * error)
+            # With the heading so anchored, the posts' bearings fix the position too.
+            fix = goal_position_fix(
+                percept, self.odometry.pose, self.description, self.pitch, self.config.goal_trust
+            )
+            self.odometry.move_by(
+                self.config.position_correction * (fix - self.odometry.pose[:, :2])
+            )
             self.pose = replace(self.pose, pose=self.odometry.pose)
         self.ball = self.ball_memory.update(
             observation.time,

@@ -254,9 +254,10 @@ def push_directions(
         the pitch, else the least turn (in steps of ``push_turn_step``, alternately either way,
         up to 90°) that puts it there; when none does, the least turn (in the finer steps of
         ``wall_turn_step``) whose tight point (:func:`contact_gap` behind the ball, the body
-        ``wall_margin`` clear of the walls) fits: a ball against a wall is pushed along it, one
-        in a corner slid out along the wall nearer the goal; when not even that fits, the turn
-        that leaves the point least far off the pitch. A ball in the attacked goal's mouth
+        ``wall_margin`` clear of the walls) fits; for a ball against a wall or in a corner
+        (:func:`ball_zones`) that tight turn is taken first: it is pushed along the wall, not
+        into it; when not even that fits, the turn that leaves the point least far off the
+        pitch. A ball in the attacked goal's mouth
         (``mouth_depth``) is pushed straight over the line from where it lies, at the point of
         the goal's back level with it (inside the posts).
     """
@@ -272,7 +273,12 @@ def push_directions(
     fine = _turned(heading, config.wall_turn_step)
     tight = ball_xy[:, np.newaxis, :] - contact_gap(description, config) * fine
     fits = off_pitch(tight, description.body_radius + config.wall_margin, pitch) <= 0.0
-    use_tight = (excess.min(axis=1) > 0) & fits.any(axis=1)
+    # By a wall the tight point is preferred: the full offset fits only turned into the wall,
+    # and a robot driving that line pins itself and the ball against it.
+    by_wall = ball_zones(ball_xy, np.ones(len(ball_xy), dtype=bool), pitch, config) != ZONES.index(
+        "open"
+    )
+    use_tight = ((excess.min(axis=1) > 0) | by_wall) & fits.any(axis=1)
     choice = np.where(use_tight[:, np.newaxis], fine[rows, np.argmax(fits, axis=1)], choice)
     mouth = in_mouth(ball_xy, pitch, config)
     inside = 0.5 * pitch.goal_width - 0.5 * config.ball_diameter
@@ -395,7 +401,9 @@ def approach_targets(
     length2 = np.maximum(np.einsum("ij,ij->i", path, path), 1e-12)
     t = _clip(np.einsum("ij,ij->i", ball - robot, path) / length2, 0.0, 1.0)
     miss = np.linalg.norm(robot + t[:, np.newaxis] * path - ball, axis=1)
-    blocked = (miss < cfg.approach_clearance) & (along > -cfg.approach_offset)
+    # A tight point lies nearer the ball than the clearance: passing no nearer than it is clear.
+    clearance = np.minimum(cfg.approach_clearance, np.linalg.norm(point - ball, axis=1) - 0.005)
+    blocked = (miss < clearance) & (along > -cfg.approach_offset)
     # Beside the ball on the robot's side: level with it while the robot is goal-side of it
     # (so that the way there passes the ball), then beside and behind it.
     back = np.where(along > 0, 0.0, cfg.approach_clearance)

@@ -64,11 +64,13 @@ class Mouth(Dribble):
 
 
 class BackOut(Behaviour):
-    """Back out from between the ball and a wall, turning to face the ball.
+    """Get out from between the ball and a wall, towards the open side.
 
     Precondition: ``Situation.wedged`` (the body near a wall, the ball near, the robot off its
-    push line). Commitment: for ``back_time``, unless the rear sensors read a wall. Then the
-    approach curves round the ball from the open side.
+    push line) and the rear sensors clear. Commitment: for ``back_time``, unless the rear
+    sensors read a wall. It drives towards the approach target (the open side of the ball):
+    forwards when the target lies ahead, else backwards, turning the rear towards it, at
+    ``avoid_back_speed``; then the approach curves round the ball from there.
     """
 
     name = "back-out"
@@ -82,12 +84,15 @@ class BackOut(Behaviour):
 
     def act(self, situation: Situation) -> np.ndarray:
         cfg, top = self.config, self.description.max_wheel_speed
-        bearing = np.nan_to_num(situation.ball.bearing)
+        # Out towards where the approach heads (the open side): forwards when that lies ahead,
+        # else backwards, turning the rear towards it.
+        bearing = _bearing_to(situation, situation.approach_target)
+        ahead = np.abs(bearing) <= 0.5 * np.pi
+        error = np.where(ahead, bearing, wrap_angle(bearing - np.pi))
         limit = cfg.max_turn_rate
-        turn = np.clip(cfg.turn_gain * bearing, -limit, limit)
-        return wheel_speeds(
-            np.full(len(situation), -cfg.avoid_back_speed * top), turn, self.description
-        )
+        turn = np.clip(cfg.turn_gain * error, -limit, limit)
+        speed = cfg.avoid_back_speed * top * np.cos(error) ** 2
+        return wheel_speeds(np.where(ahead, speed, -speed), turn, self.description)
 
 
 class WallPush(Behaviour):

@@ -225,6 +225,12 @@ class Odometry:
         change = np.nan_to_num(np.asarray(change, dtype=np.float64))
         self._pose[:, 2] = wrap_angle(self._pose[:, 2] + change)
 
+    def move_by(self, change: np.ndarray) -> None:
+        """Correct the believed positions by ``change`` (metres, shape (B, 2); NaN leaves a row)."""
+        if self._pose is None:
+            return
+        self._pose[:, :2] += np.nan_to_num(np.asarray(change, dtype=np.float64))
+
     def update(self, observation: Observation) -> PoseBelief:
         """Integrate the encoder counts since the last observation; reset to finite placements.
 
