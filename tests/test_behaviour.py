@@ -670,8 +670,11 @@ def test_wall_push_holds_the_push_line_along_the_wall():
     wall = _make(WallPush)
     assert wall.precondition(s)[0]
     speeds = wall.act(s)
-    # Leaning into the wall on its right (y < 0): the right wheel slower.
-    assert speeds[0, 1] < speeds[0, 0]
+    # Off the ball (bearing −0.03) by wall_lean away from the wall on its right: a left turn.
+    assert speeds[0, 1] > speeds[0, 0]
+    left, right = speeds[0]
+    turn = (right - left) / KHEPERA.wheel_base
+    assert turn == pytest.approx(CFG.turn_gain * (s.ball.bearing[0] + CFG.wall_lean), rel=1e-6)
     open_ball = _seeing_ball([-0.05, 0.0, 0.0], -0.03, 0.15)
     assert not wall.precondition(open_ball)[0]
     assert not wall.precondition(replace(s, own_goal_ahead=np.array([True])))[0]

@@ -112,14 +112,21 @@ class Avoid(Behaviour):
 
     Precondition: while driving forward, a front proximity sensor reads an obstacle that no near
     ball explains, or a near opponent fills the middle of the image (turning on the spot beside
-    a wall needs no avoiding). Commitment: for ``avoid_time`` seconds.
+    a wall needs no avoiding); a wall is not avoided while the ball believed by a wall or in a
+    corner (``Situation.zone``) is nearer than ``wall_play_distance``. Commitment: for ``avoid_time`` seconds.
     """
 
     name = "avoid"
 
     def precondition(self, situation: Situation) -> np.ndarray:
         driving = situation.speed > self.config.avoid_speed
-        return driving & (situation.front_obstacle | situation.opponent_ahead)
+        # Playing a ball by a wall, the robot drives along the wall on purpose.
+        with np.errstate(invalid="ignore"):
+            wall_play = (situation.zone != 0) & (
+                situation.ball.distance < self.config.wall_play_distance
+            )
+        wall = situation.front_obstacle & ~wall_play
+        return driving & (wall | situation.opponent_ahead)
 
     def commitment(self, situation: Situation) -> np.ndarray:
         return situation.time - self.started < self.config.avoid_time

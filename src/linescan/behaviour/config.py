@@ -138,8 +138,11 @@ class BehaviourConfig:
         Step (radians) of the push line's turns tried at the tight approach point (finer than
         ``push_turn_step``: a ball in a corner has a few degrees to be pushed out by).
     wall_lean : float
-        While pushing along a wall, the heading leans this far (radians) into the wall, so that
-        the ball stays against it.
+        While pushing along a wall, the robot heads this far (radians) off the ball, away from
+        the wall: heading into it pinned robot and ball against the wall.
+    wall_play_distance : float
+        While the ball believed by a wall or in a corner is nearer than this (metres), avoid
+        does not take walls for obstacles: the wall play drives along them on purpose.
     wall_exit_distance : float
         Pushing along a wall stops when the ball is believed further than this, metres.
     back_time : float
@@ -212,6 +215,7 @@ class BehaviourConfig:
     wall_turn_step: float = checked(math.radians(5.0), POSITIVE)
     wall_lean: float = checked(0.1, NON_NEGATIVE)
     wall_exit_distance: float = checked(0.16, NON_NEGATIVE)
+    wall_play_distance: float = checked(0.3, NON_NEGATIVE)
     back_time: float = checked(1.0, NON_NEGATIVE)
     wedge_margin: float = checked(0.03, NON_NEGATIVE)
     wedge_distance: float = checked(0.14, NON_NEGATIVE)

@@ -11,8 +11,8 @@ the beliefs made from them):
   after the ball ran off along it) backs out past the ball, so that the approach takes it from
   the open side;
 * :class:`WallPush` — a ball against a wall or in a corner is pushed along the wall from the
-  tight approach point, the heading held on the push line (leaning into the wall) rather than
-  on the ball, which the wall keeps on its line;
+  tight approach point, heading at the ball turned a little away from the wall, which keeps
+  the ball on its line;
 * :class:`Defend` — when an opponent is believed nearer the ball, the robot goes between the
   ball and the goal it defends.
 """
@@ -102,9 +102,11 @@ class WallPush(Behaviour):
     seen within ``contact_time``, nearer than ``dribble_distance``, the robot at the approach
     point or on the push line within ``dribble_alignment``, and the own-goal guard clear.
     Commitment: the ball believed within ``wall_exit_distance`` and within ``front_sector`` of the
-    heading, on the line within ``dribble_exit_alignment``, the guard clear. It holds the heading
-    on the push line, leaning ``wall_lean`` into the wall: the wall keeps the ball on its line,
-    and heading at the ball (as dribble does) turns the robot off the wall and loses it.
+    heading, on the line within ``dribble_exit_alignment``, the guard clear. It heads at the
+    ball as the camera sees it, turned ``wall_lean`` away from the wall, instead of dribble's
+    lead: the wall keeps the ball on its line, and heading into the wall (dribble's lead, or
+    steering on odometry's heading, which drifts while the body rubs the wall) pinned robot
+    and ball against it.
     """
 
     name = "wall"
@@ -137,13 +139,15 @@ class WallPush(Behaviour):
 
     def act(self, situation: Situation) -> np.ndarray:
         cfg = self.config
-        line = np.nan_to_num(situation.ball_to_goal)
-        # Lean towards the nearer wall: the side of the ball's y in the attack frame, turned
-        # into the robot's frame (left positive).
+        # At the ball as the camera sees it (odometry's heading drifts while the body rubs
+        # the wall), turned a little away from the wall.
+        line = np.nan_to_num(situation.ball.bearing)
+        # The wall's side: the side of the ball's y in the attack frame, seen along the push
+        # (left positive).
         push = np.nan_to_num(situation.push_direction)
         ball_y = np.nan_to_num(situation.ball.position[:, 1])
         wall_side = np.sign(push[:, 0] * ball_y) * np.where(np.abs(push[:, 0]) > 0.5, 1.0, 0.0)
-        return self._steer(line + cfg.wall_lean * wall_side, cfg.dribble_speed)
+        return self._steer(line - cfg.wall_lean * wall_side, cfg.dribble_speed)
 
 
 class Defend(Behaviour):
