@@ -38,9 +38,9 @@ class Mouth(Dribble):
     """Push a ball in the attacked goal's mouth straight over the line from where it lies.
 
     Precondition: the ball is believed in the mouth (``Situation.zone``), seen within
-    ``contact_time``, nearer than ``dribble_distance``, and the robot stands behind it on its
-    push line (straight in, :func:`~linescan.behaviour.situation.push_directions`) within
-    ``dribble_alignment``. Commitment: for ``mouth_time`` while the ball is believed near: the
+    ``contact_time``, nearer than ``dribble_distance``, and the robot stands behind it (at least
+    half ``approach_offset`` short of it along x) on its push line (straight in,
+    :func:`~linescan.behaviour.situation.push_directions`) within ``dribble_alignment``. Commitment: for ``mouth_time`` while the ball is believed near: the
     posts and the goal's back read as obstacles, and avoiding them left the ball on the line.
     It pushes as dribble does (heading a little off the ball, away from the goal side).
     """
@@ -55,6 +55,8 @@ class Mouth(Dribble):
                 & (ball.age < cfg.contact_time)
                 & (ball.distance < cfg.dribble_distance)
                 & (situation.alignment < cfg.dribble_alignment)
+                # Behind it: a robot beside the ball by the end wall would push it along the line.
+                & (situation.pose[:, 0] < ball.position[:, 0] - 0.5 * cfg.approach_offset)
             )
 
     def commitment(self, situation: Situation) -> np.ndarray:
