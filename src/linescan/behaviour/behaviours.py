@@ -113,7 +113,8 @@ class Avoid(Behaviour):
     Precondition: while driving forward, a front proximity sensor reads an obstacle that no near
     ball explains, or a near opponent fills the middle of the image (turning on the spot beside
     a wall needs no avoiding); a wall is not avoided while the ball believed by a wall or in a
-    corner (``Situation.zone``) is nearer than ``wall_play_distance``. Commitment: for ``avoid_time`` seconds.
+    corner (``Situation.zone``) is nearer than ``wall_play_distance``. Commitment: for
+    ``avoid_time`` seconds.
     """
 
     name = "avoid"
@@ -152,8 +153,8 @@ class Dribble(Behaviour):
     the line as the pitch allows). Commitment: the ball was seen lately, is still near, and the
     line holds within a looser angle (a ball held against the front sensors counts as seen for
     ``contact_time``). Neither while the own-goal guard holds (``Situation.own_goal_ahead``: the
-    line from the robot through the ball runs into the goal it defends). It heads a little off the ball, to the side away from the
-    goal, so that the push turns the ball towards the goal.
+    line from the robot through the ball runs into the goal it defends). It heads a little off
+    the ball, to the side away from the goal, so that the push turns the ball towards the goal.
     """
 
     name = "dribble"

@@ -40,7 +40,8 @@ class Mouth(Dribble):
     Precondition: the ball is believed in the mouth (``Situation.zone``), seen within
     ``contact_time``, nearer than ``dribble_distance``, and the robot stands behind it (at least
     half ``approach_offset`` short of it along x) on its push line (straight in,
-    :func:`~linescan.behaviour.situation.push_directions`) within ``dribble_alignment``. Commitment: for ``mouth_time`` while the ball is believed near: the
+    :func:`~linescan.behaviour.situation.push_directions`) within ``dribble_alignment``.
+    Commitment: for ``mouth_time`` while the ball is believed near: the
     posts and the goal's back read as obstacles, and avoiding them left the ball on the line.
     It pushes as dribble does (heading a little off the ball, away from the goal side).
     """

@@ -1,8 +1,9 @@
 """Situation trials summarised: per kind, the share of trials that score within the cap.
 
-:func:`run_situations` plays the same seeded scenes (:func:`linescan.play.situations.situation_scenes`:
-the ball against a side wall, in a corner, in the goal mouth off-centre, in the open) with the
-behaviours on each condition's percept, and :func:`situations_table` lists per kind and
+:func:`run_situations` plays the same seeded scenes
+(:func:`linescan.play.situations.situation_scenes`: the ball against a side wall, in a
+corner, in the goal mouth off-centre, in the open) with the behaviours on each condition's
+percept, and :func:`situations_table` lists per kind and
 condition the share that scored within the cap and the share of own goals, each with its 95 %
 Wilson interval (:func:`linescan.evaluation.stats.wilson_interval`).
 """
