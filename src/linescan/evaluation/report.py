@@ -35,6 +35,7 @@ __all__ = [
     "HasRecords",
     "print_benchmark",
     "print_robustness",
+    "print_rows",
     "write_json",
     "write_records",
 ]
@@ -401,6 +402,28 @@ def write_records(records: Iterable[Record], path: str | Path) -> None:
     text = json.dumps([r.to_dict() for r in records], indent=1)
     with atomic_write(path, "w") as handle:
         handle.write(text + "\n")
+
+
+def print_rows(rows: list[list[str]], title: str, stream: TextIO | None = None) -> None:
+    """Print a table's rows (the first is the header) with rich: the first column left, the
+    others right-aligned.
+
+    Parameters
+    ----------
+    rows : list of list of str
+    title : str
+    stream : file, optional
+        Default: standard output.
+    """
+    from rich.console import Console
+    from rich.table import Table
+
+    table = Table(title=title)
+    for i, name in enumerate(rows[0]):
+        table.add_column(name, justify="left" if i == 0 else "right")
+    for row in rows[1:]:
+        table.add_row(*row)
+    Console(file=stream, highlight=False, width=200).print(table)
 
 
 def write_json(result: HasRecords, path: str | Path) -> None:

@@ -263,17 +263,11 @@ def search_table(comparison: SearchComparison) -> list[list[str]]:
 
 def print_search(comparison: SearchComparison, stream=None) -> None:
     """Print :func:`search_table` as a table."""
-    from rich.console import Console
-    from rich.table import Table
+    from linescan.evaluation.report import print_rows
 
-    rows = search_table(comparison)
     n = len(next(iter(comparison.goals.values())))
-    table = Table(title=f"matches with and without a ball model ({n} paired episodes)")
-    for i, name in enumerate(rows[0]):
-        table.add_column(name, justify="left" if i == 0 else "right")
-    for row in rows[1:]:
-        table.add_row(*row)
-    Console(file=stream, highlight=False, width=200).print(table)
+    title = f"matches with and without a ball model ({n} paired episodes)"
+    print_rows(search_table(comparison), title, stream)
 
 
 # --- Search trials: the same lost-ball scenes for every arm ------------------------------------
@@ -468,13 +462,7 @@ def trials_table(trials: SearchTrials) -> list[list[str]]:
 
 def print_trials(trials: SearchTrials, stream=None) -> None:
     """Print :func:`trials_table` as a table."""
-    from rich.console import Console
-    from rich.table import Table
+    from linescan.evaluation.report import print_rows
 
-    rows = trials_table(trials)
-    table = Table(title="search trials: the same lost-ball scenes for each arm")
-    for i, name in enumerate(rows[0]):
-        table.add_column(name, justify="left" if i == 0 else "right")
-    for row in rows[1:]:
-        table.add_row(*row)
-    Console(file=stream, highlight=False, width=200).print(table)
+    title = "search trials: the same lost-ball scenes for each arm"
+    print_rows(trials_table(trials), title, stream)

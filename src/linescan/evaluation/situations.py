@@ -177,13 +177,7 @@ def situations_table(study: SituationStudy) -> list[list[str]]:
 
 def print_situations(study: SituationStudy, stream=None) -> None:
     """Print :func:`situations_table`."""
-    from rich.console import Console
-    from rich.table import Table
+    from linescan.evaluation.report import print_rows
 
-    rows = situations_table(study)
-    table = Table(title="situation trials: the same seeded scenes for each condition")
-    for i, name in enumerate(rows[0]):
-        table.add_column(name, justify="left" if i == 0 else "right")
-    for row in rows[1:]:
-        table.add_row(*row)
-    Console(file=stream, highlight=False, width=200).print(table)
+    title = "situation trials: the same seeded scenes for each condition"
+    print_rows(situations_table(study), title, stream)
