@@ -7,6 +7,7 @@ import json
 import numpy as np
 import pytest
 
+from linescan.behaviour import BEHAVIOURS
 from linescan.behaviour.player import Player
 from linescan.cli import main
 from linescan.control.drive import drive
@@ -53,7 +54,7 @@ def test_drive_logs_every_step_and_commands_reach_the_robot(world, recogniser, t
     loaded, meta = load_drive_log(tmp_path / "run.npz")
     assert set(loaded) == set(LOG_ARRAYS)
     assert meta["format"] == "linescan-drive-log/1" and meta["port"] == virtual.port
-    assert meta["behaviours"] == ["avoid", "dribble", "approach", "search"]
+    assert meta["behaviours"] == list(BEHAVIOURS)
     assert load_scanlines_csv(csv_path).tolist() == arrays["scanlines"].tolist()
     assert "drove 30 steps" in log.summary()
 
@@ -94,7 +95,7 @@ def test_drive_video(world, tmp_path, capsys):
     arrays, meta = load_drive_log(log)
     trace = drive_trace(arrays, meta)
     assert trace.robot_pose.shape == (12, 1, 3) and np.isnan(trace.ball_xy).all()
-    assert set(trace.behaviour[:, 0]) <= {"avoid", "dribble", "approach", "search"}
+    assert set(trace.behaviour[:, 0]) <= set(BEHAVIOURS)
     without = {k: v for k, v in arrays.items() if k != "labels"}
     with pytest.raises(InputError, match="has no labels"):
         drive_trace(without, meta)
@@ -176,7 +177,7 @@ def test_a_tsl1401_drive_writes_a_log_that_loads(tmp_path):
     arrays, meta = load_drive_log(tmp_path / "tsl.npz")
     assert arrays["scanlines"].shape == (12, 128)
     assert arrays["labels"].shape == (12, 128)
-    assert meta["behaviours"] == ["avoid", "dribble", "approach", "search"]
+    assert meta["behaviours"] == list(BEHAVIOURS)
     # The CSV records its camera, so ``linescan predict tsl.csv`` reads it as the TSL1401's.
     assert load_scanlines_csv(tmp_path / "tsl.csv").shape == (12, 128)
 
