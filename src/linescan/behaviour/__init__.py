@@ -1,4 +1,5 @@
-"""How the robot plays: avoid > dribble > approach > search, chosen by an arbiter.
+"""How the robot plays: mouth > back-out > wall > avoid > dribble > defend > approach > search,
+chosen by an arbiter.
 
 Behaviour reads only the robot interface (:mod:`linescan.representations.robot`), the recogniser's
 :class:`~linescan.representations.percept.Percept` and the beliefs of :mod:`linescan.modeling`; it
@@ -10,6 +11,7 @@ from linescan.behaviour.behaviours import Approach, Avoid, Behaviour, Dribble, S
 from linescan.behaviour.config import DEFAULT_BEHAVIOUR, BehaviourConfig
 from linescan.behaviour.player import BEHAVIOURS, Player
 from linescan.behaviour.situation import Situation, assess
+from linescan.behaviour.wallplay import BackOut, Defend, Mouth, WallPush
 
 __all__ = [
     "BEHAVIOURS",
@@ -17,12 +19,16 @@ __all__ = [
     "Approach",
     "Arbiter",
     "Avoid",
+    "BackOut",
     "Behaviour",
     "BehaviourConfig",
+    "Defend",
     "Dribble",
+    "Mouth",
     "Player",
     "Search",
     "Situation",
+    "WallPush",
     "assess",
     "wheel_speeds",
 ]

@@ -14,8 +14,9 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
         "play",
         help="play one simulated match (one robot against an empty goal, or 1 v 1)",
         description=(
-            "Play one match in the simulator from a seeded kick-off: the behaviours (avoid >"
-            " dribble > approach > search) on the recogniser's percept of each rendered frame."
+            "Play one match in the simulator from a seeded kick-off (or, with --situation, one"
+            " situation trial): the behaviours (mouth > back-out > wall > avoid > dribble >"
+            " defend > approach > search) on the recogniser's percept of each rendered frame."
             " Prints goals, own goals, the time to the first goal and the collisions."
         ),
     )
