@@ -720,3 +720,32 @@ def test_a_goal_seen_whole_fixes_the_position():
     np.testing.assert_allclose(fix[:3], poses[:3, :2], atol=0.025)
     assert np.isnan(fix[3]).all()
     assert np.isnan(goal_position_fix(_percept(_empty()), poses[:1], KHEPERA, PITCH, 0.6)).all()
+
+
+def test_avoid_takes_no_wall_for_an_obstacle_while_playing_a_ball_by_the_wall():
+    wall = np.zeros(8)
+    wall[1] = 900  # front-left reads the wall
+    by_wall = _seeing_ball([-0.05, -0.300, 0.0], -0.03, 0.15, proximity=wall)
+    assert by_wall.front_obstacle[0]
+    assert not _make(Avoid).precondition(by_wall)[0]
+    far = replace(by_wall, ball=replace(by_wall.ball, distance=np.array([0.35])))
+    assert _make(Avoid).precondition(far)[0]  # beyond wall_play_distance: avoided
+    in_open = _seeing_ball([-0.05, 0.0, 0.0], -0.03, 0.15, proximity=wall)
+    assert _make(Avoid).precondition(in_open)[0]
+
+
+def test_the_player_remembers_an_opponent_for_opponent_memory():
+    player = Player(KHEPERA, PITCH)
+    labels = _empty()
+    labels[24:40] = Label.ROBOT
+    placed = observation(1, placement=[[0.0, 0.0, 0.0]])
+    player.step(placed, _percept(labels))
+    seen = player.situation.opponent[0].copy()
+    assert 0.3 < seen[0] < 0.4 and player.situation.opponent_age[0] == 0.0
+    player.step(observation(1, time=0.5), _percept(_empty()))
+    np.testing.assert_array_equal(player.situation.opponent[0], seen)
+    assert player.situation.opponent_age[0] == pytest.approx(0.5)
+    fresh = Player(KHEPERA, PITCH)
+    fresh.step(placed, _percept(_empty()))
+    assert np.isnan(fresh.situation.opponent).all()
+    assert fresh.situation.opponent_age[0] == np.inf
