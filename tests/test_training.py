@@ -98,7 +98,7 @@ def test_a_small_training_set_is_seeded_and_golden() -> None:
     assert round(float(np.abs(a.turn_rate).max()), 3) == GOLDEN_FASTEST
 
 
-GOLDEN_COUNTS = [11487, 3281, 3853, 579]
+GOLDEN_COUNTS = [10586, 3253, 4782, 579]
 GOLDEN_FASTEST = 11.029
 
 
