@@ -39,7 +39,22 @@ def test_defaults_pinned():
     assert CFG.approach_offset == 0.14
     assert CFG.dribble_distance == 0.22
     assert CFG.avoid_time == 0.6
-    assert BEHAVIOURS == ("avoid", "dribble", "approach", "search")
+    assert BEHAVIOURS == (
+        "mouth",
+        "back-out",
+        "wall",
+        "avoid",
+        "dribble",
+        "defend",
+        "approach",
+        "search",
+    )
+    assert (CFG.wall_band, CFG.corner_band, CFG.mouth_depth) == (0.03, 0.04, 0.10)
+    assert (CFG.push_gap, CFG.wall_margin, CFG.wall_turn_step) == (0.01, 0.004, math.radians(5))
+    assert (CFG.back_time, CFG.wedge_margin, CFG.wedge_distance) == (1.0, 0.03, 0.14)
+    assert (CFG.own_goal_margin, CFG.defend_offset, CFG.defend_margin) == (0.03, 0.15, 0.05)
+    assert (CFG.opponent_memory, CFG.mouth_time, CFG.wall_lean) == (1.0, 1.0, 0.1)
+    assert (CFG.wall_exit_distance, CFG.position_correction) == (0.16, 0.3)
 
 
 def _labels_with_ball(bearing: float, distance: float, goal: tuple[int, int] | None = None):
@@ -427,7 +442,9 @@ def test_push_line_turns_off_a_wall():
     np.testing.assert_allclose(push[1], straight[1])
     assert push[0, 1] < straight[0, 1]  # turned towards the wall's direction
     behind = ball[0] - CFG.approach_offset * push[0]
-    assert on_pitch(behind, KHEPERA.body_radius + CFG.approach_tolerance, PITCH)
+    # Against the wall the tight margin applies (the body wall_margin clear of it).
+    assert on_pitch(behind, KHEPERA.body_radius + CFG.wall_margin, PITCH)
+    assert not on_pitch(behind, KHEPERA.body_radius + CFG.approach_tolerance, PITCH)
 
 
 def test_avoid_waits_while_turning_on_the_spot():
@@ -452,11 +469,15 @@ def test_goal_heading_error_is_small_on_true_labels_and_sees_a_turn():
 
 
 def test_push_line_against_the_end_wall_it_is_pushed_from_runs_along_it():
-    # The ball by the own end wall: no approach point behind it fits; the least-off one is
-    # beside it, so the push runs along the wall (±90°), not into the wall.
+    # The ball by the own end wall: no point approach_offset behind it fits; the least turn
+    # whose tight point (touching plus push_gap) fits is 64° off +x, mostly along the wall.
+    from linescan.behaviour.situation import contact_gap
+
     ball = np.array([[-0.458, 0.159]])
     push = push_directions(ball, np.array([0.591, 0.0]), KHEPERA, PITCH, CFG)
-    assert abs(push[0, 0]) < 0.3
+    assert push[0, 0] == pytest.approx(0.4443, abs=1e-4)
+    tight = ball[0] - contact_gap(KHEPERA, CFG) * push[0]
+    assert on_pitch(tight, KHEPERA.body_radius + CFG.wall_margin, PITCH)
     assert off_pitch(np.array([0.0, 0.0]), 0.05, PITCH) == 0.0
     assert off_pitch(np.array([0.6, 0.0]), 0.0, PITCH) == pytest.approx(0.075)
 
@@ -505,3 +526,226 @@ def test_the_camera_thresholds_are_angles_that_keep_the_k213_pixels() -> None:
     # never fewer than one pixel, and a cone wider than the view is the whole image
     assert pixels_spanning(0.0, 64, K213.fov) == 1
     assert middle_pixels(math.pi, 64, K213.fov) == slice(0, 64)
+
+
+# --- wall play, the own-goal guard and defending: each behaviour's choice on built situations
+
+
+def _seeing_ball(pose, bearing: float, distance: float, proximity=None, time=0.0, speed=0.1):
+    """The situation of one robot at ``pose`` that sees a ball at ``bearing`` and ``distance``."""
+    return _situation(
+        [pose], _percept(_labels_with_ball(bearing, distance)), proximity, time, speed=speed
+    )
+
+
+def test_ball_zones_name_wall_corner_mouth_and_open():
+    from linescan.behaviour.situation import ZONES, ball_zones
+
+    ball = np.array(
+        [
+            [0.0, 0.0],
+            [0.1, -0.30],
+            [0.47, 0.285],
+            [0.49, 0.2],
+            [0.46, 0.08],
+            [-0.47, -0.28],
+            [0.0, 0.25],
+        ]
+    )
+    zones = ball_zones(ball, np.ones(7, dtype=bool), PITCH, CFG)
+    assert [ZONES[z] for z in zones] == [
+        "open",
+        "wall",
+        "corner",
+        "corner",
+        "mouth",
+        "corner",
+        "open",
+    ]
+    unknown = ball_zones(ball, np.zeros(7, dtype=bool), PITCH, CFG)
+    assert unknown.tolist() == [0] * 7
+
+
+def test_a_ball_in_the_mouth_is_pushed_straight_in_from_where_it_lies():
+    # Deep and off-centre: the old aim (a ball diameter behind the goal centre) turned the
+    # line 30° sideways; straight in is at the goal's back level with the ball.
+    ball = np.array([[0.48, 0.10], [0.48, -0.13]])
+    push = push_directions(ball, np.array([0.591, 0.0]), KHEPERA, PITCH, CFG)
+    np.testing.assert_allclose(push[0], [1.0, 0.0], atol=1e-9)
+    inside = 0.5 * PITCH.goal_width - RADIUS  # 0.117: the aim stays inside the posts
+    expected = np.array([0.591 - 0.48, -inside + 0.13])
+    np.testing.assert_allclose(push[1], expected / np.linalg.norm(expected))
+
+
+def test_a_ball_against_a_side_wall_or_in_a_corner_is_pushed_along_the_wall():
+    from linescan.behaviour.situation import approach_targets, contact_gap
+
+    # Against the side wall: along it (the full offset would fit only turned 60° into it, and
+    # the robot pinned itself there). In the corner: 13° off the end wall, towards the mouth,
+    # so that the ball slides out along it.
+    ball = np.array([[0.1, -0.305], [0.475, 0.29]])
+    push = push_directions(ball, np.array([0.591, 0.0]), KHEPERA, PITCH, CFG)
+    angle = np.degrees(np.arctan2(push[:, 1], push[:, 0]))
+    np.testing.assert_allclose(angle, [1.85, -13.20], atol=0.01)
+    pose = np.zeros((2, 3))
+    target, arrived = approach_targets(pose, ball, push, CFG, KHEPERA, PITCH)
+    # As far behind on the line as fits the wall margin: 0.100 and 0.080 m.
+    np.testing.assert_allclose(np.linalg.norm(ball - target, axis=1), [0.1003, 0.0804], atol=1e-4)
+    assert contact_gap(KHEPERA, CFG) == pytest.approx(0.0705)
+    assert on_pitch(target, KHEPERA.body_radius + CFG.wall_margin, PITCH).all()
+    assert not arrived.any()
+
+
+def test_own_goal_guard_is_the_line_through_the_ball_into_the_defended_mouth():
+    from linescan.behaviour.situation import own_goal_ahead
+
+    robot = np.array([[0.0, 0.0], [0.0, 0.0], [-0.3, 0.0], [-0.3, 0.3]])
+    ball = np.array([[-0.2, 0.0], [0.2, 0.0], [-0.4, 0.3], [-0.4, 0.25]])
+    known = np.ones(4, dtype=bool)
+    # Into the mouth; away from it; towards the corner; on to y = 0.1875 beside the mouth.
+    assert own_goal_ahead(robot, ball, known, PITCH, CFG).tolist() == [True, False, False, False]
+    assert not own_goal_ahead(robot, ball, np.zeros(4, dtype=bool), PITCH, CFG).any()
+
+
+def test_dribble_does_not_push_while_the_own_goal_is_ahead():
+    s = _seeing_ball([0.0, 0.0, 0.0], 0.0, 0.15)
+    dribble = _make(Dribble)
+    assert dribble.precondition(s)[0] and dribble.commitment(s)[0]
+    guarded = replace(s, own_goal_ahead=np.array([True]))
+    assert not dribble.precondition(guarded)[0]
+    assert not dribble.commitment(guarded)[0]
+
+
+def test_mouth_push_starts_behind_a_ball_in_the_mouth_and_holds_for_its_time():
+    from linescan.behaviour.situation import ZONES
+    from linescan.behaviour.wallplay import Mouth
+
+    s = _seeing_ball([0.33, 0.08, 0.0], 0.0, 0.13)
+    assert ZONES[s.zone[0]] == "mouth"
+    mouth = _make(Mouth)
+    assert mouth.precondition(s)[0]
+    open_ball = _seeing_ball([0.0, 0.08, 0.0], 0.0, 0.13)
+    assert not mouth.precondition(open_ball)[0]
+    mouth.start(s, np.array([True]))
+    later = _seeing_ball([0.33, 0.08, 0.0], 0.0, 0.13, time=CFG.mouth_time - 0.05)
+    assert mouth.commitment(later)[0]
+    done = _seeing_ball([0.33, 0.08, 0.0], 0.0, 0.13, time=CFG.mouth_time + 0.05)
+    assert not mouth.commitment(done)[0]
+    speeds = mouth.act(s)
+    assert speeds[0].sum() > 0  # forward, through the ball
+
+
+def test_back_out_when_wedged_between_ball_and_wall():
+    from linescan.behaviour.wallplay import BackOut
+
+    # In the corner at (0.49, −0.28) facing up the pitch; the ball between it and the open.
+    pose = [0.49, -0.28, 2.0]
+    s = _seeing_ball(pose, 0.15, 0.09)
+    assert s.wedged[0]
+    back = _make(BackOut)
+    assert back.precondition(s)[0]
+    speeds = back.act(s)
+    # Out towards the approach target, on the open side of the ball: ahead-left, forwards.
+    np.testing.assert_allclose(s.approach_target[0], [0.414, -0.2725], atol=1e-3)
+    assert speeds[0].sum() > 0
+    assert speeds[0, 1] > speeds[0, 0]
+    facing_wall = replace(s, pose=np.array([[0.49, -0.28, 2.0 - math.pi]]))
+    speeds = back.act(facing_wall)
+    assert speeds[0].sum() < 0  # the target behind: backwards
+    assert speeds[0, 1] > speeds[0, 0]  # the rear turned towards it
+    rear = np.zeros(8)
+    rear[6] = 1000  # a rear sensor reads a wall: nothing to back into
+    blocked = _seeing_ball(pose, 0.15, 0.09, proximity=rear)
+    assert not back.precondition(blocked)[0]
+    free = _seeing_ball([0.0, 0.0, 2.0], 0.15, 0.09)
+    assert not free.wedged[0]
+
+
+def test_wall_push_holds_the_push_line_along_the_wall():
+    from linescan.behaviour.situation import ZONES
+    from linescan.behaviour.wallplay import WallPush
+
+    s = _seeing_ball([-0.05, -0.300, 0.0], -0.03, 0.15)
+    assert ZONES[s.zone[0]] == "wall"
+    wall = _make(WallPush)
+    assert wall.precondition(s)[0]
+    speeds = wall.act(s)
+    # Off the ball (bearing −0.03) by wall_lean away from the wall on its right: a left turn.
+    assert speeds[0, 1] > speeds[0, 0]
+    left, right = speeds[0]
+    turn = (right - left) / KHEPERA.wheel_base
+    assert turn == pytest.approx(CFG.turn_gain * (s.ball.bearing[0] + CFG.wall_lean), rel=1e-6)
+    open_ball = _seeing_ball([-0.05, 0.0, 0.0], -0.03, 0.15)
+    assert not wall.precondition(open_ball)[0]
+    assert not wall.precondition(replace(s, own_goal_ahead=np.array([True])))[0]
+
+
+def test_defend_goes_between_ball_and_own_goal_when_the_opponent_is_nearer():
+    from linescan.behaviour.wallplay import Defend
+
+    s = _seeing_ball([0.0, 0.0, math.pi], 0.0, 0.3)  # ball at (−0.3, 0)
+    defend = _make(Defend)
+    assert not defend.precondition(s)[0]  # no opponent seen
+    nearer = replace(s, opponent=np.array([[-0.4, 0.05]]), opponent_age=np.array([0.2]))
+    assert defend.precondition(nearer)[0]
+    point, arrived = defend.targets(nearer)
+    believed = nearer.ball.position[0]
+    np.testing.assert_allclose(point[0], [believed[0] - CFG.defend_offset, 0.0], atol=1e-9)
+    assert not arrived[0]
+    old = replace(nearer, opponent_age=np.array([CFG.opponent_memory + 0.1]))
+    assert not defend.precondition(old)[0]
+    farther = replace(s, opponent=np.array([[0.2, 0.3]]), opponent_age=np.array([0.0]))
+    assert not defend.commitment(farther)[0]
+
+
+def test_an_opponent_is_placed_from_its_width_and_bearing():
+    from linescan.behaviour.situation import opponent_sightings
+
+    labels = _empty()
+    labels[24:40] = Label.ROBOT  # 16 pixels in the middle: about 9°
+    got = opponent_sightings(_percept(labels, _empty()), np.zeros((2, 3)), KHEPERA)
+    assert np.isnan(got[1]).all()
+    assert abs(got[0, 1]) < 0.01
+    assert 0.3 < got[0, 0] < 0.4  # a 0.0275 m body spanning ~9° is ~0.35 m away
+
+
+def test_a_goal_seen_whole_fixes_the_position():
+    from linescan.modeling.landmarks import goal_position_fix
+    from linescan.world import render
+
+    poses = np.array([[-0.2, 0.0, 0.0], [-0.1, 0.03, -0.04], [0.1, 0.0, math.pi], [0.0, 0.2, -0.2]])
+    labels = Percept.from_labels(render(poses, None, noiseless=True).labels)
+    fix = goal_position_fix(labels, poses, KHEPERA, PITCH, CFG.goal_trust)
+    # Within 2.5 cm at 0.6–0.7 m from the goal (pixel quantisation); none without a whole goal.
+    np.testing.assert_allclose(fix[:3], poses[:3, :2], atol=0.025)
+    assert np.isnan(fix[3]).all()
+    assert np.isnan(goal_position_fix(_percept(_empty()), poses[:1], KHEPERA, PITCH, 0.6)).all()
+
+
+def test_avoid_takes_no_wall_for_an_obstacle_while_playing_a_ball_by_the_wall():
+    wall = np.zeros(8)
+    wall[1] = 900  # front-left reads the wall
+    by_wall = _seeing_ball([-0.05, -0.300, 0.0], -0.03, 0.15, proximity=wall)
+    assert by_wall.front_obstacle[0]
+    assert not _make(Avoid).precondition(by_wall)[0]
+    far = replace(by_wall, ball=replace(by_wall.ball, distance=np.array([0.35])))
+    assert _make(Avoid).precondition(far)[0]  # beyond wall_play_distance: avoided
+    in_open = _seeing_ball([-0.05, 0.0, 0.0], -0.03, 0.15, proximity=wall)
+    assert _make(Avoid).precondition(in_open)[0]
+
+
+def test_the_player_remembers_an_opponent_for_opponent_memory():
+    player = Player(KHEPERA, PITCH)
+    labels = _empty()
+    labels[24:40] = Label.ROBOT
+    placed = observation(1, placement=[[0.0, 0.0, 0.0]])
+    player.step(placed, _percept(labels))
+    seen = player.situation.opponent[0].copy()
+    assert 0.3 < seen[0] < 0.4 and player.situation.opponent_age[0] == 0.0
+    player.step(observation(1, time=0.5), _percept(_empty()))
+    np.testing.assert_array_equal(player.situation.opponent[0], seen)
+    assert player.situation.opponent_age[0] == pytest.approx(0.5)
+    fresh = Player(KHEPERA, PITCH)
+    fresh.step(placed, _percept(_empty()))
+    assert np.isnan(fresh.situation.opponent).all()
+    assert fresh.situation.opponent_age[0] == np.inf
