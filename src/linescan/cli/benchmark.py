@@ -138,6 +138,13 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "(default 1000) with --large frames (default 4000); --methods default "
         "pixelnet-motion,pixelnet-sim,neuro-fuzzy,fuzzy-v2",
     )
+    _add_play_options(parser)
+    parser.add_argument("--quiet", "-q", action="store_true", help="no progress bar")
+    parser.set_defaults(func=run)
+
+
+def _add_play_options(parser: argparse.ArgumentParser) -> None:
+    """The options that play in the simulator: search matches, search and situation trials."""
     parser.add_argument(
         "--search",
         type=int,
@@ -166,8 +173,6 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "in a corner, in the goal mouth off-centre, in the open) with the behaviours on best, "
         "truth and fuzzy-v2, and print per kind the share that scores within 20 s",
     )
-    parser.add_argument("--quiet", "-q", action="store_true", help="no progress bar")
-    parser.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
