@@ -32,6 +32,7 @@ COMMANDS = (
     "evaluate",
     "predict",
     "train",
+    "learn",
     "generate",
     "render",
     "play",

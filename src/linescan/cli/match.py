@@ -38,8 +38,9 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
         default="percept,truth,fuzzy-v2,1v1",
         metavar="LIST",
         help="which conditions, comma-separated, of percept, truth, fuzzy-v2, 1v1, track,"
-        " no-model (default percept,truth,fuzzy-v2,1v1; track is percept with the ball track,"
-        " no-model is percept with no ball model: each frame judged alone)",
+        " no-model, policy (default percept,truth,fuzzy-v2,1v1; track is percept with the ball"
+        " track, no-model is percept with no ball model: each frame judged alone, policy is the"
+        " shipped learned policy on the best percept)",
     )
     parser.add_argument(
         "--workers", type=int, default=2, help="processes playing side by side (default 2)"

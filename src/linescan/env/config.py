@@ -25,12 +25,17 @@ class RewardSpec:
         Reward (a penalty) when the robot put the ball into its own goal.
     conceded : float
         Reward when the ball went into the robot's own goal without its touch.
+    move : float
+        Reward per metre the robot closed on the ball in the step (negative when it draws
+        away), as rSoccer's environments pay beside ball progress and goals; 0 (the default)
+        leaves it out, so the default rewards are those without it, byte for byte.
     """
 
     progress: float = checked(10.0, Number())
     goal: float = checked(10.0, Number())
     own_goal: float = checked(-10.0, Number())
     conceded: float = checked(-5.0, Number())
+    move: float = checked(0.0, Number())
 
     def __post_init__(self) -> None:
         check_fields(self)

@@ -1,11 +1,16 @@
 """``linescan/KheperaSot-v0``: one Khepera against an empty goal, seen through its K213 camera.
 
-Observation: the 64 grey levels (``Box(0, 255, (64,), uint8)``), or with ``observe="all"`` a
-``Dict`` that adds the eight infra-red readings and the two wheel encoder counters. Action: the
+Observation: a ``Dict`` of the 64 grey levels (``scanline``, ``Box(0, 255, (64,), uint8)``) and
+the odometry pose since the kick-off in the attack frame (``pose``: x, y, cos θ, sin θ), which
+tells the attacked goal from the own goal; ``observe="all"`` adds the eight infra-red readings
+and the two wheel encoder counters; ``observe="percept"`` is instead the flat float32 vector of
+what perception gives the behaviours (:data:`~linescan.behaviour.features.PERCEPT_FEATURES`),
+from the ``best`` recogniser or (``perceive="truth"``) the true labels. Action: the
 two wheel speeds as shares of the top speed, ``Box(-1, 1, (2,), float32)``; values outside the
 box are clipped (Gymnasium's convention for continuous actions), NaN or infinity is an
 :class:`~linescan.errors.InputError`. Reward (:class:`~linescan.env.config.RewardSpec`): the
-ball's progress towards the attacked goal (+x), a goal bonus, an own-goal penalty. An episode
+ball's progress towards the attacked goal (+x), a goal bonus, an own-goal penalty, and on
+request a term for closing on the ball (``RewardSpec.move``). An episode
 terminates on a goal and is truncated at ``EnvSpec.time_limit``.
 """
 
@@ -45,17 +50,20 @@ class KheperaSotEnv(gym.Env):
     ----------
     render_mode : {None, "rgb_array"}
         ``"rgb_array"``: :meth:`render` returns a top view of the field, (H, W, 3) uint8.
-    observe : {"scanline", "all"}
-        The scanline alone, or a Dict with ``scanline``, ``proximity`` and ``encoders``.
+    observe : {"scanline", "all", "percept"}
+        A Dict with ``scanline`` and ``pose``, that Dict with ``proximity`` and ``encoders``
+        too, or the flat feature vector (:data:`~linescan.behaviour.features.PERCEPT_FEATURES`).
     spec : EnvSpec
         Episode length, kick-off and reward numbers.
     world : WorldSpec
         The simulated world.
+    perceive : {"best", "truth"}
+        What ``observe="percept"`` perceives with: the ``best`` recogniser or the true labels.
 
     Raises
     ------
     InputError
-        On an unknown render mode or observation, or a bad spec or world.
+        On an unknown render mode, observation or perceiver, or a bad spec or world.
     """
 
     metadata: ClassVar[dict[str, Any]] = {"render_modes": list(RENDER_MODES), "render_fps": 20}
@@ -67,9 +75,10 @@ class KheperaSotEnv(gym.Env):
         observe: str = "scanline",
         spec: EnvSpec = EnvSpec(),  # noqa: B008 (frozen, so a shared default is safe)
         world: WorldSpec = DEFAULT_WORLD,
+        perceive: str = "best",
     ) -> None:
-        checked = check_arguments(render_mode, spec, observe, world)
-        self.render_mode, self.episode_spec, self.observe, self.world = checked
+        checked = check_arguments(render_mode, spec, observe, world, perceive)
+        self.render_mode, self.episode_spec, self.observe, self.world, self.perceive = checked
         self.observation_space = observation_space(self.observe, world)
         self.action_space = action_space()
         self.metadata = {**self.metadata, "render_fps": round(1.0 / world.control.period)}
@@ -87,7 +96,9 @@ class KheperaSotEnv(gym.Env):
         """
         super().reset(seed=None if seed is None else as_seed(seed, "seed"))
         platform_seed = int(self.np_random.integers(_SEED_BOUND))
-        self._episodes = Episodes(1, platform_seed, self.episode_spec, self.observe, self.world)
+        self._episodes = Episodes(
+            1, platform_seed, self.episode_spec, self.observe, self.world, self.perceive
+        )
         return self._first(self._episodes.observation()), self._info()
 
     def step(self, action: Any) -> tuple[Any, float, bool, bool, dict[str, Any]]:
@@ -95,9 +106,9 @@ class KheperaSotEnv(gym.Env):
         if self._episodes is None:
             raise InputError("call reset() before step()")
         act = as_actions(action, (2,), "action")
-        obs, reward, terminated, truncated = self._episodes.step(act[np.newaxis])
+        reward, terminated, truncated = self._episodes.step(act[np.newaxis])
         return (
-            self._first(obs),
+            self._first(self._episodes.observation()),
             float(reward[0]),
             bool(terminated[0]),
             bool(truncated[0]),

@@ -43,7 +43,7 @@ class KheperaSotVectorEnv(VectorEnv):
         Number of sub-environments (≥ 1).
     render_mode : {None, "rgb_array"}
         ``"rgb_array"``: :meth:`render` returns a tuple of top views, one per sub-environment.
-    observe, spec, world
+    observe, spec, world, perceive
         As :class:`~linescan.env.kheperasot.KheperaSotEnv`.
     """
 
@@ -60,10 +60,11 @@ class KheperaSotVectorEnv(VectorEnv):
         observe: str = "scanline",
         spec: EnvSpec = EnvSpec(),  # noqa: B008 (frozen, so a shared default is safe)
         world: WorldSpec = DEFAULT_WORLD,
+        perceive: str = "best",
     ) -> None:
         self.num_envs = as_count(num_envs, "num_envs", minimum=1)
-        checked = check_arguments(render_mode, spec, observe, world)
-        self.render_mode, self.episode_spec, self.observe, self.world = checked
+        checked = check_arguments(render_mode, spec, observe, world, perceive)
+        self.render_mode, self.episode_spec, self.observe, self.world, self.perceive = checked
         self.single_observation_space = observation_space(self.observe, world)
         self.single_action_space = action_space()
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
@@ -92,7 +93,12 @@ class KheperaSotVectorEnv(VectorEnv):
             entropy = as_seed(seed, "seed")
         platform_seed = int(np.random.default_rng(entropy).integers(_SEED_BOUND))
         self._episodes = Episodes(
-            self.num_envs, platform_seed, self.episode_spec, self.observe, self.world
+            self.num_envs,
+            platform_seed,
+            self.episode_spec,
+            self.observe,
+            self.world,
+            self.perceive,
         )
         self._autoreset[:] = False
         return self._episodes.observation(), {}
@@ -101,16 +107,15 @@ class KheperaSotVectorEnv(VectorEnv):
         """One control step of every sub-environment (batched)."""
         if self._episodes is None:
             raise InputError("call reset() before step()")
-        obs, reward, terminated, truncated = self._episodes.step(actions)
+        reward, terminated, truncated = self._episodes.step(actions)
         restart = np.flatnonzero(self._autoreset)
         if restart.size:
             self._episodes.restart(restart)
-            obs = self._episodes.observation()
             reward[restart] = 0.0
             terminated[restart] = False
             truncated[restart] = False
         self._autoreset = terminated | truncated
-        return obs, reward, terminated, truncated, {}
+        return self._episodes.observation(), reward, terminated, truncated, {}
 
     def render(self) -> tuple[np.ndarray, ...] | None:
         """Top views of every sub-environment (``render_mode="rgb_array"``), else None."""

@@ -5,7 +5,9 @@ A *condition* is what the behaviours are fed and whom they play (:data:`CONDITIO
 (perfect perception); ``fuzzy-v2``, the paper's best system; ``1v1``, the ``--method`` percept
 against the same behaviours on their own camera; ``track``, as ``percept`` with the ball track
 (:mod:`linescan.modeling.ball_track`) steering the search; ``no-model``, as ``percept`` with no
-ball model: each frame judged alone, the ball known only while in view. An *episode* is one
+ball model: each frame judged alone, the ball known only while in view; ``policy``, the shipped
+learned policy (:mod:`linescan.behaviour.policy`) instead of the behaviours, on the ``best``
+percept it was trained on. An *episode* is one
 match of ``duration`` simulated seconds from a random kick-off (after a goal, the rules'
 kick-off). Every condition's episodes run as one batch on one
 :class:`~linescan.platform.simulated.SimulatedPlatform` through the control loop
@@ -28,6 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from linescan.behaviour import BEHAVIOURS, DEFAULT_BEHAVIOUR, BehaviourConfig, Player
+from linescan.behaviour.policy import PolicyPlayer, load_shipped_policy
 from linescan.cameras import camera_by_name
 from linescan.control.loop import ControlLoop, LoopHooks, LoopStep, Perceive
 from linescan.control.perceiver import Perceiver
@@ -93,6 +96,9 @@ class Condition:
     ball_memory : bool
         The player keeps the ball's position across frames (``BallMemory``); False judges each
         frame alone.
+    policy : bool
+        The shipped learned policy plays (:class:`~linescan.behaviour.policy.PolicyPlayer`)
+        instead of the behaviours.
     """
 
     name: str
@@ -101,6 +107,7 @@ class Condition:
     opponent: bool = False
     ball_track: bool = False
     ball_memory: bool = True
+    policy: bool = False
 
     @property
     def robots_per_match(self) -> int:
@@ -119,14 +126,18 @@ def conditions_for(method: str) -> dict[str, Condition]:
         "no-model": Condition(
             "no-model", f"{method} percept, no ball model", method, ball_memory=False
         ),
+        "policy": Condition(
+            "policy", "learned policy, best percept", resolve_method("best"), policy=True
+        ),
     }
 
 
 #: Condition names in the order tables list them: the ``--method`` percept, the true labels,
-#: the paper's best system, 1 v 1, the ball track, no ball model.
-CONDITIONS = ("percept", "truth", "fuzzy-v2", "1v1", "track", "no-model")
+#: the paper's best system, 1 v 1, the ball track, no ball model, the learned policy.
+CONDITIONS = ("percept", "truth", "fuzzy-v2", "1v1", "track", "no-model", "policy")
 
-#: The conditions ``linescan match`` plays unless told; ``track`` and ``no-model`` on request.
+#: The conditions ``linescan match`` plays unless told; ``track``, ``no-model`` and ``policy`` on
+#: request.
 DEFAULT_CONDITIONS = ("percept", "truth", "fuzzy-v2", "1v1")
 
 
@@ -281,9 +292,11 @@ def player_for(
     platform: SimulatedPlatform,
     behaviour: BehaviourConfig,
     ball_track: BallTrackConfig | None,
-) -> Player:
+) -> Player | PolicyPlayer:
     """The player of a condition: its ball memory, and the ball track where it has one (the
-    default filter unless ``ball_track`` is given)."""
+    default filter unless ``ball_track`` is given); the shipped policy for ``policy``."""
+    if condition.policy:
+        return PolicyPlayer(platform.description, platform.pitch, load_shipped_policy(), behaviour)
     if ball_track is None and condition.ball_track:
         ball_track = DEFAULT_BALL_TRACK
     return Player(
@@ -314,7 +327,7 @@ class _Tally:
         self.behaviour_steps = np.zeros((n_matches, len(BEHAVIOURS)))
         self.out_steps = np.zeros(n_matches)
 
-    def add(self, time: float, in_view: np.ndarray, touched: np.ndarray, active: np.ndarray):
+    def add(self, time: float, in_view: np.ndarray, touched: np.ndarray, active: np.ndarray | None):
         self.touched_at = np.where(np.isnan(self.touched_at) & touched, time, self.touched_at)
         back = in_view & np.isfinite(self.out_since)
         self.spell_sum[back] += time - self.out_since[back]
@@ -322,7 +335,8 @@ class _Tally:
         self.out_since = np.where(
             in_view, np.nan, np.where(np.isnan(self.out_since), time, self.out_since)
         )
-        self.behaviour_steps[np.arange(len(active)), active] += 1
+        if active is not None:  # a learned policy runs no named behaviour
+            self.behaviour_steps[np.arange(len(active)), active] += 1
         self.out_steps += ~in_view
 
 
@@ -336,7 +350,7 @@ def play_matches(
     camera_seed: int = 0,
     behaviour: BehaviourConfig = DEFAULT_BEHAVIOUR,
     recogniser: Recogniser | None = None,
-    on_step: Callable[[SimulatedPlatform, Player, Percept], None] | None = None,
+    on_step: Callable[[SimulatedPlatform, Player | PolicyPlayer, Percept], None] | None = None,
     ball_track: BallTrackConfig | None = None,
     world: WorldSpec = DEFAULT_WORLD,
 ) -> EpisodeResults:
@@ -389,7 +403,8 @@ def play_matches(
     def stepped(loop: ControlLoop, now: LoopStep) -> None:
         truth = platform.truth
         in_view = (truth.labels[first_robot] == Label.BALL).any(axis=1)
-        tally.add(truth.time, in_view, truth.last_touch == 0, player.active[first_robot])
+        active = None if player.active is None else player.active[first_robot]
+        tally.add(truth.time, in_view, truth.last_touch == 0, active)
 
     hooks = LoopHooks(acted=acted, stepped=stepped)
     ControlLoop(platform, player, perceiver_for(recogniser, platform), hooks).run(steps=steps)
@@ -458,7 +473,9 @@ def record_match(
         bar = progress.add_task("simulated seconds", total=max(1, round(duration)))
         done = [0]
 
-        def on_step(platform: SimulatedPlatform, player: Player, percept: Percept) -> None:
+        def on_step(
+            platform: SimulatedPlatform, player: Player | PolicyPlayer, percept: Percept
+        ) -> None:
             truth = platform.truth
             whole = int(truth.time)
             if whole > done[0]:
@@ -473,7 +490,10 @@ def record_match(
             labels = percept.labels if percept.labels is not None else truth.labels
             steps["labels"].append(np.asarray(labels, dtype=np.int8).copy())
             steps["goals"].append(truth.score[0].copy())
-            steps["doing"].append([BEHAVIOURS[a] for a in player.active])
+            if player.active is None:  # a learned policy
+                steps["doing"].append(["policy"] * len(truth.robot_pose))
+            else:
+                steps["doing"].append([BEHAVIOURS[a] for a in player.active])
 
         result = play_matches(
             condition,

@@ -1,0 +1,1 @@
+"""The learned policies the package ships (JSON files, read by :mod:`linescan.behaviour.policy`)."""
