@@ -7,7 +7,10 @@ side:
 - ``gymnasium.vector.AsyncVectorEnv`` over 2 worker processes of single environments;
 - one batched ``KheperaSotVectorEnv`` of N sub-environments in this process (one core);
 - two batched ``KheperaSotVectorEnv`` of N/2 in two processes at once (both cores), counted
-  together — the way to use 2 cores with the batched simulator.
+  together — the way to use 2 cores with the batched simulator;
+- with ``--percept``, one batched ``KheperaSotVectorEnv(N, observe="percept")`` perceiving with
+  the ``best`` recogniser and with the true labels, on one BLAS thread as ``linescan learn``
+  runs it (the recogniser's forward pass is most of such a step).
 
 This is a script that prints, not a test.
 """
@@ -50,8 +53,8 @@ def async_env(seconds: float, workers: int) -> float:
         envs.close()
 
 
-def batched_env(num_envs: int, seconds: float, seed: int = 0) -> float:
-    envs = KheperaSotVectorEnv(num_envs)
+def batched_env(num_envs: int, seconds: float, seed: int = 0, **kwargs: str) -> float:
+    envs = KheperaSotVectorEnv(num_envs, **kwargs)
     envs.reset(seed=seed)
     rng = np.random.default_rng(seed)
     actions = rng.uniform(-1, 1, (100, num_envs, 2))
@@ -66,7 +69,13 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seconds", type=float, default=5.0, help="time per measurement")
     parser.add_argument("--num-envs", type=int, default=256, help="sub-environments, batched")
+    parser.add_argument(
+        "--percept", action="store_true", help="only the percept observation's rows"
+    )
     args = parser.parse_args()
+    if args.percept:
+        percept_rows(args.num_envs, args.seconds)
+        return
 
     one = single_env(args.seconds)
     print(f"one KheperaSotEnv, this process:            {one:9,.0f} env steps/s")
@@ -83,6 +92,20 @@ def main() -> None:
         f"ratios: batched one core / single {batch / one:.1f}x;"
         f" 2 processes batched / AsyncVectorEnv {both / asynchronous:.1f}x"
     )
+
+
+def percept_rows(num_envs: int, seconds: float) -> None:
+    from threadpoolctl import threadpool_limits
+
+    rates = {}
+    with threadpool_limits(1):
+        for perceive in ("best", "truth"):
+            rates[perceive] = batched_env(num_envs, seconds, observe="percept", perceive=perceive)
+            print(
+                f"KheperaSotVectorEnv({num_envs}, observe='percept', perceive={perceive!r}):"
+                f" {rates[perceive]:9,.0f} env steps/s"
+            )
+    print(f"ratio: truth / best {rates['truth'] / rates['best']:.1f}x")
 
 
 if __name__ == "__main__":

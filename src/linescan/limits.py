@@ -58,11 +58,13 @@ class Limits:
         Weights and biases of one pixel network (23 times the shipped model's 11,236).
     max_units : int
         Channels of a pixel network's layers, hidden units of the paper's network, rules of the
-        neuro-fuzzy system (the shipped network has 24 channels).
+        neuro-fuzzy system (the shipped network has 24 channels), units of a learned policy's
+        layers (the shipped policy: 64).
     max_taps : int
         Width of a pixel network's layer (``window``, ``kernel``; the shipped ones: 5 and 3).
     max_layers : int
-        Dilated layers of a pixel network (entries of ``dilations``; the shipped ones: 6).
+        Dilated layers of a pixel network (entries of ``dilations``; the shipped ones: 6), layers
+        of a learned policy (the shipped one: 3).
     max_dilation : int
         Dilation of a pixel network's layer (the shipped ones reach 32 on the K213's 64 pixels;
         256 spans a camera of 512).
@@ -84,6 +86,14 @@ class Limits:
     max_video_pictures : int
         Pictures of one match view (GIF or MP4), all of which are held until it is written:
         ten minutes of play at the view's 5 pictures a second, about 0.9 GB.
+    max_env_steps : int
+        Environment steps of one training run (``learn --steps``): about 14 hours at 2,000
+        steps a second.
+    max_envs : int
+        Sub-environments of one batched environment (``KheperaSotVectorEnv``, ``learn --envs``):
+        each is a match of the simulator, held in memory (about 0.1 MB).
+    max_processes : int
+        Worker processes of one training run (``learn --processes``).
     """
 
     max_frames: int = 2_000_000
@@ -107,6 +117,9 @@ class Limits:
     max_control_steps: int = 72_000
     max_episodes: int = 10_000
     max_video_pictures: int = 3_000
+    max_env_steps: int = 100_000_000
+    max_envs: int = 4_096
+    max_processes: int = 64
 
 
 #: The limits every check uses.

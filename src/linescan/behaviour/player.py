@@ -13,10 +13,11 @@ import numpy as np
 
 from linescan.behaviour.arbiter import Arbiter
 from linescan.behaviour.behaviours import Approach, Avoid, Dribble, Search
-from linescan.behaviour.config import DEFAULT_BEHAVIOUR, BehaviourConfig, pixels_spanning
+from linescan.behaviour.config import DEFAULT_BEHAVIOUR, BehaviourConfig
+from linescan.behaviour.features import ball_memory_for
 from linescan.behaviour.situation import Situation, assess, front_contact
 from linescan.errors import InputError
-from linescan.modeling.ball import BallBelief, BallMemory
+from linescan.modeling.ball import BallBelief
 from linescan.modeling.ball_track import BallTrackConfig, BallTracker
 from linescan.modeling.landmarks import goal_heading_error
 from linescan.modeling.odometry import Odometry, PoseBelief
@@ -88,18 +89,7 @@ class Player:
         self.pitch = pitch
         self.config = config
         self.odometry = Odometry(description)
-        self.ball_memory = BallMemory(
-            description,
-            config.ball_diameter,
-            pixels_spanning(config.ball_min_width, description.n_pixels, description.fov),
-            pitch_half=(0.5 * pitch.length, 0.5 * pitch.width),
-            mouth_half_width=0.5 * pitch.goal_width,
-            gate=config.ball_gate,
-            confirm=config.ball_confirm,
-            max_turn_rate=config.sighting_turn_rate,
-            vanish_time=config.ball_vanish_time,
-            keep=ball_memory,
-        )
+        self.ball_memory = ball_memory_for(description, pitch, config, keep=ball_memory)
         self.arbiter = Arbiter([behaviour(config, description, pitch) for behaviour in PRIORITY])
         self.pose: PoseBelief | None = None
         self.ball: BallBelief | None = None

@@ -201,7 +201,9 @@ def _layers(layers: object, bad: Any) -> tuple[tuple[np.ndarray, ...], tuple[np.
         if not isinstance(layer, dict) or set(layer) != {"weight", "bias"}:
             raise bad(f"{name} must be an object of exactly 'weight' and 'bias'")
         rows = layer["weight"]
-        outputs = len(rows) if isinstance(rows, list) else -1
+        if not isinstance(rows, list):
+            raise bad(f"{name}.weight must be an array of numbers")
+        outputs = len(rows)
         last = i == len(layers) - 1
         if last and outputs != _ACTIONS:
             raise bad(f"{name} must give the {_ACTIONS} wheel speeds; it has {outputs} rows")

@@ -53,6 +53,8 @@ def run(args: argparse.Namespace) -> int:
     """Train, write the policy (and the curve) and print the figures."""
     import functools
 
+    import numpy as np
+
     from linescan.env import EnvSpec, RewardSpec
     from linescan.training.ppo import LearnConfig, require_rl, train_ppo
     from linescan.validation import check_output
@@ -83,10 +85,12 @@ def run(args: argparse.Namespace) -> int:
             result.curve_steps, result.curve_return, result.curve_scored, png, title
         )
     last = result.curve_scored[-5:]
+    ended = last[np.isfinite(last)]
+    share = f"{100 * float(ended.mean()):.0f} %" if ended.size else "none ended"
     print(
         f"{int(result.curve_steps[-1]) if result.curve_steps.size else 0:,} steps in"
         f" {result.seconds:.0f} s: {result.steps_per_second:,.0f} steps/s with the updates;"
-        f" episodes scored in the last 5 rollouts: {100 * float(last.mean()):.0f} %"
+        f" episodes that scored in the last 5 rollouts: {share}"
     )
     print(f"wrote {out}" + ("" if png is None else f" and {png}"))
     return 0

@@ -26,6 +26,7 @@ from linescan.env.episodes import (
 )
 from linescan.errors import InputError
 from linescan.figures.topview import top_view
+from linescan.limits import LIMITS
 from linescan.validation import as_count, as_seed
 from linescan.world.config import DEFAULT_WORLD, WorldSpec
 
@@ -62,7 +63,7 @@ class KheperaSotVectorEnv(VectorEnv):
         world: WorldSpec = DEFAULT_WORLD,
         perceive: str = "best",
     ) -> None:
-        self.num_envs = as_count(num_envs, "num_envs", minimum=1)
+        self.num_envs = as_count(num_envs, "num_envs", minimum=1, maximum=LIMITS.max_envs)
         checked = check_arguments(render_mode, spec, observe, world, perceive)
         self.render_mode, self.episode_spec, self.observe, self.world, self.perceive = checked
         self.single_observation_space = observation_space(self.observe, world)

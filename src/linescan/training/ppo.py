@@ -66,13 +66,13 @@ class LearnConfig:
         Units of each of the two hidden layers (tanh) of the actor and of the critic.
     """
 
-    steps: int = checked(2_000_000, Count(1, LIMITS.max_epochs * 100))
-    envs: int = checked(64, Count(1, LIMITS.max_batch_size * 16))
-    processes: int = checked(1, Count(1, 64))
+    steps: int = checked(2_000_000, Count(1, LIMITS.max_env_steps))
+    envs: int = checked(64, Count(1, LIMITS.max_envs))
+    processes: int = checked(1, Count(1, LIMITS.max_processes))
     seed: int = checked(0, Seed())
-    rollout: int = checked(128, Count(2, 4096))
-    batch_size: int = checked(2048, Count(2, 1 << 20))
-    epochs: int = checked(5, Count(1, 100))
+    rollout: int = checked(128, Count(2, LIMITS.max_control_steps))
+    batch_size: int = checked(2048, Count(2))
+    epochs: int = checked(5, Count(1, LIMITS.max_epochs))
     learning_rate: float = checked(3e-4, Number(0.0, 1.0, above=True))
     gamma: float = checked(0.99, Number(0.0, 1.0))
     gae_lambda: float = checked(0.95, Number(0.0, 1.0))

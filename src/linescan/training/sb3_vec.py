@@ -141,12 +141,12 @@ class SubprocBatchedVecEnv(BatchedVecEnv):
             self._remotes.append(here)
             self._procs.append(proc)
         probe = make_env(0)
+        self.env = probe  # render_mode and the other attributes SB3 asks for
         self._sizes = [probe.num_envs] * processes
         VecEnv.__init__(
             self, sum(self._sizes), probe.single_observation_space, probe.single_action_space
         )
         probe.close()
-        self.env = probe
         self._actions = np.zeros((self.num_envs, 2))
 
     def reset(self) -> np.ndarray:
