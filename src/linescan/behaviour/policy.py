@@ -121,7 +121,7 @@ class Policy:
 
     def save(self, path: str | Path) -> None:
         """Write the policy to a JSON file (written whole, or not at all)."""
-        text = json_text(self.to_dict())
+        text = _json_text(self.to_dict())
         with atomic_write(path, "w") as handle:
             handle.write(text)
 
@@ -164,7 +164,7 @@ class Policy:
         return cls(weights, biases, str(data["activation"]), str(data["perceive"]))
 
 
-def json_text(data: dict[str, Any]) -> str:
+def _json_text(data: dict[str, Any]) -> str:
     """A policy's file text (same weights, same bytes)."""
     return json.dumps(data, indent=1) + "\n"
 
@@ -281,7 +281,7 @@ class PolicyPlayer:
         self.policy = policy
         self.encoder = PerceptFeatures(description, pitch, config)
         self.features: np.ndarray | None = None
-        self.active = None
+        self.active: None = None
 
     def reset(self) -> None:
         """Forget everything believed: the next observation starts a new match."""

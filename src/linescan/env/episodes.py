@@ -26,7 +26,7 @@ from linescan.control.loop import ControlLoop, Perceive
 from linescan.env.config import EnvSpec
 from linescan.errors import InputError
 from linescan.perception.base import Recogniser
-from linescan.platform.simulated import SimulatedPlatform
+from linescan.platform.simulated import MatchTruth, SimulatedPlatform
 from linescan.play.match import TRUTH, fitted_recogniser, perceiver_for
 from linescan.representations.robot import MotionRequest, Observation
 from linescan.validation import as_array
@@ -203,7 +203,8 @@ class Episodes:
         self._max_speed = world.robot.max_wheel_speed
 
     @staticmethod
-    def _ball_gap(truth: object) -> np.ndarray:
+    def _ball_gap(truth: MatchTruth) -> np.ndarray:
+        # Centre to centre, robot to ball: the move term's distance.
         return np.hypot(*(truth.ball_xy - truth.robot_pose[:, :2]).T)
 
     def observation(self) -> np.ndarray | dict[str, np.ndarray]:
