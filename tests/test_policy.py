@@ -180,8 +180,11 @@ def test_the_shipped_policy_loads_and_plays_a_match() -> None:
     assert policy.perceive == "best" and policy.weights[0].shape[1] == F
     condition = conditions_for("pixelnet-sim")["policy"]
     assert condition.policy and condition.method == "pixelnet-sim"
-    result = play_matches(condition, 2, 3.0, seed=0)
-    assert result.goals.shape == (2,)
+    result = play_matches(condition, 4, 20.0, seed=0)
+    # Four seeded 20-s episodes of the shipped policy (docs/learning.md: the 120-s study).
+    np.testing.assert_array_equal(result.goals, [1, 2, 0, 0])
+    np.testing.assert_array_equal(result.own_goals, [0, 0, 0, 0])
+    np.testing.assert_allclose(result.first_goal, [14.35, 8.15, np.nan, np.nan])
     # A policy runs no named behaviour.
     np.testing.assert_array_equal(result.behaviour_share, 0.0)
 
