@@ -79,6 +79,31 @@ def test_a_hand_written_policy_gives_pinned_wheel_speeds() -> None:
         PolicyPlayer(robot_description(), pitch_description(), tiny_file())  # type: ignore[arg-type]
 
 
+def test_the_match_noise_is_seeded_and_bounded() -> None:
+    from linescan.behaviour.policy import MATCH_NOISE
+
+    assert MATCH_NOISE == 0.3
+    observation, percept = one_robot()
+    policy = Policy.from_dict(tiny_file())
+
+    def speeds(seed: int) -> np.ndarray:
+        player = PolicyPlayer(
+            robot_description(), pitch_description(), policy, noise=0.3, seed=seed
+        )
+        first = player.step(observation, percept).wheel_speeds
+        player.reset()  # the noise starts again with the match
+        np.testing.assert_array_equal(player.step(observation, percept).wheel_speeds, first)
+        return first
+
+    # The mean (0.10229, 0.3) plus seeded noise of 0.3 of the top speed, clipped to it.
+    np.testing.assert_allclose(speeds(0), [[0.11360744855622576, 0.28811056230378285]], rtol=1e-12)
+    assert not np.array_equal(speeds(0), speeds(1))
+    with pytest.raises(InputError, match="noise must be >= 0"):
+        PolicyPlayer(robot_description(), pitch_description(), policy, noise=-0.1)
+    with pytest.raises(InputError, match="seed"):
+        PolicyPlayer(robot_description(), pitch_description(), policy, seed=-1)
+
+
 def test_relu_and_a_saved_file_read_back_to_the_byte(tmp_path: Path) -> None:
     data = tiny_file() | {"activation": "relu"}
     policy = Policy.from_dict(data)
@@ -182,9 +207,9 @@ def test_the_shipped_policy_loads_and_plays_a_match() -> None:
     assert condition.policy and condition.method == "pixelnet-sim"
     result = play_matches(condition, 4, 20.0, seed=0)
     # Four seeded 20-s episodes of the shipped policy (docs/learning.md: the 120-s study).
-    np.testing.assert_array_equal(result.goals, [1, 2, 0, 0])
+    np.testing.assert_array_equal(result.goals, [0, 3, 0, 2])
     np.testing.assert_array_equal(result.own_goals, [0, 0, 0, 0])
-    np.testing.assert_allclose(result.first_goal, [14.35, 8.15, np.nan, np.nan])
+    np.testing.assert_allclose(result.first_goal, [np.nan, 6.3, np.nan, 5.3])
     # A policy runs no named behaviour.
     np.testing.assert_array_equal(result.behaviour_share, 0.0)
 

@@ -313,7 +313,7 @@ def test_benchmark_episodes_cli_on_a_tiny_run(capsys, tmp_path):
 def test_match_condition_e_plays_with_the_ball_track():
     from linescan.play.match import CONDITIONS, conditions_for, play_matches
 
-    assert CONDITIONS == ("percept", "truth", "fuzzy-v2", "1v1", "track", "no-model")
+    assert CONDITIONS == ("percept", "truth", "fuzzy-v2", "1v1", "track", "no-model", "policy")
     condition = conditions_for("fuzzy-v2")["track"]
     assert condition.ball_track and not conditions_for("fuzzy-v2")["percept"].ball_track
     trackers = []

@@ -39,9 +39,11 @@ from linescan.representations.robot import (
     PitchDescription,
     RobotDescription,
 )
+from linescan.validation import as_number, as_seed
 
 __all__ = [
     "ACTIVATIONS",
+    "MATCH_NOISE",
     "POLICIES_PACKAGE",
     "POLICY_FORMAT",
     "POLICY_KEYS",
@@ -69,6 +71,11 @@ POLICIES_PACKAGE = "linescan.behaviour.policies"
 #: The shipped policy (``linescan learn``, see ``docs/learning.md``) inside
 #: :data:`POLICIES_PACKAGE`.
 SHIPPED_POLICY = "ppo-percept.json"
+
+#: Spread of the Gaussian noise the ``policy`` match condition adds to the policy's wheel
+#: speeds (a share of the top speed): the policy trained sampling around its mean action, and
+#: its mean alone gets caught against walls (docs/learning.md). One value, tried once.
+MATCH_NOISE = 0.3
 
 _ACTIONS = 2
 
@@ -259,6 +266,11 @@ class PolicyPlayer:
         The network (:func:`load_policy`, :func:`load_shipped_policy`).
     config : BehaviourConfig
         The behaviours' tunables the feature encoder reads (the ball memory's numbers).
+    noise : float
+        Standard deviation of Gaussian noise added to the policy's wheel speeds (shares of the
+        top speed, before clipping); 0 plays its mean action.
+    seed : int
+        Seed of the noise.
 
     Attributes
     ----------
@@ -274,9 +286,14 @@ class PolicyPlayer:
         pitch: PitchDescription,
         policy: Policy,
         config: BehaviourConfig = DEFAULT_BEHAVIOUR,
+        noise: float = 0.0,
+        seed: int = 0,
     ) -> None:
         if not isinstance(policy, Policy):
             raise InputError(f"policy must be a Policy; got {type(policy).__name__}")
+        self.noise = as_number(noise, "noise", minimum=0.0)
+        self.seed = as_seed(seed, "seed")
+        self._rng = np.random.default_rng(self.seed)
         self.description = description
         self.policy = policy
         self.encoder = PerceptFeatures(description, pitch, config)
@@ -287,6 +304,7 @@ class PolicyPlayer:
         """Forget everything believed: the next observation starts a new match."""
         self.encoder.reset()
         self.features = None
+        self._rng = np.random.default_rng(self.seed)
 
     def step(self, observation: Observation, percept: Percept) -> MotionRequest:
         """Encode, run the network and ask for its wheel speeds, (B, 2) m/s.
@@ -300,4 +318,6 @@ class PolicyPlayer:
             raise InputError(f"the percept has {len(percept)} frames for {len(observation)} robots")
         self.features = self.encoder.encode(observation, percept)
         shares = self.policy.act(self.features)
+        if self.noise > 0.0:
+            shares = np.clip(shares + self._rng.normal(0.0, self.noise, shares.shape), -1.0, 1.0)
         return MotionRequest(shares * self.description.max_wheel_speed)

@@ -6,8 +6,8 @@ A *condition* is what the behaviours are fed and whom they play (:data:`CONDITIO
 against the same behaviours on their own camera; ``track``, as ``percept`` with the ball track
 (:mod:`linescan.modeling.ball_track`) steering the search; ``no-model``, as ``percept`` with no
 ball model: each frame judged alone, the ball known only while in view; ``policy``, the shipped
-learned policy (:mod:`linescan.behaviour.policy`) instead of the behaviours, on the ``best``
-percept it was trained on. An *episode* is one
+learned policy (:mod:`linescan.behaviour.policy`, with its match noise) instead of the
+behaviours, on the ``best`` percept it was trained on. An *episode* is one
 match of ``duration`` simulated seconds from a random kick-off (after a goal, the rules'
 kick-off). Every condition's episodes run as one batch on one
 :class:`~linescan.platform.simulated.SimulatedPlatform` through the control loop
@@ -30,7 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from linescan.behaviour import BEHAVIOURS, DEFAULT_BEHAVIOUR, BehaviourConfig, Player
-from linescan.behaviour.policy import PolicyPlayer, load_shipped_policy
+from linescan.behaviour.policy import MATCH_NOISE, PolicyPlayer, load_shipped_policy
 from linescan.cameras import camera_by_name
 from linescan.control.loop import ControlLoop, LoopHooks, LoopStep, Perceive
 from linescan.control.perceiver import Perceiver
@@ -296,7 +296,10 @@ def player_for(
     """The player of a condition: its ball memory, and the ball track where it has one (the
     default filter unless ``ball_track`` is given); the shipped policy for ``policy``."""
     if condition.policy:
-        return PolicyPlayer(platform.description, platform.pitch, load_shipped_policy(), behaviour)
+        policy = load_shipped_policy()
+        return PolicyPlayer(
+            platform.description, platform.pitch, policy, behaviour, MATCH_NOISE, platform.seed
+        )
     if ball_track is None and condition.ball_track:
         ball_track = DEFAULT_BALL_TRACK
     return Player(
