@@ -19,6 +19,7 @@ from typing import Protocol
 import numpy as np
 
 from linescan.behaviour import DEFAULT_BEHAVIOUR, BehaviourConfig, Chaser, Player
+from linescan.behaviour.policy import MATCH_NOISE, PolicyPlayer, load_shipped_policy
 from linescan.control.loop import Perceive
 from linescan.control.perceiver import Perceiver
 from linescan.errors import InputError
@@ -71,25 +72,32 @@ class ControllerSpec:
         The recogniser it perceives with (``"best"`` resolves through the registry), or
         :data:`~linescan.play.match.TRUTH` for the true labels.
     build : callable
-        ``build(description, pitch, behaviour) -> Controller``.
+        ``build(description, pitch, behaviour, seed) -> Controller``; ``seed`` seeds any draw
+        the controller makes (the learned policy's match noise).
     """
 
     name: str
     title: str
     method: str
-    build: Callable[[RobotDescription, PitchDescription, BehaviourConfig], Controller]
+    build: Callable[[RobotDescription, PitchDescription, BehaviourConfig, int], Controller]
 
 
 def _behaviours(
-    description: RobotDescription, pitch: PitchDescription, behaviour: BehaviourConfig
+    description: RobotDescription, pitch: PitchDescription, behaviour: BehaviourConfig, seed: int
 ) -> Controller:
     return Player(description, pitch, behaviour)
 
 
 def _chaser(
-    description: RobotDescription, pitch: PitchDescription, behaviour: BehaviourConfig
+    description: RobotDescription, pitch: PitchDescription, behaviour: BehaviourConfig, seed: int
 ) -> Controller:
     return Chaser(description, behaviour)
+
+
+def _policy(
+    description: RobotDescription, pitch: PitchDescription, behaviour: BehaviourConfig, seed: int
+) -> Controller:
+    return PolicyPlayer(description, pitch, load_shipped_policy(), behaviour, MATCH_NOISE, seed)
 
 
 #: The controllers by name, in the order tables list them.
@@ -99,6 +107,7 @@ CONTROLLERS: dict[str, ControllerSpec] = {
         ControllerSpec("behaviours-best", "the behaviours on best", "best", _behaviours),
         ControllerSpec("behaviours-truth", "the behaviours on the true labels", TRUTH, _behaviours),
         ControllerSpec("chaser", "the naive chaser on best", "best", _chaser),
+        ControllerSpec("policy", "the learned policy on best", "best", _policy),
     )
 }
 
@@ -175,6 +184,7 @@ def build_team(
     platform: SimulatedPlatform,
     robots: np.ndarray,
     behaviour: BehaviourConfig = DEFAULT_BEHAVIOUR,
+    team: int = 0,
 ) -> Team:
     """The controller called ``name`` and its perception, for some robots of ``platform``.
 
@@ -188,6 +198,8 @@ def build_team(
         The team's robots.
     behaviour : BehaviourConfig
         The behaviours' tunables (the chaser steers with them too).
+    team : int
+        The team's index: with the platform's seed, it seeds the controller's own draws.
 
     Raises
     ------
@@ -202,5 +214,6 @@ def build_team(
         if recogniser is None
         else Perceiver(recogniser, platform.description)
     )
-    controller = spec.build(platform.description, platform.pitch, behaviour)
+    seed = int(np.random.SeedSequence([platform.seed, team]).generate_state(1)[0])
+    controller = spec.build(platform.description, platform.pitch, behaviour, seed)
     return Team(name, robots, controller, perceive)

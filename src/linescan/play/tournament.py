@@ -263,7 +263,12 @@ def play_pairing(
     a_team = 1 if swapped else 0
     names = (b, a) if swapped else (a, b)
     pairs = zip(names, team_robots, strict=True)
-    split = TeamSplit([build_team(name, platform, robots, behaviour) for name, robots in pairs])
+    split = TeamSplit(
+        [
+            build_team(name, platform, robots, behaviour, team)
+            for team, (name, robots) in enumerate(pairs)
+        ]
+    )
 
     def stepped(loop: ControlLoop, now: LoopStep) -> None:
         if on_step is not None:
