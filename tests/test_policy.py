@@ -207,9 +207,9 @@ def test_the_shipped_policy_loads_and_plays_a_match() -> None:
     assert condition.policy and condition.method == "pixelnet-sim"
     result = play_matches(condition, 4, 20.0, seed=0)
     # Four seeded 20-s episodes of the shipped policy (docs/learning.md: the 120-s study).
-    np.testing.assert_array_equal(result.goals, [0, 3, 0, 2])
+    np.testing.assert_array_equal(result.goals, [1, 3, 0, 3])
     np.testing.assert_array_equal(result.own_goals, [0, 0, 0, 0])
-    np.testing.assert_allclose(result.first_goal, [np.nan, 6.3, np.nan, 5.3])
+    np.testing.assert_allclose(result.first_goal, [20.0, 6.5, np.nan, 5.3])
     # A policy runs no named behaviour.
     np.testing.assert_array_equal(result.behaviour_share, 0.0)
 

@@ -245,7 +245,7 @@ def reward_of_the_goal(pose: list, ball: list, velocity: list, action: list) -> 
     episodes = Episodes(1, 0, EnvSpec(), "scanline", DEFAULT_WORLD)
     episodes.platform.place([pose], ball, ball_velocity=[velocity])
     for _ in range(40):
-        _, reward, terminated, truncated = episodes.step([action])
+        reward, terminated, truncated = episodes.step([action])
         if terminated[0]:
             return float(reward[0]), bool(truncated[0])
     raise AssertionError("no goal")

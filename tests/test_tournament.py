@@ -97,13 +97,14 @@ def test_the_chaser_refuses_a_percept_of_other_robots_and_a_bad_config():
 
 
 def test_the_controllers_and_the_default_players_are_pinned():
-    assert tuple(CONTROLLERS) == ("behaviours-best", "behaviours-truth", "chaser")
+    assert tuple(CONTROLLERS) == ("behaviours-best", "behaviours-truth", "chaser", "policy")
     assert {name: spec.method for name, spec in CONTROLLERS.items()} == {
         "behaviours-best": "best",
         "behaviours-truth": "truth",
         "chaser": "best",
+        "policy": "best",
     }
-    assert DEFAULT_PLAYERS == ("behaviours-best", "behaviours-truth", "chaser")
+    assert DEFAULT_PLAYERS == ("behaviours-best", "behaviours-truth", "chaser", "policy")
 
 
 def test_the_command_line_spells_the_default_players_as_the_registry_has_them():
@@ -350,7 +351,10 @@ def test_the_default_config_is_the_commands():
     assert config.pairings == (
         ("behaviours-best", "behaviours-truth"),
         ("behaviours-best", "chaser"),
+        ("behaviours-best", "policy"),
         ("behaviours-truth", "chaser"),
+        ("behaviours-truth", "policy"),
+        ("chaser", "policy"),
     )
     assert config.behaviour is DEFAULT_BEHAVIOUR
 

@@ -6,7 +6,7 @@ import argparse
 
 #: linescan.play.controllers.DEFAULT_PLAYERS, spelt out: importing the controllers would slow
 #: every --help (a test checks the two agree).
-DEFAULT_PLAYERS = "behaviours-best,behaviours-truth,chaser"
+DEFAULT_PLAYERS = "behaviours-best,behaviours-truth,chaser,policy"
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:

@@ -112,7 +112,7 @@ CONTROLLERS: dict[str, ControllerSpec] = {
 }
 
 #: The players ``linescan tournament`` pits against each other unless told.
-DEFAULT_PLAYERS = ("behaviours-best", "behaviours-truth", "chaser")
+DEFAULT_PLAYERS = ("behaviours-best", "behaviours-truth", "chaser", "policy")
 
 
 def controller_spec(name: object, option: str = "players") -> ControllerSpec:
