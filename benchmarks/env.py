@@ -1,4 +1,4 @@
-"""Environment steps per second of ``linescan/KheperaSot-v0``: single, batched, and on 2 cores.
+"""Environment steps per second of ``linescan/KheperaSot-v1``: single, batched, and on 2 cores.
 
 Run as ``python benchmarks/env.py`` on the 2-core machine. Random actions. It prints, side by
 side:

@@ -235,7 +235,7 @@ def test_import_linescan_loads_neither_numba_nor_gymnasium(tmp_path: Path) -> No
         "assert 'numba' not in sys.modules and 'gymnasium' not in sys.modules\n"
         "from linescan import Label\n"
         "import gymnasium\n"
-        "assert 'linescan/KheperaSot-v0' in gymnasium.registry\n"
+        "assert 'linescan/KheperaSot-v1' in gymnasium.registry\n"
         "print(Label.BALL.name)\n"
     )
     done = _python(code, tmp_path)

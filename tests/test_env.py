@@ -1,4 +1,4 @@
-"""The Gymnasium environment linescan/KheperaSot-v0, single and batched."""
+"""The Gymnasium environment linescan/KheperaSot-v1, single and batched."""
 
 from __future__ import annotations
 
@@ -341,9 +341,9 @@ def test_import_linescan_stays_light_and_the_module_prefix_works() -> None:
 
     code = (
         "import sys, linescan, gymnasium;"
-        "assert 'linescan/KheperaSot-v0' in gymnasium.registry;"
+        "assert 'linescan/KheperaSot-v1' in gymnasium.registry;"
         "assert 'pymunk' not in sys.modules and 'linescan.env' not in sys.modules;"
-        "env = gymnasium.make('linescan:linescan/KheperaSot-v0');"
+        "env = gymnasium.make('linescan:linescan/KheperaSot-v1');"
         "assert env.reset(seed=0)[0]['scanline'].shape == (64,)"
     )
     subprocess.run([sys.executable, "-c", code], check=True)

@@ -4,7 +4,7 @@ The package follows the flow of data: :mod:`linescan.world` (the simulated Khepe
 the K213 camera) → :mod:`linescan.data` (labelled data sets and their files) →
 :mod:`linescan.perception` (the recognisers) → :mod:`linescan.evaluation` (metrics and the
 paper's Table 2); the closed loop adds :mod:`linescan.platform` (the robot interface and the
-simulated robot) and :mod:`linescan.env` (the Gymnasium environment ``linescan/KheperaSot-v0``,
+simulated robot) and :mod:`linescan.env` (the Gymnasium environment ``linescan/KheperaSot-v1``,
 registered here by name only, the moment Gymnasium is imported: the environment's modules load
 when it is made).
 
@@ -83,12 +83,12 @@ def layer_of(module: str) -> int | None:
 
 
 def _register_environments() -> None:
-    """Register ``linescan/KheperaSot-v0`` with Gymnasium by entry-point strings (cheap)."""
+    """Register ``linescan/KheperaSot-v1`` with Gymnasium by entry-point strings (cheap)."""
     from gymnasium.envs.registration import register, registry
 
-    if "linescan/KheperaSot-v0" not in registry:
+    if "linescan/KheperaSot-v1" not in registry:
         register(
-            id="linescan/KheperaSot-v0",
+            id="linescan/KheperaSot-v1",
             entry_point="linescan.env.kheperasot:KheperaSotEnv",
             vector_entry_point="linescan.env.vector:KheperaSotVectorEnv",
         )
@@ -98,7 +98,7 @@ class _RegisterWhenGymnasiumLoads:
     """Registers the environment the moment Gymnasium has loaded, wherever it is imported.
 
     ``import linescan`` then costs neither Gymnasium nor numpy (a quarter of a second), yet
-    ``gymnasium.make("linescan/KheperaSot-v0")`` works after it as before. The finder answers
+    ``gymnasium.make("linescan/KheperaSot-v1")`` works after it as before. The finder answers
     for ``gymnasium`` alone, once: it takes itself off :data:`sys.meta_path`, lets the other
     finders find Gymnasium, and runs :func:`_register_environments` after Gymnasium's package
     has been executed.

@@ -12,7 +12,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
         "learn",
         help="train a PPO policy on the percept observation (needs the [rl] extra)",
         description=(
-            "Train PPO (Stable-Baselines3) on the batched linescan/KheperaSot-v0 environment"
+            "Train PPO (Stable-Baselines3) on the batched linescan/KheperaSot-v1 environment"
             " with observe='percept', export the actor to a policy JSON file that numpy runs"
             " (linescan match --conditions policy plays the shipped one) and print the"
             " training speed. Needs pip install 'linescan[rl]' (torch's CPU build)."

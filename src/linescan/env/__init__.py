@@ -1,7 +1,7 @@
 """Gymnasium environments over the simulated platform.
 
-``linescan/KheperaSot-v0`` (:class:`~linescan.env.kheperasot.KheperaSotEnv`) is registered on
-``import linescan``; ``gymnasium.make_vec("linescan/KheperaSot-v0", num_envs=n,
+``linescan/KheperaSot-v1`` (:class:`~linescan.env.kheperasot.KheperaSotEnv`) is registered on
+``import linescan``; ``gymnasium.make_vec("linescan/KheperaSot-v1", num_envs=n,
 vectorization_mode="vector_entry_point")`` gives the batched
 :class:`~linescan.env.vector.KheperaSotVectorEnv`.
 """

@@ -43,7 +43,7 @@ class RewardSpec:
 
 @dataclass(frozen=True)
 class EnvSpec:
-    """An episode of ``linescan/KheperaSot-v0``.
+    """An episode of ``linescan/KheperaSot-v1``.
 
     Attributes
     ----------

@@ -1,4 +1,4 @@
-"""``linescan/KheperaSot-v0``: one Khepera against an empty goal, seen through its K213 camera.
+"""``linescan/KheperaSot-v1``: one Khepera against an empty goal, seen through its K213 camera.
 
 Observation: a ``Dict`` of the 64 grey levels (``scanline``, ``Box(0, 255, (64,), uint8)``) and
 the odometry pose since the kick-off in the attack frame (``pose``: x, y, cos θ, sin θ), which
@@ -12,6 +12,10 @@ box are clipped (Gymnasium's convention for continuous actions), NaN or infinity
 ball's progress towards the attacked goal (+x), a goal bonus, an own-goal penalty, and on
 request a term for closing on the ball (``RewardSpec.move``). An episode
 terminates on a goal and is truncated at ``EnvSpec.time_limit``.
+
+Version history: v1, the observation carries the odometry pose in the attack frame (so the
+default observation is a ``Dict``), ``observe="percept"``, ``RewardSpec.move``, and robots may
+enter the goal boxes; v0, the scanline alone as a ``Box``, behind a barrier across each mouth.
 """
 
 from __future__ import annotations
@@ -38,7 +42,7 @@ from linescan.world.config import DEFAULT_WORLD, WorldSpec
 __all__ = ["ENV_ID", "KheperaSotEnv"]
 
 #: The id the environment is registered under on ``import linescan``.
-ENV_ID = "linescan/KheperaSot-v0"
+ENV_ID = "linescan/KheperaSot-v1"
 
 _SEED_BOUND = 2**63
 

@@ -1,4 +1,4 @@
-"""Many ``KheperaSot-v0`` episodes in one batched simulator: a Gymnasium ``VectorEnv``.
+"""Many ``KheperaSot-v1`` episodes in one batched simulator: a Gymnasium ``VectorEnv``.
 
 ``gymnasium.vector.SyncVectorEnv`` and ``AsyncVectorEnv`` step one environment (and render one
 camera frame) at a time; :class:`KheperaSotVectorEnv` steps all its matches in one
