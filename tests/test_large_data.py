@@ -349,6 +349,33 @@ def test_serve_serial_truth_ends_at_the_duration_bound(
     json.dumps(asked)  # plain floats
 
 
+@pytest.mark.parametrize(
+    ("given", "served", "ending"),
+    [
+        ([], 600.0, "(or 600 s of match time: --video keeps every step)"),
+        (
+            ["--truth", "t.npz"],
+            600.0,
+            "(or 600 s of match time: --truth and --video keep every step)",
+        ),
+        (["--duration", "5"], 5.0, "Ctrl-C ends the match"),
+    ],
+)
+def test_serve_serial_video_ends_when_its_pictures_reach_their_bound(
+    given, served, ending, tmp_path, monkeypatch, capsys
+) -> None:
+    from linescan.play.virtual_match import VirtualMatch
+
+    asked = []
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr(VirtualMatch, "serve", lambda self, duration=None: asked.append(duration))
+    monkeypatch.setattr(VirtualMatch, "save_truth", lambda self, path: None)
+    monkeypatch.setattr("linescan.figures.match.write_match_video", lambda *a, **k: 0)
+    assert main(["serve-serial", "--video", "v.gif", *given]) == 0
+    assert asked == [served]
+    assert capsys.readouterr().out.splitlines()[0].endswith(ending)
+
+
 def test_a_member_corrupt_past_its_header_is_one_error_when_loaded_whole(tmp_path) -> None:
     # Random levels compress little: the damage lies well past the first read of the member.
     rng = np.random.default_rng(0)

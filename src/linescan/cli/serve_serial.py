@@ -63,7 +63,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         type=Path,
         default=None,
         metavar="MATCH.gif",
-        help="draw the match view when the match ends (.gif, or .mp4 with imageio-ffmpeg)",
+        help="draw the match view when the match ends (.gif, or .mp4 with imageio-ffmpeg); "
+        "without --duration the match ends when the view holds as many pictures as "
+        "linescan.limits.LIMITS.max_video_pictures allows",
     )
     add_robot_argument(parser)
     parser.set_defaults(func=run)
@@ -81,14 +83,20 @@ def run(args: argparse.Namespace) -> int:
         raise InputError("--method is the opponent's recogniser: it needs --opponent")
     seed = as_seed(args.seed, "--seed")
     duration = None if args.duration is None else as_duration(args.duration, "--duration")
+    kept = []  # what keeps every step until the match ends, so bounds its length
     if args.truth is not None:
         check_output(args.truth, "--truth", (".npz",))
         if duration is None:
             # Every step's truth is kept until the match ends: an hour of match time at most.
             duration = LIMITS.max_duration
+            kept.append("--truth")
     if args.video is not None:
-        from linescan.figures.match import check_video_path
+        from linescan.figures.match import check_video_path, longest_video
 
+        if args.duration is None:
+            # The match view holds every picture until it is written: as many as the bound.
+            duration = min(LIMITS.max_duration, longest_video())
+            kept.append("--video")
         check_video_path(args.video, "--video", duration=duration, inputs=[args.truth])
     from linescan.perception.registry import resolve_method
     from linescan.play.match import fitted_recogniser
@@ -111,8 +119,9 @@ def run(args: argparse.Namespace) -> int:
         if args.robot != "khepera1":
             clock += f", {args.robot} units"
         ends = "Ctrl-C ends the match"
-        if args.truth is not None and args.duration is None:
-            ends += f" (or {duration:g} s of match time: --truth keeps every step)"
+        if kept:
+            verb = "keeps" if len(kept) == 1 else "keep"
+            ends += f" (or {duration:g} s of match time: {' and '.join(kept)} {verb} every step)"
         print(f"virtual Khepera on {where}, {clock}; {ends}", flush=True)
         try:
             with terminate_as_interrupt():

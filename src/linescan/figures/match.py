@@ -73,6 +73,14 @@ def count_pictures(n_steps: int, period: float, view: ViewSpec | None = None) ->
     return -(-n_steps // every)
 
 
+def longest_video(world: WorldSpec = DEFAULT_WORLD, view: ViewSpec | None = None) -> float:
+    """The longest match, in seconds of match time, whose view fits in
+    ``LIMITS.max_video_pictures`` pictures."""
+    period = world.control.period
+    every = max(1, round((view or ViewSpec()).frame_period / period))
+    return LIMITS.max_video_pictures * every * period
+
+
 def check_video_path(
     path: str | Path,
     option: str = "--out",
