@@ -239,7 +239,8 @@ class EpisodeResults:
         Mean length of robot 0's spells with the ball out of view, seconds (NaN with none
         ended).
     behaviour_share : numpy.ndarray of float, shape (E, len(BEHAVIOURS))
-        Share of the control steps robot 0 spent in each behaviour (:data:`BEHAVIOURS`); zero for a learned policy, which runs none.
+        Share of the control steps robot 0 spent in each behaviour (:data:`BEHAVIOURS`); zero
+        for a learned policy, which runs none.
     out_of_view : numpy.ndarray of float, shape (E,)
         Share of the control steps with the ball out of robot 0's view.
     """
