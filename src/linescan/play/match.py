@@ -65,6 +65,7 @@ __all__ = [
     "Condition",
     "EpisodeResults",
     "MatchConfig",
+    "TraceRecorder",
     "chunk_seed",
     "chunk_sizes",
     "conditions_for",
@@ -477,9 +478,7 @@ def record_match(
     MatchTrace or None
         Its steps, in the field frame (None without ``keep_trace``).
     """
-    steps: dict[str, list] = {
-        k: [] for k in ("t", "pose", "ball", "scan", "labels", "goals", "doing")
-    }
+    recorder = TraceRecorder()
     with Progress(quiet=quiet) as progress:
         bar = progress.add_task("simulated seconds", total=max(1, round(duration)))
         done = [0]
@@ -492,19 +491,8 @@ def record_match(
             if whole > done[0]:
                 progress.advance(bar, whole - done[0])
                 done[0] = whole
-            if not keep_trace:
-                return
-            steps["t"].append(truth.time)
-            steps["pose"].append(truth.robot_pose)
-            steps["ball"].append(truth.ball_xy[0])
-            steps["scan"].append(platform.observe().scanline.copy())
-            labels = percept.labels if percept.labels is not None else truth.labels
-            steps["labels"].append(np.asarray(labels, dtype=np.int8).copy())
-            steps["goals"].append(truth.score[0].copy())
-            if player.active is None:  # a learned policy
-                steps["doing"].append(["policy"] * len(truth.robot_pose))
-            else:
-                steps["doing"].append([BEHAVIOURS[a] for a in player.active])
+            if keep_trace:
+                recorder.add(platform, player, percept)
 
         result = play_matches(
             condition,
@@ -517,18 +505,55 @@ def record_match(
             on_step=on_step,
             world=world,
         )
-    if not keep_trace:
-        return result, None
-    trace = MatchTrace(
-        time=np.array(steps["t"]),
-        robot_pose=np.array(steps["pose"]),
-        ball_xy=np.array(steps["ball"]),
-        scanlines=np.array(steps["scan"]),
-        labels=np.array(steps["labels"]),
-        goals=np.array(steps["goals"]),
-        behaviour=np.array(steps["doing"], dtype=object),
-    )
-    return result, trace
+    return result, recorder.trace() if keep_trace else None
+
+
+class TraceRecorder:
+    """Match 0's steps for the match view (:class:`~linescan.representations.trace.MatchTrace`),
+    one call of :meth:`add` a control step.
+
+    Parameters
+    ----------
+    robots : slice
+        The rows of the platform's robots to keep: all of them (one match, with its opponent),
+        or ``slice(0, 1)`` for the first of a batch of one-robot matches.
+    """
+
+    def __init__(self, robots: slice = slice(None)) -> None:
+        self.robots = robots
+        self.steps: dict[str, list] = {
+            k: [] for k in ("t", "pose", "ball", "scan", "labels", "goals", "doing")
+        }
+
+    def add(
+        self, platform: SimulatedPlatform, player: Player | PolicyPlayer, percept: Percept
+    ) -> None:
+        """Keep this step: the truth, the frames and their labels, and what each robot did."""
+        truth, rows = platform.truth, self.robots
+        self.steps["t"].append(truth.time)
+        self.steps["pose"].append(truth.robot_pose[rows])
+        self.steps["ball"].append(truth.ball_xy[0])
+        self.steps["scan"].append(platform.observe().scanline[rows].copy())
+        labels = percept.labels if percept.labels is not None else truth.labels
+        self.steps["labels"].append(np.asarray(labels[rows], dtype=np.int8).copy())
+        self.steps["goals"].append(truth.score[0].copy())
+        if player.active is None:  # a learned policy runs no named behaviour
+            self.steps["doing"].append(["policy"] * len(truth.robot_pose[rows]))
+        else:
+            self.steps["doing"].append([BEHAVIOURS[a] for a in player.active[rows]])
+
+    def trace(self) -> MatchTrace:
+        """The steps kept, as one trace."""
+        s = self.steps
+        return MatchTrace(
+            time=np.array(s["t"]),
+            robot_pose=np.array(s["pose"]),
+            ball_xy=np.array(s["ball"]),
+            scanlines=np.array(s["scan"]),
+            labels=np.array(s["labels"]),
+            goals=np.array(s["goals"]),
+            behaviour=np.array(s["doing"], dtype=object),
+        )
 
 
 def chunk_seed(seed: int, chunk: int) -> int:

@@ -22,7 +22,14 @@ from linescan.control.loop import ControlLoop, LoopHooks
 from linescan.errors import InputError
 from linescan.perception.base import Recogniser
 from linescan.platform.simulated import SimulatedPlatform
-from linescan.play.match import TRUTH, Condition, fitted_recogniser, perceiver_for, player_for
+from linescan.play.match import (
+    TRUTH,
+    Condition,
+    TraceRecorder,
+    fitted_recogniser,
+    perceiver_for,
+    player_for,
+)
 from linescan.representations.trace import MatchTrace
 from linescan.validation import Interval, Number, as_count, as_seed, check_fields, checked
 from linescan.world.config import DEFAULT_WORLD, WorldSpec
@@ -265,7 +272,7 @@ def play_situations(
     cap_steps = max(1, round(config.cap / platform.description.control_period))
     side = np.zeros(n, dtype=np.int8)  # the first goal: +1 attacked, −1 defended
     at = np.full(n, np.nan)
-    recorder = _TraceRecorder() if trace else None
+    recorder = TraceRecorder(slice(0, 1)) if trace else None
 
     def before(loop: ControlLoop) -> bool:
         return bool((side != 0).all()) or loop.steps >= cap_steps
@@ -284,37 +291,3 @@ def play_situations(
     ControlLoop(platform, player, perceiver_for(recogniser, platform), hooks, observation).run()
     results = SituationResults(kind=scenes.kind.copy(), scored=side > 0, own_goal=side < 0, time=at)
     return results, None if recorder is None else recorder.trace()
-
-
-class _TraceRecorder:
-    """Scene 0's steps, as :func:`linescan.play.match.record_match` keeps them."""
-
-    def __init__(self) -> None:
-        self.steps: dict[str, list] = {
-            k: [] for k in ("t", "pose", "ball", "scan", "labels", "goals", "doing")
-        }
-
-    def add(self, platform: SimulatedPlatform, player, percept) -> None:
-        from linescan.behaviour import BEHAVIOURS
-
-        truth = platform.truth
-        self.steps["t"].append(truth.time)
-        self.steps["pose"].append(truth.robot_pose[:1])
-        self.steps["ball"].append(truth.ball_xy[0])
-        self.steps["scan"].append(platform.observe().scanline[:1].copy())
-        labels = percept.labels if percept.labels is not None else truth.labels
-        self.steps["labels"].append(np.asarray(labels[:1], dtype=np.int8).copy())
-        self.steps["goals"].append(truth.score[0].copy())
-        self.steps["doing"].append([BEHAVIOURS[player.active[0]]])
-
-    def trace(self) -> MatchTrace:
-        s = self.steps
-        return MatchTrace(
-            time=np.array(s["t"]),
-            robot_pose=np.array(s["pose"]),
-            ball_xy=np.array(s["ball"]),
-            scanlines=np.array(s["scan"]),
-            labels=np.array(s["labels"]),
-            goals=np.array(s["goals"]),
-            behaviour=np.array(s["doing"], dtype=object),
-        )
