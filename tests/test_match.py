@@ -113,7 +113,11 @@ def test_recorded_match_draws_a_readable_gif(tmp_path):
         (["match", "--episodes", "1000000"], "--episodes must be at most 10000"),
         (["play", "--duration", "1e300"], "--duration must be at most 3600 seconds"),
         (["play", "--duration", "900", "--out", "x.gif"], "at most 3000 are drawn"),
-        (["match", "--workers", "0"], "workers"),
+        (["match", "--workers", "0"], "--workers must be an integer ≥ 1; got 0"),
+        (
+            ["match", "--workers", "65"],
+            "--workers must be at most 64 (linescan.limits.LIMITS); got 65",
+        ),
         (["match", "--method", "nope"], "unknown method"),
     ],
 )

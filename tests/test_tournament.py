@@ -373,6 +373,7 @@ def test_the_default_config_is_the_commands():
         (["--players", "chaser,chaser"], "--players: 'chaser' is given more than once"),
         (["--players", "chaser,,behaviours-best"], "--players: unknown controller ''"),
         (["--workers", "0"], "--workers"),
+        (["--workers", "65"], "--workers must be at most 64"),
         (["--seed", "-1"], "--seed"),
         (["--json", "t.png"], "--json must end in .json"),
         (["--json", "missing/t.json"], "folder missing does not exist"),

@@ -66,6 +66,7 @@ def run(args: argparse.Namespace) -> int:
     # that cannot finish or cannot write its result.
     episodes = as_count(args.episodes, "--episodes", 1, LIMITS.max_episodes)
     duration = as_duration(args.duration, "--duration")
+    workers = as_count(args.workers, "--workers", 1, LIMITS.max_processes)
     if args.json:
         check_output(args.json, "--json", (".json",))
     if args.png:
@@ -77,7 +78,7 @@ def run(args: argparse.Namespace) -> int:
         seed=args.seed,
         method=args.method,
         conditions=conditions,
-        workers=args.workers,
+        workers=workers,
         camera=args.camera or "k213",
     )
     study = run_match_study(config, quiet=args.quiet)

@@ -47,6 +47,7 @@ def run(args: argparse.Namespace) -> int:
     """Play the tournament the arguments describe, print it, and write what was asked."""
     from linescan.evaluation.report import write_json
     from linescan.evaluation.tournament import print_tournament, run_tournament
+    from linescan.limits import LIMITS
     from linescan.play.controllers import check_players
     from linescan.play.tournament import TournamentConfig, check_episodes
     from linescan.validation import as_count, as_duration, as_seed, check_output
@@ -57,7 +58,7 @@ def run(args: argparse.Namespace) -> int:
     duration = as_duration(args.duration, "--duration")
     players = check_players([p.strip() for p in str(args.players).split(",")], "--players")
     seed = as_seed(args.seed, "--seed")
-    workers = as_count(args.workers, "--workers", 1)
+    workers = as_count(args.workers, "--workers", 1, LIMITS.max_processes)
     if args.json:
         check_output(args.json, "--json", (".json",))
     config = TournamentConfig(

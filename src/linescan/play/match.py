@@ -193,7 +193,7 @@ class MatchConfig:
     camera_seed: int = checked(0, Seed())
     camera: str = "k213"
     chunk: int = checked(25, Count(1))
-    workers: int = checked(2, Count(1))
+    workers: int = checked(2, Count(1, LIMITS.max_processes))
     behaviour: BehaviourConfig = checked(DEFAULT_BEHAVIOUR, Instance(BehaviourConfig))
 
     def __post_init__(self) -> None:

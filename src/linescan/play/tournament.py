@@ -113,7 +113,7 @@ class TournamentConfig:
     kickoff: str = checked("random", KICKOFF_CHECK)
     camera_seed: int = checked(0, Seed())
     chunk: int = checked(25, Count(1))
-    workers: int = checked(2, Count(1))
+    workers: int = checked(2, Count(1, LIMITS.max_processes))
     behaviour: BehaviourConfig = checked(DEFAULT_BEHAVIOUR, Instance(BehaviourConfig))
 
     def __post_init__(self) -> None:
