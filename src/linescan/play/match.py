@@ -29,6 +29,7 @@ from dataclasses import dataclass
 from typing import TypeVar
 
 import numpy as np
+from threadpoolctl import threadpool_limits
 
 from linescan.behaviour import BEHAVIOURS, DEFAULT_BEHAVIOUR, BehaviourConfig, Player
 from linescan.behaviour.policy import MATCH_NOISE, PolicyPlayer, load_shipped_policy
@@ -602,16 +603,19 @@ def map_in_workers(
 
 def _play_chunk(args: tuple[Condition, int, int, MatchConfig]) -> EpisodeResults:
     condition, chunk, size, config = args
-    return play_matches(
-        condition,
-        size,
-        config.duration,
-        chunk_seed(config.seed, chunk),
-        kickoff=config.kickoff,
-        camera_seed=config.camera_seed,
-        behaviour=config.behaviour,
-        world=world_with_camera(config.camera),
-    )
+    # One BLAS thread a chunk: the recognisers' products are a few hundred rows, and beside the
+    # other worker a second thread only spins (benchmarks/tournament.py measures it).
+    with threadpool_limits(limits=1, user_api="blas"):
+        return play_matches(
+            condition,
+            size,
+            config.duration,
+            chunk_seed(config.seed, chunk),
+            kickoff=config.kickoff,
+            camera_seed=config.camera_seed,
+            behaviour=config.behaviour,
+            world=world_with_camera(config.camera),
+        )
 
 
 def play_study(config: MatchConfig, quiet: bool = False) -> tuple[EpisodeResults, ...]:
