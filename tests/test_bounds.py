@@ -135,7 +135,7 @@ def test_set_params_refuses_and_keeps_the_old_value() -> None:
 
 
 def test_play_without_out_keeps_no_trace(monkeypatch: pytest.MonkeyPatch, capsys) -> None:
-    import linescan.play.match as match
+    import linescan.play.recording as match
 
     kept = []
     real = match.record_match

@@ -422,7 +422,8 @@ def test_a_camera_is_valid_or_one_input_error(n_pixels, fov, grey_levels) -> Non
 
 # -- the closed loop -------------------------------------------------------------------------
 def test_a_match_plays_on_the_128_pixel_camera_from_its_own_frames() -> None:
-    from linescan.play.match import Condition, record_match
+    from linescan.play.match import Condition
+    from linescan.play.recording import record_match
 
     world = world_with_camera(TSL1401)
     condition = Condition("play", "neuro-fuzzy", "neuro-fuzzy")

@@ -13,7 +13,8 @@ from linescan.errors import InputError
 from linescan.evaluation.match import summarise_episodes
 from linescan.figures.match import check_video_path, write_match_video
 from linescan.perception.registry import BEST_METHOD, resolve_method
-from linescan.play.match import TRUTH, Condition, MatchConfig, play_matches, record_match
+from linescan.play.match import TRUTH, Condition, MatchConfig, play_matches
+from linescan.play.recording import record_match
 
 TRUE_LABELS = Condition("truth", "true labels", TRUTH)
 

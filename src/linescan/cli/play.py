@@ -63,7 +63,8 @@ def run(args: argparse.Namespace) -> int:
     from linescan.evaluation.match_report import format_episode
     from linescan.figures.match import check_video_path, write_match_video
     from linescan.perception.registry import resolve_method
-    from linescan.play.match import TRUTH, Condition, record_match
+    from linescan.play.match import TRUTH, Condition
+    from linescan.play.recording import record_match
     from linescan.validation import as_duration, as_seed
 
     as_seed(args.seed, "--seed")

@@ -22,14 +22,8 @@ from linescan.control.loop import ControlLoop, LoopHooks
 from linescan.errors import InputError
 from linescan.perception.base import Recogniser
 from linescan.platform.simulated import SimulatedPlatform
-from linescan.play.match import (
-    TRUTH,
-    Condition,
-    TraceRecorder,
-    fitted_recogniser,
-    perceiver_for,
-    player_for,
-)
+from linescan.play.match import TRUTH, Condition, fitted_recogniser, perceiver_for, player_for
+from linescan.play.recording import TraceRecorder
 from linescan.representations.trace import MatchTrace
 from linescan.validation import Interval, Number, as_count, as_seed, check_fields, checked
 from linescan.world.config import DEFAULT_WORLD, WorldSpec
