@@ -180,8 +180,6 @@ class NpzWriter:
         error: BaseException | None,
         trace: TracebackType | None,
     ) -> bool:
-        for spool in self._spools.values():
-            spool.close()
         return bool(self._stack.__exit__(kind, error, trace))
 
     def append(self, arrays: dict[str, np.ndarray]) -> None:
@@ -202,7 +200,10 @@ class NpzWriter:
         if not self._kinds:
             self._kinds = kinds
             tmp_dir = Path(self._handle.name).parent
-            self._spools = {name: tempfile.TemporaryFile(dir=tmp_dir) for name in kinds}
+            self._spools = {
+                name: self._stack.enter_context(tempfile.TemporaryFile(dir=tmp_dir))
+                for name in kinds
+            }
         elif kinds != self._kinds:
             raise InputError(f"a block holds arrays {kinds}; the first block held {self._kinds}")
         for name, value in arrays.items():
@@ -286,7 +287,7 @@ class NpzReader:
         try:
             self._archive = self._stack.enter_context(zipfile.ZipFile(self.path))
         except (zipfile.BadZipFile, OSError) as exc:
-            raise DataFileError(self.path, f"is truncated or not an .npz archive ({exc})") from None
+            raise self._broken(exc) from None
         return self
 
     def __exit__(
