@@ -23,10 +23,11 @@ from linescan.behaviour import (
     wheel_speeds,
 )
 from linescan.behaviour.config import middle_pixels, pixels_spanning
-from linescan.behaviour.situation import off_pitch, on_pitch, push_directions
+from linescan.behaviour.situation import push_directions
 from linescan.errors import InputError
 from linescan.labels import Label
 from linescan.modeling import BallMemory, PoseBelief, ball_in_view, goal_heading_error
+from linescan.modeling.walls import off_pitch, on_pitch
 from linescan.optics import angle_to_pixel
 from linescan.representations.percept import Percept
 
@@ -55,6 +56,7 @@ def test_defaults_pinned():
     assert (CFG.own_goal_margin, CFG.defend_offset, CFG.defend_margin) == (0.03, 0.15, 0.05)
     assert (CFG.opponent_memory, CFG.mouth_time, CFG.wall_lean) == (1.0, 1.0, 0.1)
     assert (CFG.wall_exit_distance, CFG.position_correction) == (0.16, 0.3)
+    assert (CFG.heading_correction, CFG.goal_trust) == (1.0, 0.6)
 
 
 def _labels_with_ball(bearing: float, distance: float, goal: tuple[int, int] | None = None):

@@ -26,8 +26,8 @@ from linescan.play.search import (
 NO_MODEL_STEPS = [9, 66, 70, 16, 16, 63, 4, 13, 19, 6, 10, 8, 13, 17, 61, 9]
 GOLDEN_STEPS = {
     "no ball model": NO_MODEL_STEPS,
-    "ball memory": [4, 41, 1, 30, 29, 25, 3, 30, 9, 3, 5, 2, 18, 8, 37, 37],
-    "ball track": [4, 41, 1, 30, 29, 25, 3, 30, 9, 3, 5, 2, 18, 8, 37, 37],
+    "ball memory": [4, 38, 1, 32, 29, 25, 3, 31, 9, 3, 5, 2, 18, 8, 37, 38],
+    "ball track": [4, 38, 1, 32, 29, 25, 3, 31, 9, 3, 5, 2, 18, 8, 37, 38],
 }
 #: The same with the approach's look on (``look_speed`` 0.02 m/s).
 LOOK_STEPS = {
@@ -104,10 +104,10 @@ def test_the_summary_names_its_figures(golden):
     records = {(r.method, r.metric): r for r in golden.records}
     none, memory = "no ball model (truth)", "ball memory (truth)"
     assert records[none, "search_time_mean"].value == pytest.approx(400 * 0.05 / 16)
-    assert records[memory, "search_time_mean"].value == pytest.approx(282 * 0.05 / 16)
+    assert records[memory, "search_time_mean"].value == pytest.approx(283 * 0.05 / 16)
     assert records[none, "found"].value == 1.0 and records[none, "found"].n == 16
     change = records[memory, "search_time_mean_change"]
-    assert change.value == pytest.approx(100 * (282 - 400) / 400)
+    assert change.value == pytest.approx(100 * (283 - 400) / 400)
     assert change.low <= change.value <= change.high
     far, near = records[none, "search_time_mean_far"], records[none, "search_time_mean_near"]
     assert far.n + near.n == 16

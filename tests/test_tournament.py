@@ -252,17 +252,18 @@ def test_a_tiny_seeded_tournament_is_pinned(tiny):
 
 
 #: Seed 5: the chaser's own goal in episode 0 counts for A's team (the rules), winning it 1–0;
-#: counting it for its scorer would make episode 0 a loss. (Re-pinned with the wall play, the
-#: own-goal guard and the open goal boxes: A's 2–1 in episode 3 holds one more own goal of B's.)
+#: counting it for its scorer would make episode 0 a loss. (Re-pinned when the player took each
+#: goal seen whole in full for its heading and kept its pose on the pitch: the other three
+#: episodes of 20 s are now goalless draws.)
 PINNED_TINY = {
     "a_team": [0, 0, 1, 1],
     "kickoff": [0, 1, 0, 1],
-    "goals_a": [1, 1, 0, 2],
-    "goals_b": [0, 0, 0, 1],
+    "goals_a": [1, 0, 0, 0],
+    "goals_b": [0, 0, 0, 0],
     "own_goals_a": [0, 0, 0, 0],
-    "own_goals_b": [1, 0, 0, 1],
+    "own_goals_b": [1, 0, 0, 0],
 }
-PINNED_TINY_COUNTS = {"wins": 3.0, "draws": 1.0, "losses": 0.0}
+PINNED_TINY_COUNTS = {"wins": 1.0, "draws": 3.0, "losses": 0.0}
 
 
 def test_worker_processes_give_the_same_figures(tiny):
@@ -318,7 +319,7 @@ def test_the_table_prints_every_pairing_and_the_verdicts(tiny, capsys):
     out = capsys.readouterr().out
     assert "4 episodes of 20 s per pairing (2 random kick-offs" in out
     row = next(line for line in out.splitlines() if line.startswith("behaviours-truth v chaser"))
-    assert row.split()[3:8] == ["4", "3", "1", "0", "4–1"]
+    assert row.split()[3:8] == ["4", "1", "3", "0", "1–0"]
     assert "behaviours-truth own goals against chaser: 0 % of episodes (target ≤ 3 %): met" in out
 
 

@@ -82,7 +82,10 @@ class BehaviourConfig:
         A seen goal whose bearing lies within this of the odometry's goal bearing (radians) is
         taken as the attacked goal and steered on.
     heading_correction : float
-        Share of a seen goal's heading error corrected at each frame.
+        Share of a seen goal's heading error corrected at each frame (1: the whole error). A goal
+        seen whole is rare by the walls, where the heading drifts most (a robot turning while
+        it rubs a wall turns less than its wheels count), so each sighting is taken in full:
+        measured in ``docs/behaviour.md``.
     position_correction : float
         Share of the difference between the believed position and the one a goal seen whole
         gives (:func:`linescan.modeling.landmarks.goal_position_fix`) corrected at each frame:
@@ -192,7 +195,7 @@ class BehaviourConfig:
     dribble_lead: float = checked(0.5, NON_NEGATIVE)
     dribble_max_lead: float = checked(0.25, NON_NEGATIVE)
     goal_trust: float = checked(0.6, NON_NEGATIVE)
-    heading_correction: float = checked(0.15, NON_NEGATIVE)
+    heading_correction: float = checked(1.0, Number(0.0, 1.0))
     position_correction: float = checked(0.3, Number(0.0, 1.0))
     avoid_reading: float = checked(0.45, NON_NEGATIVE)
     avoid_ball_distance: float = checked(0.14, NON_NEGATIVE)

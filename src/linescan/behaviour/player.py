@@ -22,6 +22,7 @@ from linescan.modeling.ball import BallBelief
 from linescan.modeling.ball_track import BallTrackConfig, BallTracker
 from linescan.modeling.landmarks import goal_heading_error, goal_position_fix
 from linescan.modeling.odometry import Odometry, PoseBelief
+from linescan.modeling.walls import into_pitch
 from linescan.representations.percept import Percept
 from linescan.representations.robot import (
     MotionRequest,
@@ -59,6 +60,11 @@ class Player:
         Keep the ball's position across frames by odometry (:class:`BallMemory`, the default).
         False judges each frame alone: the behaviours know the ball only while it is in view,
         and the search turns the same way every time (no ball model at all).
+    keep_on_pitch : bool
+        Move a believed position beyond the pitch's outline back onto it after each step
+        (:func:`~linescan.modeling.walls.into_pitch`, the default). False keeps odometry's
+        belief as it is: the players of the ``episodes`` data protocol, whose frames must not
+        move when the behaviours are tuned.
 
     Attributes
     ----------
@@ -79,6 +85,7 @@ class Player:
         config: BehaviourConfig = DEFAULT_BEHAVIOUR,
         ball_track: BallTrackConfig | None = None,
         ball_memory: bool = True,
+        keep_on_pitch: bool = True,
     ) -> None:
         if ball_track is not None and not isinstance(ball_track, BallTrackConfig):
             raise InputError(
@@ -93,6 +100,7 @@ class Player:
         self.config = config
         self.odometry = Odometry(description)
         self.ball_memory = ball_memory_for(description, pitch, config, keep=ball_memory)
+        self.keep_on_pitch = bool(keep_on_pitch)
         self.arbiter = Arbiter([behaviour(config, description, pitch) for behaviour in PRIORITY])
         self._pushing = [BEHAVIOURS.index(name) for name in ("mouth", "wall", "dribble")]
         self.pose: PoseBelief | None = None
@@ -161,6 +169,13 @@ class Player:
             self.odometry.move_by(
                 self.config.position_correction * (fix - self.odometry.pose[:, :2])
             )
+            self.pose = replace(self.pose, pose=self.odometry.pose)
+        # The wheels slip most against a wall, and odometry then believes the robot beyond it:
+        # the pitch's outline bounds the body, so such a belief is pulled back onto it.
+        believed = self.odometry.pose[:, :2]
+        inside = into_pitch(believed, self.description.body_radius, self.pitch)
+        if self.keep_on_pitch and not np.array_equal(inside, believed, equal_nan=True):
+            self.odometry.move_by(inside - believed)
             self.pose = replace(self.pose, pose=self.odometry.pose)
         self.ball = self.ball_memory.update(
             observation.time,

@@ -17,6 +17,7 @@ from linescan.modeling.ball import BallBelief
 from linescan.modeling.ball_track import BallTrack
 from linescan.modeling.landmarks import label_span
 from linescan.modeling.odometry import PoseBelief, wrap_angle
+from linescan.modeling.walls import off_pitch, on_pitch
 from linescan.optics import pixel_edges
 from linescan.representations.percept import Percept
 from linescan.representations.robot import Observation, PitchDescription, RobotDescription
@@ -30,8 +31,6 @@ __all__ = [
     "contact_gap",
     "front_contact",
     "in_mouth",
-    "off_pitch",
-    "on_pitch",
     "opponent_sightings",
     "own_goal_ahead",
     "push_directions",
@@ -195,27 +194,6 @@ def opponent_sightings(
 def _clip(values: np.ndarray, low: object, high: object) -> np.ndarray:
     # np.clip without its dispatch overhead: these arrays are a few robots long.
     return np.minimum(np.maximum(values, low), high)
-
-
-def off_pitch(points: np.ndarray, margin: float, pitch: PitchDescription) -> np.ndarray:
-    """How far points (..., 2) lie beyond the pitch less ``margin`` (0 on it), metres.
-
-    The sum of the excesses over the end walls, the side walls and the cut corners (the lines
-    ``|x| + |y| = L/2 + W/2 − cut``).
-    """
-    half_length, half_width = 0.5 * pitch.length - margin, 0.5 * pitch.width - margin
-    diagonal = 0.5 * (pitch.length + pitch.width) - pitch.corner_cut - np.sqrt(2.0) * margin
-    x, y = np.abs(points[..., 0]), np.abs(points[..., 1])
-    return (
-        np.maximum(x - half_length, 0.0)
-        + np.maximum(y - half_width, 0.0)
-        + np.maximum(x + y - diagonal, 0.0)
-    )
-
-
-def on_pitch(points: np.ndarray, margin: float, pitch: PitchDescription) -> np.ndarray:
-    """Whether points (..., 2) lie on the pitch at least ``margin`` from every wall."""
-    return off_pitch(points, margin, pitch) <= 0.0
 
 
 def _turned(heading: np.ndarray, step: float) -> np.ndarray:

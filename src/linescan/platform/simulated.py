@@ -77,7 +77,11 @@ def pitch_description(world: WorldSpec = DEFAULT_WORLD) -> PitchDescription:
     """The pitch of this world as the rules give it."""
     fld = world.field
     return PitchDescription(
-        length=fld.length, width=fld.width, goal_width=fld.goal_width, corner_cut=fld.corner_cut
+        length=fld.length,
+        width=fld.width,
+        goal_width=fld.goal_width,
+        corner_cut=fld.corner_cut,
+        goal_depth=fld.goal_depth,
     )
 
 

@@ -25,11 +25,11 @@ episode's frames contiguous) and names the frame where it is not.
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 
 import numpy as np
 
-from linescan.behaviour import Player
+from linescan.behaviour import DEFAULT_BEHAVIOUR, Player
 from linescan.control.loop import ControlLoop, LoopHooks, LoopStep
 from linescan.data.frames import SEQUENCE_ARRAYS, FrameSet
 from linescan.errors import InputError
@@ -47,7 +47,7 @@ from linescan.validation import (
 )
 from linescan.world.config import DEFAULT_WORLD, WorldSpec
 
-__all__ = ["EPISODE_SPEC", "EpisodeSpec", "episodes", "sequence_starts"]
+__all__ = ["EPISODE_BEHAVIOUR", "EPISODE_SPEC", "EpisodeSpec", "episodes", "sequence_starts"]
 
 #: A share of episodes, of commands or of the top speed.
 SHARE = Number(0.0, 1.0)
@@ -98,6 +98,12 @@ class EpisodeSpec:
 
 #: The protocol's default make-up.
 EPISODE_SPEC = EpisodeSpec()
+
+#: The behaviours the protocol's robots play with: as they were when the protocol was fixed
+#: (each whole-goal sighting corrects 15 % of the heading error, the believed pose is not kept on
+#: the pitch), so that the data sets drawn from it keep their frames byte for byte while the
+#: football player is improved (``docs/data.md``).
+EPISODE_BEHAVIOUR = replace(DEFAULT_BEHAVIOUR, heading_correction=0.15)
 
 
 def _split(total: int, share: float) -> tuple[int, int]:
@@ -168,7 +174,7 @@ def _run_group(
             * np.column_stack([np.cos(heading), np.sin(heading)]),
         )
     description = platform.description
-    player = Player(description, platform.pitch)
+    player = Player(description, platform.pitch, EPISODE_BEHAVIOUR, keep_on_pitch=False)
     sweeps = _Sweeps(
         n_matches,
         spec,

@@ -42,12 +42,16 @@ class PitchDescription:
         Width of each goal mouth, centred on ``y = 0``.
     corner_cut : float
         Legs of the triangle each 45° corner wall cuts off.
+    goal_depth : float
+        Depth of each goal box behind its mouth (FIRA KheperaSot Law 1(c): 70 mm): a robot may
+        drive into it.
     """
 
     length: float
     width: float
     goal_width: float
     corner_cut: float
+    goal_depth: float = 0.07
 
 
 @dataclass(frozen=True)

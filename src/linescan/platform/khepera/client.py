@@ -62,6 +62,7 @@ def kheperasot_pitch() -> PitchDescription:
         width=pitch.width,
         goal_width=pitch.goal_width,
         corner_cut=pitch.corner_cut,
+        goal_depth=pitch.goal_depth,
     )
 
 

@@ -1,0 +1,71 @@
+"""The walls as constraints: what a robot knows of where it and the ball can be.
+
+A believed position is odometry's sum of wheel travels, and the wheels slip most where the robot
+pushes against a wall: odometry then believes it further on than it is, beyond the wall. The
+pitch's outline (the octagon of :class:`~linescan.representations.robot.PitchDescription`, the
+goal boxes behind the mouths included) bounds every body, so a belief beyond it is pulled back
+onto it (:func:`into_pitch`), which undoes the slip's error across the wall.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from linescan.representations.robot import PitchDescription
+
+__all__ = ["into_pitch", "off_pitch", "on_pitch"]
+
+
+def off_pitch(points: np.ndarray, margin: float, pitch: PitchDescription) -> np.ndarray:
+    """How far points (..., 2) lie beyond the pitch less ``margin`` (0 on it), metres.
+
+    The sum of the excesses over the end walls, the side walls and the cut corners (the lines
+    ``|x| + |y| = L/2 + W/2 − cut``); the goal boxes do not count as the pitch here.
+    """
+    half_length, half_width = 0.5 * pitch.length - margin, 0.5 * pitch.width - margin
+    diagonal = 0.5 * (pitch.length + pitch.width) - pitch.corner_cut - np.sqrt(2.0) * margin
+    x, y = np.abs(points[..., 0]), np.abs(points[..., 1])
+    return (
+        np.maximum(x - half_length, 0.0)
+        + np.maximum(y - half_width, 0.0)
+        + np.maximum(x + y - diagonal, 0.0)
+    )
+
+
+def on_pitch(points: np.ndarray, margin: float, pitch: PitchDescription) -> np.ndarray:
+    """Whether points (..., 2) lie on the pitch at least ``margin`` from every wall."""
+    return off_pitch(points, margin, pitch) <= 0.0
+
+
+def into_pitch(points: np.ndarray, margin: float, pitch: PitchDescription) -> np.ndarray:
+    """Points (..., 2) moved onto the pitch's outline less ``margin``, the goal boxes included.
+
+    A point within it is kept; one beyond a side or end wall is moved straight back to it, one
+    beyond a cut corner along the corner wall's normal; between the posts (``|y|`` at most
+    half the mouth less ``margin``) the end wall is the goal box's back, ``goal_depth``
+    further. NaN rows stay NaN.
+
+    Parameters
+    ----------
+    points : numpy.ndarray of float, shape (..., 2)
+        Attack-frame positions, metres.
+    margin : float
+        The body's radius: how far its centre keeps from every wall, metres.
+    pitch : PitchDescription
+
+    Returns
+    -------
+    numpy.ndarray of float, shape (..., 2)
+    """
+    points = np.asarray(points, dtype=float)
+    half_width = 0.5 * pitch.width - margin
+    diagonal = 0.5 * (pitch.length + pitch.width) - pitch.corner_cut - np.sqrt(2.0) * margin
+    sign = np.where(points < 0, -1.0, 1.0)
+    x, y = np.abs(points[..., 0]), np.minimum(np.abs(points[..., 1]), half_width)
+    in_box = y <= 0.5 * pitch.goal_width - margin
+    end = 0.5 * pitch.length - margin + np.where(in_box, pitch.goal_depth, 0.0)
+    x = np.minimum(x, end)
+    # Beyond a corner wall: back along its normal (1, 1)/√2, then into the box again.
+    excess = 0.5 * np.maximum(x + y - diagonal, 0.0)
+    x, y = np.minimum(x - excess, end), np.minimum(y - excess, half_width)
+    return sign * np.stack([x, y], axis=-1)
