@@ -57,6 +57,7 @@ def test_defaults_pinned():
     assert (CFG.opponent_memory, CFG.mouth_time, CFG.wall_lean) == (1.0, 1.0, 0.1)
     assert (CFG.wall_exit_distance, CFG.position_correction) == (0.16, 0.3)
     assert (CFG.heading_correction, CFG.goal_trust) == (1.0, 0.6)
+    assert (CFG.slip_reading, CFG.slip_share) == (0.85, 0.5)
 
 
 def _labels_with_ball(bearing: float, distance: float, goal: tuple[int, int] | None = None):

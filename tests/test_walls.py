@@ -8,7 +8,9 @@ import pytest
 from khepera import KHEPERA, PITCH, observation
 from linescan.behaviour import Player
 from linescan.labels import Label
-from linescan.modeling.walls import into_pitch, off_pitch, on_pitch
+from linescan.errors import InputError
+from linescan.modeling.odometry import Odometry
+from linescan.modeling.walls import into_pitch, off_pitch, on_pitch, pressing
 from linescan.optics import pixel_edges
 from linescan.representations.percept import Percept
 
@@ -89,3 +91,61 @@ def test_without_keep_on_pitch_the_belief_is_odometry_alone():
     player.step(observation(1, placement=[[0.45, 0.25, 0.0]]), _blind())
     player.step(observation(1, time=0.05, encoders=_forward(0.10)), _blind())
     assert player.pose.pose[0, 0] == pytest.approx(0.55, abs=1e-4)
+
+
+# Sensors s0 +85°, s1 +45°, s2 and s3 0°, s4 −45°, s5 −85°, s6 and s7 180°.
+@pytest.mark.parametrize(
+    ("sensor", "reading", "forward", "ball", "pressed"),
+    [
+        (2, 900, 0.01, None, True),  # a wall ahead while driving at it
+        (2, 900, -0.01, None, False),  # ... while backing away from it
+        (2, 900, 0.0, None, False),  # ... while turning on the spot
+        (6, 900, -0.01, None, True),  # a wall behind while backing into it
+        (2, 800, 0.01, None, False),  # below slip_reading: not yet touching
+        (0, 1000, 0.01, None, False),  # a wall beside: driving along it
+        (2, 1000, 0.01, (0.08, 0.1), False),  # the ball pushed ahead
+        (1, 1000, 0.01, (0.08, 0.1), True),  # the wall beside the pushed ball
+        (2, 1000, 0.01, (0.20, 0.1), True),  # a ball too far to be what the sensor reads
+        (2, 1000, 0.01, (0.08, 0.7), True),  # a ball too far off the heading
+    ],
+)
+def test_pressing_tells_a_pressed_obstacle_from_the_ball(sensor, reading, forward, ball, pressed):
+    proximity = np.zeros((1, 8))
+    proximity[0, sensor] = reading
+    distance, bearing = (np.nan, np.nan) if ball is None else ball
+    got = pressing(
+        proximity,
+        np.array([forward]),
+        np.array([distance]),
+        np.array([bearing]),
+        KHEPERA,
+        reading=0.85,
+        sector=np.radians(60.0),
+        ball_reach=0.14,
+        ball_cone=np.radians(30.0),
+        ahead=np.radians(9.0),
+    )
+    assert got.tolist() == [pressed]
+
+
+def test_odometry_believes_a_share_of_the_travel():
+    odometry = Odometry(KHEPERA)
+    placed = observation(2, placement=[[0.0, 0.0, 0.0], [0.0, 0.1, 0.0]])
+    np.testing.assert_array_equal(odometry.counted_travel(placed), np.zeros((2, 2)))
+    odometry.update(placed)
+    moved = observation(2, time=0.05, encoders=_forward(0.10) * 2)
+    np.testing.assert_allclose(odometry.counted_travel(moved), np.full((2, 2), 0.10), atol=1e-4)
+    assert odometry.pose[:, 0].tolist() == [0.0, 0.0]  # counting changed nothing
+    belief = odometry.update(moved, np.array([0.5, 1.0]))
+    np.testing.assert_allclose(belief.pose[:, 0], [0.05, 0.10], atol=1e-4)
+    with pytest.raises(InputError, match=r"travel_share must have shape \(2,\); got \(3,\)"):
+        odometry.update(moved, np.ones(3))
+
+
+def test_the_player_believes_half_the_travel_while_it_presses_a_wall():
+    player = Player(KHEPERA, PITCH)
+    player.step(observation(1, placement=[[0.0, 0.0, 0.0]]), _blind())
+    wall = [[0, 0, 1000, 1000, 0, 0, 0, 0]]
+    player.step(observation(1, time=0.05, encoders=_forward(0.10), proximity=wall), _blind())
+    assert player.pose.pose[0, 0] == pytest.approx(0.05, abs=1e-4)
+    assert player.pose.speed[0] == pytest.approx(1.0, abs=2e-3)  # 0.05 m in 0.05 s

@@ -90,6 +90,15 @@ class BehaviourConfig:
         Share of the difference between the believed position and the one a goal seen whole
         gives (:func:`linescan.modeling.landmarks.goal_position_fix`) corrected at each frame:
         the position drifts most while the wheels slip against a wall.
+    slip_reading : float
+        A proximity sensor reading at least this share of ``proximity_max`` (the body all but
+        touching) within ``front_sector`` of the direction of travel, where no ball believed
+        within ``avoid_ball_distance`` lies, says that the body presses an obstacle
+        (:func:`linescan.modeling.walls.pressing`).
+    slip_share : float
+        Share of the encoders' travel odometry believes while the body presses an obstacle:
+        the wheels then slip by an amount the robot cannot measure (between none of the travel
+        and all of it), so it takes half.
     avoid_reading : float
         Share of the proximity range's full reading (``proximity_max``) at which a front sensor
         reports an obstacle.
@@ -197,6 +206,8 @@ class BehaviourConfig:
     goal_trust: float = checked(0.6, NON_NEGATIVE)
     heading_correction: float = checked(1.0, Number(0.0, 1.0))
     position_correction: float = checked(0.3, Number(0.0, 1.0))
+    slip_reading: float = checked(0.85, Number(0.0, 1.0))
+    slip_share: float = checked(0.5, Number(0.0, 1.0))
     avoid_reading: float = checked(0.45, NON_NEGATIVE)
     avoid_ball_distance: float = checked(0.14, NON_NEGATIVE)
     avoid_robot_width: float = checked(math.radians(7.875), NON_NEGATIVE)

@@ -22,7 +22,7 @@ from linescan.modeling.ball import BallBelief
 from linescan.modeling.ball_track import BallTrackConfig, BallTracker
 from linescan.modeling.landmarks import goal_heading_error, goal_position_fix
 from linescan.modeling.odometry import Odometry, PoseBelief
-from linescan.modeling.walls import into_pitch
+from linescan.modeling.walls import into_pitch, pressing
 from linescan.representations.percept import Percept
 from linescan.representations.robot import (
     MotionRequest,
@@ -136,6 +136,30 @@ class Player:
         self._opponent_seen[seen] = time
         return self._opponent.copy(), time - self._opponent_seen
 
+    def _travel_share(self, observation: Observation) -> np.ndarray:
+        """The share of the counted travel to believe: ``slip_share`` where the body presses an
+        obstacle (the last ball belief tells the ball from a wall), else 1."""
+        forward = self.odometry.counted_travel(observation).mean(axis=1)
+        n, cfg = len(observation), self.config
+        ball = self.ball
+        if ball is None or ball.position.shape[0] != n:
+            distance = bearing = np.full(n, np.nan)
+        else:
+            distance, bearing = ball.distance, ball.bearing
+        pressed = pressing(
+            observation.proximity,
+            forward,
+            distance,
+            bearing,
+            self.description,
+            reading=cfg.slip_reading,
+            sector=cfg.front_sector,
+            ball_reach=cfg.avoid_ball_distance,
+            ball_cone=0.5 * cfg.front_sector,
+            ahead=cfg.avoid_cone,
+        )
+        return np.where(pressed, cfg.slip_share, 1.0)
+
     def step(self, observation: Observation, percept: Percept) -> MotionRequest:
         """Believe, assess, choose and act for one control step.
 
@@ -155,7 +179,7 @@ class Player:
             self._dribbling = np.zeros(len(observation), dtype=bool)
         if len(percept) != len(observation):
             raise InputError(f"the percept has {len(percept)} frames for {len(observation)} robots")
-        self.pose = self.odometry.update(observation)
+        self.pose = self.odometry.update(observation, self._travel_share(observation))
         # A seen goal re-anchors the heading, which drifts most when the wheels slip.
         error = goal_heading_error(
             percept, self.pose.pose, self.description, self.pitch, self.config.goal_trust

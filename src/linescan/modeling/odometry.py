@@ -231,7 +231,19 @@ class Odometry:
             return
         self._pose[:, :2] += np.nan_to_num(np.asarray(change, dtype=np.float64))
 
-    def update(self, observation: Observation) -> PoseBelief:
+    def counted_travel(self, observation: Observation) -> np.ndarray:
+        """Each wheel's travel the encoders count since the last observation, metres (B, 2).
+
+        Zero before the first observation; the belief is not changed.
+        """
+        encoders = np.asarray(observation.encoders, dtype=np.int64)
+        if self._encoders is None or self._encoders.shape != encoders.shape:
+            return np.zeros(encoders.shape, dtype=np.float64)
+        return counter_difference(encoders, self._encoders) * self.description.pulse_length
+
+    def update(
+        self, observation: Observation, travel_share: np.ndarray | None = None
+    ) -> PoseBelief:
         """Integrate the encoder counts since the last observation; reset to finite placements.
 
         The counts are unwrapped across a counter's rollover (:func:`counter_difference`).
@@ -240,6 +252,9 @@ class Odometry:
         ----------
         observation : Observation
             The new observation of the B robots (B must not change between calls).
+        travel_share : numpy.ndarray of float, shape (B,), optional
+            Share of each robot's counted travel to believe (default: all of it): less where
+            the wheels are known to slip (:func:`linescan.modeling.walls.pressing`).
 
         Returns
         -------
@@ -264,6 +279,11 @@ class Odometry:
                 f"odometry tracks {self._pose.shape[0]} robots; the observation has {n_robots}"
             )
         travel = counter_difference(encoders, self._encoders) * self.description.pulse_length
+        if travel_share is not None:
+            share = np.asarray(travel_share, dtype=np.float64)
+            if share.shape != (n_robots,):
+                raise InputError(f"travel_share must have shape ({n_robots},); got {share.shape}")
+            travel = travel * share[:, np.newaxis]
         before = self._pose
         pose = integrate_arcs(before, travel, self.description.wheel_base)
         elapsed = observation.time - self._time

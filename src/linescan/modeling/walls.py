@@ -1,19 +1,25 @@
-"""The walls as constraints: what a robot knows of where it and the ball can be.
+"""The walls as constraints: what a robot knows of where it can be and of when it slips.
 
 A believed position is odometry's sum of wheel travels, and the wheels slip most where the robot
-pushes against a wall: odometry then believes it further on than it is, beyond the wall. The
-pitch's outline (the octagon of :class:`~linescan.representations.robot.PitchDescription`, the
-goal boxes behind the mouths included) bounds every body, so a belief beyond it is pulled back
-onto it (:func:`into_pitch`), which undoes the slip's error across the wall.
+pushes against a wall: odometry then believes it further on than it is, beyond the wall. Two
+things a robot knows bound that error:
+
+* the pitch's outline (the octagon of :class:`~linescan.representations.robot.PitchDescription`,
+  the goal boxes behind the mouths included) bounds every body, so a belief beyond it is pulled
+  back onto it (:func:`into_pitch`), which undoes the slip's error across the wall;
+* a proximity sensor that reads contact in the direction the robot drives, with no ball there,
+  says that the body presses an obstacle (:func:`pressing`): its wheels then slip, by an amount
+  the robot cannot measure, and odometry believes only a share of their travel.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from linescan.representations.robot import PitchDescription
+from linescan.modeling.odometry import wrap_angle
+from linescan.representations.robot import PitchDescription, RobotDescription
 
-__all__ = ["into_pitch", "off_pitch", "on_pitch"]
+__all__ = ["into_pitch", "off_pitch", "on_pitch", "pressing"]
 
 
 def off_pitch(points: np.ndarray, margin: float, pitch: PitchDescription) -> np.ndarray:
@@ -69,3 +75,51 @@ def into_pitch(points: np.ndarray, margin: float, pitch: PitchDescription) -> np
     excess = 0.5 * np.maximum(x + y - diagonal, 0.0)
     x, y = np.minimum(x - excess, end), np.minimum(y - excess, half_width)
     return sign * np.stack([x, y], axis=-1)
+
+
+def pressing(
+    proximity: np.ndarray,
+    forward: np.ndarray,
+    ball_distance: np.ndarray,
+    ball_bearing: np.ndarray,
+    description: RobotDescription,
+    *,
+    reading: float,
+    sector: float,
+    ball_reach: float,
+    ball_cone: float,
+    ahead: float,
+) -> np.ndarray:
+    """Whether each robot's body presses an obstacle in the direction it drives, shape (B,).
+
+    A sensor presses when it reads at least ``reading`` (a share of ``proximity_max``: the body
+    all but touches), lies within ``sector`` of the direction of travel (ahead when ``forward``
+    is positive, behind when negative; none when 0), and it is not explained by the ball: a
+    ball believed within ``ball_reach`` of the robot's centre and within ``ball_cone`` of its
+    heading explains the sensors within ``ahead`` of the heading (a pushed ball presses them
+    and moves with the robot; the sensors beside them read the wall the ball is pushed along).
+
+    Parameters
+    ----------
+    proximity : numpy.ndarray of int, shape (B, n_proximity)
+        The readings.
+    forward : numpy.ndarray of float, shape (B,)
+        The robot's travel along its heading over the step (its sign is what counts).
+    ball_distance, ball_bearing : numpy.ndarray of float, shape (B,)
+        The believed ball from the robot (NaN: none believed).
+    description : RobotDescription
+        ``proximity_angles`` and ``proximity_max``.
+    reading, sector, ball_reach, ball_cone, ahead : float
+        See above (a share, radians, metres, radians, radians).
+    """
+    readings = np.asarray(proximity, dtype=np.float64) / description.proximity_max
+    angles = np.asarray(description.proximity_angles, dtype=np.float64)
+    direction = np.where(np.asarray(forward) < 0, np.pi, 0.0)
+    off_travel = np.abs(wrap_angle(angles[np.newaxis, :] - direction[:, np.newaxis]))
+    facing = (off_travel < sector) & (np.asarray(forward) != 0)[:, np.newaxis]
+    with np.errstate(invalid="ignore"):
+        ball_ahead = (np.asarray(ball_distance) < ball_reach) & (
+            np.abs(np.asarray(ball_bearing)) < ball_cone
+        )
+    explained = ball_ahead[:, np.newaxis] & (np.abs(wrap_angle(angles)) < ahead)[np.newaxis, :]
+    return ((readings >= reading) & facing & ~explained).any(axis=1)

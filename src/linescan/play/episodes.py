@@ -100,10 +100,11 @@ class EpisodeSpec:
 EPISODE_SPEC = EpisodeSpec()
 
 #: The behaviours the protocol's robots play with: as they were when the protocol was fixed
-#: (each whole-goal sighting corrects 15 % of the heading error, the believed pose is not kept on
-#: the pitch), so that the data sets drawn from it keep their frames byte for byte while the
-#: football player is improved (``docs/data.md``).
-EPISODE_BEHAVIOUR = replace(DEFAULT_BEHAVIOUR, heading_correction=0.15)
+#: (each whole-goal sighting corrects 15 % of the heading error, odometry believes all the
+#: encoders' travel, and the believed pose is not kept on the pitch), so that the data sets
+#: drawn from it keep their frames byte for byte while the football player is improved
+#: (``docs/data.md``).
+EPISODE_BEHAVIOUR = replace(DEFAULT_BEHAVIOUR, heading_correction=0.15, slip_share=1.0)
 
 
 def _split(total: int, share: float) -> tuple[int, int]:
