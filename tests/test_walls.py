@@ -7,8 +7,8 @@ import pytest
 
 from khepera import KHEPERA, PITCH, observation
 from linescan.behaviour import Player
-from linescan.labels import Label
 from linescan.errors import InputError
+from linescan.labels import Label
 from linescan.modeling.odometry import Odometry
 from linescan.modeling.walls import into_pitch, off_pitch, on_pitch, pressing
 from linescan.optics import pixel_edges
@@ -103,16 +103,18 @@ def test_without_keep_on_pitch_the_belief_is_odometry_alone():
         (6, 900, -0.01, None, True),  # a wall behind while backing into it
         (2, 800, 0.01, None, False),  # below slip_reading: not yet touching
         (0, 1000, 0.01, None, False),  # a wall beside: driving along it
-        (2, 1000, 0.01, (0.08, 0.1), False),  # the ball pushed ahead
-        (1, 1000, 0.01, (0.08, 0.1), True),  # the wall beside the pushed ball
-        (2, 1000, 0.01, (0.20, 0.1), True),  # a ball too far to be what the sensor reads
-        (2, 1000, 0.01, (0.08, 0.7), True),  # a ball too far off the heading
+        (2, 1000, 0.01, (0.0605, 0.0, True), False),  # the ball pushed ahead
+        (1, 1000, 0.01, (0.0605, 0.0, True), True),  # the wall beside the pushed ball
+        (1, 1000, 0.01, (0.0605, 0.25, True), False),  # a ball off the heading, on that ray
+        (2, 1000, 0.01, (0.0605, 0.0, False), True),  # a ball against a wall: it blocks too
+        (2, 1000, 0.01, (0.20, 0.0, True), True),  # a ball too far to be what the sensor reads
+        (2, 1000, 0.01, (0.0605, 0.7, True), True),  # a ball too far off the sensor's ray
     ],
 )
 def test_pressing_tells_a_pressed_obstacle_from_the_ball(sensor, reading, forward, ball, pressed):
     proximity = np.zeros((1, 8))
     proximity[0, sensor] = reading
-    distance, bearing = (np.nan, np.nan) if ball is None else ball
+    distance, bearing, free = (np.nan, np.nan, True) if ball is None else ball
     got = pressing(
         proximity,
         np.array([forward]),
@@ -122,8 +124,8 @@ def test_pressing_tells_a_pressed_obstacle_from_the_ball(sensor, reading, forwar
         reading=0.85,
         sector=np.radians(60.0),
         ball_reach=0.14,
-        ball_cone=np.radians(30.0),
-        ahead=np.radians(9.0),
+        ball_radius=0.033,
+        ball_free=np.array([free]),
     )
     assert got.tolist() == [pressed]
 

@@ -15,7 +15,7 @@ from linescan.behaviour.arbiter import Arbiter
 from linescan.behaviour.behaviours import Approach, Avoid, Dribble, Search
 from linescan.behaviour.config import DEFAULT_BEHAVIOUR, BehaviourConfig
 from linescan.behaviour.features import ball_memory_for
-from linescan.behaviour.situation import Situation, assess, front_contact, opponent_sightings
+from linescan.behaviour.situation import ZONES, Situation, assess, front_contact, opponent_sightings
 from linescan.behaviour.wallplay import BackOut, Defend, Mouth, WallPush
 from linescan.errors import InputError
 from linescan.modeling.ball import BallBelief
@@ -146,6 +146,9 @@ class Player:
             distance = bearing = np.full(n, np.nan)
         else:
             distance, bearing = ball.distance, ball.bearing
+        free = np.ones(n, dtype=bool)
+        if self.situation is not None and len(self.situation) == n:
+            free = self.situation.zone == ZONES.index("open")
         pressed = pressing(
             observation.proximity,
             forward,
@@ -155,8 +158,8 @@ class Player:
             reading=cfg.slip_reading,
             sector=cfg.front_sector,
             ball_reach=cfg.avoid_ball_distance,
-            ball_cone=0.5 * cfg.front_sector,
-            ahead=cfg.avoid_cone,
+            ball_radius=0.5 * cfg.ball_diameter,
+            ball_free=free,
         )
         return np.where(pressed, cfg.slip_share, 1.0)
 

@@ -87,17 +87,17 @@ def pressing(
     reading: float,
     sector: float,
     ball_reach: float,
-    ball_cone: float,
-    ahead: float,
+    ball_radius: float,
+    ball_free: np.ndarray | None = None,
 ) -> np.ndarray:
     """Whether each robot's body presses an obstacle in the direction it drives, shape (B,).
 
     A sensor presses when it reads at least ``reading`` (a share of ``proximity_max``: the body
     all but touches), lies within ``sector`` of the direction of travel (ahead when ``forward``
-    is positive, behind when negative; none when 0), and it is not explained by the ball: a
-    ball believed within ``ball_reach`` of the robot's centre and within ``ball_cone`` of its
-    heading explains the sensors within ``ahead`` of the heading (a pushed ball presses them
-    and moves with the robot; the sensors beside them read the wall the ball is pushed along).
+    is positive, behind when negative; none when 0), and the ball does not explain it: a ball
+    believed within ``ball_reach`` of the robot's centre explains the sensors whose rays, drawn
+    from the centre, meet its circle of ``ball_radius`` (a pushed ball presses them and moves
+    with the robot; a sensor beside them reads the wall the ball is pushed along).
 
     Parameters
     ----------
@@ -109,17 +109,24 @@ def pressing(
         The believed ball from the robot (NaN: none believed).
     description : RobotDescription
         ``proximity_angles`` and ``proximity_max``.
-    reading, sector, ball_reach, ball_cone, ahead : float
-        See above (a share, radians, metres, radians, radians).
+    reading, sector, ball_reach, ball_radius : float
+        See above (a share, radians, metres, metres).
     """
     readings = np.asarray(proximity, dtype=np.float64) / description.proximity_max
     angles = np.asarray(description.proximity_angles, dtype=np.float64)
     direction = np.where(np.asarray(forward) < 0, np.pi, 0.0)
     off_travel = np.abs(wrap_angle(angles[np.newaxis, :] - direction[:, np.newaxis]))
     facing = (off_travel < sector) & (np.asarray(forward) != 0)[:, np.newaxis]
+    if ball_free is None:
+        ball_free = np.ones(readings.shape[0], dtype=bool)
+    distance = np.asarray(ball_distance, dtype=np.float64)[:, np.newaxis]
+    off_ball = angles[np.newaxis, :] - np.asarray(ball_bearing, dtype=np.float64)[:, np.newaxis]
     with np.errstate(invalid="ignore"):
-        ball_ahead = (np.asarray(ball_distance) < ball_reach) & (
-            np.abs(np.asarray(ball_bearing)) < ball_cone
+        # The sensor's ray, drawn from the centre, meets the ball's circle.
+        explained = (
+            np.asarray(ball_free, dtype=bool)[:, np.newaxis]
+            & (distance < ball_reach)
+            & (np.cos(off_ball) > 0.0)
+            & (distance * np.abs(np.sin(off_ball)) < ball_radius)
         )
-    explained = ball_ahead[:, np.newaxis] & (np.abs(wrap_angle(angles)) < ahead)[np.newaxis, :]
     return ((readings >= reading) & facing & ~explained).any(axis=1)
