@@ -103,12 +103,13 @@ def test_without_keep_on_pitch_the_belief_is_odometry_alone():
         (6, 900, -0.01, None, True),  # a wall behind while backing into it
         (2, 800, 0.01, None, False),  # below slip_reading: not yet touching
         (0, 1000, 0.01, None, False),  # a wall beside: driving along it
-        (2, 1000, 0.01, (0.0605, 0.0, True), False),  # the ball pushed ahead
-        (1, 1000, 0.01, (0.0605, 0.0, True), True),  # the wall beside the pushed ball
-        (1, 1000, 0.01, (0.0605, 0.25, True), False),  # a ball off the heading, on that ray
-        (2, 1000, 0.01, (0.0605, 0.0, False), True),  # a ball against a wall: it blocks too
+        (2, 1000, 0.01, (0.0605, 0.0, True), False),  # the ball pushed ahead in the open
+        (1, 1000, 0.01, (0.0605, 0.0, True), False),  # ... read beside it: 45° < 33° + 30°
+        (1, 1000, 0.01, (0.0605, 0.0, False), True),  # the wall beside a ball held by a wall
+        (2, 1000, 0.01, (0.0605, 0.0, False), True),  # a ball held by a wall blocks too
         (2, 1000, 0.01, (0.20, 0.0, True), True),  # a ball too far to be what the sensor reads
-        (2, 1000, 0.01, (0.0605, 0.7, True), True),  # a ball too far off the sensor's ray
+        (2, 1000, 0.01, (0.0605, 1.2, True), True),  # a ball too far off: 1.2 rad > 63°
+        (2, 1000, 0.01, (0.0605, 1.0, True), False),  # ... and one just within
     ],
 )
 def test_pressing_tells_a_pressed_obstacle_from_the_ball(sensor, reading, forward, ball, pressed):

@@ -93,9 +93,9 @@ class BehaviourConfig:
     slip_reading : float
         A proximity sensor reading at least this share of ``proximity_max`` (the body all but
         touching) within ``front_sector`` of the direction of travel says that the body presses
-        an obstacle (:func:`linescan.modeling.walls.pressing`), unless its ray meets a ball
-        believed within ``avoid_ball_distance`` and in the open (a ball by a wall or in a
-        corner is held there, and blocks the robot as the wall does).
+        an obstacle (:func:`linescan.modeling.walls.pressing`), unless a ball believed within
+        ``avoid_ball_distance`` and in the open lies in the sensor's direction (a ball by a
+        wall or in a corner is held there, and blocks the robot as the wall does).
     slip_share : float
         Share of the encoders' travel odometry believes while the body presses an obstacle:
         the wheels then slip by an amount the robot cannot measure (between none of the travel

@@ -94,10 +94,12 @@ def pressing(
 
     A sensor presses when it reads at least ``reading`` (a share of ``proximity_max``: the body
     all but touches), lies within ``sector`` of the direction of travel (ahead when ``forward``
-    is positive, behind when negative; none when 0), and the ball does not explain it: a ball
-    believed within ``ball_reach`` of the robot's centre explains the sensors whose rays, drawn
-    from the centre, meet its circle of ``ball_radius`` (a pushed ball presses them and moves
-    with the robot; a sensor beside them reads the wall the ball is pushed along).
+    is positive, behind when negative; none when 0), and the ball does not explain it. A ball
+    in the open (``ball_free``), believed within ``ball_reach`` of the robot's centre, explains
+    the sensors within its disc's half-width (``asin(ball_radius / distance)``) plus half
+    ``sector`` of its believed bearing: it moves with the robot that pushes it, and a ball held
+    against the front sensors fills the image, so its bearing is rough. A ball by a wall or in a
+    corner explains none: held there, it blocks the robot as the wall does.
 
     Parameters
     ----------
@@ -111,6 +113,8 @@ def pressing(
         ``proximity_angles`` and ``proximity_max``.
     reading, sector, ball_reach, ball_radius : float
         See above (a share, radians, metres, metres).
+    ball_free : numpy.ndarray of bool, shape (B,), optional
+        Whether each believed ball lies in the open (default: all do).
     """
     readings = np.asarray(proximity, dtype=np.float64) / description.proximity_max
     angles = np.asarray(description.proximity_angles, dtype=np.float64)
@@ -121,12 +125,13 @@ def pressing(
         ball_free = np.ones(readings.shape[0], dtype=bool)
     distance = np.asarray(ball_distance, dtype=np.float64)[:, np.newaxis]
     off_ball = angles[np.newaxis, :] - np.asarray(ball_bearing, dtype=np.float64)[:, np.newaxis]
-    with np.errstate(invalid="ignore"):
-        # The sensor's ray, drawn from the centre, meets the ball's circle.
+    with np.errstate(invalid="ignore", divide="ignore"):
+        # The ball's disc, widened by half the sector (its believed bearing is rough when it
+        # fills the image and is held by the front sensors), covers the sensor's direction.
+        half = np.arcsin(np.minimum(ball_radius / distance, 1.0)) + 0.5 * sector
         explained = (
             np.asarray(ball_free, dtype=bool)[:, np.newaxis]
             & (distance < ball_reach)
-            & (np.cos(off_ball) > 0.0)
-            & (distance * np.abs(np.sin(off_ball)) < ball_radius)
+            & (np.abs(wrap_angle(off_ball)) < half)
         )
     return ((readings >= reading) & facing & ~explained).any(axis=1)
