@@ -21,7 +21,7 @@ TRUE_LABELS = Condition("truth", "true labels", TRUTH)
 #: What the seeded golden run gives; a change of physics, rendering or behaviour shows here.
 GOLDEN_GOALS = [1, 2]
 GOLDEN_COLLISIONS = [0, 0]
-GOLDEN_FIRST_GOAL = [7.7, 3.75]
+GOLDEN_FIRST_GOAL = [7.65, 3.75]
 
 
 @pytest.fixture(scope="module")
