@@ -13,7 +13,12 @@ from linescan.behaviour import DEFAULT_BEHAVIOUR, Chaser
 from linescan.cli import main
 from linescan.control.loop import ControlLoop, LoopHooks
 from linescan.errors import InputError
-from linescan.evaluation.tournament import print_tournament, run_tournament, summarise_pairing
+from linescan.evaluation.tournament import (
+    TournamentStudy,
+    print_tournament,
+    run_tournament,
+    summarise_pairing,
+)
 from linescan.platform.simulated import SimulatedPlatform, robot_description
 from linescan.play.controllers import (
     CONTROLLERS,
@@ -403,3 +408,28 @@ def test_cli_tournament_tiny_run(capsys, tmp_path):
         "own_goal_share",
         "opponent_own_goal_share",
     }
+
+
+def test_a_verdict_counts_one_point_in_the_singular(capsys):
+    # 1 own goal in 26 episodes: 3.8 % (printed 4 %), 0.8 points over the target of 3 %.
+    n = 26
+    one = np.zeros(n, dtype=np.int64)
+    one[0] = 1
+    result = PairingResults(
+        a="behaviours-best",
+        b="chaser",
+        duration=20.0,
+        a_team=np.arange(n) % 2,
+        kickoff=np.arange(n) // 2,
+        goals_a=np.ones(n, dtype=np.int64),
+        goals_b=np.zeros(n, dtype=np.int64),
+        own_goals_a=one,
+        own_goals_b=np.zeros(n, dtype=np.int64),
+    )
+    config = TournamentConfig(players=("behaviours-best", "chaser"), episodes=n, duration=20.0)
+    study = TournamentStudy(config, (result,), summarise_pairing(result, seed=0))
+    print_tournament(study)
+    out = capsys.readouterr().out
+    assert "behaviours-best own goals against chaser: 4 % of episodes (target ≤ 3 %): " in out
+    assert "missed by 1 point\n" in out
+    assert "behaviours-best beats chaser" in out

@@ -186,7 +186,10 @@ def _verdicts(study: TournamentStudy) -> list[str]:
             if not name.startswith("behaviours") or record is None:
                 continue
             over = record.value - limit
-            verdict = "met" if over <= 0 else f"missed by {over:.0f} points"
+            points = f"{over:.0f}"
+            verdict = (
+                "met" if over <= 0 else f"missed by {points} point{'' if points == '1' else 's'}"
+            )
             lines.append(
                 f"{name} own goals against {other}: {record.value:.0f} % of episodes"
                 f" (target ≤ {limit:.0f} %): {verdict}"
