@@ -199,11 +199,12 @@ class Player:
             self.pose = replace(self.pose, pose=self.odometry.pose)
         # The wheels slip most against a wall, and odometry then believes the robot beyond it:
         # the pitch's outline bounds the body, so such a belief is pulled back onto it.
-        believed = self.odometry.pose[:, :2]
-        inside = into_pitch(believed, self.description.body_radius, self.pitch)
-        if self.keep_on_pitch and not np.array_equal(inside, believed, equal_nan=True):
-            self.odometry.move_by(inside - believed)
-            self.pose = replace(self.pose, pose=self.odometry.pose)
+        if self.keep_on_pitch:
+            believed = self.odometry.pose[:, :2]
+            inside = into_pitch(believed, self.description.body_radius, self.pitch)
+            if not np.array_equal(inside, believed, equal_nan=True):
+                self.odometry.move_by(inside - believed)
+                self.pose = replace(self.pose, pose=self.odometry.pose)
         self.ball = self.ball_memory.update(
             observation.time,
             percept,

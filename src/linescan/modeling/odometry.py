@@ -278,7 +278,7 @@ class Odometry:
             raise InputError(
                 f"odometry tracks {self._pose.shape[0]} robots; the observation has {n_robots}"
             )
-        travel = counter_difference(encoders, self._encoders) * self.description.pulse_length
+        travel = self.counted_travel(observation)
         if travel_share is not None:
             share = np.asarray(travel_share, dtype=np.float64)
             if share.shape != (n_robots,):

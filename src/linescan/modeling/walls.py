@@ -22,14 +22,19 @@ from linescan.representations.robot import PitchDescription, RobotDescription
 __all__ = ["into_pitch", "off_pitch", "on_pitch", "pressing"]
 
 
+def _limits(margin: float, pitch: PitchDescription) -> tuple[float, float, float]:
+    """The pitch less ``margin``: half length, half width and the corner walls' ``|x| + |y|``."""
+    diagonal = 0.5 * (pitch.length + pitch.width) - pitch.corner_cut - np.sqrt(2.0) * margin
+    return 0.5 * pitch.length - margin, 0.5 * pitch.width - margin, diagonal
+
+
 def off_pitch(points: np.ndarray, margin: float, pitch: PitchDescription) -> np.ndarray:
     """How far points (..., 2) lie beyond the pitch less ``margin`` (0 on it), metres.
 
     The sum of the excesses over the end walls, the side walls and the cut corners (the lines
     ``|x| + |y| = L/2 + W/2 − cut``); the goal boxes do not count as the pitch here.
     """
-    half_length, half_width = 0.5 * pitch.length - margin, 0.5 * pitch.width - margin
-    diagonal = 0.5 * (pitch.length + pitch.width) - pitch.corner_cut - np.sqrt(2.0) * margin
+    half_length, half_width, diagonal = _limits(margin, pitch)
     x, y = np.abs(points[..., 0]), np.abs(points[..., 1])
     return (
         np.maximum(x - half_length, 0.0)
@@ -64,12 +69,11 @@ def into_pitch(points: np.ndarray, margin: float, pitch: PitchDescription) -> np
     numpy.ndarray of float, shape (..., 2)
     """
     points = np.asarray(points, dtype=float)
-    half_width = 0.5 * pitch.width - margin
-    diagonal = 0.5 * (pitch.length + pitch.width) - pitch.corner_cut - np.sqrt(2.0) * margin
+    half_length, half_width, diagonal = _limits(margin, pitch)
     sign = np.where(points < 0, -1.0, 1.0)
     x, y = np.abs(points[..., 0]), np.minimum(np.abs(points[..., 1]), half_width)
     in_box = y <= 0.5 * pitch.goal_width - margin
-    end = 0.5 * pitch.length - margin + np.where(in_box, pitch.goal_depth, 0.0)
+    end = half_length + np.where(in_box, pitch.goal_depth, 0.0)
     x = np.minimum(x, end)
     # Beyond a corner wall: back along its normal (1, 1)/√2, then into the box again.
     excess = 0.5 * np.maximum(x + y - diagonal, 0.0)
