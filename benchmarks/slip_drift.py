@@ -7,7 +7,8 @@ seed:
 * ``walls``: the default player (each goal seen whole sets the heading, the pose kept on the
   pitch, half the travel believed while the body presses an obstacle: ``docs/behaviour.md``);
 * ``plain``: odometry alone with the goal fixes at 15 % a frame and all the travel believed,
-  as before those changes (``play.episodes.EPISODE_BEHAVIOUR``, ``keep_on_pitch=False``).
+  as before those changes (``play.episodes.EPISODE_BEHAVIOUR``, ``keep_on_pitch=False``,
+  ``flank_check=False``: the ``episodes`` protocol's player).
 
 For each it prints the trials that scored, the mean position and heading error (believed
 against true) over the trials' steps, the median of each trial's largest, and, per control
@@ -88,7 +89,7 @@ def main() -> None:
     args = parser.parse_args()
     players = {
         "walls": {"config": DEFAULT_BEHAVIOUR},
-        "plain": {"config": EPISODE_BEHAVIOUR, "keep_on_pitch": False},
+        "plain": {"config": EPISODE_BEHAVIOUR, "keep_on_pitch": False, "flank_check": False},
     }
     print(f"{args.n} wall and {args.n} corner scenes, seed {args.seed}, {args.seconds:g} s each")
     print(

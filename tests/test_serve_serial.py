@@ -248,7 +248,7 @@ def test_drive_cli_against_serve_serial_cli(tmp_path, capsys):
 
 
 def test_a_drive_over_the_pty_scores():
-    # Seed 1 with the best recogniser (pixelnet-sim): the first goal falls in step 163 (8.15 s
+    # Seed 1 with the best recogniser (pixelnet-sim): the first goal falls in step 162 (8.10 s
     # of match); benchmarks/serial_match.py plays the whole 120 s over the line and directly.
     from linescan.control.drive import drive
     from linescan.perception.registry import resolve_method
@@ -259,13 +259,13 @@ def test_a_drive_over_the_pty_scores():
         serve(match)
         with KheperaPlatform(match.port, pace=False, virtual_placement=True) as platform:
             player = Player(platform.description, platform.pitch)
-            log = drive(platform, player, best, steps=162)
+            log = drive(platform, player, best, steps=161)
             assert match.score == (0, 0)
             drive(platform, player, best, steps=1)
             assert match.score == (1, 0)
             # The kick-off after the goal reaches the client through Y, with the goal's step.
             assert np.isfinite(platform.observe().placement).all()
-        assert len(log) == 162 and platform.link.stats.n_failures == 0
+        assert len(log) == 161 and platform.link.stats.n_failures == 0
 
 
 def test_sigterm_ends_serve_serial_as_ctrl_c_does(tmp_path):

@@ -15,7 +15,14 @@ from linescan.behaviour.arbiter import Arbiter
 from linescan.behaviour.behaviours import Approach, Avoid, Dribble, Search
 from linescan.behaviour.config import DEFAULT_BEHAVIOUR, BehaviourConfig
 from linescan.behaviour.features import ball_memory_for
-from linescan.behaviour.situation import ZONES, Situation, assess, front_contact, opponent_sightings
+from linescan.behaviour.situation import (
+    ZONES,
+    Situation,
+    assess,
+    flank_contact,
+    front_contact,
+    opponent_sightings,
+)
 from linescan.behaviour.wallplay import BackOut, Defend, Mouth, WallPush
 from linescan.errors import InputError
 from linescan.modeling.ball import BallBelief
@@ -65,6 +72,11 @@ class Player:
         (:func:`~linescan.modeling.walls.into_pitch`, the default). False keeps odometry's
         belief as it is: the players of the ``episodes`` data protocol, whose frames must not
         move when the behaviours are tuned.
+    flank_check : bool
+        Tell the ball memory which flank proximity sensors read contact, so that a pushed ball
+        the recogniser labels in part is taken as filling the view
+        (:func:`~linescan.modeling.ball.filling_the_view`, the default). False leaves it out:
+        the ``episodes`` players, and the measurement of what it buys.
 
     Attributes
     ----------
@@ -86,6 +98,7 @@ class Player:
         ball_track: BallTrackConfig | None = None,
         ball_memory: bool = True,
         keep_on_pitch: bool = True,
+        flank_check: bool = True,
     ) -> None:
         if ball_track is not None and not isinstance(ball_track, BallTrackConfig):
             raise InputError(
@@ -101,6 +114,7 @@ class Player:
         self.odometry = Odometry(description)
         self.ball_memory = ball_memory_for(description, pitch, config, keep=ball_memory)
         self.keep_on_pitch = bool(keep_on_pitch)
+        self.flank_check = bool(flank_check)
         self.arbiter = Arbiter([behaviour(config, description, pitch) for behaviour in PRIORITY])
         self._pushing = [BEHAVIOURS.index(name) for name in ("mouth", "wall", "dribble")]
         self.pose: PoseBelief | None = None
@@ -123,6 +137,12 @@ class Player:
         self._dribbling = np.zeros(0, dtype=bool)
         self._opponent = np.zeros((0, 2))
         self._opponent_seen = np.zeros(0)
+
+    @property
+    def pushing(self) -> np.ndarray:
+        """Whether each robot's last action was a push (dribble, wall push, mouth push): the
+        robots whose front sensors, touching, hold the ball. Shape (B,)."""
+        return self._dribbling.copy()
 
     def _believe_opponent(self, time: float, percept: Percept) -> tuple[np.ndarray, np.ndarray]:
         """The last sighting of an opponent per robot, and its age (∞: never seen)."""
@@ -213,6 +233,11 @@ class Player:
             self.pose.turn_rate,
             # Only a robot pushing the ball holds it: others touch walls.
             touching=front_contact(observation, self.description, self.config) & self._dribbling,
+            flank=(
+                flank_contact(observation, self.description, self.config)
+                if self.flank_check
+                else None
+            ),
         )
         self.situation = assess(
             observation,

@@ -29,6 +29,7 @@ __all__ = [
     "assess",
     "ball_zones",
     "contact_gap",
+    "flank_contact",
     "front_contact",
     "in_mouth",
     "opponent_sightings",
@@ -326,6 +327,20 @@ def front_contact(
     readings = np.asarray(observation.proximity, dtype=np.float64) / description.proximity_max
     angles = np.abs(wrap_angle(np.asarray(description.proximity_angles)))
     return (readings[:, angles < config.front_sector] >= config.avoid_reading).any(axis=1)
+
+
+def flank_contact(
+    observation: Observation, description: RobotDescription, config: BehaviourConfig
+) -> np.ndarray:
+    """Whether a proximity sensor on the left and on the right of the heading, within
+    ``front_sector``, reads above ``avoid_reading``, shape (B, 2)."""
+    readings = np.asarray(observation.proximity, dtype=np.float64) / description.proximity_max
+    angles = wrap_angle(np.asarray(description.proximity_angles))
+    reads = readings >= config.avoid_reading
+    front = np.abs(angles) < config.front_sector
+    left = (reads & front & (angles > 0)).any(axis=1)
+    right = (reads & front & (angles < 0)).any(axis=1)
+    return np.column_stack([left, right])
 
 
 def approach_targets(

@@ -5,7 +5,7 @@ Modeling reads only the robot interface (:mod:`linescan.representations.robot`) 
 model.
 """
 
-from linescan.modeling.ball import BallBelief, BallMemory, ball_in_view
+from linescan.modeling.ball import BallBelief, BallMemory, ball_in_view, filling_the_view
 from linescan.modeling.landmarks import goal_heading_error, label_span
 from linescan.modeling.odometry import (
     Odometry,
@@ -21,6 +21,7 @@ __all__ = [
     "Odometry",
     "PoseBelief",
     "ball_in_view",
+    "filling_the_view",
     "goal_heading_error",
     "integrate_arcs",
     "label_span",

@@ -24,7 +24,7 @@ from linescan.optics import pixel_edges
 from linescan.representations.percept import Percept
 from linescan.representations.robot import RobotDescription
 
-__all__ = ["BallBelief", "BallMemory", "ball_in_view"]
+__all__ = ["BallBelief", "BallMemory", "ball_in_view", "filling_the_view"]
 
 
 def ball_in_view(
@@ -88,6 +88,58 @@ def ball_in_view(
     bearing = np.where(cut_right & ~cut_left, left - inside, bearing)
     bearing = np.where(cut_left & cut_right, 0.0, bearing)
     return seen, np.where(seen, bearing, np.nan), np.where(seen, distance, np.nan)
+
+
+def filling_the_view(
+    extent: np.ndarray,
+    bearing: np.ndarray,
+    touching: np.ndarray,
+    flank: np.ndarray,
+    description: RobotDescription,
+    ball_radius: float,
+) -> np.ndarray:
+    """Which sightings of a ball held against the body are a ball filling the whole view.
+
+    A ball touching the front of the body spans ``2·asin(r / (R + r))`` (``R`` the body
+    radius), wider than the camera's field: within ``asin(r / (R + r)) − fov / 2`` of the
+    heading it fills the image, beyond it it shows one edge and presses on the flank's proximity
+    sensor on its side. A recogniser that labels part of a ball filling the view as wall (the
+    learned one does, most of all with a wall behind the ball) makes a sighting cut by one border
+    with an edge inside the image: its bearing then lies beyond that limit although the flank
+    sensor reads nothing. Such a sighting is a ball filling the view.
+
+    Parameters
+    ----------
+    extent : numpy.ndarray of int, shape (B, 2)
+        First and last ball pixel, ``(-1, -1)`` unseen.
+    bearing : numpy.ndarray of float, shape (B,)
+        The sightings' bearings (:func:`ball_in_view`), radians, left positive.
+    touching : numpy.ndarray of bool, shape (B,)
+        Robots pushing something with the front of the body.
+    flank : numpy.ndarray of bool, shape (B, 2)
+        Whether a proximity sensor on the left and on the right flank (beside the view, within
+        the front) reads contact.
+    description : RobotDescription
+        The robots' body and camera.
+    ball_radius : float
+        Metres.
+
+    Returns
+    -------
+    numpy.ndarray of bool, shape (B,)
+        Sightings to take as a ball filling the view (bearing 0, touching the body).
+    """
+    extent = np.asarray(extent)
+    n = description.n_pixels
+    full = (extent[:, 0] == 0) & (extent[:, 1] == n - 1)
+    seen = extent[:, 0] >= 0
+    contact = description.body_radius + ball_radius
+    limit = max(float(np.arcsin(min(ball_radius / contact, 1.0))) - 0.5 * description.fov, 0.0)
+    flank = np.asarray(flank, dtype=bool)
+    side_reads = np.where(np.asarray(bearing) > 0, flank[:, 0], flank[:, 1])
+    with np.errstate(invalid="ignore"):
+        beyond = np.abs(bearing) > limit
+    return np.asarray(touching, dtype=bool) & seen & ~full & beyond & ~side_reads
 
 
 @dataclass(frozen=True, eq=False)
@@ -213,6 +265,7 @@ class BallMemory:
         placed: np.ndarray,
         turn_rate: np.ndarray | None = None,
         touching: np.ndarray | None = None,
+        flank: np.ndarray | None = None,
     ) -> BallBelief:
         """Take in one frame per robot.
 
@@ -233,6 +286,10 @@ class BallMemory:
             Robots whose front proximity sensors touch something: where the ball is believed
             within ``gate`` of the front of the body and not seen now, it is taken to be held
             there (pushed along), without counting as a sighting.
+        flank : numpy.ndarray of bool, shape (B, 2), optional
+            Whether a left and a right flank proximity sensor reads contact: with ``touching``,
+            a sighting that the flank sensors say is a ball filling the view
+            (:func:`filling_the_view`) is taken so, at bearing 0 touching the body.
         """
         n_robots = pose.shape[0]
         if len(percept) != n_robots:
@@ -251,6 +308,12 @@ class BallMemory:
             percept, self.description, self.ball_radius, previous, self.min_pixels
         )
         seen &= np.all(np.isfinite(pose), axis=1)
+        if touching is not None and flank is not None and percept.ball_extent is not None:
+            fills = filling_the_view(
+                percept.ball_extent, bearing, touching, flank, self.description, self.ball_radius
+            )
+            bearing = np.where(fills, 0.0, bearing)
+            distance = np.where(fills, self.description.body_radius + self.ball_radius, distance)
         direction = pose[:, 2] + bearing
         ray = np.column_stack([np.cos(direction), np.sin(direction)])
         if np.ndim(self.limit) and percept.ball_extent is not None:

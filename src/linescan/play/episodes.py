@@ -101,7 +101,9 @@ EPISODE_SPEC = EpisodeSpec()
 
 #: The behaviours the protocol's robots play with: as they were when the protocol was fixed
 #: (each whole-goal sighting corrects 15 % of the heading error, odometry believes all the
-#: encoders' travel, and the believed pose is not kept on the pitch), so that the data sets
+#: encoders' travel, the believed pose is not kept on the pitch, and the flank sensors do not
+#: tell the ball memory about a pushed ball: ``Player(keep_on_pitch=False,
+#: flank_check=False)``), so that the data sets
 #: drawn from it keep their frames byte for byte while the football player is improved
 #: (``docs/data.md``).
 EPISODE_BEHAVIOUR = replace(DEFAULT_BEHAVIOUR, heading_correction=0.15, slip_share=1.0)
@@ -175,7 +177,9 @@ def _run_group(
             * np.column_stack([np.cos(heading), np.sin(heading)]),
         )
     description = platform.description
-    player = Player(description, platform.pitch, EPISODE_BEHAVIOUR, keep_on_pitch=False)
+    player = Player(
+        description, platform.pitch, EPISODE_BEHAVIOUR, keep_on_pitch=False, flank_check=False
+    )
     sweeps = _Sweeps(
         n_matches,
         spec,
