@@ -303,29 +303,7 @@ class BallMemory:
         if not self.keep:
             self._candidate[:] = np.nan
             self._candidate_count[:] = 0
-        previous = np.hypot(*(position - pose[:, :2]).T)
-        seen, bearing, distance = ball_in_view(
-            percept, self.description, self.ball_radius, previous, self.min_pixels
-        )
-        seen &= np.all(np.isfinite(pose), axis=1)
-        if touching is not None and flank is not None and percept.ball_extent is not None:
-            fills = filling_the_view(
-                percept.ball_extent, bearing, touching, flank, self.description, self.ball_radius
-            )
-            bearing = np.where(fills, 0.0, bearing)
-            distance = np.where(fills, self.description.body_radius + self.ball_radius, distance)
-        direction = pose[:, 2] + bearing
-        ray = np.column_stack([np.cos(direction), np.sin(direction)])
-        if np.ndim(self.limit) and percept.ball_extent is not None:
-            # A ball cut by the image border is at most as far as its width says; where that
-            # is beyond a wall, it is nearer: at most where the ray leaves the pitch.
-            extent = np.asarray(percept.ball_extent)
-            cut = (extent[:, 0] == 0) | (extent[:, 1] == self.description.n_pixels - 1)
-            with np.errstate(divide="ignore", invalid="ignore"):
-                room = (np.sign(ray) * self.limit - pose[:, :2]) / ray
-            reach = np.min(np.where(room > 0, room, np.inf), axis=1) - self.ball_radius
-            distance = np.where(cut, np.minimum(distance, np.maximum(reach, 0.0)), distance)
-        sighted = pose[:, :2] + distance[:, np.newaxis] * ray
+        seen, sighted = self._sighting(percept, pose, position, touching, flank)
         with np.errstate(invalid="ignore"):
             inside = np.all(np.abs(sighted) <= self.limit, axis=1)
             in_mouth = (np.abs(sighted[:, 1]) <= self.mouth_half_width) & (
@@ -372,6 +350,42 @@ class BallMemory:
             bearing=np.where(vanished, np.nan, believed_bearing),
             distance=np.hypot(offset[:, 0], offset[:, 1]),
         )
+
+    def _sighting(
+        self,
+        percept: Percept,
+        pose: np.ndarray,
+        position: np.ndarray,
+        touching: np.ndarray | None,
+        flank: np.ndarray | None,
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Whether each frame shows the ball, and where it puts it (attack frame), before the
+        plausibility checks: a held ball the flank sensors say fills the view is taken so, and
+        a cut ball is brought back onto the pitch along its ray."""
+        previous = np.hypot(*(position - pose[:, :2]).T)
+        seen, bearing, distance = ball_in_view(
+            percept, self.description, self.ball_radius, previous, self.min_pixels
+        )
+        seen &= np.all(np.isfinite(pose), axis=1)
+        if touching is not None and flank is not None and percept.ball_extent is not None:
+            fills = filling_the_view(
+                percept.ball_extent, bearing, touching, flank, self.description, self.ball_radius
+            )
+            bearing = np.where(fills, 0.0, bearing)
+            distance = np.where(fills, self.description.body_radius + self.ball_radius, distance)
+        direction = pose[:, 2] + bearing
+        ray = np.column_stack([np.cos(direction), np.sin(direction)])
+        if np.ndim(self.limit) and percept.ball_extent is not None:
+            # A ball cut by the image border is at most as far as its width says; where that
+            # is beyond a wall, it is nearer: at most where the ray leaves the pitch.
+            extent = np.asarray(percept.ball_extent)
+            cut = (extent[:, 0] == 0) | (extent[:, 1] == self.description.n_pixels - 1)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                room = (np.sign(ray) * self.limit - pose[:, :2]) / ray
+            reach = np.min(np.where(room > 0, room, np.inf), axis=1) - self.ball_radius
+            distance = np.where(cut, np.minimum(distance, np.maximum(reach, 0.0)), distance)
+        sighted = pose[:, :2] + distance[:, np.newaxis] * ray
+        return seen, sighted
 
     @property
     def _margin(self) -> float:
