@@ -26,8 +26,9 @@ from dataclasses import replace
 import numpy as np
 
 from linescan.behaviour import DEFAULT_BEHAVIOUR, Player
-from linescan.behaviour.situation import front_contact
+from linescan.behaviour.situation import flank_readings, front_contact
 from linescan.control.loop import ControlLoop, LoopHooks
+from linescan.modeling.odometry import wrap_angle
 from linescan.platform.simulated import SimulatedPlatform
 from linescan.play.match import TRUTH, fitted_recogniser, perceiver_for
 from linescan.play.situations import SITUATION_KINDS, situation_scenes
@@ -47,14 +48,8 @@ def _flank_reading(observation, platform, rows) -> np.ndarray:
     sensor on its side, shape (R, 2)."""
     truth, description = platform.truth, platform.description
     offset = truth.ball_xy - truth.robot_pose[:, :2]  # one robot a match
-    off = np.degrees(
-        np.angle(np.exp(1j * (np.arctan2(offset[:, 1], offset[:, 0]) - truth.robot_pose[:, 2])))
-    )
-    angles = np.angle(np.exp(1j * np.asarray(description.proximity_angles)))
-    flank = (np.abs(angles) < DEFAULT_BEHAVIOUR.front_sector) & (angles != 0)
-    reading = np.asarray(observation.proximity, dtype=float) / description.proximity_max
-    left = (reading * (flank & (angles > 0))).max(axis=1)
-    right = (reading * (flank & (angles < 0))).max(axis=1)
+    off = np.degrees(wrap_angle(np.arctan2(offset[:, 1], offset[:, 0]) - truth.robot_pose[:, 2]))
+    left, right = flank_readings(observation, description, DEFAULT_BEHAVIOUR).T
     return np.column_stack([np.abs(off), np.where(off > 0, left, right)])[rows]
 
 

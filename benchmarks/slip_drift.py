@@ -25,6 +25,7 @@ import numpy as np
 
 from linescan.behaviour import DEFAULT_BEHAVIOUR, Player
 from linescan.control.loop import ControlLoop, LoopHooks
+from linescan.modeling.odometry import counter_difference
 from linescan.platform.simulated import SimulatedPlatform
 from linescan.play.episodes import EPISODE_BEHAVIOUR
 from linescan.play.situations import situation_scenes
@@ -47,9 +48,10 @@ def _play(player_args: dict, n: int, seed: int, seconds: float) -> dict[str, flo
 
     def stepped(loop: ControlLoop, now) -> None:
         truth = platform.truth
-        encoders = np.asarray(loop.observation.encoders, dtype=float)
+        encoders = np.asarray(loop.observation.encoders, dtype=np.int64)
         if last:
-            counted = (encoders - last["encoders"]) * platform.description.pulse_length
+            pulses = counter_difference(encoders, last["encoders"])
+            counted = pulses * platform.description.pulse_length
             wheel_turn = (counted[:, 1] - counted[:, 0]) / wheel_base
             true_turn = np.angle(np.exp(1j * (truth.robot_pose[:, 2] - last["heading"])))
             turns.append(np.column_stack([np.abs(wheel_turn - true_turn), truth.pushed])[live])

@@ -30,6 +30,7 @@ __all__ = [
     "ball_zones",
     "contact_gap",
     "flank_contact",
+    "flank_readings",
     "front_contact",
     "in_mouth",
     "opponent_sightings",
@@ -320,27 +321,42 @@ def own_goal_ahead(
     return known & (line[:, 0] < 0) & (t >= 0) & (np.abs(y) < half)
 
 
+def _proximity(
+    observation: Observation, description: RobotDescription
+) -> tuple[np.ndarray, np.ndarray]:
+    """The readings as shares of ``proximity_max`` (B, S) and the sensors' angles off the
+    heading in ``[-π, π)`` (S,)."""
+    readings = np.asarray(observation.proximity, dtype=np.float64) / description.proximity_max
+    return readings, wrap_angle(np.asarray(description.proximity_angles))
+
+
 def front_contact(
     observation: Observation, description: RobotDescription, config: BehaviourConfig
 ) -> np.ndarray:
     """Whether a front proximity sensor reads above ``avoid_reading``, shape (B,)."""
-    readings = np.asarray(observation.proximity, dtype=np.float64) / description.proximity_max
-    angles = np.abs(wrap_angle(np.asarray(description.proximity_angles)))
-    return (readings[:, angles < config.front_sector] >= config.avoid_reading).any(axis=1)
+    readings, angles = _proximity(observation, description)
+    front = np.abs(angles) < config.front_sector
+    return (readings[:, front] >= config.avoid_reading).any(axis=1)
+
+
+def flank_readings(
+    observation: Observation, description: RobotDescription, config: BehaviourConfig
+) -> np.ndarray:
+    """The highest reading (a share of ``proximity_max``) of the sensors on the left and on the
+    right of the heading within ``front_sector`` (not straight ahead), shape (B, 2); −∞ for a
+    side without such a sensor."""
+    readings, angles = _proximity(observation, description)
+    front = np.abs(angles) < config.front_sector
+    sides = [front & (angles > 0), front & (angles < 0)]
+    return np.column_stack([np.where(side, readings, -np.inf).max(axis=1) for side in sides])
 
 
 def flank_contact(
     observation: Observation, description: RobotDescription, config: BehaviourConfig
 ) -> np.ndarray:
-    """Whether a proximity sensor on the left and on the right of the heading, within
-    ``front_sector``, reads above ``avoid_reading``, shape (B, 2)."""
-    readings = np.asarray(observation.proximity, dtype=np.float64) / description.proximity_max
-    angles = wrap_angle(np.asarray(description.proximity_angles))
-    reads = readings >= config.avoid_reading
-    front = np.abs(angles) < config.front_sector
-    left = (reads & front & (angles > 0)).any(axis=1)
-    right = (reads & front & (angles < 0)).any(axis=1)
-    return np.column_stack([left, right])
+    """Whether a flank sensor (:func:`flank_readings`) on the left and on the right reads
+    above ``avoid_reading``, shape (B, 2)."""
+    return flank_readings(observation, description, config) >= config.avoid_reading
 
 
 def approach_targets(

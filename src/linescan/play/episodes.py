@@ -101,11 +101,10 @@ EPISODE_SPEC = EpisodeSpec()
 
 #: The behaviours the protocol's robots play with: as they were when the protocol was fixed
 #: (each whole-goal sighting corrects 15 % of the heading error, odometry believes all the
-#: encoders' travel, the believed pose is not kept on the pitch, and the flank sensors do not
-#: tell the ball memory about a pushed ball: ``Player(keep_on_pitch=False,
-#: flank_check=False)``), so that the data sets
-#: drawn from it keep their frames byte for byte while the football player is improved
-#: (``docs/data.md``).
+#: encoders' travel; with ``Player(keep_on_pitch=False, flank_check=False)`` the believed pose
+#: is not kept on the pitch and the flank sensors say nothing of a pushed ball), so that the
+#: data sets drawn from it keep their frames byte for byte while the football player is
+#: improved (``docs/data.md``).
 EPISODE_BEHAVIOUR = replace(DEFAULT_BEHAVIOUR, heading_correction=0.15, slip_share=1.0)
 
 
