@@ -51,6 +51,23 @@ def test_median_with_exact_interval_counts_missing_events_as_late() -> None:
     assert all(math.isnan(v) for v in median_with_exact_interval(np.array([])))
 
 
+def test_median_exact_ranks_are_the_binomial_quantiles() -> None:
+    # The ranks of the 95 % interval (binomial quantiles of n, 1/2), as literals...
+    assert median_with_exact_interval(np.arange(1.0, 51.0)) == (25.5, 18.0, 33.0)
+    assert median_with_exact_interval(np.arange(1.0, 101.0)) == (50.5, 40.0, 61.0)
+    assert median_with_exact_interval(np.arange(1.0, 10001.0)) == (5000.5, 4902.0, 5099.0)
+    # ... and against scipy.stats as an independent oracle, over sizes and levels.
+    from scipy.stats import binom
+
+    for n in (1, 2, 3, 7, 20, 49, 120, 333):
+        x = np.arange(1.0, n + 1.0)
+        for confidence in (0.5, 0.9, 0.95, 0.99):
+            alpha = 1.0 - confidence
+            low = x[max(int(binom.ppf(alpha / 2.0, n, 0.5)) - 1, 0)]
+            high = x[min(int(binom.ppf(1.0 - alpha / 2.0, n, 0.5)), n - 1)]
+            assert median_with_exact_interval(x, confidence)[1:] == (low, high), (n, confidence)
+
+
 def test_bootstrap_mean_interval() -> None:
     assert bootstrap_mean_interval(np.array([1.0, 2.0, 4.0, 8.0])) == (1.5, 6.5)
     # only the finite values are resampled

@@ -41,6 +41,7 @@ __version__ = "0.1.0"
 LAYERS: tuple[tuple[str, ...], ...] = (
     (
         "errors",
+        "allocator",
         "limits",
         "files",
         "jit",

@@ -131,7 +131,10 @@ def _closed_streams_to_devnull() -> None:
 
 def _run(argv: Sequence[str] | None) -> int:
     """Parse the arguments and run the command, its errors one line each."""
+    from linescan.allocator import keep_heap
     from linescan.files import Terminated
+
+    keep_heap()  # the commands play and train many steps: keep the freed heap (allocator.py)
 
     parser = build_parser()
     args = parser.parse_args(_glue_negative_values(sys.argv[1:] if argv is None else argv))

@@ -19,9 +19,11 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from fractions import Fraction
 from typing import NamedTuple
 
 import numpy as np
+from scipy.special import ndtri
 
 from linescan.errors import InputError
 
@@ -51,10 +53,26 @@ BOOTSTRAP_SEED = 0
 
 def _normal_quantile(confidence: float) -> float:
     """The two-sided normal quantile ``z`` of ``confidence`` (1.96 for 0.95)."""
-    # scipy.stats takes about a second to import; only the intervals need it.
-    from scipy.stats import norm
+    # scipy.special's inverse of the normal distribution (scipy.stats.norm.ppf calls it too;
+    # scipy.stats itself takes a second or more to import).
+    return float(ndtri(0.5 + confidence / 2.0))
 
-    return float(norm.ppf(0.5 + confidence / 2.0))
+
+def _binomial_quantile(q: float, n: int) -> int:
+    """The smallest ``k`` with P(X ≤ k) ≥ ``q`` for X ~ Binomial(``n``, 1/2), in exact integers.
+
+    What ``scipy.stats.binom.ppf(q, n, 0.5)`` gives (short of its rounding at exact ties), without
+    importing scipy.stats, which takes a second or more.
+    """
+    target = Fraction(q) * 2**n  # P(X ≤ k) ≥ q  ⇔  Σ_{i ≤ k} C(n, i) ≥ q · 2ⁿ
+    num, den = target.numerator, target.denominator
+    total, term = 0, 1  # term: C(n, k)
+    for k in range(n + 1):
+        total += term
+        if total * den >= num:
+            return k
+        term = term * (n - k) // (k + 1)
+    return n
 
 
 def wilson_interval(
@@ -177,16 +195,14 @@ def median_with_exact_interval(
     median, low, high : float
         ``inf`` where more than half (for ``median``) or too many (for ``high``) are missing.
     """
-    from scipy.stats import binom
-
     x = np.sort(np.where(np.isnan(values), np.inf, np.asarray(values, dtype=float)))
     n = x.size
     if n == 0:
         return math.nan, math.nan, math.nan
     median = float(np.median(x)) if np.isfinite(np.median(x)) else math.inf
     alpha = 1.0 - confidence
-    low_rank = int(binom.ppf(alpha / 2.0, n, 0.5))
-    high_rank = int(binom.ppf(1.0 - alpha / 2.0, n, 0.5))
+    low_rank = _binomial_quantile(alpha / 2.0, n)
+    high_rank = _binomial_quantile(1.0 - alpha / 2.0, n)
     low = float(x[max(low_rank - 1, 0)])
     high = float(x[min(high_rank, n - 1)])
     return median, low, high

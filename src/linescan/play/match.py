@@ -31,6 +31,7 @@ from typing import TypeVar
 import numpy as np
 from threadpoolctl import threadpool_limits
 
+from linescan.allocator import keep_heap
 from linescan.behaviour import BEHAVIOURS, DEFAULT_BEHAVIOUR, BehaviourConfig, Player
 from linescan.behaviour.policy import MATCH_NOISE, PolicyPlayer, load_shipped_policy
 from linescan.cameras import camera_by_name
@@ -476,7 +477,9 @@ def map_in_workers(
                 parts.append(play(task))
                 progress.advance(bar)
         else:
-            with ProcessPoolExecutor(max_workers=min(workers, len(tasks))) as pool:
+            with ProcessPoolExecutor(
+                max_workers=min(workers, len(tasks)), initializer=keep_heap
+            ) as pool:
                 for part in pool.map(play, tasks):
                     parts.append(part)
                     progress.advance(bar)

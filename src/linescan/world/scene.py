@@ -249,10 +249,15 @@ def clamp_to_contact(
         opp = _into_outline(opp, radius, world)
         # Each half of the overlap to each robot, then both back onto the field; a few rounds
         # settle two robots squeezed into a corner.
+        # A round that moves neither robot leaves them at a fixed point: the rest would too.
         for _ in range(_CLAMP_ROUNDS):
             mid = (opp + own) / 2.0
-            opp = _into_outline(_apart(opp, mid, radius), radius, world)
-            own = _into_outline(_apart(own, mid, radius), radius, world)
+            new_opp = _into_outline(_apart(opp, mid, radius), radius, world)
+            new_own = _into_outline(_apart(own, mid, radius), radius, world)
+            settled = np.array_equal(new_opp, opp) and np.array_equal(new_own, own)
+            opp, own = new_opp, new_own
+            if settled:
+                break
         opponent[has_opp, :2] = opp
         pose[has_opp, :2] = own
     gap = radius + world.ball.radius
