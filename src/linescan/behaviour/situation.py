@@ -428,6 +428,34 @@ def approach_targets(
     return target, arrived
 
 
+def _obstacles(
+    observation: Observation,
+    ball: BallBelief,
+    description: RobotDescription,
+    config: BehaviourConfig,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """What the proximity sensors say, each shape (B,): a front sensor in contact
+    (:func:`front_contact`), an obstacle ahead that the believed ball does not explain, one
+    behind, and the side (+1 left, −1 right) the readings lean to."""
+    readings, wrapped = _proximity(observation, description)
+    rear = np.abs(wrapped) > np.pi - config.front_sector
+    # A ball filling the whole image may not be recognised: the belief explains the sensors.
+    with np.errstate(invalid="ignore"):
+        ball_explains = (
+            (ball.age < config.contact_time)
+            & (ball.distance < config.avoid_ball_distance)
+            & (np.abs(ball.bearing) < config.front_sector)
+        )
+    contact = front_contact(observation, description, config)
+    lateral = readings @ np.sin(np.asarray(description.proximity_angles))
+    return (
+        contact,
+        contact & ~ball_explains,
+        (readings[:, rear] >= config.avoid_reading).any(axis=1),
+        np.where(lateral >= 0, 1.0, -1.0),
+    )
+
+
 def assess(
     observation: Observation,
     percept: Percept,
@@ -461,23 +489,9 @@ def assess(
     target, arrived = approach_targets(believed, ball.position, push, config, description, pitch)
     alignment = np.abs(wrap_angle(ball_to_goal - ball.bearing))
 
-    readings = np.asarray(observation.proximity, dtype=np.float64) / description.proximity_max
-    angles = np.asarray(description.proximity_angles)
-    front = np.abs(wrap_angle(angles)) < config.front_sector
-    rear = np.abs(wrap_angle(angles)) > np.pi - config.front_sector
-    high = readings >= config.avoid_reading
-    # A ball filling the whole image may not be recognised: the belief explains the sensors.
-    with np.errstate(invalid="ignore"):
-        ball_explains = (
-            (ball.age < config.contact_time)
-            & (ball.distance < config.avoid_ball_distance)
-            & (np.abs(ball.bearing) < config.front_sector)
-        )
-    front_contact = high[:, front].any(axis=1)  # as front_contact()
-    front_obstacle = front_contact & ~ball_explains
-    rear_obstacle = high[:, rear].any(axis=1)
-    lateral = readings @ np.sin(angles)
-    obstacle_side = np.where(lateral >= 0, 1.0, -1.0)
+    front_contact, front_obstacle, rear_obstacle, obstacle_side = _obstacles(
+        observation, ball, description, config
+    )
     n = len(believed)
     if opponent is None:
         opponent = (np.full((n, 2), np.nan), np.full(n, np.inf))

@@ -179,6 +179,15 @@ def compare_search(
         "time_to_ball": {arm: r.time_to_ball for arm, r in results.items()},
         "goals": {arm: r.goals.astype(float) for arm, r in results.items()},
     }
+    records = _search_records(comparison, seed, n_matches)
+    return SearchComparison(**comparison, records=records)
+
+
+def _search_records(
+    comparison: dict[str, dict[str, np.ndarray]], seed: int, n_matches: int
+) -> list[Record]:
+    """The records of :func:`compare_search`: each arm's measures, time to ball and goals, then
+    the ball track's paired changes against the other arms."""
     records: list[Record] = []
     for arm in SEARCH_ARMS:
         for metric, _, _ in SEARCH_MEASURES:
@@ -228,7 +237,7 @@ def compare_search(
                         n=n,
                     )
                 )
-    return SearchComparison(**comparison, records=records)
+    return records
 
 
 def search_table(comparison: SearchComparison) -> list[list[str]]:
