@@ -238,8 +238,42 @@ def test_a_swapped_batch_is_the_same_kickoffs_with_the_controllers_exchanged():
     assert teams[0] == ["chaser", "behaviours-truth"]  # team 0 (robot 0 of each match): B
 
 
+def test_both_sides_in_one_batch_replay_each_kickoff_with_the_controllers_exchanged():
+    starts, teams = [], []
+
+    def first_step(platform, split, now):
+        if now.index == 0:
+            starts.append((now.observation.placement.copy(), platform.truth.ball_xy.copy()))
+            teams.append([(t.name, t.robots.tolist()) for t in split.teams])
+
+    both = play_pairing(
+        "behaviours-truth", "chaser", 2, 1.0, 11, both_sides=True, on_step=first_step
+    )
+    assert both.a_team.tolist() == [0, 0, 1, 1] and both.kickoff.tolist() == [0, 1, 0, 1]
+    # Robots 0..7: match m's robots are 2m and 2m + 1; A plays team 0, then team 1.
+    assert teams[0] == [("behaviours-truth", [0, 2, 5, 7]), ("chaser", [1, 3, 4, 6])]
+    placement, ball = starts[0]
+    # Matches 2 and 3 start where matches 0 and 1 do: the same robots' poses, the same ball.
+    np.testing.assert_array_equal(placement[4:], placement[:4])
+    np.testing.assert_array_equal(ball[2:], ball[:2])
+    with pytest.raises(InputError, match="not with swapped"):
+        play_pairing("behaviours-truth", "chaser", 2, 1.0, 11, both_sides=True, swapped=True)
+
+
+def test_episodes_are_put_side_by_side():
+    mixed = replace(
+        _hand_made(),
+        a_team=np.array([0, 1, 0, 1, 0, 1]),
+        kickoff=np.array([0, 0, 1, 1, 2, 2]),
+    )
+    ordered = mixed.by_side()
+    assert ordered.a_team.tolist() == [0, 0, 0, 1, 1, 1]
+    assert ordered.kickoff.tolist() == [0, 1, 2, 0, 1, 2]
+    assert ordered.goals_a.tolist() == [3, 0, 0, 1, 2, 1]
+
+
 TINY = TournamentConfig(
-    players=("behaviours-truth", "chaser"), episodes=4, duration=20.0, seed=5, workers=1
+    players=("behaviours-truth", "chaser"), episodes=4, duration=20.0, seed=13, workers=1
 )
 
 
@@ -256,19 +290,19 @@ def test_a_tiny_seeded_tournament_is_pinned(tiny):
     assert counts == PINNED_TINY_COUNTS
 
 
-#: Seed 5: the chaser's own goal in episode 0 counts for A's team (the rules), winning it 1–0;
-#: counting it for its scorer would make episode 0 a loss. (Re-pinned when the player took each
-#: goal seen whole in full for its heading and kept its pose on the pitch: the other three
-#: episodes of 20 s are now goalless draws.)
+#: Seed 13: the chaser's own goal in episode 0 counts for A's team (the rules), winning it 1–0;
+#: counting it for its scorer would make episode 0 a loss. In episode 2 (kick-off 0 again, the
+#: sides swapped) the chaser scores, a goal conceded by A. (Re-pinned, from seed 5, when the
+#: tournament came to play both sides of a kick-off in one batch.)
 PINNED_TINY = {
     "a_team": [0, 0, 1, 1],
     "kickoff": [0, 1, 0, 1],
     "goals_a": [1, 0, 0, 0],
-    "goals_b": [0, 0, 0, 0],
+    "goals_b": [0, 0, 1, 0],
     "own_goals_a": [0, 0, 0, 0],
     "own_goals_b": [1, 0, 0, 0],
 }
-PINNED_TINY_COUNTS = {"wins": 1.0, "draws": 3.0, "losses": 0.0}
+PINNED_TINY_COUNTS = {"wins": 1.0, "draws": 2.0, "losses": 1.0}
 
 
 def test_worker_processes_give_the_same_figures(tiny):
@@ -324,7 +358,7 @@ def test_the_table_prints_every_pairing_and_the_verdicts(tiny, capsys):
     out = capsys.readouterr().out
     assert "4 episodes of 20 s per pairing (2 random kick-offs" in out
     row = next(line for line in out.splitlines() if line.startswith("behaviours-truth v chaser"))
-    assert row.split()[3:8] == ["4", "1", "3", "0", "1–0"]
+    assert row.split()[3:8] == ["4", "1", "2", "1", "1–1"]
     assert "behaviours-truth own goals against chaser: 0 % of episodes (target ≤ 3 %): met" in out
 
 

@@ -11,9 +11,10 @@ drives only them. All the matches of a batch run through one
 
 **Paired, and sides swapped.** The episodes are ``episodes / 2`` kick-offs each played twice:
 in the first half of the episodes controller A plays team 0, in the second half the same
-kick-offs (the same platform seeds: the same scenes, the same slip and sensor noise streams)
-are played with the controllers exchanged, so that neither controller always starts from the
-same place or attacks the same end. Every pairing plays the same kick-offs.
+kick-offs (the same scenes) are played with the controllers exchanged, so that neither
+controller always starts from the same place or attacks the same end. Both sides of a batch's
+kick-offs play in the one batch (:func:`play_pairing` with ``both_sides``), which pays a control
+step's fixed cost once. Every pairing plays the same kick-offs.
 
 Per episode, from the platform's truth (the controllers never see it): the goals counted for
 each controller's team (own goals count for the other team, as the rules have it:
@@ -56,6 +57,8 @@ __all__ = [
 #: Each team's percept, in the order of :attr:`TeamSplit.teams`: what the split's ``perceive``
 #: gives the control loop and the loop hands back to its ``step``.
 TeamPercepts = tuple[Percept, ...]
+#: The per-episode arrays of :class:`PairingResults`.
+_EPISODE_FIELDS = ("a_team", "kickoff", "goals_a", "goals_b", "own_goals_a", "own_goals_b")
 
 
 def check_episodes(episodes: object, name: str = "episodes") -> int:
@@ -160,12 +163,19 @@ class PairingResults:
     def __len__(self) -> int:
         return int(self.goals_a.shape[0])
 
+    def by_side(self) -> PairingResults:
+        """The same episodes, those with A as team 0 first, each side in kick-off order."""
+        order = np.lexsort((self.kickoff, self.a_team))
+        arrays = {name: getattr(self, name)[order] for name in _EPISODE_FIELDS}
+        return PairingResults(a=self.a, b=self.b, duration=self.duration, **arrays)
+
     @classmethod
     def concatenate(cls, parts: Sequence[PairingResults]) -> PairingResults:
         """The episodes of several batches of one pairing, in order."""
         first = parts[0]
-        names = ("a_team", "kickoff", "goals_a", "goals_b", "own_goals_a", "own_goals_b")
-        arrays = {name: np.concatenate([getattr(p, name) for p in parts]) for name in names}
+        arrays = {
+            name: np.concatenate([getattr(p, name) for p in parts]) for name in _EPISODE_FIELDS
+        }
         return cls(a=first.a, b=first.b, duration=first.duration, **arrays)
 
 
@@ -218,6 +228,7 @@ def play_pairing(
     seed: int,
     *,
     swapped: bool = False,
+    both_sides: bool = False,
     kickoff: str = "random",
     camera_seed: int = 0,
     behaviour: BehaviourConfig = DEFAULT_BEHAVIOUR,
@@ -239,6 +250,12 @@ def play_pairing(
         The platform's seed (its kick-offs, slip and noise).
     swapped : bool
         False: ``a`` plays team 0 (robot 0 of each match, attacking +x); True: team 1.
+    both_sides : bool
+        Play each kick-off twice in the one batch (2E episodes): in episodes ``0..E-1`` ``a``
+        plays team 0, in ``E..2E-1`` the same kick-offs with ``a`` as team 1 (the slip and
+        sensor noise are the batch's own streams). One batch of 2E pays a step's fixed cost
+        once, where a batch and its swapped twin pay it twice (``benchmarks/tournament.py
+        --scaling``). Not with ``swapped``.
     kickoff, camera_seed, world
         As :class:`~linescan.platform.simulated.SimulatedPlatform`.
     behaviour : BehaviourConfig
@@ -255,18 +272,27 @@ def play_pairing(
     -------
     PairingResults
     """
+    if swapped and both_sides:
+        raise InputError("play_pairing: both_sides plays either side already; not with swapped")
     k = MAX_ROBOTS_PER_MATCH
+    total = 2 * n_matches if both_sides else n_matches
     platform = SimulatedPlatform(
-        n_matches, k, seed=seed, kickoff=kickoff, camera_seed=camera_seed, world=world
+        total, k, seed=seed, kickoff=kickoff, camera_seed=camera_seed, world=world
     )
-    team_robots = [np.arange(team, n_matches * k, k) for team in range(k)]
-    a_team = 1 if swapped else 0
-    names = (b, a) if swapped else (a, b)
-    pairs = zip(names, team_robots, strict=True)
+    a_team = np.full(total, 1 if swapped else 0)
+    if both_sides:
+        a_team[n_matches:] = 1
+        truth = platform.truth
+        scene = truth.robot_pose.reshape(total, k, 3)[:n_matches], truth.ball_xy[:n_matches]
+        platform.place(*scene, matches=np.arange(n_matches, total))
+    robots = np.arange(total * k).reshape(total, k)
+    on_team = [robots[np.arange(total), a_team], robots[np.arange(total), 1 - a_team]]
+    # Each team in the order of the robots' team index, seeded by it (A's first when both).
+    names, team_robots = ((b, a), on_team[::-1]) if swapped else ((a, b), on_team)
     split = TeamSplit(
         [
-            build_team(name, platform, robots, behaviour, team)
-            for team, (name, robots) in enumerate(pairs)
+            build_team(name, platform, team, behaviour, index)
+            for index, (name, team) in enumerate(zip(names, team_robots, strict=True))
         ]
     )
 
@@ -280,33 +306,33 @@ def play_pairing(
     with threadpool_limits(limits=blas_threads, user_api="blas"):
         loop.run(steps=steps)
     truth = platform.truth
-    b_team = 1 - a_team
+    matches = np.arange(total)
     return PairingResults(
         a=a,
         b=b,
         duration=steps * platform.description.control_period,
-        a_team=np.full(n_matches, a_team),
-        kickoff=np.arange(n_matches),
-        goals_a=truth.score[:, a_team].copy(),
-        goals_b=truth.score[:, b_team].copy(),
-        own_goals_a=truth.own_goals[:, a_team].copy(),
-        own_goals_b=truth.own_goals[:, b_team].copy(),
+        a_team=a_team,
+        kickoff=matches % n_matches,
+        goals_a=truth.score[matches, a_team],
+        goals_b=truth.score[matches, 1 - a_team],
+        own_goals_a=truth.own_goals[matches, a_team],
+        own_goals_b=truth.own_goals[matches, 1 - a_team],
     )
 
 
-#: One batch: the pairing, its chunk, its first kick-off, its size, whether swapped, the config.
-_Task = tuple[tuple[str, str], int, int, int, bool, TournamentConfig]
+#: One batch: the pairing, its chunk, its first kick-off, its size (kick-offs), the config.
+_Task = tuple[tuple[str, str], int, int, int, TournamentConfig]
 
 
 def _play_task(args: _Task) -> PairingResults:
-    (a, b), chunk, first, size, swapped, config = args
+    (a, b), chunk, first, size, config = args
     part = play_pairing(
         a,
         b,
         size,
         config.duration,
         chunk_seed(config.seed, chunk),
-        swapped=swapped,
+        both_sides=True,
         kickoff=config.kickoff,
         camera_seed=config.camera_seed,
         behaviour=config.behaviour,
@@ -333,14 +359,13 @@ def play_tournament(config: TournamentConfig, quiet: bool = False) -> tuple[Pair
     sizes = chunk_sizes(config.episodes // 2, config.chunk)
     starts = np.cumsum([0, *sizes])
     tasks = [
-        (pairing, chunk, int(starts[chunk]), size, swapped, config)
+        (pairing, chunk, int(starts[chunk]), size, config)
         for pairing in config.pairings
-        for swapped in (False, True)
         for chunk, size in enumerate(sizes)
     ]
     parts = map_in_workers(_play_task, tasks, config.workers, quiet)
-    per = 2 * len(sizes)
+    per = len(sizes)
     return tuple(
-        PairingResults.concatenate(parts[i * per : (i + 1) * per])
+        PairingResults.concatenate(parts[i * per : (i + 1) * per]).by_side()
         for i in range(len(config.pairings))
     )
