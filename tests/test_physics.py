@@ -287,6 +287,21 @@ def test_clamp_to_contact_moves_bodies_just_to_touching() -> None:
     np.testing.assert_allclose(out.robot_pose, p)
 
 
+def test_clamp_to_contact_parts_two_robots_in_the_open_symmetrically() -> None:
+    from linescan.world import clamp_to_contact
+
+    r = 0.0275
+    pose = np.array([[0.0, 0.0, 0.5], [0.2, 0.1, 0.0]])
+    opponent = np.array([[0.03, 0.0, 1.0], [0.4, 0.1, 0.0]])  # overlapping; well apart
+    p, _, o = clamp_to_contact(pose, np.full((2, 2), np.nan), opponent)
+    # Each moved half the overlap, straight apart, to touching; the headings kept.
+    np.testing.assert_allclose(p[0], [0.015 - r, 0.0, 0.5], atol=1e-15)
+    np.testing.assert_allclose(o[0], [0.015 + r, 0.0, 1.0], atol=1e-15)
+    # Robots already apart are returned as they were, to the bit.
+    np.testing.assert_array_equal(p[1], pose[1])
+    np.testing.assert_array_equal(o[1], opponent[1])
+
+
 def test_a_rough_1v1_keeps_every_body_in_the_field_and_every_frame_rendered() -> None:
     # Robots driving mostly forward into walls, corners, the ball and each other.
     platform = SimulatedPlatform(4, 2, seed=5, kickoff="random")
