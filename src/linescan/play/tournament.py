@@ -243,7 +243,7 @@ def play_pairing(
     a, b : str
         Names of :data:`~linescan.play.controllers.CONTROLLERS`.
     n_matches : int
-        Episodes E, side by side.
+        Episodes E, side by side (with ``both_sides``, kick-offs: 2E episodes).
     duration : float
         Simulated seconds.
     seed : int
