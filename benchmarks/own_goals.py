@@ -18,7 +18,9 @@ import collections
 
 import numpy as np
 
+from linescan.behaviour import DEFAULT_BEHAVIOUR
 from linescan.behaviour.player import BEHAVIOURS
+from linescan.modeling.odometry import wrap_angle
 from linescan.play.match import conditions_for, play_matches
 from linescan.world.rules import to_attack_frame
 
@@ -30,7 +32,7 @@ def _step_record(platform, player) -> dict[str, np.ndarray]:
     truth = platform.truth
     team = np.arange(truth.robot_pose.shape[0]) % 2
     true_pose = to_attack_frame(truth.robot_pose, team)
-    heading_error = np.abs(np.angle(np.exp(1j * (player.pose.pose[:, 2] - true_pose[:, 2]))))
+    heading_error = np.abs(wrap_angle(player.pose.pose[:, 2] - true_pose[:, 2]))
     return {
         "active": player.active.copy(),
         "heading_error": heading_error,
@@ -79,7 +81,7 @@ def main() -> None:
         pushed = np.mean([BEHAVIOURS[s["active"][robot]] in PUSHES for s in steps[:-1]])
         toucher = steps[len(steps) // 2]["last_touch"][match]
         by_behaviour[last] += 1
-        at_line += gap[0] < 0.066
+        at_line += gap[0] < DEFAULT_BEHAVIOUR.ball_diameter
         print(
             f"  t={time:6.2f} s match {match:2d} team {team}: last {last:9s} pushed {pushed:4.0%};"
             f" ball {gap[0]:+.3f} / {gap[1]:+.3f} m from its goal line 2 s / 1 s before;"
